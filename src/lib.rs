@@ -1,0 +1,20 @@
+//! gltf-pace: make glTF 2.0 animation paths move at the speed an animator
+//! means.
+//!
+//! The data flows one way (see `shared/DESIGN.md`):
+//!
+//! ```text
+//! file ─read─▶ Asset ─tracks─▶ Track ─fit─▶ CubicPath ─measure─▶ ArcLengthMap
+//!      ─retime─▶ TimeWarp ─emit─▶ Track ─write back─▶ Asset ─save─▶ file
+//! ```
+//!
+//! The maths modules ([`curve`], [`arclen`], [`ease`], [`retime`]) never
+//! see glTF types; [`gltf_io`] never does maths beyond copying numbers.
+
+pub mod arclen;
+pub mod curve;
+pub mod ease;
+pub mod gltf_io;
+pub mod measure;
+pub mod retime;
+pub mod track;

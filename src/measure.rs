@@ -1,0 +1,362 @@
+//! Speed measures of a translation track as a glTF player plays it.
+//!
+//! These are the definitions of shared/DESIGN.md "Measures": play the
+//! channel per its interpolation (LINEAR: straight chords at constant speed
+//! per key interval; CUBICSPLINE: the Hermite curve of glTF 2.0 Appendix C)
+//! and take the exact speed |dP/dt|.
+//!
+//! - `speed_dev = max |v / v_mean − 1|`, `v_mean = length / duration`;
+//! - `cv` = time-weighted standard deviation of the speed over its mean;
+//! - `keys_off` = farthest distance of a reference point from the played
+//!   path, as a fraction of the played length;
+//! - `ease_err = max_t |s(t)/L − E(t)|`.
+//!
+//! Integrals over CUBICSPLINE intervals use 16-point Gauss–Legendre (the
+//! speed is the square root of a quartic, smooth on each interval); extrema
+//! are taken over [`CUBIC_SAMPLES_PER_INTERVAL`] evenly spaced samples.
+
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// Speed samples per CUBICSPLINE key interval for min/max/speed_dev.
+pub const CUBIC_SAMPLES_PER_INTERVAL: usize = 64;
+
+/// Played-speed statistics of one translation track.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SpeedStats {
+    /// Played path length in scene units.
+    pub length: f64,
+    /// Last minus first key time, in seconds.
+    pub duration: f64,
+    /// Smallest played speed, scene units per second.
+    pub min_speed: f64,
+    /// Largest played speed, scene units per second.
+    pub max_speed: f64,
+    /// `length / duration`, scene units per second.
+    pub mean_speed: f64,
+    /// `max |v / v_mean − 1|` (dimensionless); 0 for a path of zero length.
+    pub speed_dev: f64,
+    /// Time-weighted standard deviation of speed over `mean_speed` (dimensionless).
+    pub cv: f64,
+}
+
+// 16-point Gauss–Legendre nodes and weights on [-1, 1] (positive half).
+const GL16_X: [f64; 8] = [
+    0.095_012_509_837_637_44,
+    0.281_603_550_779_258_9,
+    0.458_016_777_657_227_4,
+    0.617_876_244_402_643_7,
+    0.755_404_408_355_003,
+    0.865_631_202_387_831_7,
+    0.944_575_023_073_232_6,
+    0.989_400_934_991_649_9,
+];
+const GL16_W: [f64; 8] = [
+    0.189_450_610_455_068_5,
+    0.182_603_415_044_923_6,
+    0.169_156_519_395_002_5,
+    0.149_595_988_816_576_7,
+    0.124_628_971_255_533_9,
+    0.095_158_511_682_492_78,
+    0.062_253_523_938_647_89,
+    0.027_152_459_411_754_1,
+];
+
+/// One played interval of a translation track: `P(u)` for `u` ∈ [0, 1] over
+/// `dt` seconds.
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    Line(DVec3, DVec3),
+    Hermite([DVec3; 4]),
+}
+
+impl Piece {
+    fn eval(&self, u: f64) -> DVec3 {
+        match *self {
+            Piece::Line(a, b) => a.lerp(b, u),
+            Piece::Hermite([p0, m0, p1, m1]) => {
+                let (u2, u3) = (u * u, u * u * u);
+                p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + m0 * (u3 - 2.0 * u2 + u)
+                    + p1 * (-2.0 * u3 + 3.0 * u2)
+                    + m1 * (u3 - u2)
+            }
+        }
+    }
+
+    /// dP/du.
+    fn deriv(&self, u: f64) -> DVec3 {
+        match *self {
+            Piece::Line(a, b) => b - a,
+            Piece::Hermite([p0, m0, p1, m1]) => {
+                let u2 = u * u;
+                p0 * (6.0 * u2 - 6.0 * u)
+                    + m0 * (3.0 * u2 - 4.0 * u + 1.0)
+                    + p1 * (-6.0 * u2 + 6.0 * u)
+                    + m1 * (3.0 * u2 - 2.0 * u)
+            }
+        }
+    }
+
+    /// ∫₀ᵘ |P′| du by 16-point Gauss–Legendre.
+    fn length_to(&self, u: f64) -> f64 {
+        match *self {
+            Piece::Line(a, b) => (b - a).length() * u,
+            Piece::Hermite(_) => {
+                let half = 0.5 * u;
+                let mut s = 0.0;
+                for k in 0..8 {
+                    let dx = half * GL16_X[k];
+                    s += GL16_W[k]
+                        * (self.deriv(half - dx).length() + self.deriv(half + dx).length());
+                }
+                s * half
+            }
+        }
+    }
+
+    /// ∫₀¹ |P′|² du by 16-point Gauss–Legendre (exact: a degree-4 polynomial).
+    fn speed_sq_integral(&self) -> f64 {
+        match *self {
+            Piece::Line(a, b) => (b - a).length_squared(),
+            Piece::Hermite(_) => {
+                let mut s = 0.0;
+                for k in 0..8 {
+                    let dx = 0.5 * GL16_X[k];
+                    s += GL16_W[k]
+                        * (self.deriv(0.5 - dx).length_squared()
+                            + self.deriv(0.5 + dx).length_squared());
+                }
+                s * 0.5
+            }
+        }
+    }
+}
+
+/// The played intervals of a width-3 LINEAR or CUBICSPLINE track, with their
+/// durations; `None` for other tracks or fewer than two keys.
+fn pieces(track: &Track) -> Option<Vec<(Piece, f64)>> {
+    if track.width != 3 || track.len() < 2 {
+        return None;
+    }
+    let p = |i: usize| DVec3::from_slice(track.key_value(i));
+    let out: Vec<(Piece, f64)> = (0..track.len() - 1)
+        .map(|i| {
+            let dt = track.times[i + 1] - track.times[i];
+            let piece = match track.interpolation {
+                Interpolation::CubicSpline => {
+                    let m0 = DVec3::from_slice(track.out_tangent(i).unwrap_or(&[0.0; 3])) * dt;
+                    let m1 = DVec3::from_slice(track.in_tangent(i + 1).unwrap_or(&[0.0; 3])) * dt;
+                    Piece::Hermite([p(i), m0, p(i + 1), m1])
+                }
+                _ => Piece::Line(p(i), p(i + 1)),
+            };
+            (piece, dt)
+        })
+        .collect();
+    match track.interpolation {
+        Interpolation::Step => None,
+        _ => Some(out),
+    }
+}
+
+/// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
+/// width 3, at least two keys, positive duration); `None` otherwise.
+pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
+    let pieces = pieces(track)?;
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
+    if duration <= 0.0 || !duration.is_finite() {
+        return None;
+    }
+    let mut length = 0.0;
+    let mut speed_sq_time = 0.0; // ∫ v² dt
+    let mut min_speed = f64::INFINITY;
+    let mut max_speed: f64 = 0.0;
+    for &(piece, dt) in &pieces {
+        if dt <= 0.0 {
+            continue;
+        }
+        length += piece.length_to(1.0);
+        speed_sq_time += piece.speed_sq_integral() / dt;
+        let samples = match piece {
+            Piece::Line(..) => 1,
+            Piece::Hermite(_) => CUBIC_SAMPLES_PER_INTERVAL,
+        };
+        for k in 0..=samples {
+            let u = if samples == 1 {
+                0.0
+            } else {
+                k as f64 / samples as f64
+            };
+            let v = piece.deriv(u).length() / dt;
+            min_speed = min_speed.min(v);
+            max_speed = max_speed.max(v);
+        }
+    }
+    let mean_speed = length / duration;
+    let (speed_dev, cv) = if mean_speed > 0.0 {
+        let dev = (max_speed / mean_speed - 1.0)
+            .abs()
+            .max((min_speed / mean_speed - 1.0).abs());
+        let var = (speed_sq_time / duration - mean_speed * mean_speed).max(0.0);
+        (dev, var.sqrt() / mean_speed)
+    } else {
+        (0.0, 0.0)
+    };
+    Some(SpeedStats {
+        length,
+        duration,
+        min_speed,
+        max_speed,
+        mean_speed,
+        speed_dev,
+        cv,
+    })
+}
+
+/// The farthest distance of any of `points` from the path `track` plays, as
+/// a fraction of its played length (DESIGN.md `keys_off`); `None` where
+/// [`speed_stats`] is `None` or the length is 0.
+///
+/// LINEAR: exact point–segment distances. CUBICSPLINE: the nearest of
+/// [`CUBIC_SAMPLES_PER_INTERVAL`] samples per interval, refined by
+/// golden-section search on the distance within the neighbouring samples.
+pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
+    let pieces = pieces(track)?;
+    let length = speed_stats(track)?.length;
+    if length <= 0.0 {
+        return None;
+    }
+    let mut worst: f64 = 0.0;
+    for &q in points {
+        let mut best = f64::INFINITY;
+        for &(piece, _) in &pieces {
+            let d = match piece {
+                Piece::Line(a, b) => {
+                    let ab = b - a;
+                    let l2 = ab.length_squared();
+                    let u = if l2 > 0.0 {
+                        ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    (a + ab * u - q).length()
+                }
+                Piece::Hermite(_) => nearest_on_piece(&piece, q),
+            };
+            best = best.min(d);
+        }
+        worst = worst.max(best);
+    }
+    Some(worst / length)
+}
+
+fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
+    let m = CUBIC_SAMPLES_PER_INTERVAL;
+    let dist = |u: f64| (piece.eval(u) - q).length();
+    let (mut k_best, mut d_best) = (0, f64::INFINITY);
+    for k in 0..=m {
+        let d = dist(k as f64 / m as f64);
+        if d < d_best {
+            (k_best, d_best) = (k, d);
+        }
+    }
+    let (mut a, mut b) = (
+        (k_best.saturating_sub(1)) as f64 / m as f64,
+        ((k_best + 1).min(m)) as f64 / m as f64,
+    );
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..60 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if dist(c) < dist(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    d_best.min(dist(0.5 * (a + b)))
+}
+
+/// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`
+/// normalized to [0, 1] (DESIGN.md `ease_err`). Sampled at every key and
+/// at [`CUBIC_SAMPLES_PER_INTERVAL`] points inside each interval (LINEAR
+/// too, because `E` is curved between keys). `None` where [`speed_stats`]
+/// is `None` or the length is 0.
+pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
+    let pieces = pieces(track)?;
+    let stats = speed_stats(track)?;
+    if stats.length <= 0.0 {
+        return None;
+    }
+    let t0 = track.times[0];
+    let mut travelled = 0.0;
+    let mut worst: f64 = 0.0;
+    for (i, &(piece, dt)) in pieces.iter().enumerate() {
+        let m = CUBIC_SAMPLES_PER_INTERVAL;
+        for k in 0..=m {
+            let u = k as f64 / m as f64;
+            let t = (track.times[i] + u * dt - t0) / stats.duration;
+            let s = (travelled + piece.length_to(u)) / stats.length;
+            worst = worst.max((s - ease(t)).abs());
+        }
+        travelled += piece.length_to(1.0);
+    }
+    Some(worst)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn linear(times: &[f64], pts: &[[f64; 3]]) -> Track {
+        Track {
+            times: times.to_vec(),
+            width: 3,
+            interpolation: Interpolation::Linear,
+            values: pts.iter().flatten().copied().collect(),
+        }
+    }
+
+    #[test]
+    fn uneven_linear_track_has_known_speed_dev() {
+        // 1 unit in 1 s, then 3 units in 1 s: mean 2, speeds 1 and 3.
+        let t = linear(
+            &[0.0, 1.0, 2.0],
+            &[[0.0; 3], [1.0, 0.0, 0.0], [4.0, 0.0, 0.0]],
+        );
+        let s = speed_stats(&t).unwrap();
+        assert!((s.length - 4.0).abs() < 1e-15);
+        assert!((s.mean_speed - 2.0).abs() < 1e-15);
+        assert!((s.speed_dev - 0.5).abs() < 1e-15);
+        assert!((s.cv - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cubic_straight_line_at_constant_speed() {
+        // tangents equal to the chord per second: constant speed 2 units/s
+        let v = [2.0, 0.0, 0.0];
+        let t = Track {
+            times: vec![0.0, 1.0, 3.0],
+            width: 3,
+            interpolation: Interpolation::CubicSpline,
+            values: [v, [0.0; 3], v, v, [2.0, 0.0, 0.0], v, v, [6.0, 0.0, 0.0], v]
+                .iter()
+                .flatten()
+                .copied()
+                .collect(),
+        };
+        let s = speed_stats(&t).unwrap();
+        assert!((s.length - 6.0).abs() < 1e-13);
+        assert!(s.speed_dev < 1e-13);
+        assert!(s.cv < 1e-6);
+        assert!(ease_err(&t, |x| x).unwrap() < 1e-13);
+    }
+
+    #[test]
+    fn keys_off_measures_distance_to_polyline() {
+        let t = linear(&[0.0, 1.0], &[[0.0; 3], [10.0, 0.0, 0.0]]);
+        let k = keys_off(&t, &[DVec3::new(5.0, 1.0, 0.0)]).unwrap();
+        assert!((k - 0.1).abs() < 1e-15);
+    }
+}
