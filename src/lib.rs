@@ -14,7 +14,9 @@
 pub mod arclen;
 pub mod curve;
 pub mod ease;
+pub mod emit;
 pub mod gltf_io;
 pub mod measure;
 pub mod retime;
+pub mod siblings;
 pub mod track;

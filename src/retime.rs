@@ -1,1 +1,326 @@
-//! (under construction)
+//! The time warp: output time τ (seconds) ↦ distance along the path and
+//! the original path time, built from an arc-length map and an ease.
+//!
+//! # The warp
+//!
+//! A channel keeps its first and last key times `t0`, `t1` (duration
+//! `T = t1 − t0`). With the ease `E` (normalized distance over normalized
+//! time, see [`crate::ease`]) and the path length `L`, the target distance
+//! travelled by output time τ is
+//!
+//! ```text
+//! σ(τ) = L · E((τ − t0) / T)                       (no holds)
+//! ```
+//!
+//! and the original path time there is `t = s⁻¹(σ)`, the inverse arc-length
+//! map ([`ArcLengthMap::time_at`]). This is the classic reparametrization by
+//! arc length with a distance-time function (Parent, *Computer Animation*,
+//! 3rd ed., §3.2.2–3.2.3).
+//!
+//! # Holds
+//!
+//! A hold is a stretch of the path of zero length between two key times
+//! (consecutive equal keys): the object stands still. With
+//! [`Holds::Keep`] each hold keeps its duration: output time runs on a
+//! *moving clock* `m` that stops during holds, the ease is applied over the
+//! moving time `T_m = T − Σ hold durations`, and a hold at distance `s_h`
+//! begins when the eased motion reaches `s_h`. During a hold the original
+//! time advances one second per second, so other channels of the node
+//! (a camera that pans while it stands) play as they did. With
+//! [`Holds::Drop`] path length alone decides and holds take no time.
+
+use crate::arclen::ArcLengthMap;
+use crate::curve::{CubicPath, Curve};
+use crate::ease::Ease;
+
+/// A segment shorter than this fraction of the whole path length counts as
+/// a hold (dimensionless; relative to the path length).
+pub const HOLD_REL_LENGTH: f64 = 1e-12;
+
+/// What zero-length stretches of the path do (`--holds`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Holds {
+    /// Keep their duration: the object stands still that long.
+    #[default]
+    Keep,
+    /// Take no time: path length alone decides.
+    Drop,
+}
+
+impl std::str::FromStr for Holds {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "keep" => Ok(Holds::Keep),
+            "drop" => Ok(Holds::Drop),
+            _ => Err(format!("unknown holds mode '{s}' (expected keep or drop)")),
+        }
+    }
+}
+
+/// One hold as placed on the output timeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// Distance along the path where the object stands, scene units.
+    pub distance: f64,
+    /// Original time at which the hold begins, seconds.
+    pub original_start: f64,
+    /// Duration of the hold, seconds (the same in input and output).
+    pub duration: f64,
+    /// Output time at which the hold begins, seconds.
+    pub start: f64,
+}
+
+/// Output time ↦ (distance, original time) for one channel; see the module
+/// docs for the definition.
+#[derive(Debug, Clone)]
+pub struct TimeWarp<'a> {
+    path: &'a CubicPath,
+    map: &'a ArcLengthMap,
+    ease: &'a Ease,
+    t0: f64,
+    t1: f64,
+    length: f64,
+    moving_time: f64,
+    holds: Vec<Hold>,
+}
+
+/// Why a warp could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WarpError {
+    /// The path has zero duration (a single key).
+    #[error("the path has a single key: nothing to re-time")]
+    SingleKey,
+    /// The path has zero length: it never moves.
+    #[error("the path has zero length: nothing to re-time")]
+    ZeroLength,
+}
+
+impl<'a> TimeWarp<'a> {
+    /// Builds the warp of `path` (measured by `map`) for `ease`.
+    pub fn new(
+        path: &'a CubicPath,
+        map: &'a ArcLengthMap,
+        ease: &'a Ease,
+        holds: Holds,
+    ) -> Result<Self, WarpError> {
+        if path.is_point() {
+            return Err(WarpError::SingleKey);
+        }
+        let (t0, t1) = path.domain();
+        let length = map.total();
+        if length <= 0.0 || !length.is_finite() {
+            return Err(WarpError::ZeroLength);
+        }
+        let mut warp = TimeWarp {
+            path,
+            map,
+            ease,
+            t0,
+            t1,
+            length,
+            moving_time: t1 - t0,
+            holds: Vec::new(),
+        };
+        if holds == Holds::Keep {
+            warp.place_holds();
+        }
+        Ok(warp)
+    }
+
+    /// Finds the zero-length stretches and places them on the output clock.
+    fn place_holds(&mut self) {
+        let knots = self.path.knots();
+        // (distance, original start, duration), merged when adjacent
+        let mut found: Vec<(f64, f64, f64)> = Vec::new();
+        let mut s = 0.0;
+        let mut previous_was_hold = false;
+        for i in 0..knots.len() - 1 {
+            let seg = self.map.length_between(knots[i], knots[i + 1]);
+            let is_hold = seg <= HOLD_REL_LENGTH * self.length;
+            if is_hold {
+                let d = knots[i + 1] - knots[i];
+                match found.last_mut() {
+                    Some(last) if previous_was_hold => last.2 += d,
+                    _ => found.push((s, knots[i], d)),
+                }
+            }
+            previous_was_hold = is_hold;
+            s += seg;
+        }
+        let hold_time: f64 = found.iter().map(|h| h.2).sum();
+        self.moving_time = (self.t1 - self.t0) - hold_time;
+        if self.moving_time <= 0.0 {
+            // cannot happen for a path of positive length, but never divide by 0
+            self.holds.clear();
+            self.moving_time = self.t1 - self.t0;
+            return;
+        }
+        let mut before = 0.0;
+        for (distance, original_start, duration) in found {
+            let m = self.moving_clock_at(distance);
+            self.holds.push(Hold {
+                distance,
+                original_start,
+                duration,
+                start: self.t0 + m + before,
+            });
+            before += duration;
+        }
+    }
+
+    /// The smallest moving-clock time (seconds from t0) at which the eased
+    /// distance reaches `distance`; bisection to 1e-15 of the duration.
+    fn moving_clock_at(&self, distance: f64) -> f64 {
+        let target = (distance / self.length).clamp(0.0, 1.0);
+        if target <= 0.0 {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if self.ease.distance(mid) >= target {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi * self.moving_time
+    }
+
+    /// First and last output (and original) time, seconds.
+    pub fn domain(&self) -> (f64, f64) {
+        (self.t0, self.t1)
+    }
+
+    /// Path length, scene units.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The holds as placed on the output timeline (empty with `Holds::Drop`).
+    pub fn holds(&self) -> &[Hold] {
+        &self.holds
+    }
+
+    /// The moving clock at output time `tau` (seconds since t0), or the
+    /// hold that `tau` falls in.
+    fn clock(&self, tau: f64) -> Result<f64, &Hold> {
+        let tau = tau.clamp(self.t0, self.t1);
+        let mut held = 0.0;
+        for h in &self.holds {
+            if tau < h.start {
+                break;
+            }
+            if tau <= h.start + h.duration {
+                return Err(h);
+            }
+            held += h.duration;
+        }
+        Ok((tau - self.t0 - held).clamp(0.0, self.moving_time))
+    }
+
+    /// Target distance along the path at output time `tau`, scene units.
+    pub fn distance(&self, tau: f64) -> f64 {
+        match self.clock(tau) {
+            Ok(m) => self.length * self.ease.distance(m / self.moving_time),
+            Err(h) => h.distance,
+        }
+    }
+
+    /// Target speed dσ/dτ at output time `tau`, scene units per second
+    /// (0 inside a hold).
+    pub fn speed(&self, tau: f64) -> f64 {
+        match self.clock(tau) {
+            Ok(m) => self.length * self.ease.speed(m / self.moving_time) / self.moving_time,
+            Err(_) => 0.0,
+        }
+    }
+
+    /// Original time (path time) at output time `tau`, seconds. Inside a
+    /// hold it advances one second per second from the hold's original
+    /// start.
+    pub fn original_time(&self, tau: f64) -> f64 {
+        match self.clock(tau) {
+            Err(h) => h.original_start + (tau - h.start).clamp(0.0, h.duration),
+            Ok(m) => {
+                if m <= 0.0 {
+                    return self.t0;
+                }
+                if m >= self.moving_time {
+                    return self.t1;
+                }
+                self.map
+                    .time_at(self.length * self.ease.distance(m / self.moving_time))
+            }
+        }
+    }
+
+    /// Output time at which original time `t` is reached (the inverse warp),
+    /// seconds: the smallest τ with `original_time(τ) ≥ t`, by bisection to
+    /// 1e-12 s.
+    pub fn output_time(&self, t: f64) -> f64 {
+        if t <= self.t0 {
+            return t;
+        }
+        if t >= self.t1 {
+            return t;
+        }
+        let (mut lo, mut hi) = (self.t0, self.t1);
+        while hi - lo > 1e-12 * (1.0 + hi.abs()) {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.original_time(mid) >= t {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+
+    /// Output times at which holds begin and end: emitted keys must fall
+    /// there so the object stands exactly still for the hold.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        self.holds
+            .iter()
+            .flat_map(|h| [h.start, h.start + h.duration])
+            .filter(|&t| t > self.t0 && t < self.t1)
+            .collect()
+    }
+}
+
+/// The keys' own normalized distance-time profile `(t_i, s_i)` for the
+/// `smooth-keys` ease: `s_i` is the arc length at key `i` over the whole
+/// length; `t_i` is the key's time on the moving clock over the moving time
+/// (with [`Holds::Keep`] hold durations are taken out, so that every key is
+/// still reached at its original time once the holds are put back), or
+/// over the whole duration with [`Holds::Drop`]. Keys that coincide after
+/// this (both ends of a hold) appear once. Empty for a path of zero length.
+pub fn moving_clock_keys(path: &CubicPath, map: &ArcLengthMap, holds: Holds) -> Vec<(f64, f64)> {
+    let knots = path.knots();
+    let length = map.total();
+    if path.is_point() || length <= 0.0 {
+        return Vec::new();
+    }
+    let mut clock = vec![0.0];
+    let mut dist = vec![0.0];
+    for i in 0..knots.len() - 1 {
+        let seg = map.length_between(knots[i], knots[i + 1]);
+        let held = holds == Holds::Keep && seg <= HOLD_REL_LENGTH * length;
+        let dt = if held { 0.0 } else { knots[i + 1] - knots[i] };
+        clock.push(clock[i] + dt);
+        dist.push(dist[i] + seg);
+    }
+    let total = *clock.last().expect("knots");
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(clock.len());
+    for (c, s) in clock.into_iter().zip(dist) {
+        let p = (c / total, (s / length).min(1.0));
+        if out.last() != Some(&p) {
+            out.push(p);
+        }
+    }
+    out
+}

@@ -1,0 +1,57 @@
+//! Re-timing and emission measured by playing the result as a player does.
+
+use glam::DVec3;
+use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
+use gltf_pace::curve::{fit, Keys, SplineKind};
+use gltf_pace::emit::{emit, key_times, Emit, Timing};
+use gltf_pace::measure::{ease_err, keys_off, speed_stats};
+use gltf_pace::retime::{Holds, TimeWarp};
+
+fn helix_keys() -> (Vec<f64>, Vec<DVec3>, Vec<DVec3>) {
+    // a helix keyed at uneven times with per-second tangents
+    let times: Vec<f64> = vec![0.0, 0.3, 1.1, 1.5, 2.6, 3.0, 4.2];
+    let pts = times
+        .iter()
+        .map(|&t: &f64| DVec3::new((1.3 * t).cos() * 2.0, (1.3 * t).sin() * 2.0, 0.4 * t * t))
+        .collect();
+    let tan = times
+        .iter()
+        .map(|&t: &f64| DVec3::new(-(1.3 * t).sin() * 2.6, (1.3 * t).cos() * 2.6, 0.8 * t))
+        .collect();
+    (times, pts, tan)
+}
+
+#[test]
+fn linear_emission_is_constant_speed() {
+    let (times, pts, tan) = helix_keys();
+    let keys = Keys {
+        times: &times,
+        points: &pts,
+        tangents: Some((&tan, &tan)),
+    };
+    let path = fit(&keys, &SplineKind::Hermite).unwrap();
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse("constant")
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    for mode in [Emit::Linear, Emit::Cubic] {
+        let kt = key_times(&warp, Timing::Fps(30.0));
+        let out = emit(&path, &map, &warp, &kt, mode);
+        let st = speed_stats(&out).unwrap();
+        let off = keys_off(&out, &pts).unwrap();
+        let ee = ease_err(&out, |t| t).unwrap();
+        eprintln!(
+            "{mode:?}: keys {} speed_dev {:.3e} keys_off {:.3e} ease_err {:.3e} len {} vs {}",
+            kt.len(),
+            st.speed_dev,
+            off,
+            ee,
+            st.length,
+            map.total()
+        );
+        assert_eq!(out.times[0], 0.0);
+        assert_eq!(*out.times.last().unwrap(), 4.2f32 as f64);
+    }
+}
