@@ -4,20 +4,346 @@
 //! The one public entry point is [`fit`]: key times, key points and
 //! (optionally) per-second tangents in, a [`CubicPath`] out. This module
 //! never sees glTF types.
+//!
+//! # Conventions shared by every family
+//!
+//! - **Knots** are the key times in seconds; segment `i` spans
+//!   `[t_i, t_{i+1}]` and its local parameter `u` runs linearly in time.
+//! - **Velocities are per second.** A family that builds tangents computes
+//!   them per second and multiplies by the segment's duration `h_i` when it
+//!   builds the segment, so uneven key spacing is respected.
+//! - **Ends.** Families that need a neighbour beyond the first (last) key use
+//!   a phantom key mirrored through it, `p₋₁ = 2p₀ − p₁` at
+//!   `t₋₁ = 2t₀ − t₁`, unless their docs say otherwise.
+//! - **Holds.** Two consecutive equal keys are a hold: that segment is
+//!   constant (all coefficients but `c0` exactly zero). The keys are split at
+//!   every hold and each moving stretch between holds is fitted on its own,
+//!   with the family's end conditions at the hold, so no family overshoots
+//!   into a hold and no division by a zero chord occurs. At a hold boundary
+//!   every family is therefore C0 only (the velocity drops to zero).
+//!   [`SplineKind::Hermite`] with tangents given is the exception: it is
+//!   exactly the curve a glTF player plays, so a hold there is still only if
+//!   its tangents are zero (which is how CUBICSPLINE encodes a hold).
+//! - **Two keys** give one straight segment (for [`SplineKind::Hermite`]
+//!   with given tangents: the segment those tangents define); **one key**
+//!   gives [`CubicPath::point`].
 
+mod bezier;
+mod blended_parabolas;
+mod bspline;
+mod cardinal;
+mod catmull_rom;
 mod cubic;
+mod four_point;
+mod hermite;
+mod kochanek_bartels;
+mod linear;
+mod natural;
+mod poly;
 
 pub use cubic::{CubicPath, CubicSegment, Curve, PathError};
+pub use kochanek_bartels::{Tcb, TcbParams};
 
 use glam::DVec3;
 
 /// Which spline family to fit through (or, for `BSpline`, near) the keys.
+///
+/// Each variant's docs have the same sections: interpolation, tangents,
+/// continuity (at knots that are not hold boundaries, see the module docs),
+/// parametrization and reference. "In time" means with respect to the key
+/// times in seconds, which is what a player sees.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SplineKind {
     /// The polyline a player plays for LINEAR keys.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: none; each segment is `P(u) = p_i + u (p_{i+1} − p_i)`.
+    /// - Continuity: C0.
+    /// - Parametrization: linear in time within each key interval.
+    /// - Reference: glTF 2.0 specification, Appendix C "Linear".
     Linear,
-    /// Cubic Hermite with the keys' own tangents (glTF CUBICSPLINE).
+    /// Cubic Hermite: the keys' own tangents (glTF CUBICSPLINE), or
+    /// estimated ones when the keys have none.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: given tangents are per second (glTF in/out tangents) and
+    ///   are scaled by the key interval: segment `i` is the Hermite cubic
+    ///   with `m₀ = h_i · out_i`, `m₁ = h_i · in_{i+1}`. Without tangents they
+    ///   are estimated as Catmull–Rom central differences per second,
+    ///   `v_i = (p_{i+1} − p_{i−1}) / (t_{i+1} − t_{i−1})`, one-sided
+    ///   `(p₁ − p₀)/h₀` at the ends (identical to [`SplineKind::CatmullRom`]).
+    /// - Continuity: C1 in time where a key's in- and out-tangent agree
+    ///   (always for estimated tangents), else C0.
+    /// - Parametrization: linear in time within each key interval.
+    /// - Reference: glTF 2.0 specification, Appendix C "Cubic Spline".
     Hermite,
+    /// Uniform Catmull–Rom spline, with Kochanek–Bartels' timing adjustment
+    /// for uneven key times.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: per second `v_i = (p_{i+1} − p_{i−1}) / (t_{i+1} − t_{i−1})`;
+    ///   for evenly spaced keys this is the classic `(p_{i+1} − p_{i−1})/2`
+    ///   per unit parameter. Mirrored phantom keys at the ends.
+    /// - Continuity: C1 in time.
+    /// - Parametrization: knots at the key times (uniform for even keys).
+    /// - Reference: Catmull & Rom, "A class of local interpolating splines",
+    ///   1974; Kochanek & Bartels, SIGGRAPH 1984, §3 (adjustment for
+    ///   uneven key spacing).
+    CatmullRom,
+    /// Centripetal Catmull–Rom (α = 0.5): no cusps or self-intersections
+    /// within a segment.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: Barry–Goldman curve with knot spacing
+    ///   `d_i = |p_{i+1} − p_i|^α`, in Yuksel's equivalent tangent form
+    ///   `m_i = (p_i − p_{i−1})/d_{i−1} − (p_{i+1} − p_{i−1})/(d_{i−1} + d_i) +
+    ///   (p_{i+1} − p_i)/d_i` (per unit of the chord parameter), times `d_i`
+    ///   for segment `i`. Mirrored phantom keys at the ends (the end tangent
+    ///   is the end chord).
+    /// - Continuity: C1 in the chord parameter, G1 (continuous direction) in
+    ///   time.
+    /// - Parametrization: each segment's chord-parameter interval is mapped
+    ///   linearly onto its key interval in seconds.
+    /// - Reference: Barry & Goldman, SIGGRAPH 1988; Yuksel, Schaefer &
+    ///   Keyser, "Parameterization and applications of Catmull–Rom curves",
+    ///   Computer-Aided Design 43(7), 2011.
+    Centripetal,
+    /// Chordal Catmull–Rom (α = 1): as [`SplineKind::Centripetal`] with knot
+    /// spacing equal to the chord length.
+    ///
+    /// - Continuity: C1 in the chord parameter, G1 in time.
+    /// - Reference: as for `Centripetal`.
+    Chordal,
+    /// Cardinal spline: Catmull–Rom tangents scaled by `1 − tension`.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: `v_i = (1 − T)(p_{i+1} − p_{i−1}) / (t_{i+1} − t_{i−1})` per
+    ///   second; `T = 0` is [`SplineKind::CatmullRom`], `T = 1` gives zero
+    ///   tangents. `T` must be finite and in `[−1, 1]`.
+    /// - Continuity: C1 in time.
+    /// - Parametrization: knots at the key times.
+    /// - Reference: Foley, van Dam, Feiner & Hughes, "Computer Graphics:
+    ///   Principles and Practice", 2nd ed., §11.2.
+    Cardinal {
+        /// Tension `T` in `[−1, 1]`: 0 is Catmull–Rom, 1 is zero tangents.
+        tension: f64,
+    },
+    /// Kochanek–Bartels (TCB) spline: tension, continuity and bias, global or
+    /// per key. See [`TcbParams`] for the formulas.
+    ///
+    /// - Interpolation: through every key.
+    /// - Continuity: C1 in time when every continuity parameter is 0, else C0
+    ///   (in- and out-tangents differ on purpose).
+    /// - Parametrization: knots at the key times.
+    /// - Reference: Kochanek & Bartels, "Interpolating splines with local
+    ///   tension, continuity, and bias control", SIGGRAPH 1984.
+    Tcb(TcbParams),
+    /// Four-point interpolation: segment `i` is the middle piece of the
+    /// cubic through the four keys `i−1 … i+2` at their times.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: none; each segment is the Lagrange cubic (Newton divided
+    ///   differences) of its four keys. The first and last segments use the
+    ///   nearest four keys of their stretch; a stretch of three keys uses
+    ///   the parabola through them.
+    /// - Continuity: C0 (neighbouring cubics differ in slope at a knot).
+    /// - Parametrization: the key times.
+    /// - Reference: Burden & Faires, "Numerical Analysis", §3.1–3.2
+    ///   (Lagrange and Newton interpolating polynomials).
+    FourPoint,
+    /// Parabolic blending (Overhauser): on each segment, the linear-in-time
+    /// blend of the parabola through keys `i−1, i, i+1` and the parabola
+    /// through keys `i, i+1, i+2`.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: implied; at key `i` the velocity is the derivative of the
+    ///   parabola through its two neighbours (the Bessel three-point
+    ///   derivative). The end segments are the single parabola through the
+    ///   first (last) three keys.
+    /// - Continuity: C1 in time.
+    /// - Parametrization: the key times (parabolas and blend weight both in
+    ///   seconds).
+    /// - Reference: Overhauser, "Analytic definition of curves and surfaces
+    ///   by parabolic blending", Ford Motor Co. report, 1968; Brewer &
+    ///   Anderson, SIGGRAPH 1977; Rogers & Adams, "Mathematical Elements for
+    ///   Computer Graphics", 2nd ed., §5.5.
+    BlendedParabolas,
+    /// Interpolating piecewise cubic Bézier; inner control points from the
+    /// neighbours with arm lengths proportional to the adjacent chords.
+    ///
+    /// - Interpolation: through every key (Bernstein form, `b₀ = p_i`,
+    ///   `b₃ = p_{i+1}`).
+    /// - Tangents: at key `i` along `p_{i+1} − p_{i−1}`, with
+    ///   `b₁ = p_i + L_i/(3(L_{i−1} + L_i)) · (p_{i+1} − p_{i−1})` and
+    ///   `b₂ = p_{i+1} − L_i/(3(L_i + L_{i+1})) · (p_{i+2} − p_i)`, `L` the chord
+    ///   lengths (FMILL tangents with chord-length spacing). Mirrored
+    ///   phantom keys at the ends, so the end arm lies on the end chord.
+    /// - Continuity: G1 in time (collinear arms; the speed jumps where
+    ///   chord and time spacing disagree).
+    /// - Parametrization: Bernstein parameter linear in time per segment.
+    /// - Reference: Farin, "Curves and Surfaces for CAGD", 5th ed., 2002,
+    ///   C1 piecewise cubic interpolation (FMILL tangents).
+    Bezier,
+    /// Uniform cubic B-spline with the keys as control points
+    /// (approximating).
+    ///
+    /// - Interpolation: only the first and last key of each stretch; the
+    ///   curve stays in the convex hull of the keys.
+    /// - Control points: the keys with a mirrored phantom at each end,
+    ///   `[2p₀ − p₁, p₀, …, p_{n−1}, 2p_{n−1} − p_{n−2}]`, which makes the
+    ///   curve start at `p₀` and end at `p_{n−1}` and keeps every point a
+    ///   convex combination of real keys.
+    /// - Time mapping: `n` keys give `n − 1` B-spline segments; segment `i`
+    ///   (controls `p_{i−1} … p_{i+2}`) is mapped linearly onto
+    ///   `[t_i, t_{i+1}]`, so the domain is exactly `[t₀, t_{n−1}]`.
+    /// - Continuity: C2 in the uniform B-spline parameter; in time C2 for
+    ///   evenly spaced keys, else G2 (direction and curvature continuous).
+    /// - Reference: de Boor, "A Practical Guide to Splines", 1978; Rogers &
+    ///   Adams, "Mathematical Elements for Computer Graphics", 2nd ed., §5.9.
+    BSpline,
+    /// Natural cubic spline: the C2 interpolant with zero second derivative
+    /// at both ends, solved by the Thomas algorithm.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: from the second derivatives `M_i` (per second²) solving
+    ///   `h_{i−1} M_{i−1} + 2(h_{i−1} + h_i) M_i + h_i M_{i+1}
+    ///   = 6 (δ_i − δ_{i−1})`, `δ_i = (p_{i+1} − p_i)/h_i`, `M₀ = M_{n−1} = 0`.
+    /// - Continuity: C2 in time.
+    /// - Parametrization: the key times.
+    /// - Reference: Burden & Faires, "Numerical Analysis", §3.5, Algorithm
+    ///   3.4; Conte & de Boor, "Elementary Numerical Analysis", §2.4
+    ///   (tridiagonal solve).
+    Natural,
+}
+
+/// The spline names the command line accepts (`--spline KIND`), in the order
+/// of the design's CLI contract (`auto` is resolved by the caller).
+pub const CLI_NAMES: [&str; 12] = [
+    "linear",
+    "hermite",
+    "catmull-rom",
+    "centripetal",
+    "chordal",
+    "cardinal",
+    "tcb",
+    "four-point",
+    "blended-parabolas",
+    "bezier",
+    "bspline",
+    "natural",
+];
+
+/// Why a spline name and its parameters from the command line were refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KindError {
+    /// The name is none of [`CLI_NAMES`].
+    #[error("unknown spline '{0}' (expected one of: {names})", names = CLI_NAMES.join(", "))]
+    Unknown(String),
+    /// A tension, continuity or bias is NaN, infinite or outside `[−1, 1]`.
+    #[error("{name} must be a finite number in [-1, 1], got {value}")]
+    Parameter {
+        /// `"tension"`, `"continuity"` or `"bias"`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A non-zero parameter was given for a family that does not use it
+    /// (tension is used by cardinal and tcb; continuity and bias by tcb).
+    #[error("--{name} {value} has no effect on spline '{kind}'")]
+    Unused {
+        /// The parameter's name.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The family's CLI name.
+        kind: &'static str,
+    },
+}
+
+/// Checks a tension, continuity or bias: finite and in `[−1, 1]`.
+fn check_param(name: &'static str, value: f64) -> Result<f64, KindError> {
+    if value.is_finite() && (-1.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(KindError::Parameter { name, value })
+    }
+}
+
+impl SplineKind {
+    /// The family for a `--spline` name with the `--tension`, `--continuity`
+    /// and `--bias` values (0 when not given). Names are exactly
+    /// [`CLI_NAMES`]; parameters must be finite, in `[−1, 1]`, and zero for
+    /// families that do not use them.
+    pub fn from_cli(
+        name: &str,
+        tension: f64,
+        continuity: f64,
+        bias: f64,
+    ) -> Result<SplineKind, KindError> {
+        let tension = check_param("tension", tension)?;
+        let continuity = check_param("continuity", continuity)?;
+        let bias = check_param("bias", bias)?;
+        let kind = match name {
+            "linear" => SplineKind::Linear,
+            "hermite" => SplineKind::Hermite,
+            "catmull-rom" => SplineKind::CatmullRom,
+            "centripetal" => SplineKind::Centripetal,
+            "chordal" => SplineKind::Chordal,
+            "cardinal" => SplineKind::Cardinal { tension },
+            "tcb" => SplineKind::Tcb(TcbParams::global(Tcb {
+                tension,
+                continuity,
+                bias,
+            })),
+            "four-point" => SplineKind::FourPoint,
+            "blended-parabolas" => SplineKind::BlendedParabolas,
+            "bezier" => SplineKind::Bezier,
+            "bspline" => SplineKind::BSpline,
+            "natural" => SplineKind::Natural,
+            other => return Err(KindError::Unknown(other.to_string())),
+        };
+        let kind_name = kind.cli_name();
+        let uses_tension = matches!(kind, SplineKind::Cardinal { .. } | SplineKind::Tcb(_));
+        let uses_cb = matches!(kind, SplineKind::Tcb(_));
+        for (pname, value, used) in [
+            ("tension", tension, uses_tension),
+            ("continuity", continuity, uses_cb),
+            ("bias", bias, uses_cb),
+        ] {
+            if !used && value != 0.0 {
+                return Err(KindError::Unused {
+                    name: pname,
+                    value,
+                    kind: kind_name,
+                });
+            }
+        }
+        Ok(kind)
+    }
+
+    /// The family's `--spline` name (one of [`CLI_NAMES`]).
+    pub fn cli_name(&self) -> &'static str {
+        match self {
+            SplineKind::Linear => "linear",
+            SplineKind::Hermite => "hermite",
+            SplineKind::CatmullRom => "catmull-rom",
+            SplineKind::Centripetal => "centripetal",
+            SplineKind::Chordal => "chordal",
+            SplineKind::Cardinal { .. } => "cardinal",
+            SplineKind::Tcb(_) => "tcb",
+            SplineKind::FourPoint => "four-point",
+            SplineKind::BlendedParabolas => "blended-parabolas",
+            SplineKind::Bezier => "bezier",
+            SplineKind::BSpline => "bspline",
+            SplineKind::Natural => "natural",
+        }
+    }
+
+    /// True when the path passes through every key (every family except
+    /// [`SplineKind::BSpline`]).
+    pub fn is_interpolating(&self) -> bool {
+        !matches!(self, SplineKind::BSpline)
+    }
 }
 
 /// Keys to fit: times in seconds, points, and optional per-second tangents.
@@ -45,18 +371,67 @@ pub enum FitError {
         /// Number of points or tangents.
         points: usize,
     },
-    /// A time or a point is NaN or infinite, or times do not increase.
+    /// A time is NaN or infinite, or times do not strictly increase.
     #[error(transparent)]
     Path(#[from] PathError),
-    /// A key value is NaN or infinite.
+    /// A key value or tangent is NaN or infinite.
     #[error("key {0} is not finite")]
     NonFinite(usize),
-    /// The family needs tangents the keys do not have.
-    #[error("{0} needs tangents, and the keys have none")]
-    NeedsTangents(&'static str),
+    /// A tension, continuity or bias is NaN, infinite or outside `[−1, 1]`.
+    #[error("{name} must be a finite number in [-1, 1], got {value}")]
+    Parameter {
+        /// `"tension"`, `"continuity"` or `"bias"`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// Per-key TCB parameters were given, but not one per key.
+    #[error("{params} per-key TCB parameters for {keys} keys")]
+    PerKeyCount {
+        /// Number of keys.
+        keys: usize,
+        /// Number of per-key parameter sets.
+        params: usize,
+    },
+    /// The fitted path has a NaN or infinite coefficient (keys so far apart
+    /// or so close in time that the arithmetic overflows).
+    #[error("segment {0} overflowed while fitting (keys too large or too close in time)")]
+    Overflow(usize),
 }
 
-/// Fits a path of the given family through the keys.
+/// Splits key indices `0..n` into maximal moving stretches: ranges of keys
+/// with no two consecutive equal points. A hold (`p_i == p_{i+1}`) ends one
+/// stretch at `i` and starts the next at `i + 1`.
+fn stretches(points: &[DVec3]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 0..points.len().saturating_sub(1) {
+        if is_hold(points[i], points[i + 1]) {
+            out.push(start..i + 1);
+            start = i + 1;
+        }
+    }
+    out.push(start..points.len());
+    out
+}
+
+/// True when two consecutive keys are a hold: equal, or so close that their
+/// distance underflows to zero (the families would divide by it).
+fn is_hold(a: DVec3, b: DVec3) -> bool {
+    a == b || (b - a).length() == 0.0
+}
+
+/// Checks the keys and fits a path of the given family through them (for
+/// [`SplineKind::BSpline`], near them). See the module docs for the
+/// conventions shared by every family and [`SplineKind`] for each family's
+/// formula.
+///
+/// Errors: [`FitError::Empty`] for no keys, [`FitError::Mismatch`] when
+/// points or tangents are not one per time, [`FitError::Path`] when times are
+/// not finite and strictly increasing, [`FitError::NonFinite`] for a NaN or
+/// infinite point or tangent, [`FitError::Parameter`] /
+/// [`FitError::PerKeyCount`] for bad cardinal/TCB parameters, and
+/// [`FitError::Overflow`] if the arithmetic overflows.
 pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
     let n = keys.times.len();
     if n == 0 {
@@ -68,32 +443,211 @@ pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
             points: keys.points.len(),
         });
     }
+    for (i, &t) in keys.times.iter().enumerate() {
+        if !t.is_finite() || (i > 0 && t <= keys.times[i - 1]) {
+            return Err(PathError::Knot { index: i, value: t }.into());
+        }
+    }
     if let Some(i) = keys.points.iter().position(|p| !p.is_finite()) {
         return Err(FitError::NonFinite(i));
+    }
+    let given = match (kind, keys.tangents) {
+        (SplineKind::Hermite, Some((ins, outs))) => {
+            for len in [ins.len(), outs.len()] {
+                if len != n {
+                    return Err(FitError::Mismatch {
+                        times: n,
+                        points: len,
+                    });
+                }
+            }
+            let bad = (0..n).find(|&i| !ins[i].is_finite() || !outs[i].is_finite());
+            if let Some(i) = bad {
+                return Err(FitError::NonFinite(i));
+            }
+            Some((ins, outs))
+        }
+        _ => None,
+    };
+    match kind {
+        SplineKind::Cardinal { tension } => {
+            check_fit_param("tension", *tension)?;
+        }
+        SplineKind::Tcb(params) => params.check(n)?,
+        _ => {}
     }
     if n == 1 {
         return Ok(CubicPath::point(keys.points[0], keys.times[0]));
     }
-    let segments: Vec<CubicSegment> = match kind {
-        SplineKind::Linear => keys
-            .points
-            .windows(2)
-            .map(|w| CubicSegment::line(w[0], w[1]))
-            .collect(),
-        SplineKind::Hermite => {
-            let (ins, outs) = keys.tangents.ok_or(FitError::NeedsTangents("hermite"))?;
-            (0..n - 1)
-                .map(|i| {
-                    let h = keys.times[i + 1] - keys.times[i];
-                    CubicSegment::hermite(
-                        keys.points[i],
-                        outs[i] * h,
-                        keys.points[i + 1],
-                        ins[i + 1] * h,
-                    )
-                })
-                .collect()
+
+    let segments = match given {
+        Some((ins, outs)) => hermite::given(keys.times, keys.points, ins, outs),
+        None => {
+            let mut segments = Vec::with_capacity(n - 1);
+            for range in stretches(keys.points) {
+                if range.start > 0 {
+                    // the hold that ended the previous stretch
+                    let p = keys.points[range.start - 1];
+                    segments.push(CubicSegment::line(p, keys.points[range.start]));
+                }
+                let times = &keys.times[range.clone()];
+                let points = &keys.points[range.clone()];
+                if points.len() >= 2 {
+                    segments.extend(fit_stretch(times, points, range.start, kind));
+                }
+            }
+            segments
         }
     };
+    if let Some(i) = segments
+        .iter()
+        .position(|s| s.coeffs.iter().any(|c| !c.is_finite()))
+    {
+        return Err(FitError::Overflow(i));
+    }
     Ok(CubicPath::new(keys.times.to_vec(), segments)?)
+}
+
+/// [`check_param`] for [`fit`]'s error type.
+fn check_fit_param(name: &'static str, value: f64) -> Result<(), FitError> {
+    check_param(name, value)
+        .map(|_| ())
+        .map_err(|_| FitError::Parameter { name, value })
+}
+
+/// Fits one moving stretch (at least two keys, no holds) whose first key has
+/// index `first` in the whole track. Returns `points.len() − 1` segments.
+fn fit_stretch(
+    times: &[f64],
+    points: &[DVec3],
+    first: usize,
+    kind: &SplineKind,
+) -> Vec<CubicSegment> {
+    if points.len() == 2 {
+        return vec![CubicSegment::line(points[0], points[1])];
+    }
+    match kind {
+        SplineKind::Linear => linear::segments(points),
+        SplineKind::Hermite | SplineKind::CatmullRom => catmull_rom::uniform(times, points),
+        SplineKind::Centripetal => catmull_rom::barry_goldman(points, 0.5),
+        SplineKind::Chordal => catmull_rom::barry_goldman(points, 1.0),
+        SplineKind::Cardinal { tension } => cardinal::segments(times, points, *tension),
+        SplineKind::Tcb(params) => kochanek_bartels::segments(times, points, params, first),
+        SplineKind::FourPoint => four_point::segments(times, points),
+        SplineKind::BlendedParabolas => blended_parabolas::segments(times, points),
+        SplineKind::Bezier => bezier::segments(points),
+        SplineKind::BSpline => bspline::segments(points),
+        SplineKind::Natural => natural::segments(times, points),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cli_names_round_trip() {
+        for name in CLI_NAMES {
+            let kind = SplineKind::from_cli(name, 0.0, 0.0, 0.0).unwrap();
+            assert_eq!(kind.cli_name(), name);
+            assert_eq!(kind.is_interpolating(), name != "bspline");
+        }
+        assert_eq!(
+            SplineKind::from_cli("auto", 0.0, 0.0, 0.0),
+            Err(KindError::Unknown("auto".into()))
+        );
+        assert!(matches!(
+            SplineKind::from_cli("cardinal", f64::NAN, 0.0, 0.0),
+            Err(KindError::Parameter {
+                name: "tension",
+                ..
+            })
+        ));
+        assert!(matches!(
+            SplineKind::from_cli("tcb", 0.0, 1.5, 0.0),
+            Err(KindError::Parameter {
+                name: "continuity",
+                ..
+            })
+        ));
+        assert!(matches!(
+            SplineKind::from_cli("natural", 0.5, 0.0, 0.0),
+            Err(KindError::Unused {
+                name: "tension",
+                ..
+            })
+        ));
+        assert!(matches!(
+            SplineKind::from_cli("cardinal", 0.5, 0.0, 0.2),
+            Err(KindError::Unused { name: "bias", .. })
+        ));
+        assert_eq!(
+            SplineKind::from_cli("cardinal", 0.5, 0.0, 0.0),
+            Ok(SplineKind::Cardinal { tension: 0.5 })
+        );
+    }
+
+    #[test]
+    fn stretches_split_at_holds() {
+        let a = DVec3::X;
+        let b = DVec3::Y;
+        assert_eq!(stretches(&[a, b, b, a]), vec![0..2, 2..4]);
+        assert_eq!(stretches(&[a, a, a]), vec![0..1, 1..2, 2..3]);
+        assert_eq!(stretches(&[a, b]), vec![0..2]);
+    }
+
+    #[test]
+    fn bad_input_gives_typed_errors() {
+        let p = [DVec3::ZERO, DVec3::X];
+        let keys = |times: &'static [f64]| Keys {
+            times,
+            points: &p,
+            tangents: None,
+        };
+        let k = SplineKind::Natural;
+        assert_eq!(fit(&keys(&[]), &k), Err(FitError::Empty));
+        assert!(matches!(
+            fit(&keys(&[0.0]), &k),
+            Err(FitError::Mismatch { .. })
+        ));
+        assert!(matches!(
+            fit(&keys(&[1.0, 1.0]), &k),
+            Err(FitError::Path(PathError::Knot { index: 1, .. }))
+        ));
+        assert!(matches!(
+            fit(&keys(&[0.0, f64::NAN]), &k),
+            Err(FitError::Path(_))
+        ));
+        let bad = [DVec3::ZERO, DVec3::new(f64::NAN, 0.0, 0.0)];
+        let keys_nan = Keys {
+            times: &[0.0, 1.0],
+            points: &bad,
+            tangents: None,
+        };
+        assert_eq!(fit(&keys_nan, &k), Err(FitError::NonFinite(1)));
+        let t = [DVec3::ZERO];
+        let keys_t = Keys {
+            times: &[0.0, 1.0],
+            points: &p,
+            tangents: Some((&t, &t)),
+        };
+        assert!(matches!(
+            fit(&keys_t, &SplineKind::Hermite),
+            Err(FitError::Mismatch { .. })
+        ));
+        assert!(matches!(
+            fit(&keys(&[0.0, 1.0]), &SplineKind::Cardinal { tension: 2.0 }),
+            Err(FitError::Parameter { .. })
+        ));
+        let huge = [DVec3::splat(-1e308), DVec3::splat(1e308)];
+        let keys_huge = Keys {
+            times: &[0.0, 1e-300],
+            points: &huge,
+            tangents: None,
+        };
+        assert!(matches!(
+            fit(&keys_huge, &SplineKind::CatmullRom),
+            Err(FitError::Overflow(0))
+        ));
+    }
 }
