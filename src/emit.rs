@@ -19,15 +19,14 @@
 //! on curved paths). Instead the keys `Q_k` are placed on the curve so that
 //! consecutive *chords* are proportional to the target distance covered in
 //! each interval: `|Q_{k+1} − Q_k| = ρ · (σ(τ_{k+1}) − σ(τ_k))`. The ratio
-//! `ρ` (polyline length over arc length, just below 1) is found by
-//! shooting: march the chords from the stretch's start point, each found as
-//! the first intersection of the curve with a sphere of that radius
-//! (safeguarded Newton in path time), and adjust `ρ` by the Illinois
-//! variant of regula falsi until the last key lands on the stretch's end
-//! point to [`SHOOT_REL_TOL`]. Each stretch between holds is shot on its
-//! own, so holds are met exactly. Positions are rounded to f32 as they are
-//! placed and the next chord is measured from the rounded point, so
-//! rounding errors do not accumulate.
+//! `ρ` (polyline length over arc length, just below 1) and the key
+//! positions are found together by Newton's method on the chord equations
+//! (one O(m) sweep per iteration, see `equalize_chords`), from the keys at
+//! equal arcs, until every chord is within [`CHORD_ABS_TOL_REL`] of its
+//! target. Each stretch between holds is solved on its own, so holds are
+//! met exactly. Known limit: a loop of the path smaller than one chord
+//! cannot be followed by any polyline at that key rate; Newton then stops
+//! at its best iterate and the report shows the speed_dev reached.
 //!
 //! # CUBICSPLINE
 //!
@@ -38,19 +37,14 @@
 //! out-tangents differ only where the target speed is one-sided (the ends
 //! of a hold).
 
-use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
-/// Tolerance of the shooting for the chord ratio: the last key of a stretch
-/// lands within this fraction of the stretch's arc length of its end
-/// (dimensionless).
-pub const SHOOT_REL_TOL: f64 = 1e-13;
-
-/// Relative tolerance of one chord (dimensionless, relative to the chord).
-const CHORD_REL_TOL: f64 = 1e-14;
+/// Newton on the chord equations stops when every chord is within this
+/// fraction of the stretch's arc length of its target (dimensionless).
+pub const CHORD_ABS_TOL_REL: f64 = 1e-15;
 
 /// Output key rate or count (`--fps` / `--samples`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -151,17 +145,11 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
 
 /// Emits the re-timed translation track for `path` under `warp`, with keys
 /// at `times` (from [`key_times`]).
-pub fn emit(
-    path: &CubicPath,
-    map: &ArcLengthMap,
-    warp: &TimeWarp<'_>,
-    times: &[f64],
-    mode: Emit,
-) -> Track {
+pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
     let targets: Vec<f64> = times.iter().map(|&t| warp.distance(t)).collect();
     let originals: Vec<f64> = times.iter().map(|&t| warp.original_time(t)).collect();
     match mode {
-        Emit::Linear => emit_linear(path, map, times, &targets, &originals),
+        Emit::Linear => emit_linear(path, times, &targets, &originals),
         Emit::Cubic => emit_cubic(path, warp, times, &originals),
     }
 }
@@ -209,13 +197,7 @@ fn unit_tangent(path: &CubicPath, t: f64) -> DVec3 {
     (path.position((t + h).min(b)) - path.position((t - h).max(a))).normalize_or_zero()
 }
 
-fn emit_linear(
-    path: &CubicPath,
-    map: &ArcLengthMap,
-    times: &[f64],
-    targets: &[f64],
-    originals: &[f64],
-) -> Track {
+fn emit_linear(path: &CubicPath, times: &[f64], targets: &[f64], originals: &[f64]) -> Track {
     let n = times.len();
     let mut points = vec![DVec3::ZERO; n];
     // split at keys where the target distance stays put (holds, stalls):
@@ -231,9 +213,8 @@ fn emit_linear(
             k += 1;
             continue;
         }
-        shoot_stretch(
+        equalize_chords(
             path,
-            map,
             &targets[k..=end],
             &originals[k..=end],
             &mut points[k..=end],
@@ -248,196 +229,97 @@ fn emit_linear(
     }
 }
 
-/// Result of one march of chords.
-struct March {
-    /// Signed miss: ≤ 0 short of the end (arc length left), > 0 overshoot.
-    miss: f64,
-}
+/// Largest number of Newton iterations of [`equalize_chords`].
+const MAX_NEWTON: usize = 50;
 
-/// Places `points` for one moving stretch by shooting on the chord ratio ρ.
-fn shoot_stretch(
-    path: &CubicPath,
-    map: &ArcLengthMap,
-    targets: &[f64],
-    originals: &[f64],
-    points: &mut [DVec3],
-) {
+/// Places the keys of one moving stretch on the curve so that consecutive
+/// chords are `ρ · Δσ_k` (see the module docs), the first and last keys
+/// fixed at the stretch's ends.
+///
+/// Unknowns: the path times `t_1 … t_{m−2}` of the inner keys and the ratio
+/// `ρ`; equations: `E_k = |P(t_{k+1}) − P(t_k)| − ρ·Δσ_k = 0`. The Jacobian
+/// is lower bidiagonal in the `t_k` plus one dense column for `ρ`, so a
+/// Newton step is one forward sweep writing each `δt_k = α_k + β_k·δρ`,
+/// closed by `δt_{m−1} = 0`: O(m) per iteration. Started from the
+/// equal-arc times (`originals`), where the chords are already within the
+/// chord/arc ratio of their targets, it converges quadratically; steps are
+/// halved until the key times stay increasing and the residual drops.
+fn equalize_chords(path: &CubicPath, targets: &[f64], originals: &[f64], points: &mut [DVec3]) {
     let m = targets.len();
-    let t_end = originals[m - 1];
-    let arc = targets[m - 1] - targets[0];
-    let start = f32_round3(path.position(originals[0]));
-    let end = path.position(t_end);
-    // equal-arc points give the first estimate of ρ
-    let poly: f64 = originals
-        .windows(2)
-        .map(|w| (path.position(w[1]) - path.position(w[0])).length())
-        .sum();
-    let rho0 = (poly / arc).min(1.0);
-    let march = |rho: f64, pts: &mut [DVec3]| -> March {
-        march_chords(path, map, rho, targets, originals, t_end, start, pts)
+    let d: Vec<f64> = targets.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut t = originals.to_vec();
+    let arc: f64 = d.iter().sum();
+    let pos = |t: &[f64]| -> Vec<DVec3> { t.iter().map(|&x| path.position(x)).collect() };
+    let mut p = pos(&t);
+    let poly: f64 = p.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+    let mut rho = poly / arc;
+    let residual = |p: &[DVec3], rho: f64| -> Vec<f64> {
+        (0..m - 1)
+            .map(|k| (p[k + 1] - p[k]).length() - rho * d[k])
+            .collect()
     };
-    let tol = SHOOT_REL_TOL * arc;
-    let mut best = rho0;
-    let g0 = march(rho0, points);
-    if g0.miss.abs() > tol {
-        // bracket [lo, hi] with g(lo) < 0 < g(hi)
-        let (mut lo, mut g_lo, mut hi, mut g_hi);
-        if g0.miss < 0.0 {
-            (lo, g_lo) = (rho0, g0.miss);
-            hi = 1.0;
-            g_hi = march(hi, points).miss;
-        } else {
-            (hi, g_hi) = (rho0, g0.miss);
-            lo = rho0;
-            g_lo = g0.miss;
-            while g_lo >= 0.0 && lo > 1e-6 {
-                lo *= 0.5;
-                g_lo = march(lo, points).miss;
-            }
-        }
-        if g_hi <= 0.0 {
-            // chords equal to arcs land exactly: a straight stretch
-            best = hi;
-        } else {
-            // Illinois regula falsi
-            let mut side = 0i8;
-            for _ in 0..200 {
-                let r = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
-                let r = if r > lo && r < hi { r } else { 0.5 * (lo + hi) };
-                let g = march(r, points).miss;
-                best = r;
-                if g.abs() <= tol || hi - lo <= 4.0 * f64::EPSILON * hi {
-                    break;
-                }
-                if g < 0.0 {
-                    lo = r;
-                    g_lo = g;
-                    if side == -1 {
-                        g_hi *= 0.5;
-                    }
-                    side = -1;
-                } else {
-                    hi = r;
-                    g_hi = g;
-                    if side == 1 {
-                        g_lo *= 0.5;
-                    }
-                    side = 1;
-                }
-            }
-        }
-        march(best, points);
-    }
-    // the stretch ends exactly at its end point
-    points[m - 1] = f32_round3(end);
-}
-
-/// Marches chords `ρ·Δσ` from `start`; fills `pts` and returns the signed miss at the end of the stretch.
-#[allow(clippy::too_many_arguments)]
-fn march_chords(
-    path: &CubicPath,
-    map: &ArcLengthMap,
-    rho: f64,
-    targets: &[f64],
-    originals: &[f64],
-    t_end: f64,
-    start: DVec3,
-    pts: &mut [DVec3],
-) -> March {
-    let m = targets.len();
-    pts[0] = start;
-    let mut q = start;
-    let mut t = originals[0];
-    for k in 0..m - 1 {
-        let c = rho * (targets[k + 1] - targets[k]);
-        // guess: the equal-arc time shifted by the current offset
-        let guess = (originals[k + 1] + (t - originals[k])).clamp(t, t_end);
-        match sphere_hit(path, q, c, t, guess, t_end) {
-            Some(tn) => {
-                t = tn;
-                q = f32_round3(path.position(tn));
-                pts[k + 1] = q;
-            }
-            None => {
-                // overshoot: the rest of the chords do not fit before the end
-                let rest: f64 = (k..m - 1)
-                    .map(|j| rho * (targets[j + 1] - targets[j]))
-                    .sum();
-                let gap = (path.position(t_end) - q).length();
-                let last = f32_round3(path.position(t_end));
-                pts[k + 1..].fill(last);
-                return March {
-                    miss: (rest - gap).max(f64::MIN_POSITIVE),
-                };
-            }
-        }
-    }
-    March {
-        miss: -map.length_between(t, t_end),
-    }
-}
-
-/// The first path time after `t_from` (searching from `guess`) at which the
-/// path is at distance `c` from `q`; `None` if it never gets that far
-/// before `t_end`. Safeguarded Newton on |P(t) − q|² − c² (Press et al.,
-/// *Numerical Recipes*, `rtsafe`).
-fn sphere_hit(
-    path: &CubicPath,
-    q: DVec3,
-    c: f64,
-    t_from: f64,
-    guess: f64,
-    t_end: f64,
-) -> Option<f64> {
-    let f = |t: f64| (path.position(t) - q).length_squared() - c * c;
-    if c <= 0.0 {
-        return Some(t_from);
-    }
-    let mut lo = t_from;
-    let f_end = f(t_end);
-    if f_end < 0.0 {
-        return None;
-    }
-    // find hi with f(hi) >= 0, stepping out from the guess
-    let mut step = (guess - t_from).max(1e-9 * (1.0 + t_from.abs()));
-    let mut hi = (t_from + step).min(t_end);
-    loop {
-        if f(hi) >= 0.0 {
+    let norm = |e: &[f64]| e.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let mut e = residual(&p, rho);
+    let tol = CHORD_ABS_TOL_REL * arc.max(f64::MIN_POSITIVE);
+    let (mut alpha, mut beta) = (vec![0.0; m], vec![0.0; m]);
+    for _ in 0..MAX_NEWTON {
+        let err = norm(&e);
+        if err <= tol {
             break;
         }
-        lo = hi;
-        if hi >= t_end {
-            return None;
+        // forward sweep: a_k δt_k + b_k δt_{k+1} − d_k δρ = −E_k
+        for k in 0..m - 1 {
+            let chord = p[k + 1] - p[k];
+            let u = chord.normalize_or_zero();
+            let a = -u.dot(path.velocity(t[k]));
+            let b = u.dot(path.velocity(t[k + 1]));
+            if k + 1 == m - 1 {
+                break;
+            }
+            let b = if b.abs() < 1e-300 { 1e-300 } else { b };
+            alpha[k + 1] = (-e[k] - if k == 0 { 0.0 } else { a * alpha[k] }) / b;
+            beta[k + 1] = (d[k] - if k == 0 { 0.0 } else { a * beta[k] }) / b;
         }
-        step *= 2.0;
-        hi = (t_from + step).min(t_end);
-    }
-    let mut x = if guess > lo && guess < hi {
-        guess
-    } else {
-        0.5 * (lo + hi)
-    };
-    for _ in 0..100 {
-        let d = path.position(x) - q;
-        let fx = d.length_squared() - c * c;
-        if fx.abs() <= 2.0 * CHORD_REL_TOL * c * c {
-            return Some(x);
-        }
-        if fx < 0.0 {
-            lo = x;
+        // last equation: a δt_{m−2} − d δρ = −E  (δt_{m−1} = 0)
+        let k = m - 2;
+        let u = (p[k + 1] - p[k]).normalize_or_zero();
+        let a = -u.dot(path.velocity(t[k]));
+        let (al, be) = if k == 0 {
+            (0.0, 0.0)
         } else {
-            hi = x;
-        }
-        let dfx = 2.0 * d.dot(path.velocity(x));
-        let newton = x - fx / dfx;
-        x = if dfx > 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
+            (alpha[k], beta[k])
         };
-        if hi - lo <= 2.0 * f64::EPSILON * (1.0 + hi.abs()) {
-            return Some(x);
+        let denom = a * be - d[k];
+        if denom == 0.0 || !denom.is_finite() {
+            break;
+        }
+        let drho = (-e[k] - a * al) / denom;
+        // damped step: keep times increasing and the residual falling
+        let mut lambda = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let mut tn = t.clone();
+            for j in 1..m - 1 {
+                tn[j] = t[j] + lambda * (alpha[j] + beta[j] * drho);
+            }
+            let increasing = tn.windows(2).all(|w| w[1] > w[0]);
+            if increasing && tn.iter().all(|x| x.is_finite()) {
+                let pn = pos(&tn);
+                let rn = rho + lambda * drho;
+                let en = residual(&pn, rn);
+                if norm(&en) < err {
+                    (t, p, rho, e) = (tn, pn, rn, en);
+                    accepted = true;
+                    break;
+                }
+            }
+            lambda *= 0.5;
+        }
+        if !accepted {
+            break;
         }
     }
-    Some(x)
+    for (dst, src) in points.iter_mut().zip(&p) {
+        *dst = f32_round3(*src);
+    }
 }

@@ -1,0 +1,409 @@
+//! The main job on one asset: re-time every selected translation channel
+//! for constant speed or an ease, and its node's other channels with it.
+//!
+//! For each selected channel: fit the path ([`crate::curve::fit`]),
+//! measure it ([`ArcLengthMap`]), build the time warp from the ease over
+//! the channel's own time range ([`TimeWarp`]), emit new keys
+//! ([`crate::emit`]), re-time the node's rotation/scale/weights channels
+//! of the same animation with the same warp ([`crate::siblings`]), and
+//! write them back as new accessors ([`Asset::set_sampler_keys`]); then
+//! drop what nothing references any more ([`Asset::prune_unused`]).
+//!
+//! ```no_run
+//! use gltf_pace::gltf_io::{Asset, SaveOptions};
+//! use gltf_pace::reparam::{reparam, Options};
+//!
+//! let mut asset = Asset::load("fixtures/camera_path.gltf".as_ref())?;
+//! let report = reparam(&mut asset, &Options::default())?;
+//! for ch in &report.channels {
+//!     println!("{:?}: speed_dev {:?} -> {:?}", ch.node_name, ch.speed_dev_before, ch.speed_dev_after);
+//! }
+//! asset.save("out.glb".as_ref(), &SaveOptions::default())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use crate::arclen::{ArcLengthMap, ArcLengthOptions};
+use crate::curve::{fit, Keys, SplineKind};
+use crate::ease::{Ease, EaseError, EaseSpec};
+use crate::emit::{emit, key_times, Emit, Timing};
+use crate::gltf_io::{Asset, Channel, IoError};
+use crate::measure::{ease_err, keys_off, speed_stats};
+use crate::retime::{moving_clock_keys, Holds, TimeWarp};
+use crate::siblings::warp_sibling;
+use crate::track::{Interpolation, TargetPath, Track};
+use serde::Serialize;
+
+/// Which spline to fit (`--spline`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum SplineChoice {
+    /// CUBICSPLINE input keeps its own Hermite curve; LINEAR input becomes
+    /// centripetal Catmull–Rom; STEP channels are left alone.
+    #[default]
+    Auto,
+    /// This family for every selected channel (STEP channels included).
+    Kind(SplineKind),
+}
+
+/// What happens to the node's other channels (`--siblings`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Siblings {
+    /// Re-time rotation, scale and weights with the same warp.
+    #[default]
+    Warp,
+    /// Leave them as they are.
+    Keep,
+}
+
+impl std::str::FromStr for Siblings {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "warp" => Ok(Siblings::Warp),
+            "keep" => Ok(Siblings::Keep),
+            _ => Err(format!("unknown siblings mode '{s}' (expected warp or keep)")),
+        }
+    }
+}
+
+/// A node or animation named by index or by name (`--node`, `--animation`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Selector {
+    /// By index.
+    Index(usize),
+    /// By `name`.
+    Name(String),
+}
+
+impl Selector {
+    /// Parses a number as an index, anything else as a name.
+    pub fn parse(s: &str) -> Selector {
+        s.parse().map(Selector::Index).unwrap_or_else(|_| Selector::Name(s.to_string()))
+    }
+
+    fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
+        match self {
+            Selector::Index(i) => index == Some(*i),
+            Selector::Name(n) => name == Some(n.as_str()),
+        }
+    }
+}
+
+/// Everything `reparam` needs to know; `Options::default()` equals the
+/// command-line defaults.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The spline family.
+    pub spline: SplineChoice,
+    /// The distance-time function.
+    pub ease: EaseSpec,
+    /// Accept eases that back up (back, elastic, bounce).
+    pub allow_backtrack: bool,
+    /// Output key rate or count.
+    pub timing: Timing,
+    /// Output interpolation.
+    pub emit: Emit,
+    /// Arc-length and inverse method and accuracy.
+    pub arc_length: ArcLengthOptions,
+    /// The node's other channels.
+    pub siblings: Siblings,
+    /// Zero-length stretches.
+    pub holds: Holds,
+    /// Only these nodes (any of them); empty: all.
+    pub nodes: Vec<Selector>,
+    /// Only these animations (any of them); empty: all.
+    pub animations: Vec<Selector>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            spline: SplineChoice::Auto,
+            ease: crate::ease::parse("constant").expect("the constant ease parses"),
+            allow_backtrack: false,
+            timing: Timing::default(),
+            emit: Emit::default(),
+            arc_length: ArcLengthOptions::default(),
+            siblings: Siblings::default(),
+            holds: Holds::default(),
+            nodes: Vec::new(),
+            animations: Vec::new(),
+        }
+    }
+}
+
+/// What happened to one translation channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelReport {
+    /// Animation index.
+    pub animation: usize,
+    /// Animation name.
+    pub animation_name: Option<String>,
+    /// Channel index within the animation.
+    pub channel: usize,
+    /// Target node index.
+    pub node: Option<usize>,
+    /// Target node name.
+    pub node_name: Option<String>,
+    /// `"retimed"` or `"skipped"`.
+    pub status: &'static str,
+    /// Why a channel was skipped, or other remarks.
+    pub notes: Vec<String>,
+    /// Spline family used (CLI name).
+    pub spline: Option<String>,
+    /// Ease used (canonical spec).
+    pub ease: Option<String>,
+    /// Output interpolation.
+    pub emit: Option<&'static str>,
+    /// Input interpolation.
+    pub interpolation_in: &'static str,
+    /// Keys before.
+    pub keys_in: usize,
+    /// Keys after (equal to `keys_in` when skipped).
+    pub keys_out: usize,
+    /// Duration in seconds (kept).
+    pub duration: f64,
+    /// Fitted path length in scene units.
+    pub length: Option<f64>,
+    /// Played speed_dev of the input (DESIGN.md measures).
+    pub speed_dev_before: Option<f64>,
+    /// Played speed_dev of the output.
+    pub speed_dev_after: Option<f64>,
+    /// Farthest input key from the played output path, fraction of length.
+    pub keys_off: Option<f64>,
+    /// Largest gap between played and requested normalized distance.
+    pub ease_err: Option<f64>,
+    /// Sibling channels re-timed with this one (`animations[a].channels[c]` paths).
+    pub siblings: Vec<String>,
+}
+
+/// The outcome of [`reparam`] on one asset.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Report {
+    /// One entry per translation channel considered.
+    pub channels: Vec<ChannelReport>,
+    /// Remarks about the asset as a whole (e.g. channels left out when decoding).
+    pub warnings: Vec<String>,
+}
+
+/// Why `reparam` failed on an asset. Nothing is changed when it fails.
+#[derive(Debug, thiserror::Error)]
+pub enum ReparamError {
+    /// The asset could not be decoded or edited.
+    #[error(transparent)]
+    Io(#[from] IoError),
+    /// The ease could not be built for a channel (e.g. smooth-keys backs up).
+    #[error("{file}: {place}: {source}")]
+    Ease {
+        /// The asset.
+        file: String,
+        /// `animations[a].channels[c]`.
+        place: String,
+        /// The cause.
+        source: EaseError,
+    },
+    /// Keys the spline cannot be fitted through.
+    #[error("{file}: {place} (accessor {accessor}): {reason}")]
+    Keys {
+        /// The asset.
+        file: String,
+        /// `animations[a].channels[c]`.
+        place: String,
+        /// The output accessor.
+        accessor: usize,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+struct Planned {
+    animation: usize,
+    sampler: usize,
+    track: Track,
+}
+
+/// Re-times the selected translation channels of `asset` per `opts` and
+/// returns what was done. On error the asset is left unchanged.
+pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError> {
+    let file = asset.name().to_string();
+    let (channels, warnings) = asset.channels_with_warnings()?;
+    let mut report = Report {
+        channels: Vec::new(),
+        warnings,
+    };
+    let mut edits: Vec<Planned> = Vec::new();
+    for ch in channels.iter().filter(|c| c.target == Some(TargetPath::Translation)) {
+        if !selected(ch, opts) {
+            continue;
+        }
+        let (entry, planned) = retime_channel(&file, ch, &channels, opts)?;
+        report.channels.push(entry);
+        edits.extend(planned);
+    }
+    // every channel succeeded: now edit (set_sampler_keys checks layouts
+    // before it changes anything, so a failure here leaves earlier edits;
+    // the caller discards the asset on error)
+    for e in &edits {
+        asset.set_sampler_keys(e.animation, e.sampler, &e.track)?;
+    }
+    if !edits.is_empty() {
+        asset.prune_unused();
+    }
+    Ok(report)
+}
+
+fn selected(ch: &Channel, opts: &Options) -> bool {
+    let node_ok = opts.nodes.is_empty()
+        || opts.nodes.iter().any(|s| s.matches(ch.node, ch.node_name.as_deref()));
+    let anim_ok = opts.animations.is_empty()
+        || opts
+            .animations
+            .iter()
+            .any(|s| s.matches(Some(ch.animation), ch.animation_name.as_deref()));
+    node_ok && anim_ok
+}
+
+fn base_report(ch: &Channel) -> ChannelReport {
+    let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
+    ChannelReport {
+        animation: ch.animation,
+        animation_name: ch.animation_name.clone(),
+        channel: ch.channel,
+        node: ch.node,
+        node_name: ch.node_name.clone(),
+        status: "skipped",
+        notes: Vec::new(),
+        spline: None,
+        ease: None,
+        emit: None,
+        interpolation_in: ch.track.interpolation.as_gltf(),
+        keys_in: ch.track.len(),
+        keys_out: ch.track.len(),
+        duration: t1 - t0,
+        length: None,
+        speed_dev_before: speed_stats(&ch.track).map(|s| s.speed_dev),
+        speed_dev_after: None,
+        keys_off: None,
+        ease_err: None,
+        siblings: Vec::new(),
+    }
+}
+
+/// Plans the new keys of one translation channel and its siblings.
+fn retime_channel(
+    file: &str,
+    ch: &Channel,
+    all: &[Channel],
+    opts: &Options,
+) -> Result<(ChannelReport, Vec<Planned>), ReparamError> {
+    let mut rep = base_report(ch);
+    let place = format!("animations[{}].channels[{}]", ch.animation, ch.channel);
+    let kind = match (&opts.spline, ch.track.interpolation) {
+        (SplineChoice::Kind(k), _) => k.clone(),
+        (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
+        (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
+        (SplineChoice::Auto, Interpolation::Step) => {
+            rep.notes.push("STEP channel left alone (give --spline to re-time it)".into());
+            return Ok((rep, Vec::new()));
+        }
+    };
+    if ch.track.len() < 2 {
+        rep.notes.push("a single key: left as it is".into());
+        return Ok((rep, Vec::new()));
+    }
+    let points = ch.track.points().ok_or_else(|| ReparamError::Keys {
+        file: file.into(),
+        place: place.clone(),
+        accessor: ch.output_accessor,
+        reason: format!("translation with {} components per key", ch.track.width),
+    })?;
+    let tangents = ch.track.tangents();
+    let keys = Keys {
+        times: &ch.track.times,
+        points: &points,
+        tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
+    };
+    let path = fit(&keys, &kind).map_err(|e| ReparamError::Keys {
+        file: file.into(),
+        place: place.clone(),
+        accessor: ch.output_accessor,
+        reason: e.to_string(),
+    })?;
+    let map = ArcLengthMap::new(&path, &opts.arc_length);
+    rep.spline = Some(kind.cli_name().to_string());
+    rep.length = Some(map.total());
+    if map.total() <= 0.0 {
+        rep.notes.push("zero length: the node never moves; left as it is".into());
+        return Ok((rep, Vec::new()));
+    }
+    let key_profile = opts
+        .ease
+        .needs_keys()
+        .then(|| moving_clock_keys(&path, &map, opts.holds));
+    let ease: Ease = opts
+        .ease
+        .build(key_profile.as_deref(), opts.allow_backtrack)
+        .map_err(|source| ReparamError::Ease {
+            file: file.into(),
+            place: place.clone(),
+            source,
+        })?;
+    let warp = TimeWarp::new(&path, &map, &ease, opts.holds).map_err(|e| ReparamError::Keys {
+        file: file.into(),
+        place: place.clone(),
+        accessor: ch.output_accessor,
+        reason: e.to_string(),
+    })?;
+    let times = key_times(&warp, opts.timing);
+    let out = emit(&path, &warp, &times, opts.emit);
+    rep.status = "retimed";
+    rep.ease = Some(ease.name());
+    rep.emit = Some(out.interpolation.as_gltf());
+    rep.keys_out = out.len();
+    rep.speed_dev_after = speed_stats(&out).map(|s| s.speed_dev);
+    if kind.is_interpolating() {
+        rep.keys_off = keys_off(&out, &points);
+    }
+    if warp.holds().is_empty() {
+        rep.ease_err = ease_err(&out, |t| ease.distance(t));
+    }
+    let mut planned = vec![Planned {
+        animation: ch.animation,
+        sampler: ch.sampler,
+        track: out,
+    }];
+    if opts.siblings == Siblings::Warp {
+        for sib in all.iter().filter(|s| {
+            s.animation == ch.animation
+                && s.node == ch.node
+                && s.channel != ch.channel
+                && matches!(s.target, Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights))
+        }) {
+            let sib_place = format!("animations[{}].channels[{}]", sib.animation, sib.channel);
+            let shared = all
+                .iter()
+                .any(|o| o.animation == sib.animation && o.sampler == sib.sampler && o.channel != sib.channel);
+            if shared {
+                rep.notes.push(format!(
+                    "{sib_place}: its sampler also drives another channel; left as it is"
+                ));
+                continue;
+            }
+            let target = sib.target.expect("filtered on a core target");
+            planned.push(Planned {
+                animation: sib.animation,
+                sampler: sib.sampler,
+                track: warp_sibling(&sib.track, target, &warp, &times),
+            });
+            rep.siblings.push(sib_place);
+        }
+    }
+    if all
+        .iter()
+        .any(|o| o.animation == ch.animation && o.sampler == ch.sampler && o.channel != ch.channel)
+    {
+        rep.status = "skipped";
+        rep.notes = vec!["its sampler also drives another channel; left as it is".into()];
+        return Ok((rep, Vec::new()));
+    }
+    Ok((rep, planned))
+}
