@@ -1,1 +1,345 @@
-//! (under construction)
+//! Arc length of a [`CubicPath`] and its inverse: distance travelled by
+//! time t, s(t), and the time at which a distance is reached, t(s).
+//!
+//! The one public entry point is [`ArcLengthMap::new`]. It measures every
+//! segment with the chosen [`Method`] to the requested [`Accuracy`]
+//! (relative to each segment's length) and keeps, per segment, a table of
+//! parameter values u_j and cumulative lengths s_j: at least
+//! [`TableSteps`] equal steps (default 10), refined by the method. Queries
+//! then take O(log n) table search plus one rule evaluation, and allocate
+//! nothing:
+//!
+//! - s(t): locate the segment and step, then s_j + R(u_j, u), where R is
+//!   the method's own rule on [u_j, u] (the exact antiderivative for
+//!   closed-form segments, linear interpolation for the chord tables);
+//! - t(s): binary search on the cumulative lengths, then the
+//!   [`InverseMethod`] inside the step: safeguarded Newton on
+//!   s − s(u) with |P′(u)| as derivative (Eberly, "Moving Along a Curve
+//!   with Specified Speed", 2008), or linear interpolation.
+//!
+//! The integrand is the analytic |P′(u)| = √(A u⁴ + B u³ + C u² + D u + E)
+//! (Parent, "Computer Animation", 3rd ed., §3.2); straight and quadratic
+//! segments use exact closed forms. Time t is in seconds, lengths in scene
+//! units; inside a segment u = (t − t_i)/(t_{i+1} − t_i) ∈ [0, 1].
+//!
+//! ```
+//! use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
+//! use gltf_pace::curve::{CubicPath, CubicSegment};
+//! use glam::DVec3;
+//! let seg = CubicSegment::bezier(DVec3::ZERO, DVec3::X, DVec3::new(2.0, 1.0, 0.0), DVec3::new(3.0, 1.0, 1.0));
+//! let path = CubicPath::new(vec![0.0, 2.0], vec![seg]).unwrap();
+//! let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+//! let half = map.time_at(0.5 * map.total());
+//! assert!((map.length_at(half) - 0.5 * map.total()).abs() <= 1e-12 * map.total());
+//! ```
+
+use std::cmp::Ordering::Greater;
+
+mod gauss;
+mod inverse;
+mod options;
+mod segment;
+mod speed;
+
+pub use gauss::{gauss_legendre, GaussLegendre};
+pub use options::{
+    Accuracy, ArcLenError, ArcLengthOptions, GaussPoints, InverseMethod, Method, TableSteps,
+    DEFAULT_ACCURACY,
+};
+pub use segment::MAX_PANELS_PER_SEGMENT;
+
+use crate::curve::CubicPath;
+use segment::{measure_segment, Rule};
+use speed::Speed;
+
+/// Accepted |s(u(s)) − s| of the Newton inverse, relative to s
+/// (dimensionless): 64 ulp.
+pub const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
+
+/// Arc length s(t) and its inverse t(s) over a whole [`CubicPath`].
+///
+/// Built once by [`ArcLengthMap::new`]; every query is O(log n) in the
+/// number of table entries and allocation-free. `length_at` is
+/// non-decreasing in t and `time_at` returns the earliest time at which a
+/// distance is reached (so a hold, a stretch of zero length, maps to its
+/// start).
+#[derive(Debug, Clone)]
+pub struct ArcLengthMap {
+    knots: Vec<f64>,
+    speeds: Vec<Speed>,
+    rule: Rule,
+    inverse: InverseMethod,
+    /// Segment i owns table entries `offsets[i]..offsets[i + 1]` (u from 0 to 1).
+    offsets: Vec<usize>,
+    node_u: Vec<f64>,
+    /// Cumulative length from the path start at each table entry.
+    node_s: Vec<f64>,
+    seg_len: Vec<f64>,
+    /// Cumulative length at the end of each segment.
+    seg_end: Vec<f64>,
+    total: f64,
+    bound: f64,
+    evals: usize,
+}
+
+/// Neumaier's compensated running sum (Neumaier 1974).
+#[derive(Debug, Default, Clone, Copy)]
+struct Compensated {
+    sum: f64,
+    carry: f64,
+}
+
+impl Compensated {
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        self.carry += if self.sum.abs() >= x.abs() {
+            (self.sum - t) + x
+        } else {
+            (x - t) + self.sum
+        };
+        self.sum = t;
+    }
+    fn value(self) -> f64 {
+        self.sum + self.carry
+    }
+}
+
+impl ArcLengthMap {
+    /// Measures `path` with `opts` (see the module docs for the method).
+    pub fn new(path: &CubicPath, opts: &ArcLengthOptions) -> ArcLengthMap {
+        let gauss = gauss::cached(opts.gauss_points.get());
+        let rule = Rule::of(opts.method, gauss);
+        let n = path.segments().len();
+        let mut map = ArcLengthMap {
+            knots: path.knots().to_vec(),
+            speeds: Vec::with_capacity(n),
+            rule,
+            inverse: opts.inverse,
+            offsets: Vec::with_capacity(n + 1),
+            node_u: Vec::new(),
+            node_s: Vec::new(),
+            seg_len: Vec::with_capacity(n),
+            seg_end: Vec::with_capacity(n),
+            total: 0.0,
+            bound: 0.0,
+            evals: 0,
+        };
+        let (mut us, mut lens) = (Vec::new(), Vec::new());
+        let mut running = Compensated::default();
+        for seg in path.segments() {
+            let sp = Speed::new(seg, opts.closed_forms);
+            let stats = measure_segment(&sp, rule, opts, &mut us, &mut lens);
+            map.offsets.push(map.node_u.len());
+            map.node_u.push(0.0);
+            map.node_s.push(running.value());
+            let mut within = Compensated::default();
+            for (&u, &len) in us[1..].iter().zip(&lens) {
+                running.add(len);
+                within.add(len);
+                map.node_u.push(u);
+                map.node_s.push(running.value());
+            }
+            map.seg_len.push(within.value());
+            map.seg_end.push(running.value());
+            map.bound += stats.bound;
+            map.evals += stats.evals;
+            map.speeds.push(sp);
+        }
+        map.offsets.push(map.node_u.len());
+        map.total = running.value();
+        map
+    }
+
+    /// Whole length of the path, scene units.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Length of each segment, scene units.
+    pub fn segment_lengths(&self) -> &[f64] {
+        &self.seg_len
+    }
+
+    /// Sum of the segments' error bounds (estimates), scene units: what the
+    /// method reports about |total − true length|.
+    pub fn error_bound(&self) -> f64 {
+        self.bound
+    }
+
+    /// Integrand (or, for the tables, position) evaluations spent building
+    /// the map; queries are not counted.
+    pub fn evaluations(&self) -> usize {
+        self.evals
+    }
+
+    /// Number of table entries over the whole path (memory is 16 bytes each).
+    pub fn table_len(&self) -> usize {
+        self.node_u.len()
+    }
+
+    /// Segment and local parameter of time `t` (seconds), clamped to the
+    /// domain; a knot belongs to the segment starting there, as in
+    /// [`CubicPath::locate`].
+    fn locate(&self, t: f64) -> (usize, f64) {
+        let n = self.speeds.len();
+        let (t0, t1) = (self.knots[0], self.knots[n]);
+        if t.partial_cmp(&t0) != Some(Greater) || t1.partial_cmp(&t0) != Some(Greater) {
+            return (0, 0.0);
+        }
+        if t >= t1 {
+            return (n - 1, 1.0);
+        }
+        let i = (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1);
+        let u = (t - self.knots[i]) / (self.knots[i + 1] - self.knots[i]);
+        (i, u.clamp(0.0, 1.0))
+    }
+
+    /// Cumulative length at parameter `u` inside table step `k` of segment `i`.
+    fn step_length(&self, i: usize, k: usize, u: f64) -> f64 {
+        let (a, b) = (self.node_u[k], self.node_u[k + 1]);
+        let (s_a, s_b) = (self.node_s[k], self.node_s[k + 1]);
+        if u <= a {
+            return s_a;
+        }
+        if u >= b {
+            return s_b;
+        }
+        let sp = &self.speeds[i];
+        let part = if sp.is_closed() {
+            sp.antiderivative(u) - sp.antiderivative(a)
+        } else if let Rule::Chord = self.rule {
+            (s_b - s_a) * ((u - a) / (b - a))
+        } else {
+            let mut evals = 0;
+            let ea = self.rule.end(sp, a, &mut evals);
+            let eu = self.rule.end(sp, u, &mut evals);
+            self.rule.panel(sp, a, u, ea, eu, &mut evals)
+        };
+        (s_a + part).clamp(s_a, s_b)
+    }
+
+    /// Distance travelled by time `t` (seconds), scene units; clamps `t` to
+    /// the domain (NaN counts as the start). Non-decreasing in `t`.
+    pub fn length_at(&self, t: f64) -> f64 {
+        let (i, u) = self.locate(t);
+        self.length_at_param(i, u)
+    }
+
+    /// Distance travelled (scene units) up to local parameter `u` of
+    /// segment `i`; `u` is clamped to [0, 1] (NaN counts as 0) and `i`
+    /// to the last segment. The parameter-level form of [`Self::length_at`].
+    pub fn length_at_param(&self, i: usize, u: f64) -> f64 {
+        let i = i.min(self.speeds.len() - 1);
+        let u = if u > 0.0 { u.min(1.0) } else { 0.0 };
+        let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
+        // last entry with u_j ≤ u, as a step index
+        let k = lo + self.node_u[lo..hi].partition_point(|&x| x <= u);
+        let k = k.saturating_sub(1).clamp(lo, hi - 2);
+        self.step_length(i, k, u)
+    }
+
+    /// Distance between two times, `length_at(t_b) − length_at(t_a)`
+    /// (negative when `t_b < t_a`), scene units.
+    pub fn length_between(&self, t_a: f64, t_b: f64) -> f64 {
+        self.length_at(t_b) - self.length_at(t_a)
+    }
+
+    /// The earliest time (seconds) at which the distance `s` is reached;
+    /// `s` is clamped to [0, total] (NaN counts as 0).
+    ///
+    /// Closed-form segments are always inverted exactly (Newton on the
+    /// antiderivative); chord-table segments by interpolation, which is
+    /// exact for their piecewise-linear s(u); other segments by the
+    /// chosen [`InverseMethod`].
+    pub fn time_at(&self, s: f64) -> f64 {
+        let (i, u) = self.param_at(s);
+        self.time_of(i, u)
+    }
+
+    /// The earliest segment and local parameter `(i, u)` at which the
+    /// distance `s` is reached, `s` clamped to [0, total]: the
+    /// parameter-level form of [`Self::time_at`], free of the rounding of
+    /// u to a time in seconds.
+    pub fn param_at(&self, s: f64) -> (usize, f64) {
+        let n = self.speeds.len();
+        if s.partial_cmp(&0.0) != Some(Greater) || self.total.partial_cmp(&0.0) != Some(Greater) {
+            return (0, 0.0);
+        }
+        let s = s.min(self.total);
+        let i = self.seg_end.partition_point(|&e| e < s).min(n - 1);
+        let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
+        // first entry after the segment start with s_j ≥ s, as a step index
+        let k = lo + self.node_s[lo + 1..hi].partition_point(|&x| x < s);
+        let k = k.min(hi - 2);
+        let (a, b) = (self.node_u[k], self.node_u[k + 1]);
+        let (s_a, s_b) = (self.node_s[k], self.node_s[k + 1]);
+        let sp = &self.speeds[i];
+        // closed-form segments always invert exactly; chord tables are
+        // linear between entries, so interpolation is their exact inverse
+        let linear = !sp.is_closed()
+            && (self.inverse == InverseMethod::Table || matches!(self.rule, Rule::Chord));
+        let u = if linear {
+            inverse::interpolate(a, b, s_a, s_b, s)
+        } else {
+            let tol = INVERSE_TOLERANCE_REL * s;
+            inverse::solve(
+                a,
+                b,
+                s_a,
+                s_b,
+                s,
+                tol,
+                |u| self.step_length(i, k, u),
+                |u| sp.at(u),
+            )
+        };
+        (i, u)
+    }
+
+    /// The time after `t_a` (seconds) at which `ds` more scene units have
+    /// been travelled: LENGTH(t_a, t_b) = ds, clamped to the domain.
+    pub fn time_after(&self, t_a: f64, ds: f64) -> f64 {
+        self.time_at(self.length_at(t_a) + ds)
+    }
+
+    /// Distance (scene units) of the table entry nearest to time `t` in
+    /// parameter: the plain nearest-entry lookup of Parent's Table 3.1.
+    pub fn table_length_nearest(&self, t: f64) -> f64 {
+        let (i, u) = self.locate(t);
+        let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
+        let k = nearest(&self.node_u[lo..hi], u);
+        self.node_s[lo + k]
+    }
+
+    /// Time (seconds) of the table entry whose distance is nearest to `s`:
+    /// the nearest-entry inverse lookup of Parent's Table 3.1.
+    pub fn table_time_nearest(&self, s: f64) -> f64 {
+        let s = if s > 0.0 { s.min(self.total) } else { 0.0 };
+        let j = nearest(&self.node_s, s);
+        let i = (self.offsets.partition_point(|&o| o <= j) - 1).min(self.speeds.len() - 1);
+        self.time_of(i, self.node_u[j])
+    }
+
+    fn time_of(&self, i: usize, u: f64) -> f64 {
+        let (t_a, t_b) = (self.knots[i], self.knots[i + 1]);
+        if u >= 1.0 {
+            t_b
+        } else {
+            (t_a + u * (t_b - t_a)).min(t_b)
+        }
+    }
+}
+
+/// Index of the entry of ascending `xs` nearest to `x` (ties to the lower).
+fn nearest(xs: &[f64], x: f64) -> usize {
+    let j = xs.partition_point(|&v| v < x);
+    if j == 0 {
+        0
+    } else if j >= xs.len() {
+        xs.len() - 1
+    } else if x - xs[j - 1] <= xs[j] - x {
+        j - 1
+    } else {
+        j
+    }
+}

@@ -1,0 +1,352 @@
+//! Options of the arc-length map: which quadrature or table, which inverse,
+//! and how accurate, each a validated type with a named default.
+//!
+//! The CLI names are those of shared/DESIGN.md (`--arc-length METHOD`,
+//! `--inverse METHOD`); every enum parses its CLI name with [`FromStr`] and
+//! prints it with [`fmt::Display`].
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Why an arc-length option could not be built or parsed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ArcLenError {
+    /// An accuracy was NaN, infinite, or outside [`Accuracy::MIN`]..=[`Accuracy::MAX`].
+    #[error("accuracy {0} must be a number in [1e-14, 0.5] (relative to the segment length, dimensionless)")]
+    Accuracy(f64),
+    /// An accuracy string was not a number.
+    #[error("accuracy `{0}` is not a number")]
+    AccuracySyntax(String),
+    /// A Gauss–Legendre point count outside 2..=64.
+    #[error("{0} Gauss–Legendre points requested; 2 to 64 are supported")]
+    GaussPoints(usize),
+    /// A table step count outside 1..=4096 per segment.
+    #[error("{0} table steps per segment requested; 1 to 4096 are supported")]
+    TableSteps(usize),
+    /// `--arc-length` got a name that is not one of [`Method::ALL`].
+    #[error("unknown arc-length method `{0}` (expected gauss, adaptive-gauss, simpson, adaptive-simpson, trapezoid, table or adaptive-table)")]
+    UnknownMethod(String),
+    /// `--inverse` got a name other than `newton` or `table`.
+    #[error("unknown inverse method `{0}` (expected newton or table)")]
+    UnknownInverse(String),
+}
+
+/// How segment lengths (and s(u) inside a segment) are computed.
+///
+/// The quadratures integrate the analytic speed |P′(u)| (Parent, "Computer
+/// Animation", 3rd ed., §3.2.1; Burden & Faires, "Numerical Analysis",
+/// ch. 4); the tables sum chord lengths (Parent, Table 3.1, "forward
+/// differencing"). Every method starts from [`TableSteps`] equal parameter
+/// steps per segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Method {
+    /// Composite Gauss–Legendre with uniform panels, doubled until two
+    /// successive sums differ by less than the tolerance.
+    Gauss,
+    /// Gauss–Legendre with local halving: a panel is halved until its two
+    /// halves agree with the whole to the panel's share of the tolerance.
+    #[default]
+    AdaptiveGauss,
+    /// Composite Simpson, panels doubled until two sums agree.
+    Simpson,
+    /// Adaptive Simpson (Lyness 1969): local halving as for `AdaptiveGauss`.
+    AdaptiveSimpson,
+    /// Composite trapezoid, panels doubled until two sums agree.
+    Trapezoid,
+    /// Fixed forward-differencing table: chords at [`TableSteps`] equal
+    /// parameter steps, linear interpolation between entries.
+    Table,
+    /// Adaptive forward differencing: a step is split while
+    /// |chord(a,b) − (chord(a,m) + chord(m,b))| exceeds its share of the tolerance.
+    AdaptiveTable,
+}
+
+impl Method {
+    /// Every method, in the order of the CLI help.
+    pub const ALL: [Method; 7] = [
+        Method::Gauss,
+        Method::AdaptiveGauss,
+        Method::Simpson,
+        Method::AdaptiveSimpson,
+        Method::Trapezoid,
+        Method::Table,
+        Method::AdaptiveTable,
+    ];
+
+    /// The CLI name (`--arc-length NAME`).
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            Method::Gauss => "gauss",
+            Method::AdaptiveGauss => "adaptive-gauss",
+            Method::Simpson => "simpson",
+            Method::AdaptiveSimpson => "adaptive-simpson",
+            Method::Trapezoid => "trapezoid",
+            Method::Table => "table",
+            Method::AdaptiveTable => "adaptive-table",
+        }
+    }
+
+    /// True for the two chord tables (their s(u) is piecewise linear).
+    pub fn is_table(self) -> bool {
+        matches!(self, Method::Table | Method::AdaptiveTable)
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.cli_name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = ArcLenError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.cli_name() == s)
+            .ok_or_else(|| ArcLenError::UnknownMethod(s.to_string()))
+    }
+}
+
+/// How u(s) is found inside a segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum InverseMethod {
+    /// Newton–Raphson on s − LENGTH(0, u) with |P′(u)| as derivative,
+    /// bracketed by the table entries s_i ≤ s ≤ s_{i+1} and falling back to
+    /// bisection when a step leaves the bracket or |P′| is near zero.
+    #[default]
+    Newton,
+    /// Binary search in the table, then linear interpolation between entries.
+    Table,
+}
+
+impl InverseMethod {
+    /// Both inverse methods.
+    pub const ALL: [InverseMethod; 2] = [InverseMethod::Newton, InverseMethod::Table];
+
+    /// The CLI name (`--inverse NAME`).
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            InverseMethod::Newton => "newton",
+            InverseMethod::Table => "table",
+        }
+    }
+}
+
+impl fmt::Display for InverseMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.cli_name())
+    }
+}
+
+impl FromStr for InverseMethod {
+    type Err = ArcLenError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        InverseMethod::ALL
+            .into_iter()
+            .find(|m| m.cli_name() == s)
+            .ok_or_else(|| ArcLenError::UnknownInverse(s.to_string()))
+    }
+}
+
+/// Requested accuracy of each segment's length, **relative** to that
+/// segment's length (dimensionless).
+///
+/// The absolute target of a segment is `accuracy × L̂`, where L̂ is the
+/// length of its chord polygon over [`TableSteps`] steps; a chord polygon
+/// is never longer than the curve, so the target never exceeds
+/// `accuracy × length`. Summed over segments the whole path meets the same
+/// relative accuracy. Valid range [`Accuracy::MIN`]..=[`Accuracy::MAX`].
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct Accuracy(f64);
+
+/// The default accuracy: 1e-9 relative to each segment's length.
+pub const DEFAULT_ACCURACY: Accuracy = Accuracy(1e-9);
+
+impl Accuracy {
+    /// Tightest accuracy accepted (1e-14 relative: about 45 ulp of f64).
+    pub const MIN: f64 = 1e-14;
+    /// Loosest accuracy accepted (0.5 relative).
+    pub const MAX: f64 = 0.5;
+
+    /// A relative accuracy; errors unless finite and in [`Self::MIN`]..=[`Self::MAX`].
+    pub fn new(relative: f64) -> Result<Self, ArcLenError> {
+        if relative.is_finite() && (Self::MIN..=Self::MAX).contains(&relative) {
+            Ok(Accuracy(relative))
+        } else {
+            Err(ArcLenError::Accuracy(relative))
+        }
+    }
+
+    /// The relative tolerance (dimensionless).
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl Default for Accuracy {
+    fn default() -> Self {
+        DEFAULT_ACCURACY
+    }
+}
+
+impl FromStr for Accuracy {
+    type Err = ArcLenError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| ArcLenError::AccuracySyntax(s.to_string()))?;
+        Accuracy::new(v)
+    }
+}
+
+/// Number of Gauss–Legendre points per panel, 2..=64 (default 8).
+///
+/// Nodes and weights come from Newton's method on the Legendre polynomial
+/// (computed once per count, then cached); 5, 8, 16 and 24 are the counts
+/// the tests and benchmarks exercise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct GaussPoints(usize);
+
+impl GaussPoints {
+    /// Fewest points accepted.
+    pub const MIN: usize = 2;
+    /// Most points accepted.
+    pub const MAX: usize = 64;
+
+    /// A point count; errors outside [`Self::MIN`]..=[`Self::MAX`].
+    pub fn new(n: usize) -> Result<Self, ArcLenError> {
+        if (Self::MIN..=Self::MAX).contains(&n) {
+            Ok(GaussPoints(n))
+        } else {
+            Err(ArcLenError::GaussPoints(n))
+        }
+    }
+
+    /// The point count.
+    pub fn get(self) -> usize {
+        self.0
+    }
+}
+
+impl Default for GaussPoints {
+    fn default() -> Self {
+        GaussPoints(8)
+    }
+}
+
+/// Equal parameter steps per segment of the map's table (default 10, the
+/// size of Unreal Engine's spline reparametrisation table).
+///
+/// The fixed table method uses exactly these steps; every other method
+/// starts from them (quadratures refine each step; the inverse brackets its
+/// Newton iteration by them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct TableSteps(usize);
+
+impl TableSteps {
+    /// Most steps accepted per segment.
+    pub const MAX: usize = 4096;
+
+    /// A step count; errors outside 1..=[`Self::MAX`].
+    pub fn new(n: usize) -> Result<Self, ArcLenError> {
+        if (1..=Self::MAX).contains(&n) {
+            Ok(TableSteps(n))
+        } else {
+            Err(ArcLenError::TableSteps(n))
+        }
+    }
+
+    /// The step count.
+    pub fn get(self) -> usize {
+        self.0
+    }
+}
+
+impl Default for TableSteps {
+    fn default() -> Self {
+        TableSteps(10)
+    }
+}
+
+/// Everything [`crate::arclen::ArcLengthMap::new`] needs to know.
+///
+/// `Default` is the CLI default: adaptive Gauss (8 points) + Newton +
+/// [`DEFAULT_ACCURACY`], 10 table steps, closed forms on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcLengthOptions {
+    /// Quadrature or table for lengths.
+    pub method: Method,
+    /// Inverse u(s) inside a segment.
+    pub inverse: InverseMethod,
+    /// Relative accuracy per segment.
+    pub accuracy: Accuracy,
+    /// Points per Gauss–Legendre panel (Gauss methods only).
+    pub gauss_points: GaussPoints,
+    /// Table steps per segment.
+    pub table_steps: TableSteps,
+    /// Use exact closed forms for straight and quadratic segments (on by
+    /// default; off only to compare methods on curves with known lengths).
+    pub closed_forms: bool,
+}
+
+impl Default for ArcLengthOptions {
+    fn default() -> Self {
+        ArcLengthOptions {
+            method: Method::default(),
+            inverse: InverseMethod::default(),
+            accuracy: DEFAULT_ACCURACY,
+            gauss_points: GaussPoints::default(),
+            table_steps: TableSteps::default(),
+            closed_forms: true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_unknown_names_fail() {
+        for m in Method::ALL {
+            assert_eq!(m.cli_name().parse::<Method>(), Ok(m));
+            assert_eq!(m.to_string(), m.cli_name());
+        }
+        for m in InverseMethod::ALL {
+            assert_eq!(m.cli_name().parse::<InverseMethod>(), Ok(m));
+        }
+        assert!(matches!(
+            "gauss-kronrod".parse::<Method>(),
+            Err(ArcLenError::UnknownMethod(_))
+        ));
+        assert!(matches!(
+            "secant".parse::<InverseMethod>(),
+            Err(ArcLenError::UnknownInverse(_))
+        ));
+    }
+
+    #[test]
+    fn validated_values_reject_bad_input() {
+        assert!(Accuracy::new(f64::NAN).is_err());
+        assert!(Accuracy::new(0.0).is_err());
+        assert!(Accuracy::new(1.0).is_err());
+        assert_eq!("1e-6".parse::<Accuracy>().map(Accuracy::get), Ok(1e-6));
+        assert!(matches!(
+            "fine".parse::<Accuracy>(),
+            Err(ArcLenError::AccuracySyntax(_))
+        ));
+        assert!(GaussPoints::new(1).is_err() && GaussPoints::new(65).is_err());
+        assert!(TableSteps::new(0).is_err() && TableSteps::new(5000).is_err());
+        let d = ArcLengthOptions::default();
+        assert_eq!(
+            (d.method, d.inverse, d.accuracy),
+            (
+                Method::AdaptiveGauss,
+                InverseMethod::Newton,
+                DEFAULT_ACCURACY
+            )
+        );
+    }
+}

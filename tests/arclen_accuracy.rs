@@ -1,0 +1,202 @@
+//! Arc-length accuracy: every method, requested accuracies 1e-2 … 1e-10,
+//! against closed forms (straight line, parabola y = x², semicubical
+//! cusp) and the independent tanh-sinh reference. The measured error must
+//! stay inside the bound the method reports.
+
+#[allow(dead_code)]
+#[path = "arclen_reference.rs"]
+mod reference;
+
+use glam::DVec3;
+use gltf_pace::arclen::{
+    Accuracy, ArcLengthMap, ArcLengthOptions, GaussPoints, Method, MAX_PANELS_PER_SEGMENT,
+};
+use gltf_pace::curve::{CubicPath, CubicSegment};
+use reference::{parabola_length, reference_length};
+
+/// Round-off allowance on top of a reported bound, relative to the length
+/// (dimensionless): a few hundred ulp of accumulated summation error.
+const ROUNDOFF_REL: f64 = 1e-13;
+
+const ACCURACIES: [f64; 5] = [1e-2, 1e-4, 1e-6, 1e-8, 1e-10];
+
+fn path(segs: Vec<CubicSegment>) -> CubicPath {
+    let knots = (0..=segs.len()).map(|i| i as f64 * 0.5).collect();
+    CubicPath::new(knots, segs).unwrap()
+}
+
+fn opts(method: Method, acc: f64, closed_forms: bool) -> ArcLengthOptions {
+    ArcLengthOptions {
+        method,
+        accuracy: Accuracy::new(acc).unwrap(),
+        closed_forms,
+        ..ArcLengthOptions::default()
+    }
+}
+
+/// A small deterministic generator (SplitMix64) for test curves.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn vec(&mut self, scale: f64) -> DVec3 {
+        DVec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
+    }
+}
+
+/// Test segments with their exact or reference lengths.
+fn cases() -> Vec<(&'static str, CubicSegment, f64)> {
+    let mut out = Vec::new();
+    // straight line with non-uniform parametric speed: P = d (u³ + u)
+    let d = DVec3::new(1.0, -2.0, 2.0);
+    out.push((
+        "line u³+u",
+        CubicSegment::new(DVec3::ZERO, d, DVec3::ZERO, d),
+        2.0 * d.length(),
+    ));
+    // parabola y = x², x ∈ [0, 2], tilted into 3-D
+    let (x, rot) = (
+        2.0,
+        glam::DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -0.7, 1.1),
+    );
+    let par = CubicSegment::new(
+        DVec3::ZERO,
+        rot * (DVec3::X * x),
+        rot * (DVec3::Y * x * x),
+        DVec3::ZERO,
+    );
+    out.push(("parabola", par, parabola_length(x)));
+    // a hairpin Bézier and random cubics, against the reference
+    let hairpin = CubicSegment::bezier(
+        DVec3::ZERO,
+        DVec3::new(5.0, 0.0, 0.0),
+        DVec3::new(5.0, 1.0, 0.5),
+        DVec3::new(0.0, 1.0, 0.0),
+    );
+    out.push(("hairpin", hairpin, reference_length(&hairpin, 0.0, 1.0)));
+    let mut rng = Rng(7);
+    for name in ["random 1", "random 2", "random 3", "random 4"] {
+        let seg = CubicSegment::new(rng.vec(10.0), rng.vec(3.0), rng.vec(3.0), rng.vec(3.0));
+        out.push((name, seg, reference_length(&seg, 0.0, 1.0)));
+    }
+    out
+}
+
+#[test]
+fn every_method_stays_inside_its_reported_bound() {
+    for (name, seg, want) in cases() {
+        for method in Method::ALL {
+            for acc in ACCURACIES {
+                let map = ArcLengthMap::new(&path(vec![seg]), &opts(method, acc, false));
+                let err = (map.total() - want).abs();
+                let bound = map.error_bound();
+                assert!(
+                    err <= bound + ROUNDOFF_REL * want,
+                    "{name} {method} acc {acc:e}: error {err:e} > bound {bound:e}"
+                );
+                let capped = map.table_len() >= MAX_PANELS_PER_SEGMENT / 2;
+                if method != Method::Table && !capped {
+                    assert!(
+                        bound <= acc * want,
+                        "{name} {method} acc {acc:e}: bound {bound:e} over the request"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn fixed_table_converges_like_h_squared() {
+    let (_, seg, want) = cases()[2];
+    let err = |steps: usize| {
+        let o = ArcLengthOptions {
+            method: Method::Table,
+            table_steps: gltf_pace::arclen::TableSteps::new(steps).unwrap(),
+            ..ArcLengthOptions::default()
+        };
+        (ArcLengthMap::new(&path(vec![seg]), &o).total() - want).abs()
+    };
+    let ratio = err(40) / err(80);
+    assert!((3.5..4.5).contains(&ratio), "error ratio {ratio}");
+}
+
+#[test]
+fn closed_forms_are_exact_and_free() {
+    for (name, seg, want) in cases().into_iter().take(2) {
+        let map = ArcLengthMap::new(&path(vec![seg]), &opts(Method::AdaptiveGauss, 1e-6, true));
+        if name == "parabola" {
+            assert_eq!(map.evaluations(), 0, "{name}");
+            assert!(
+                (map.total() - want).abs() <= 1e-14 * want,
+                "{name}: {}",
+                map.total()
+            );
+        }
+        assert!((map.total() - want).abs() <= map.error_bound() + ROUNDOFF_REL * want);
+    }
+    let line = CubicSegment::line(DVec3::new(1.0, 2.0, 3.0), DVec3::new(4.0, 6.0, 3.0));
+    let map = ArcLengthMap::new(&path(vec![line, line]), &ArcLengthOptions::default());
+    assert_eq!(map.total(), 10.0);
+    assert_eq!(map.evaluations(), 0);
+    assert_eq!(map.segment_lengths(), &[5.0, 5.0]);
+}
+
+#[test]
+fn cusp_segments_measure_to_their_closed_form() {
+    // semicubical parabola ((u−½)², (u−½)³): P′ = 0 at u = ½
+    let c = 0.5;
+    let cusp = CubicSegment::new(
+        DVec3::new(c * c, -c * c * c, 0.0),
+        DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
+        DVec3::new(1.0, -3.0 * c, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    );
+    let want = 2.0 / 27.0 * ((4.0f64 + 9.0 / 4.0).powf(1.5) - 8.0);
+    // P = d (u − ½)³: a straight cusp, length |d| / 4
+    let d = DVec3::new(3.0, 0.0, 4.0);
+    let line_cusp = CubicSegment::new(-d / 8.0, 0.75 * d, -1.5 * d, d);
+    for (seg, want) in [(cusp, want), (line_cusp, 1.25)] {
+        for method in [
+            Method::AdaptiveGauss,
+            Method::AdaptiveSimpson,
+            Method::AdaptiveTable,
+            Method::Gauss,
+        ] {
+            for acc in [1e-4, 1e-8] {
+                let map = ArcLengthMap::new(&path(vec![seg]), &opts(method, acc, true));
+                let err = (map.total() - want).abs();
+                assert!(
+                    err <= map.error_bound() + ROUNDOFF_REL * want,
+                    "{method} {acc}: {err:e} > {:e}",
+                    map.error_bound()
+                );
+                assert!(err <= 10.0 * acc * want, "{method} {acc}: {err:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn gauss_point_counts_all_converge() {
+    let (_, seg, want) = cases()[3];
+    for n in [5, 8, 16, 24] {
+        let o = ArcLengthOptions {
+            gauss_points: GaussPoints::new(n).unwrap(),
+            accuracy: Accuracy::new(1e-12).unwrap(),
+            ..ArcLengthOptions::default()
+        };
+        for method in [Method::Gauss, Method::AdaptiveGauss] {
+            let map = ArcLengthMap::new(&path(vec![seg]), &ArcLengthOptions { method, ..o });
+            assert!(
+                (map.total() - want).abs() <= 1e-12 * want,
+                "{n} points, {method}"
+            );
+        }
+    }
+}
