@@ -256,3 +256,24 @@ fn nearest_entry_lookups_return_table_entries() {
     let t = map.time_after(t0 + 0.3 * h, 1.0);
     assert!((map.length_between(t0 + 0.3 * h, t) - 1.0).abs() < 1e-12 * map.total());
 }
+
+#[test]
+fn non_finite_segments_are_rejected_or_held() {
+    let good = CubicSegment::line(DVec3::ZERO, DVec3::X);
+    let bad = CubicSegment::new(
+        DVec3::X,
+        DVec3::new(f64::NAN, 0.0, 0.0),
+        DVec3::ZERO,
+        DVec3::ZERO,
+    );
+    let path = CubicPath::new(vec![0.0, 1.0, 2.0, 3.0], vec![good, bad, good]).unwrap();
+    let o = ArcLengthOptions::default();
+    assert_eq!(
+        ArcLengthMap::try_new(&path, &o).err(),
+        Some(gltf_pace::arclen::ArcLenError::NonFiniteSegment(1))
+    );
+    let map = ArcLengthMap::new(&path, &o);
+    assert_eq!(map.segment_lengths(), &[1.0, 0.0, 1.0]);
+    assert_eq!(map.time_at(1.0), 1.0);
+    assert_eq!(map.length_at(1.5), 1.0);
+}

@@ -22,7 +22,7 @@ pub const SMALL_SPEED_REL: f64 = 1e-8;
 /// Linear interpolation between the table entries (the table inverse).
 pub fn interpolate(a: f64, b: f64, s_a: f64, s_b: f64, s: f64) -> f64 {
     if s_b > s_a {
-        (a + (b - a) * ((s - s_a) / (s_b - s_a))).clamp(a, b)
+        (a + (b - a) * ((s - s_a) / (s_b - s_a))).max(a).min(b)
     } else {
         a
     }

@@ -48,7 +48,8 @@ pub use options::{
 };
 pub use segment::MAX_PANELS_PER_SEGMENT;
 
-use crate::curve::CubicPath;
+use crate::curve::{CubicPath, CubicSegment};
+use glam::DVec3;
 use segment::{measure_segment, Rule};
 use speed::Speed;
 
@@ -105,7 +106,25 @@ impl Compensated {
 }
 
 impl ArcLengthMap {
+    /// Measures `path` with `opts` (see the module docs for the method),
+    /// rejecting a segment whose coefficients are not all finite.
+    pub fn try_new(path: &CubicPath, opts: &ArcLengthOptions) -> Result<ArcLengthMap, ArcLenError> {
+        match path
+            .segments()
+            .iter()
+            .position(|s| !s.coeffs.iter().all(|c| c.is_finite()))
+        {
+            Some(i) => Err(ArcLenError::NonFiniteSegment(i)),
+            None => Ok(ArcLengthMap::new(path, opts)),
+        }
+    }
+
     /// Measures `path` with `opts` (see the module docs for the method).
+    ///
+    /// A segment with a NaN or infinite coefficient (which
+    /// [`crate::curve::fit`] never builds from finite keys) is measured as
+    /// a hold of zero length, so the map stays finite; use
+    /// [`Self::try_new`] to reject such a path instead.
     pub fn new(path: &CubicPath, opts: &ArcLengthOptions) -> ArcLengthMap {
         let gauss = gauss::cached(opts.gauss_points.get());
         let rule = Rule::of(opts.method, gauss);
@@ -127,7 +146,13 @@ impl ArcLengthMap {
         let (mut us, mut lens) = (Vec::new(), Vec::new());
         let mut running = Compensated::default();
         for seg in path.segments() {
-            let sp = Speed::new(seg, opts.closed_forms);
+            let finite = seg.coeffs.iter().all(|c| c.is_finite());
+            let held = CubicSegment::constant(if seg.coeffs[0].is_finite() {
+                seg.coeffs[0]
+            } else {
+                DVec3::ZERO
+            });
+            let sp = Speed::new(if finite { seg } else { &held }, opts.closed_forms);
             let stats = measure_segment(&sp, rule, opts, &mut us, &mut lens);
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
@@ -215,7 +240,7 @@ impl ArcLengthMap {
             let eu = self.rule.end(sp, u, &mut evals);
             self.rule.panel(sp, a, u, ea, eu, &mut evals)
         };
-        (s_a + part).clamp(s_a, s_b)
+        (s_a + part).max(s_a).min(s_b)
     }
 
     /// Distance travelled by time `t` (seconds), scene units; clamps `t` to

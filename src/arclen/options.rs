@@ -26,6 +26,10 @@ pub enum ArcLenError {
     /// `--arc-length` got a name that is not one of [`Method::ALL`].
     #[error("unknown arc-length method `{0}` (expected gauss, adaptive-gauss, simpson, adaptive-simpson, trapezoid, table or adaptive-table)")]
     UnknownMethod(String),
+    /// A path segment has a NaN or infinite coefficient
+    /// ([`crate::arclen::ArcLengthMap::try_new`]).
+    #[error("segment {0} has a coefficient that is NaN or infinite")]
+    NonFiniteSegment(usize),
     /// `--inverse` got a name other than `newton` or `table`.
     #[error("unknown inverse method `{0}` (expected newton or table)")]
     UnknownInverse(String),
