@@ -1,7 +1,17 @@
-//! `gltf-pace eases` (under construction).
+//! `gltf-pace eases`: every name and form `--ease` accepts, one line each.
 
+use gltf_pace::ease;
+use std::io::Write;
 use std::process::ExitCode;
 
+/// Prints the catalogue, names padded to a common column.
 pub fn run() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("eases is not built yet")
+    let list = ease::catalogue();
+    let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    let mut out = std::io::stdout().lock();
+    for (name, what) in &list {
+        writeln!(out, "{name:width$}  {what}")?;
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
 }
