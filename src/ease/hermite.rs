@@ -59,12 +59,15 @@ impl Hermite {
     pub fn eval(&self, t: f64) -> (f64, f64) {
         let t = t.clamp(self.t[0], self.t[self.t.len() - 1]);
         let i = self.interval(t);
-        let ([a, b, c, d], h) = self.coeffs(i);
+        let ([a, b, c, _], h) = self.coeffs(i);
         let u = (t - self.t[i]) / h;
-        (
-            ((a * u + b) * u + c) * u + d,
-            ((3.0 * a * u + 2.0 * b) * u + c) / h,
-        )
+        // Value in the Hermite basis, exact at the knots (u = 0 and u = 1).
+        let (u2, u3) = (u * u, u * u * u);
+        let value = self.s[i] * (2.0 * u3 - 3.0 * u2 + 1.0)
+            + self.m[i] * h * (u3 - 2.0 * u2 + u)
+            + self.s[i + 1] * (3.0 * u2 - 2.0 * u3)
+            + self.m[i + 1] * h * (u3 - u2);
+        (value, ((3.0 * a * u + 2.0 * b) * u + c) / h)
     }
 
     /// The integral of the interpolant over interval i from its start to
