@@ -321,3 +321,39 @@ fn speed_agrees_with_central_differences() {
         }
     }
 }
+
+#[test]
+fn ease_is_send_sync_and_clone() {
+    fn check<T: Send + Sync + Clone + 'static>() {}
+    check::<Ease>();
+    check::<ease::EaseSpec>();
+}
+
+/// Pairs 0 ≤ a ≤ b ≤ 1.
+fn ordered_pair() -> impl proptest::strategy::Strategy<Value = (f64, f64)> {
+    use proptest::prelude::*;
+    (0.0..=1.0f64, 0.0..=1.0f64).prop_map(|(a, b)| if a <= b { (a, b) } else { (b, a) })
+}
+
+proptest::proptest! {
+    #[test]
+    fn ramps_are_monotone_continuous_and_cover_distance_one((a, b) in ordered_pair()) {
+        for form in ["sine-ramps", "parabolic"] {
+            let spec = format!("{form}:{a},{b}");
+            let e = ease::parse(&spec).unwrap().build(None, false).unwrap();
+            proptest::prop_assert!((e.distance(1.0) - 1.0).abs() < 1e-14, "{}", spec);
+            let mut prev = 0.0;
+            for t in grid(2000) {
+                let s = e.distance(t);
+                proptest::prop_assert!(s >= prev - 1e-15 && e.speed(t) >= -1e-15, "{} at {}", spec, t);
+                prev = s;
+            }
+            // Distance and speed are continuous across both knots.
+            for k in [a, b] {
+                let (lo, hi) = ((k - 1e-10).max(0.0), (k + 1e-10).min(1.0));
+                proptest::prop_assert!((e.distance(hi) - e.distance(lo)).abs() < 1e-8);
+                proptest::prop_assert!((e.speed(hi) - e.speed(lo)).abs() < 1e-6 * (1.0 + e.speed(lo)), "{} speed jumps at {}", spec, k);
+            }
+        }
+    }
+}

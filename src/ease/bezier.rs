@@ -8,6 +8,8 @@
 /// |x(p) − t| at which the parameter solve stops (normalized time).
 pub const BEZIER_TIME_TOL: f64 = 1e-9;
 
+use super::hermite::quadratic_roots;
+
 /// Newton iterations tried before bisection.
 const NEWTON_STEPS: usize = 8;
 
@@ -40,25 +42,6 @@ impl Poly {
     }
     fn d3(&self) -> f64 {
         6.0 * self.a
-    }
-    /// Roots of the derivative strictly inside (0, 1).
-    fn d1_roots(&self) -> Vec<f64> {
-        let (qa, qb, qc) = (3.0 * self.a, 2.0 * self.b, self.c);
-        let mut r = Vec::new();
-        if qa.abs() < 1e-15 {
-            if qb.abs() > 1e-15 {
-                r.push(-qc / qb);
-            }
-        } else {
-            let disc = qb * qb - 4.0 * qa * qc;
-            if disc >= 0.0 {
-                let s = disc.sqrt();
-                r.push((-qb - s) / (2.0 * qa));
-                r.push((-qb + s) / (2.0 * qa));
-            }
-        }
-        r.retain(|p| *p > 0.0 && *p < 1.0);
-        r
     }
 }
 
@@ -145,9 +128,10 @@ impl CubicBezier {
 
     /// Times where dy/dp changes sign (so the function may back up).
     pub fn critical_points(&self) -> Vec<f64> {
-        self.y
-            .d1_roots()
+        let y = &self.y;
+        quadratic_roots(3.0 * y.a, 2.0 * y.b, y.c)
             .into_iter()
+            .filter(|p| *p > 0.0 && *p < 1.0)
             .map(|p| self.x.at(p))
             .collect()
     }

@@ -120,10 +120,12 @@ impl EaseSpec {
                 hermite_kind(&track_keys(keys)?)
             }
         };
-        let ease = Ease {
+        let mut ease = Ease {
             name: self.name.as_str().into(),
             kind,
+            constant: false,
         };
+        ease.constant = ease.reduces_to_constant();
         if !allow_backtrack {
             if let Some(at) = ease.backtrack() {
                 return Err(EaseError::BacksUp {
@@ -211,12 +213,17 @@ enum Kind {
 pub struct Ease {
     name: Arc<str>,
     kind: Kind,
+    /// E(t) = t identically: evaluated as such, exactly.
+    constant: bool,
 }
 
 impl Ease {
     /// E(t) and dE/dt together, t clamped to [0, 1] (NaN reads as 0).
     pub fn eval(&self, t: f64) -> (f64, f64) {
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+        if self.constant {
+            return (t, 1.0);
+        }
         match &self.kind {
             Kind::Constant => (t, 1.0),
             Kind::Smoothstep => penner::smoothstep(t),
@@ -252,6 +259,10 @@ impl Ease {
     /// both control points on the diagonal, keys on the diagonal, equal
     /// velocity keys).
     pub fn is_constant(&self) -> bool {
+        self.constant
+    }
+
+    fn reduces_to_constant(&self) -> bool {
         match &self.kind {
             Kind::Constant => true,
             Kind::SineRamps(r) => r.is_constant(),
