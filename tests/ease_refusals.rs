@@ -93,6 +93,8 @@ fn malformed_and_unknown_specs_say_what_is_wrong() {
         ("", "unknown ease"),
         ("sine-ramps:0.8,0.2", "need 0 ≤ K1 ≤ K2 ≤ 1"),
         ("sine-ramps:0.2", "expected 2 numbers, got 1"),
+        ("sine-ramps", "expected sine-ramps:K1,K2"),
+        ("velocity", "expected velocity:T=V,..."),
         ("parabolic:-0.1,0.5", "need 0 ≤ T1 ≤ T2 ≤ 1"),
         ("parabolic:0.1,nan", "is not a finite number"),
         ("cubic-bezier(1.5,0,1,1)", "X1 = 1.5 is outside [0, 1]"),

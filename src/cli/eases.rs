@@ -9,9 +9,13 @@ pub fn run() -> anyhow::Result<ExitCode> {
     let list = ease::catalogue();
     let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
     let mut out = std::io::stdout().lock();
-    for (name, what) in &list {
-        writeln!(out, "{name:width$}  {what}")?;
+    let written = list
+        .iter()
+        .try_for_each(|(name, what)| writeln!(out, "{name:width$}  {what}"))
+        .and_then(|()| out.flush());
+    match written {
+        // A closed pipe (`gltf-pace eases | head`) is not a failure.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(ExitCode::SUCCESS),
     }
-    out.flush()?;
-    Ok(ExitCode::SUCCESS)
 }

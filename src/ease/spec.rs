@@ -98,6 +98,15 @@ fn parse_inline(text: &str) -> Result<Form, EaseError> {
         return Ok(Form::Bezier([v[0], v[1], v[2], v[3]]));
     }
     let Some((head, args)) = lower.split_once(':') else {
+        let forms = [
+            ("sine-ramps", "sine-ramps:K1,K2"),
+            ("parabolic", "parabolic:T1,T2"),
+            ("keys", "keys:T=S,..."),
+            ("velocity", "velocity:T=V,..."),
+        ];
+        if let Some((_, form)) = forms.iter().find(|f| f.0 == lower) {
+            return Err(bad(format!("expected {form}")));
+        }
         return Err(EaseError::Unknown {
             spec: text.to_string(),
         });
