@@ -1,7 +1,21 @@
-//! `gltf-pace eases` (under construction).
+//! `gltf-pace eases`: every name and form `--ease` accepts, one line each.
 
+use gltf_pace::ease;
+use std::io::Write;
 use std::process::ExitCode;
 
+/// Prints the catalogue, names padded to a common column.
 pub fn run() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("eases is not built yet")
+    let list = ease::catalogue();
+    let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    let mut out = std::io::stdout().lock();
+    let written = list
+        .iter()
+        .try_for_each(|(name, what)| writeln!(out, "{name:width$}  {what}"))
+        .and_then(|()| out.flush());
+    match written {
+        // A closed pipe (`gltf-pace eases | head`) is not a failure.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(ExitCode::SUCCESS),
+    }
 }
