@@ -88,7 +88,8 @@ pub fn jumps(path: &CubicPath, i: usize) -> Jumps {
         position: (a.eval(1.0) - b.eval(0.0)).length(),
         velocity: (va - vb).length(),
         acceleration: (aa - ab).length(),
-        angle: va.angle_between(vb),
+        // atan2 form: accurate for tiny angles, unlike acos of the cosine
+        angle: va.cross(vb).length().atan2(va.dot(vb)),
         u_velocity: (a.deriv(1.0) - b.deriv(0.0)).length(),
         u_acceleration: (a.deriv2(1.0) - b.deriv2(0.0)).length(),
         speed: va.length(),
