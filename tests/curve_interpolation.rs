@@ -525,3 +525,45 @@ fn convergence_orders_over_a_sweep_of_key_counts() {
         }
     }
 }
+
+/// Closed forms of Kochanek–Bartels on evenly spaced keys: continuity −1
+/// makes each segment the straight chord (in- and out-tangents are the
+/// adjacent chords), tension 1 gives zero tangents, bias 1 takes the
+/// incoming chord as the tangent.
+#[test]
+fn tcb_closed_forms_on_even_keys() {
+    let (_, points) = uneven_keys();
+    let n = points.len();
+    let h = 0.5;
+    let times: Vec<f64> = (0..n).map(|i| h * i as f64).collect();
+    let tcb = |tension, continuity, bias| {
+        fit_points(
+            &times,
+            &points,
+            &SplineKind::Tcb(TcbParams::global(Tcb {
+                tension,
+                continuity,
+                bias,
+            })),
+        )
+    };
+    let close = |a: DVec3, b: DVec3| (a - b).length() < 1e-12 * scale(&points);
+    let corners = tcb(0.0, -1.0, 0.0);
+    let linear = fit_points(&times, &points, &SplineKind::Linear);
+    for k in 0..=140 {
+        let t = 3.5 * k as f64 / 140.0;
+        assert!(close(corners.position(t), linear.position(t)), "t {t}");
+    }
+    let tight = tcb(1.0, 0.0, 0.0);
+    for (i, seg) in tight.segments().iter().enumerate() {
+        assert!(
+            close(seg.deriv(0.0), DVec3::ZERO) && close(seg.deriv(1.0), DVec3::ZERO),
+            "segment {i}"
+        );
+    }
+    let biased = tcb(0.0, 0.0, 1.0);
+    for i in 1..n - 1 {
+        let seg = &biased.segments()[i];
+        assert!(close(seg.deriv(0.0), points[i] - points[i - 1]), "key {i}");
+    }
+}
