@@ -353,7 +353,9 @@ pub struct Keys<'a> {
     pub times: &'a [f64],
     /// Key positions.
     pub points: &'a [DVec3],
-    /// In- and out-tangents per second (glTF CUBICSPLINE), if the keys have them.
+    /// In- and out-tangents per second (glTF CUBICSPLINE), if the keys have
+    /// them; one of each per key. Only [`SplineKind::Hermite`] uses them;
+    /// every other family ignores them.
     pub tangents: Option<(&'a [DVec3], &'a [DVec3])>,
 }
 
@@ -432,6 +434,19 @@ fn is_hold(a: DVec3, b: DVec3) -> bool {
 /// infinite point or tangent, [`FitError::Parameter`] /
 /// [`FitError::PerKeyCount`] for bad cardinal/TCB parameters, and
 /// [`FitError::Overflow`] if the arithmetic overflows.
+///
+/// ```
+/// use gltf_pace::curve::{fit, Curve, Keys, SplineKind};
+/// use glam::DVec3;
+///
+/// let times = [0.0, 1.0, 1.5, 3.0];
+/// let points = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+/// let keys = Keys { times: &times, points: &points, tangents: None };
+/// let kind = SplineKind::from_cli("centripetal", 0.0, 0.0, 0.0).unwrap();
+/// let path = fit(&keys, &kind).unwrap();
+/// assert_eq!(path.domain(), (0.0, 3.0));
+/// assert!((path.position(1.5) - points[2]).length() < 1e-12);
+/// ```
 pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
     let n = keys.times.len();
     if n == 0 {
