@@ -567,3 +567,45 @@ fn tcb_closed_forms_on_even_keys() {
         assert!(close(seg.deriv(0.0), points[i] - points[i - 1]), "key {i}");
     }
 }
+
+/// Independent reference for centripetal and chordal: the Barry–Goldman
+/// pyramid itself (three levels of knot-weighted linear interpolation over
+/// knots spaced `|p_{i+1} − p_i|^α`, phantom keys mirrored at the ends),
+/// evaluated directly and compared with the fitted Hermite (tangent) form.
+#[test]
+fn barry_goldman_pyramid_equals_tangent_form() {
+    let (times, points) = uneven_keys();
+    let n = points.len();
+    let mut ext = vec![2.0 * points[0] - points[1]];
+    ext.extend_from_slice(&points);
+    ext.push(2.0 * points[n - 1] - points[n - 2]);
+    let lerp = |a: DVec3, b: DVec3, ta: f64, tb: f64, t: f64| {
+        (tb - t) / (tb - ta) * a + (t - ta) / (tb - ta) * b
+    };
+    for (kind, alpha) in [(SplineKind::Centripetal, 0.5), (SplineKind::Chordal, 1.0)] {
+        let path = fit_points(&times, &points, &kind);
+        for i in 0..n - 1 {
+            let p = [ext[i], ext[i + 1], ext[i + 2], ext[i + 3]];
+            let mut tau = [0.0; 4];
+            for k in 1..4 {
+                tau[k] = tau[k - 1] + (p[k] - p[k - 1]).length().powf(alpha);
+            }
+            for k in 0..=20 {
+                let u = k as f64 / 20.0;
+                let t = tau[1] + u * (tau[2] - tau[1]);
+                let a1 = lerp(p[0], p[1], tau[0], tau[1], t);
+                let a2 = lerp(p[1], p[2], tau[1], tau[2], t);
+                let a3 = lerp(p[2], p[3], tau[2], tau[3], t);
+                let b1 = lerp(a1, a2, tau[0], tau[2], t);
+                let b2 = lerp(a2, a3, tau[1], tau[3], t);
+                let c = lerp(b1, b2, tau[1], tau[2], t);
+                let got = path.segments()[i].eval(u);
+                assert!(
+                    (got - c).length() < 1e-12 * scale(&points),
+                    "{} segment {i} u {u}: {got} vs {c}",
+                    kind.cli_name()
+                );
+            }
+        }
+    }
+}
