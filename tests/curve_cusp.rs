@@ -1,5 +1,5 @@
 //! Centripetal Catmull–Rom has no cusp and no self-intersection within a
-//! segment (Yuksel, Schaefer & Keyser 2011, §4), where uniform Catmull–Rom
+//! segment (Yuksel, Schaefer & Keyser 2011), where uniform Catmull–Rom
 //! does: two keys close together between far neighbours.
 
 mod curve_common;

@@ -13,7 +13,7 @@
 //! `C = q₀ + q₁ s + (q₂ + e₁) s² + e₂ s³` with `e = r − q`. The first segment
 //! is `r` alone and the last `q` alone (Overhauser 1968; Brewer & Anderson
 //! 1977; Rogers & Adams, "Mathematical Elements for Computer Graphics",
-//! §5.5). At key `i` the velocity is the derivative of the parabola through
+//! ch. 5). At key `i` the velocity is the derivative of the parabola through
 //! `i−1, i, i+1` from both sides, hence C1 in time.
 
 use super::{poly, CubicSegment};

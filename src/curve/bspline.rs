@@ -4,7 +4,7 @@
 //! Controls are the keys with a mirrored phantom at each end,
 //! `E = [2p₀ − p₁, p₀, …, p_{n−1}, 2p_{n−1} − p_{n−2}]`; segment `i` uses
 //! `E[i … i+3]` (keys `i−1 … i+2`) and is mapped onto `[t_i, t_{i+1}]`. In
-//! power form (de Boor 1978; Rogers & Adams §5.9), with controls
+//! power form (de Boor 1978; Rogers & Adams ch. 5), with controls
 //! `B₀ … B₃`:
 //!
 //! ```text

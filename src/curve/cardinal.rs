@@ -4,7 +4,7 @@
 //! `v_i = (1 − T) (p_{i+1} − p_{i−1}) / (t_{i+1} − t_{i−1})` per second, with
 //! the mirrored-phantom end rule `v₀ = (1 − T)(p₁ − p₀)/h₀`, then Hermite
 //! segments (Foley et al., "Computer Graphics: Principles and Practice",
-//! 2nd ed., §11.2).
+//! 2nd ed., ch. 11).
 
 use super::{catmull_rom, hermite, CubicSegment};
 use glam::DVec3;

@@ -4,7 +4,7 @@
 //! [`Chordal`](super::SplineKind::Chordal).
 //!
 //! Uniform: per-second tangents `v_i = (p_{i+1} − p_{i−1}) / (t_{i+1} − t_{i−1})`
-//! (Kochanek & Bartels 1984, §3: the uniform tangent rescaled for uneven
+//! (Kochanek & Bartels 1984: the uniform tangent rescaled for uneven
 //! spacing), then Hermite segments.
 //!
 //! Centripetal and chordal: the Barry–Goldman pyramid with chord-parameter

@@ -8,7 +8,7 @@
 //! found by Newton's divided differences in the segment's local parameter
 //! `s = (t − t_i)/h_i` (nodes of the window at `(t_j − t_i)/h_i`), with keys
 //! `i` and `i+1` as the first two nodes so that the segment starts exactly
-//! at `p_i` (Burden & Faires, "Numerical Analysis", §3.2).
+//! at `p_i` (Burden & Faires, "Numerical Analysis", ch. 3, divided differences).
 
 use super::{poly, CubicSegment};
 use glam::DVec3;

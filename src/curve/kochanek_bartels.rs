@@ -3,7 +3,7 @@
 //!
 //! With `Δ⁻ = p_i − p_{i−1}`, `Δ⁺ = p_{i+1} − p_i` and key `i`'s tension `T`,
 //! continuity `C` and bias `B`, the tangents per unit parameter of the
-//! uniform spline are (Kochanek & Bartels 1984, eqs. 8–9)
+//! uniform spline are (Kochanek & Bartels 1984)
 //!
 //! ```text
 //! outgoing  d_i = (1−T)(1+B)(1+C)/2 · Δ⁻ + (1−T)(1−B)(1−C)/2 · Δ⁺
@@ -25,7 +25,7 @@ use glam::DVec3;
 /// Tension > 0 tightens (shorter tangents), < 0 slackens; continuity ≠ 0
 /// makes in- and out-tangents differ (−1: a corner); bias > 0 leans the
 /// tangent towards the incoming chord ("overshoot"), < 0 towards the
-/// outgoing one (Kochanek & Bartels 1984, §4).
+/// outgoing one (Kochanek & Bartels 1984).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Tcb {
     /// Tension `T`.

@@ -87,7 +87,7 @@ pub enum SplineKind {
     /// - Continuity: C1 in time.
     /// - Parametrization: knots at the key times (uniform for even keys).
     /// - Reference: Catmull & Rom, "A class of local interpolating splines",
-    ///   1974; Kochanek & Bartels, SIGGRAPH 1984, §3 (adjustment for
+    ///   1974; Kochanek & Bartels, SIGGRAPH 1984 (adjustment for
     ///   uneven key spacing).
     CatmullRom,
     /// Centripetal Catmull–Rom (α = 0.5): no cusps or self-intersections
@@ -123,7 +123,7 @@ pub enum SplineKind {
     /// - Continuity: C1 in time.
     /// - Parametrization: knots at the key times.
     /// - Reference: Foley, van Dam, Feiner & Hughes, "Computer Graphics:
-    ///   Principles and Practice", 2nd ed., §11.2.
+    ///   Principles and Practice", 2nd ed., ch. 11.
     Cardinal {
         /// Tension `T` in `[−1, 1]`: 0 is Catmull–Rom, 1 is zero tangents.
         tension: f64,
@@ -148,7 +148,7 @@ pub enum SplineKind {
     ///   the parabola through them.
     /// - Continuity: C0 (neighbouring cubics differ in slope at a knot).
     /// - Parametrization: the key times.
-    /// - Reference: Burden & Faires, "Numerical Analysis", §3.1–3.2
+    /// - Reference: Burden & Faires, "Numerical Analysis", ch. 3
     ///   (Lagrange and Newton interpolating polynomials).
     FourPoint,
     /// Parabolic blending (Overhauser): on each segment, the linear-in-time
@@ -166,7 +166,7 @@ pub enum SplineKind {
     /// - Reference: Overhauser, "Analytic definition of curves and surfaces
     ///   by parabolic blending", Ford Motor Co. report, 1968; Brewer &
     ///   Anderson, SIGGRAPH 1977; Rogers & Adams, "Mathematical Elements for
-    ///   Computer Graphics", 2nd ed., §5.5.
+    ///   Computer Graphics", 2nd ed., ch. 5.
     BlendedParabolas,
     /// Interpolating piecewise cubic Bézier; inner control points from the
     /// neighbours with arm lengths proportional to the adjacent chords.
@@ -199,7 +199,7 @@ pub enum SplineKind {
     /// - Continuity: C2 in the uniform B-spline parameter; in time C2 for
     ///   evenly spaced keys, else G2 (direction and curvature continuous).
     /// - Reference: de Boor, "A Practical Guide to Splines", 1978; Rogers &
-    ///   Adams, "Mathematical Elements for Computer Graphics", 2nd ed., §5.9.
+    ///   Adams, "Mathematical Elements for Computer Graphics", 2nd ed., ch. 5.
     BSpline,
     /// Natural cubic spline: the C2 interpolant with zero second derivative
     /// at both ends, solved by the Thomas algorithm.
@@ -210,8 +210,8 @@ pub enum SplineKind {
     ///   = 6 (δ_i − δ_{i−1})`, `δ_i = (p_{i+1} − p_i)/h_i`, `M₀ = M_{n−1} = 0`.
     /// - Continuity: C2 in time.
     /// - Parametrization: the key times.
-    /// - Reference: Burden & Faires, "Numerical Analysis", §3.5, Algorithm
-    ///   3.4; Conte & de Boor, "Elementary Numerical Analysis", §2.4
+    /// - Reference: Burden & Faires, "Numerical Analysis", ch. 3 (natural
+    ///   cubic spline); Conte & de Boor, "Elementary Numerical Analysis"
     ///   (tridiagonal solve).
     Natural,
 }

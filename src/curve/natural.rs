@@ -12,11 +12,11 @@
 //!
 //! solved per coordinate at once (the matrix is scalar) by the Thomas
 //! algorithm, which needs no pivoting for diagonally dominant systems
-//! (Conte & de Boor, "Elementary Numerical Analysis", §2.4). The key
+//! (Conte & de Boor, "Elementary Numerical Analysis"). The key
 //! velocities `v_i = δ_i − h_i (2M_i + M_{i+1})/6` (and
 //! `v_{n−1} = δ_{n−2} + h_{n−2}(M_{n−2} + 2M_{n−1})/6`) then give Hermite
 //! segments equal to the spline (Burden & Faires, "Numerical Analysis",
-//! §3.5, Algorithm 3.4).
+//! ch. 3, natural cubic spline).
 
 use super::{hermite, CubicSegment};
 use glam::DVec3;

@@ -5,7 +5,7 @@
 //! Newton's divided differences give the interpolant through nodes
 //! `(s_k, y_k)`; it is then expanded into power form by the nested
 //! multiplication `N(s) = a₀ + (s − s₀)(a₁ + (s − s₁)(a₂ + …))` (Burden &
-//! Faires, "Numerical Analysis", §3.2). Putting the segment's start key
+//! Faires, "Numerical Analysis", ch. 3, divided differences). Putting the segment's start key
 //! first (`s₀ = 0`) makes the constant coefficient exactly that key.
 
 use glam::DVec3;
