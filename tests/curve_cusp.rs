@@ -125,3 +125,31 @@ fn centripetal_never_self_intersects_in_a_sweep() {
     eprintln!("uniform Catmull-Rom self-intersects in {uniform_loops} of 150 configurations");
     assert!(uniform_loops > 0);
 }
+
+/// A near-hold (two keys 1e-9 apart between neighbours 1 unit away):
+/// centripetal and chordal keep that segment within a few chord lengths of
+/// the pair, with finite coefficients, while uniform Catmull–Rom swings far
+/// out of it. (Exact holds are split off and constant; see curve_props.)
+#[test]
+fn near_hold_stays_small_for_centripetal_and_chordal() {
+    let eps = 1e-9;
+    let points = [
+        DVec3::new(-1.0, 0.5, 0.0),
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(eps, 0.0, 0.0),
+        DVec3::new(0.3, 1.0, 0.0),
+    ];
+    let times = [0.0, 1.0, 2.0, 3.0];
+    let excursion = |kind: &SplineKind| {
+        let seg = fit_points(&times, &points, kind).segments()[1];
+        assert!(seg.coeffs.iter().all(|c| c.is_finite()));
+        (0..=SAMPLES)
+            .map(|k| (seg.eval(k as f64 / SAMPLES as f64) - points[1]).length())
+            .fold(0.0, f64::max)
+    };
+    for kind in [SplineKind::Centripetal, SplineKind::Chordal] {
+        let e = excursion(&kind);
+        assert!(e <= 3.0 * eps, "{}: excursion {e}", kind.cli_name());
+    }
+    assert!(excursion(&SplineKind::CatmullRom) > 1e3 * eps);
+}
