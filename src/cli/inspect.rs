@@ -1,14 +1,170 @@
-//! `gltf-pace inspect` (under construction).
+//! `gltf-pace inspect IN [--json]`: every animation channel, and for
+//! translation channels the played path length and speed statistics
+//! (`gltf_pace::measure::speed_stats`).
 
+use gltf_pace::gltf_io::{Asset, Channel};
+use gltf_pace::measure::{speed_stats, SpeedStats};
+use serde::Serialize;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `gltf-pace inspect`.
 #[derive(Debug, clap::Args)]
 pub struct InspectArgs {
-    /// Input file(s).
-    pub input: Vec<std::path::PathBuf>,
+    /// Input asset (.gltf or .glb).
+    pub input: PathBuf,
+    /// Print JSON (schema in the README) instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }
 
-pub fn run(_args: InspectArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("inspect is not built yet")
+/// Version of the `--json` schema; raised on any incompatible change.
+const SCHEMA_VERSION: u32 = 1;
+
+#[derive(Serialize)]
+struct Report {
+    schema: u32,
+    file: String,
+    animations: Vec<AnimationReport>,
+    warnings: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct AnimationReport {
+    index: usize,
+    name: Option<String>,
+    channels: Vec<ChannelReport>,
+}
+
+#[derive(Serialize)]
+struct ChannelReport {
+    channel: usize,
+    sampler: usize,
+    node: Option<usize>,
+    node_name: Option<String>,
+    path: String,
+    interpolation: &'static str,
+    keys: usize,
+    time_start: f64,
+    time_end: f64,
+    speed: Option<SpeedStats>,
+}
+
+fn channel_report(c: &Channel) -> ChannelReport {
+    let (time_start, time_end) = c.track.time_range().unwrap_or((0.0, 0.0));
+    let speed = (c.path == "translation")
+        .then(|| speed_stats(&c.track))
+        .flatten();
+    ChannelReport {
+        channel: c.channel,
+        sampler: c.sampler,
+        node: c.node,
+        node_name: c.node_name.clone(),
+        path: c.path.clone(),
+        interpolation: c.track.interpolation.as_gltf(),
+        keys: c.track.len(),
+        time_start,
+        time_end,
+        speed,
+    }
+}
+
+fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
+    let (channels, warnings) = asset.channels_with_warnings()?;
+    let names = asset
+        .document()
+        .get("animations")
+        .and_then(|a| a.as_array())
+        .map(|a| {
+            a.iter()
+                .map(|x| x.get("name").and_then(|n| n.as_str()).map(String::from))
+                .collect::<Vec<_>>()
+        })
+        .unwrap_or_default();
+    let animations = names
+        .into_iter()
+        .enumerate()
+        .map(|(index, name)| AnimationReport {
+            index,
+            name,
+            channels: channels
+                .iter()
+                .filter(|c| c.animation == index)
+                .map(channel_report)
+                .collect(),
+        })
+        .collect();
+    Ok(Report {
+        schema: SCHEMA_VERSION,
+        file,
+        animations,
+        warnings,
+    })
+}
+
+fn print_table(r: &Report) {
+    println!("{}", r.file);
+    if r.animations.is_empty() {
+        println!("  no animations");
+    }
+    for a in &r.animations {
+        println!(
+            "animation {} {}",
+            a.index,
+            a.name
+                .as_deref()
+                .map(|n| format!("{n:?}"))
+                .unwrap_or_default()
+        );
+        println!(
+            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7}",
+            "ch",
+            "node",
+            "path",
+            "interp",
+            "keys",
+            "time [s]",
+            "length",
+            "v min",
+            "v max",
+            "v mean",
+            "speed_dev",
+            "cv"
+        );
+        for c in &a.channels {
+            let node = match (c.node, &c.node_name) {
+                (Some(i), Some(n)) => format!("{i} {n}"),
+                (Some(i), None) => i.to_string(),
+                (None, _) => "-".to_string(),
+            };
+            let node: String = node.chars().take(20).collect();
+            let times = format!("{:.3}..{:.3}", c.time_start, c.time_end);
+            let speed = match &c.speed {
+                Some(s) => format!(
+                    "{:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>7.4}",
+                    s.length, s.min_speed, s.max_speed, s.mean_speed, s.speed_dev, s.cv
+                ),
+                None => String::new(),
+            };
+            println!(
+                "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {}",
+                c.channel, node, c.path, c.interpolation, c.keys, times, speed
+            );
+        }
+    }
+    for w in &r.warnings {
+        println!("warning: {w}");
+    }
+}
+
+/// Loads the input, decodes every channel and prints the table or JSON.
+pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
+    let asset = Asset::load(&args.input)?;
+    let report = build(&asset, args.input.display().to_string())?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(ExitCode::SUCCESS)
 }

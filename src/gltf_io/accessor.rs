@@ -1,0 +1,415 @@
+//! Accessor decoding (glTF 2.0 §3.6 "Binary Data Storage", §3.6.2.4
+//! normalized integers, §3.6.2.3 sparse accessors), to f64.
+//!
+//! Every bound is checked with checked arithmetic against the bytes that
+//! are really there before anything is allocated: `count × byteStride`
+//! must fit the buffer view, the view must fit its buffer. Normalized
+//! integers decode as in §3.11 / KHR_mesh_quantization:
+//! `i8: max(c/127, −1)`, `u8: c/255`, `i16: max(c/32767, −1)`,
+//! `u16: c/65535`. `min`/`max` are never trusted.
+
+use super::json::{check_in, object_at, opt_index, req_index};
+use super::{Asset, IoError};
+use serde_json::Value;
+
+/// Most components an accessor without a buffer view (all zeros, perhaps
+/// sparse) may declare: such an accessor has no bytes to bound its count,
+/// so this caps the memory taken on its word (2²⁴ components, 128 MiB of
+/// f64).
+pub const MAX_ZERO_FILLED_COMPONENTS: usize = 1 << 24;
+
+/// glTF `componentType` codes (§3.6.2.2, table "Accessor Component Types").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ComponentType {
+    /// 5120, signed byte.
+    I8,
+    /// 5121, unsigned byte.
+    U8,
+    /// 5122, signed short.
+    I16,
+    /// 5123, unsigned short.
+    U16,
+    /// 5125, unsigned int.
+    U32,
+    /// 5126, float.
+    F32,
+}
+
+impl ComponentType {
+    /// Parses the glTF code.
+    pub fn from_code(code: u64) -> Option<Self> {
+        Some(match code {
+            5120 => Self::I8,
+            5121 => Self::U8,
+            5122 => Self::I16,
+            5123 => Self::U16,
+            5125 => Self::U32,
+            5126 => Self::F32,
+            _ => return None,
+        })
+    }
+
+    /// Size in bytes.
+    pub fn size(self) -> usize {
+        match self {
+            Self::I8 | Self::U8 => 1,
+            Self::I16 | Self::U16 => 2,
+            Self::U32 | Self::F32 => 4,
+        }
+    }
+
+    /// Reads one component from exactly `size()` bytes.
+    fn read(self, b: &[u8], normalized: bool) -> f64 {
+        match self {
+            Self::I8 => {
+                let c = b[0] as i8 as f64;
+                if normalized {
+                    (c / 127.0).max(-1.0)
+                } else {
+                    c
+                }
+            }
+            Self::U8 => {
+                let c = b[0] as f64;
+                if normalized {
+                    c / 255.0
+                } else {
+                    c
+                }
+            }
+            Self::I16 => {
+                let c = i16::from_le_bytes([b[0], b[1]]) as f64;
+                if normalized {
+                    (c / 32767.0).max(-1.0)
+                } else {
+                    c
+                }
+            }
+            Self::U16 => {
+                let c = u16::from_le_bytes([b[0], b[1]]) as f64;
+                if normalized {
+                    c / 65535.0
+                } else {
+                    c
+                }
+            }
+            Self::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            Self::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        }
+    }
+}
+
+/// Components per element of an accessor `type` (§3.6.2.2).
+pub fn type_components(ty: &str) -> Option<usize> {
+    Some(match ty {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" => 4,
+        "MAT2" => 4,
+        "MAT3" => 9,
+        "MAT4" => 16,
+        _ => return None,
+    })
+}
+
+/// Byte layout of one element: (columns, rows per column, column stride
+/// in bytes). Matrix columns start on 4-byte boundaries (§3.6.2.4 "Data
+/// Alignment"), which pads MAT2/MAT3 of 1-byte and MAT3 of 2-byte
+/// components.
+fn element_layout(ty: &str, ct: ComponentType) -> (usize, usize, usize) {
+    let s = ct.size();
+    match ty {
+        "MAT2" => (2, 2, (2 * s).div_ceil(4) * 4),
+        "MAT3" => (3, 3, (3 * s).div_ceil(4) * 4),
+        "MAT4" => (4, 4, 4 * s),
+        _ => {
+            let n = type_components(ty).unwrap_or(1);
+            (1, n, n * s)
+        }
+    }
+}
+
+/// A decoded accessor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoded {
+    /// Number of elements.
+    pub count: usize,
+    /// Components per element.
+    pub components: usize,
+    /// The accessor `type` (`SCALAR`, `VEC3`, ...).
+    pub ty: String,
+    /// The component type.
+    pub component_type: ComponentType,
+    /// Whether integer components were normalized.
+    pub normalized: bool,
+    /// `count × components` values, element after element.
+    pub values: Vec<f64>,
+}
+
+impl Asset {
+    /// Bytes of buffer view `view` after bound checks, and its byteStride.
+    pub(crate) fn view_bytes(
+        &self,
+        view: usize,
+        place: &str,
+    ) -> Result<(&[u8], Option<usize>), IoError> {
+        let file = &self.name;
+        let views = self.root_array("bufferViews");
+        check_in(file, view, views.len(), place, "bufferView")?;
+        let vplace = format!("bufferViews[{view}]");
+        let v = object_at(file, &views[view], &vplace)?;
+        let buffer = req_index(file, v, "buffer", &vplace)?;
+        check_in(
+            file,
+            buffer,
+            self.buffers.len(),
+            &format!("{vplace}.buffer"),
+            "buffer",
+        )?;
+        let data = self.buffers[buffer].bytes.as_deref().ok_or_else(|| {
+            IoError::invalid(file, &vplace, format!("buffer {buffer} has no data"))
+        })?;
+        let offset = opt_index(file, v, "byteOffset", &vplace)?.unwrap_or(0);
+        let length = req_index(file, v, "byteLength", &vplace)?;
+        let end = offset
+            .checked_add(length)
+            .filter(|&e| e <= data.len())
+            .ok_or_else(|| {
+                IoError::invalid(
+                    file,
+                    &vplace,
+                    format!(
+                        "bytes {offset}+{length} run past buffer {buffer} of {} bytes",
+                        data.len()
+                    ),
+                )
+            })?;
+        let stride = opt_index(file, v, "byteStride", &vplace)?;
+        Ok((&data[offset..end], stride))
+    }
+
+    /// Decodes accessor `index` to f64; `place` names the referencing
+    /// member for messages (e.g. `animations[0].samplers[1].output`).
+    pub fn decode_accessor(&self, index: usize, place: &str) -> Result<Decoded, IoError> {
+        let file = &self.name;
+        let accessors = self.root_array("accessors");
+        check_in(file, index, accessors.len(), place, "accessor")?;
+        let aplace = format!("accessors[{index}]");
+        let a = object_at(file, &accessors[index], &aplace)?;
+        let bad = |what: &str, why: String| {
+            IoError::invalid(file, format!("{place}: accessor {index} {what}"), why)
+        };
+        let ct_code = a.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+        let ct = ComponentType::from_code(ct_code).ok_or_else(|| {
+            bad(
+                "componentType",
+                format!("{ct_code} is not a glTF component type"),
+            )
+        })?;
+        let ty = a.get("type").and_then(Value::as_str).unwrap_or("");
+        let components = type_components(ty)
+            .ok_or_else(|| bad("type", format!("{ty:?} is not a glTF accessor type")))?;
+        let normalized = a
+            .get("normalized")
+            .and_then(Value::as_bool)
+            .unwrap_or(false);
+        if normalized && matches!(ct, ComponentType::F32 | ComponentType::U32) {
+            return Err(bad(
+                "normalized",
+                "is only allowed for 8- and 16-bit integers".into(),
+            ));
+        }
+        let count = opt_index(file, a, "count", &aplace)?
+            .ok_or_else(|| bad("count", "is missing".into()))?;
+        if count == 0 {
+            return Err(IoError::invalid(
+                file,
+                place,
+                format!("accessor {index} has 0 elements"),
+            ));
+        }
+        let total = count
+            .checked_mul(components)
+            .ok_or_else(|| bad("count", format!("{count} overflows")))?;
+        let (cols, rows, col_stride) = element_layout(ty, ct);
+        let elem_size = cols * col_stride;
+
+        let mut values = match opt_index(file, a, "bufferView", &aplace)? {
+            Some(view) => {
+                let (bytes, stride) = self.view_bytes(view, &format!("{aplace}.bufferView"))?;
+                let stride = stride.unwrap_or(elem_size);
+                if stride < elem_size {
+                    return Err(bad(
+                        "bufferView",
+                        format!("byteStride {stride} is less than the element size {elem_size}"),
+                    ));
+                }
+                let offset = opt_index(file, a, "byteOffset", &aplace)?.unwrap_or(0);
+                let need = (count - 1)
+                    .checked_mul(stride)
+                    .and_then(|x| x.checked_add(offset))
+                    .and_then(|x| x.checked_add(elem_size))
+                    .filter(|&n| n <= bytes.len())
+                    .ok_or_else(|| {
+                        bad(
+                            "count",
+                            format!(
+                                "{count} elements of {elem_size} bytes (stride {stride}, offset {offset}) do not fit buffer view {view} of {} bytes",
+                                bytes.len()
+                            ),
+                        )
+                    })?;
+                debug_assert!(need <= bytes.len());
+                let s = ct.size();
+                let mut out = Vec::with_capacity(total);
+                for e in 0..count {
+                    let base = offset + e * stride;
+                    for c in 0..cols {
+                        for r in 0..rows {
+                            let at = base + c * col_stride + r * s;
+                            out.push(ct.read(&bytes[at..at + s], normalized));
+                        }
+                    }
+                }
+                out
+            }
+            None => {
+                if total > MAX_ZERO_FILLED_COMPONENTS {
+                    return Err(bad(
+                        "count",
+                        format!("{count} elements without a buffer view exceed the limit of {MAX_ZERO_FILLED_COMPONENTS} components"),
+                    ));
+                }
+                vec![0.0; total]
+            }
+        };
+
+        if let Some(sparse) = a.get("sparse") {
+            self.apply_sparse(
+                sparse,
+                &aplace,
+                count,
+                components,
+                ct,
+                normalized,
+                (cols, rows, col_stride),
+                &mut values,
+            )
+            .map_err(|e| match e {
+                IoError::Invalid {
+                    file,
+                    place: p,
+                    reason,
+                } => IoError::Invalid {
+                    file,
+                    place: format!("{place}: {p}"),
+                    reason,
+                },
+                other => other,
+            })?;
+        }
+        Ok(Decoded {
+            count,
+            components,
+            ty: ty.to_string(),
+            component_type: ct,
+            normalized,
+            values,
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn apply_sparse(
+        &self,
+        sparse: &Value,
+        aplace: &str,
+        count: usize,
+        components: usize,
+        ct: ComponentType,
+        normalized: bool,
+        (cols, rows, col_stride): (usize, usize, usize),
+        values: &mut [f64],
+    ) -> Result<(), IoError> {
+        let file = &self.name;
+        let splace = format!("{aplace}.sparse");
+        let sp = object_at(file, sparse, &splace)?;
+        let n = req_index(file, sp, "count", &splace)?;
+        if n == 0 || n > count {
+            return Err(IoError::invalid(
+                file,
+                format!("{splace}.count"),
+                format!("{n} is not in 1..={count}"),
+            ));
+        }
+        let iplace = format!("{splace}.indices");
+        let ind = object_at(file, sp.get("indices").unwrap_or(&Value::Null), &iplace)?;
+        let ict = ind
+            .get("componentType")
+            .and_then(Value::as_u64)
+            .and_then(ComponentType::from_code);
+        let ict = match ict {
+            Some(c @ (ComponentType::U8 | ComponentType::U16 | ComponentType::U32)) => c,
+            _ => {
+                return Err(IoError::invalid(
+                    file,
+                    format!("{iplace}.componentType"),
+                    "must be 5121, 5123 or 5125",
+                ))
+            }
+        };
+        let ibytes = self.sparse_slice(ind, &iplace, n, ict.size())?;
+        let vplace = format!("{splace}.values");
+        let val = object_at(file, sp.get("values").unwrap_or(&Value::Null), &vplace)?;
+        let elem_size = cols * col_stride;
+        let vbytes = self.sparse_slice(val, &vplace, n, elem_size)?;
+        let mut prev: Option<usize> = None;
+        for k in 0..n {
+            let idx = ict.read(&ibytes[k * ict.size()..(k + 1) * ict.size()], false) as usize;
+            if idx >= count || prev.is_some_and(|p| idx <= p) {
+                return Err(IoError::invalid(
+                    file,
+                    &iplace,
+                    format!("index {idx} at {k} is out of range or not increasing"),
+                ));
+            }
+            prev = Some(idx);
+            let s = ct.size();
+            let mut j = 0;
+            for c in 0..cols {
+                for r in 0..rows {
+                    let at = k * elem_size + c * col_stride + r * s;
+                    values[idx * components + j] = ct.read(&vbytes[at..at + s], normalized);
+                    j += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The `n × size` bytes a sparse `indices`/`values` object points at.
+    fn sparse_slice(
+        &self,
+        obj: &serde_json::Map<String, Value>,
+        place: &str,
+        n: usize,
+        size: usize,
+    ) -> Result<&[u8], IoError> {
+        let file = &self.name;
+        let view = req_index(file, obj, "bufferView", place)?;
+        let (bytes, _) = self.view_bytes(view, &format!("{place}.bufferView"))?;
+        let offset = opt_index(file, obj, "byteOffset", place)?.unwrap_or(0);
+        let end = n
+            .checked_mul(size)
+            .and_then(|x| x.checked_add(offset))
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(|| {
+                IoError::invalid(
+                    file,
+                    place,
+                    format!("{n} entries do not fit buffer view {view}"),
+                )
+            })?;
+        Ok(&bytes[offset..end])
+    }
+}

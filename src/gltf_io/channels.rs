@@ -1,0 +1,219 @@
+//! Animation channels decoded to [`Track`]s (glTF 2.0 §3.11 "Animations").
+
+use super::json::{array, check_in, object_at, opt_index, opt_str, req_index};
+use super::{Asset, IoError};
+use crate::track::{Interpolation, TargetPath, Track};
+use serde_json::Value;
+
+/// One `animations[a].channels[c]` entry with its sampler's keys.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Index of the animation.
+    pub animation: usize,
+    /// `animations[a].name`.
+    pub animation_name: Option<String>,
+    /// Index of the channel within its animation.
+    pub channel: usize,
+    /// Index of the sampler within its animation.
+    pub sampler: usize,
+    /// `target.node`; `None` for e.g. KHR_animation_pointer targets.
+    pub node: Option<usize>,
+    /// `nodes[node].name`.
+    pub node_name: Option<String>,
+    /// The raw `target.path` (`"translation"`, `"pointer"`, ...).
+    pub path: String,
+    /// The path when it is one of the four core node properties.
+    pub target: Option<TargetPath>,
+    /// `sampler.input` accessor index.
+    pub input_accessor: usize,
+    /// `sampler.output` accessor index.
+    pub output_accessor: usize,
+    /// Times from the input accessor and values from the output accessor,
+    /// decoded to f64 (CUBICSPLINE layout in-tangent, value, out-tangent).
+    pub track: Track,
+}
+
+impl Asset {
+    /// Every animation channel, decoded. Channels with a core target path
+    /// that cannot be decoded are errors naming the place; channels with
+    /// another path (`pointer`, unknown) are decoded when possible and
+    /// otherwise left out. Same as [`Asset::channels_with_warnings`]
+    /// without the warnings.
+    pub fn channels(&self) -> Result<Vec<Channel>, IoError> {
+        Ok(self.channels_with_warnings()?.0)
+    }
+
+    /// Every animation channel, plus one warning per channel left out
+    /// (a non-core path whose keys could not be decoded), naming it.
+    pub fn channels_with_warnings(&self) -> Result<(Vec<Channel>, Vec<String>), IoError> {
+        let file = &self.name;
+        let nodes = self.root_array("nodes");
+        let mut out = Vec::new();
+        let mut warnings = Vec::new();
+        for (a, anim) in self.root_array("animations").iter().enumerate() {
+            let aplace = format!("animations[{a}]");
+            let anim = object_at(file, anim, &aplace)?;
+            let animation_name = opt_str(file, anim, "name", &aplace)?.map(String::from);
+            let samplers = array(file, anim, "samplers", &aplace)?;
+            for (c, ch) in array(file, anim, "channels", &aplace)?.iter().enumerate() {
+                let cplace = format!("{aplace}.channels[{c}]");
+                let ch = object_at(file, ch, &cplace)?;
+                let sampler = req_index(file, ch, "sampler", &cplace)?;
+                check_in(
+                    file,
+                    sampler,
+                    samplers.len(),
+                    &format!("{cplace}.sampler"),
+                    "sampler",
+                )?;
+                let tplace = format!("{cplace}.target");
+                let target = object_at(file, ch.get("target").unwrap_or(&Value::Null), &tplace)?;
+                let node = opt_index(file, target, "node", &tplace)?;
+                if let Some(n) = node {
+                    check_in(file, n, nodes.len(), &format!("{tplace}.node"), "node")?;
+                }
+                let node_name = node
+                    .and_then(|n| nodes[n].get("name"))
+                    .and_then(Value::as_str)
+                    .map(String::from);
+                let path = opt_str(file, target, "path", &tplace)?
+                    .ok_or_else(|| IoError::invalid(file, format!("{tplace}.path"), "is missing"))?
+                    .to_string();
+                let tp = TargetPath::from_gltf(&path);
+                let sp = format!("{aplace}.samplers[{sampler}]");
+                let decoded = self.decode_sampler(&samplers[sampler], &sp, tp);
+                match decoded {
+                    Ok((input_accessor, output_accessor, track)) => out.push(Channel {
+                        animation: a,
+                        animation_name: animation_name.clone(),
+                        channel: c,
+                        sampler,
+                        node,
+                        node_name,
+                        path,
+                        target: tp,
+                        input_accessor,
+                        output_accessor,
+                        track,
+                    }),
+                    Err(e) if tp.is_none() => {
+                        warnings.push(format!("{cplace} (path {path:?}) left out: {e}"));
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
+        }
+        Ok((out, warnings))
+    }
+
+    /// Decodes one sampler: (input accessor, output accessor, track).
+    fn decode_sampler(
+        &self,
+        sampler: &Value,
+        sp: &str,
+        target: Option<TargetPath>,
+    ) -> Result<(usize, usize, Track), IoError> {
+        let file = &self.name;
+        let s = object_at(file, sampler, sp)?;
+        let input = req_index(file, s, "input", sp)?;
+        let output = req_index(file, s, "output", sp)?;
+        let interp_text = opt_str(file, s, "interpolation", sp)?.unwrap_or("LINEAR");
+        let interpolation = Interpolation::from_gltf(interp_text).ok_or_else(|| {
+            IoError::invalid(
+                file,
+                format!("{sp}.interpolation"),
+                format!("{interp_text:?} is not STEP, LINEAR or CUBICSPLINE"),
+            )
+        })?;
+        let iplace = format!("{sp}.input");
+        let oplace = format!("{sp}.output");
+        let inp = self.decode_accessor(input, &iplace)?;
+        if inp.components != 1 {
+            return Err(IoError::invalid(
+                file,
+                &iplace,
+                format!("accessor {input} is {}, not SCALAR", inp.ty),
+            ));
+        }
+        if let Some(k) = inp.values.iter().position(|t| !t.is_finite()) {
+            return Err(IoError::invalid(
+                file,
+                &iplace,
+                format!("accessor {input}: key {k} is not a finite number"),
+            ));
+        }
+        for (k, w) in inp.values.windows(2).enumerate() {
+            if w[1] <= w[0] {
+                return Err(IoError::invalid(
+                    file,
+                    &iplace,
+                    format!("accessor {input}: time {} at key {} does not follow {} (times must increase)", w[1], k + 1, w[0]),
+                ));
+            }
+        }
+        let out = self.decode_accessor(output, &oplace)?;
+        if let Some(k) = out.values.iter().position(|v| !v.is_finite()) {
+            return Err(IoError::invalid(
+                file,
+                &oplace,
+                format!("accessor {output}: component {k} is not a finite number"),
+            ));
+        }
+        let per_key = if interpolation == Interpolation::CubicSpline {
+            3
+        } else {
+            1
+        };
+        let keys = inp.count;
+        let expected_type = match target {
+            Some(TargetPath::Translation | TargetPath::Scale) => Some("VEC3"),
+            Some(TargetPath::Rotation) => Some("VEC4"),
+            Some(TargetPath::Weights) => Some("SCALAR"),
+            None => None,
+        };
+        if let Some(t) = expected_type {
+            if out.ty != t {
+                return Err(IoError::invalid(
+                    file,
+                    &oplace,
+                    format!("accessor {output} is {}, the path needs {t}", out.ty),
+                ));
+            }
+        }
+        let width = if target == Some(TargetPath::Weights) {
+            // One component per morph target: the element count per key.
+            let per = keys * per_key;
+            if out.count % per != 0 || out.count == 0 {
+                return Err(IoError::invalid(
+                    file,
+                    &oplace,
+                    format!("accessor {output} has {} elements, not a multiple of {per} ({keys} keys × {per_key})", out.count),
+                ));
+            }
+            out.count / per
+        } else {
+            if out.count != keys * per_key {
+                return Err(IoError::invalid(
+                    file,
+                    &oplace,
+                    format!(
+                        "accessor {output} has {} elements, {interp_text} with {keys} input keys needs {}",
+                        out.count,
+                        keys * per_key
+                    ),
+                ));
+            }
+            out.components
+        };
+        Ok((
+            input,
+            output,
+            Track {
+                times: inp.values,
+                width,
+                interpolation,
+                values: out.values,
+            },
+        ))
+    }
+}

@@ -1,0 +1,204 @@
+//! Removing accessors, buffer views and buffers nothing refers to, and
+//! compacting the binary so no dead bytes remain.
+
+use super::refs::{extension_names, visit_refs, RefKind, KNOWN_EXTENSIONS};
+use super::Asset;
+use serde_json::{json, Value};
+
+/// What [`Asset::prune_unused`] did.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PruneReport {
+    /// Accessors removed.
+    pub accessors: usize,
+    /// Buffer views removed.
+    pub buffer_views: usize,
+    /// Buffers removed (left with no view).
+    pub buffers: usize,
+    /// Bytes the buffers lost.
+    pub bytes: usize,
+    /// Why nothing was pruned, when nothing was: the extensions the asset
+    /// uses that might refer to data in ways this crate cannot see.
+    pub skipped_for: Vec<String>,
+}
+
+/// Keeps the entries of the top-level array `key` whose `keep` flag is
+/// set; returns the old → new index map.
+fn retain_root(doc: &mut Value, key: &str, keep: &[bool]) -> Vec<Option<usize>> {
+    let mut map = Vec::with_capacity(keep.len());
+    let mut next = 0;
+    for &k in keep {
+        map.push(k.then(|| {
+            next += 1;
+            next - 1
+        }));
+    }
+    if let Some(arr) = doc.get_mut(key).and_then(Value::as_array_mut) {
+        let mut i = 0;
+        arr.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+    }
+    map
+}
+
+fn renumber(doc: &mut Value, kind: RefKind, map: &[Option<usize>]) {
+    visit_refs(doc, &mut |k, v, _| {
+        if k == kind {
+            if let Some(Some(new)) = v.as_u64().and_then(|i| map.get(i as usize)) {
+                *v = json!(*new);
+            }
+        }
+    });
+}
+
+fn used(doc: &mut Value, kind: RefKind, len: usize) -> Vec<bool> {
+    let mut keep = vec![false; len];
+    visit_refs(doc, &mut |k, v, _| {
+        if k == kind {
+            if let Some(slot) = v.as_u64().and_then(|i| keep.get_mut(i as usize)) {
+                *slot = true;
+            }
+        }
+    });
+    keep
+}
+
+impl Asset {
+    /// Removes every accessor, then every buffer view, then every buffer
+    /// that nothing refers to any more, renumbers all references (meshes,
+    /// skins, animations, sparse, images, KHR_draco_mesh_compression,
+    /// EXT_mesh_gpu_instancing) and rebuilds each buffer from its live
+    /// views (4-byte aligned), so no dead bytes remain.
+    ///
+    /// Does nothing when the asset uses an extension outside
+    /// [`KNOWN_EXTENSIONS`]: such an extension might refer to data, and
+    /// losing data is worse than keeping dead bytes. Meant to be called
+    /// after [`Asset::set_sampler_keys`].
+    pub fn prune_unused(&mut self) -> PruneReport {
+        let mut report = PruneReport::default();
+        let unknown: Vec<String> = extension_names(&self.doc)
+            .into_iter()
+            .filter(|n| !KNOWN_EXTENSIONS.contains(&n.as_str()))
+            .collect();
+        if !unknown.is_empty() {
+            report.skipped_for = unknown;
+            return report;
+        }
+        let before: usize = self
+            .buffers
+            .iter()
+            .map(|b| b.bytes.as_ref().map_or(0, Vec::len))
+            .sum();
+
+        let n = self.root_array("accessors").len();
+        let keep = used(&mut self.doc, RefKind::Accessor, n);
+        report.accessors = keep.iter().filter(|k| !**k).count();
+        let map = retain_root(&mut self.doc, "accessors", &keep);
+        renumber(&mut self.doc, RefKind::Accessor, &map);
+        for (_, idx) in self.new_inputs.iter_mut() {
+            *idx = map.get(*idx).copied().flatten().unwrap_or(usize::MAX);
+        }
+        self.new_inputs.retain(|(_, i)| *i != usize::MAX);
+
+        let n = self.root_array("bufferViews").len();
+        let keep = used(&mut self.doc, RefKind::BufferView, n);
+        report.buffer_views = keep.iter().filter(|k| !**k).count();
+        let map = retain_root(&mut self.doc, "bufferViews", &keep);
+        renumber(&mut self.doc, RefKind::BufferView, &map);
+
+        // Compact: each buffer with data becomes the concatenation of its
+        // live views, each starting on a 4-byte boundary (the largest
+        // component size, so accessor alignment is kept).
+        let mut fresh: Vec<Option<Vec<u8>>> = self
+            .buffers
+            .iter()
+            .map(|b| b.bytes.as_ref().map(|_| Vec::new()))
+            .collect();
+        if let Some(views) = self
+            .doc
+            .get_mut("bufferViews")
+            .and_then(Value::as_array_mut)
+        {
+            for view in views.iter_mut() {
+                let Some(obj) = view.as_object_mut() else {
+                    continue;
+                };
+                let b = obj
+                    .get("buffer")
+                    .and_then(Value::as_u64)
+                    .unwrap_or(u64::MAX) as usize;
+                let (Some(Some(src)), Some(Some(dst))) = (
+                    self.buffers.get(b).map(|x| x.bytes.as_ref()),
+                    fresh.get_mut(b),
+                ) else {
+                    continue;
+                };
+                let off = obj.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+                let len = obj.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+                let Some(bytes) = src.get(off..off.saturating_add(len)) else {
+                    continue;
+                };
+                while dst.len() % 4 != 0 {
+                    dst.push(0);
+                }
+                let new_off = dst.len();
+                dst.extend_from_slice(bytes);
+                if new_off == 0 {
+                    obj.remove("byteOffset");
+                } else {
+                    obj.insert("byteOffset".into(), json!(new_off));
+                }
+            }
+        }
+        for (b, data) in self.buffers.iter_mut().zip(fresh) {
+            if data.is_some() {
+                b.bytes = data;
+            }
+        }
+
+        let n = self.buffers.len();
+        let mut keep = used(&mut self.doc, RefKind::Buffer, n);
+        for (i, k) in keep.iter_mut().enumerate() {
+            // Buffers without data of their own are kept: they cost nothing.
+            *k |= self.buffers[i].bytes.is_none();
+        }
+        report.buffers = keep.iter().filter(|k| !**k).count();
+        let map = retain_root(&mut self.doc, "buffers", &keep);
+        renumber(&mut self.doc, RefKind::Buffer, &map);
+        let mut i = 0;
+        self.buffers.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        for (i, b) in self.buffers.iter().enumerate() {
+            if let (Some(bytes), Some(obj)) = (
+                &b.bytes,
+                self.doc
+                    .pointer_mut(&format!("/buffers/{i}"))
+                    .and_then(Value::as_object_mut),
+            ) {
+                obj.insert("byteLength".into(), json!(bytes.len()));
+            }
+        }
+        for key in ["accessors", "bufferViews", "buffers"] {
+            let empty = self
+                .doc
+                .get(key)
+                .and_then(Value::as_array)
+                .is_some_and(|a| a.is_empty());
+            if empty {
+                if let Some(root) = self.doc.as_object_mut() {
+                    root.remove(key);
+                }
+            }
+        }
+        let after: usize = self
+            .buffers
+            .iter()
+            .map(|b| b.bytes.as_ref().map_or(0, Vec::len))
+            .sum();
+        report.bytes = before.saturating_sub(after);
+        report
+    }
+}
