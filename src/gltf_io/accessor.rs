@@ -200,7 +200,10 @@ impl Asset {
         let bad = |what: &str, why: String| {
             IoError::invalid(file, format!("{place}: accessor {index} {what}"), why)
         };
-        let ct_code = a.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+        let ct_code = a
+            .get("componentType")
+            .and_then(super::json::as_uint)
+            .unwrap_or(0);
         let ct = ComponentType::from_code(ct_code).ok_or_else(|| {
             bad(
                 "componentType",
@@ -346,7 +349,7 @@ impl Asset {
         let ind = object_at(file, sp.get("indices").unwrap_or(&Value::Null), &iplace)?;
         let ict = ind
             .get("componentType")
-            .and_then(Value::as_u64)
+            .and_then(super::json::as_uint)
             .and_then(ComponentType::from_code);
         let ict = match ict {
             Some(c @ (ComponentType::U8 | ComponentType::U16 | ComponentType::U32)) => c,

@@ -112,7 +112,7 @@ impl Asset {
             .pointer(&format!(
                 "/animations/{animation}/samplers/{sampler}/output"
             ))
-            .and_then(Value::as_u64)
+            .and_then(super::json::as_uint)
             .ok_or_else(|| IoError::invalid(&file, &sp, "no such sampler"))?
             as usize;
         let old_ty = self

@@ -3,6 +3,22 @@
 use super::IoError;
 use serde_json::{Map, Value};
 
+/// A JSON number as a non-negative integer: an integer literal, or a
+/// float literal with no fraction (`2.0`, `2.0e0`; glTF JSON readers such
+/// as the Khronos validator accept these) up to 2⁵³.
+pub fn as_uint(v: &Value) -> Option<u64> {
+    if let Some(u) = v.as_u64() {
+        return Some(u);
+    }
+    let f = v.as_f64()?;
+    (f >= 0.0 && f.fract() == 0.0 && f <= 9_007_199_254_740_992.0).then_some(f as u64)
+}
+
+/// [`as_uint`] as a `usize`.
+pub fn as_index(v: &Value) -> Option<usize> {
+    as_uint(v).and_then(|u| usize::try_from(u).ok())
+}
+
 /// A JSON object member as an index, `None` when absent; an error when it
 /// is not a non-negative integer.
 pub fn opt_index(
@@ -13,17 +29,13 @@ pub fn opt_index(
 ) -> Result<Option<usize>, IoError> {
     match obj.get(key) {
         None => Ok(None),
-        Some(v) => v
-            .as_u64()
-            .and_then(|u| usize::try_from(u).ok())
-            .map(Some)
-            .ok_or_else(|| {
-                IoError::invalid(
-                    file,
-                    format!("{place}.{key}"),
-                    "is not a non-negative integer",
-                )
-            }),
+        Some(v) => as_index(v).map(Some).ok_or_else(|| {
+            IoError::invalid(
+                file,
+                format!("{place}.{key}"),
+                "is not a non-negative integer",
+            )
+        }),
     }
 }
 

@@ -163,7 +163,7 @@ impl Asset {
                 refs::RefKind::BufferView => (lens[1], "bufferView"),
                 refs::RefKind::Buffer => (lens[2], "buffer"),
             };
-            match v.as_u64().and_then(|u| usize::try_from(u).ok()) {
+            match json::as_index(v) {
                 Some(i) if i < len => {}
                 Some(i) => {
                     first_err = Some(IoError::invalid(

@@ -1,6 +1,7 @@
 //! Removing accessors, buffer views and buffers nothing refers to, and
 //! compacting the binary so no dead bytes remain.
 
+use super::json::{as_index, as_uint};
 use super::refs::{extension_names, visit_refs, RefKind, KNOWN_EXTENSIONS};
 use super::Asset;
 use serde_json::{json, Value};
@@ -45,7 +46,7 @@ fn retain_root(doc: &mut Value, key: &str, keep: &[bool]) -> Vec<Option<usize>> 
 fn renumber(doc: &mut Value, kind: RefKind, map: &[Option<usize>]) {
     visit_refs(doc, &mut |k, v, _| {
         if k == kind {
-            if let Some(Some(new)) = v.as_u64().and_then(|i| map.get(i as usize)) {
+            if let Some(Some(new)) = as_index(v).and_then(|i| map.get(i)) {
                 *v = json!(*new);
             }
         }
@@ -56,7 +57,7 @@ fn used(doc: &mut Value, kind: RefKind, len: usize) -> Vec<bool> {
     let mut keep = vec![false; len];
     visit_refs(doc, &mut |k, v, _| {
         if k == kind {
-            if let Some(slot) = v.as_u64().and_then(|i| keep.get_mut(i as usize)) {
+            if let Some(slot) = as_index(v).and_then(|i| keep.get_mut(i)) {
                 *slot = true;
             }
         }
@@ -124,18 +125,15 @@ impl Asset {
                 let Some(obj) = view.as_object_mut() else {
                     continue;
                 };
-                let b = obj
-                    .get("buffer")
-                    .and_then(Value::as_u64)
-                    .unwrap_or(u64::MAX) as usize;
+                let b = obj.get("buffer").and_then(as_uint).unwrap_or(u64::MAX) as usize;
                 let (Some(Some(src)), Some(Some(dst))) = (
                     self.buffers.get(b).map(|x| x.bytes.as_ref()),
                     fresh.get_mut(b),
                 ) else {
                     continue;
                 };
-                let off = obj.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
-                let len = obj.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+                let off = obj.get("byteOffset").and_then(as_uint).unwrap_or(0) as usize;
+                let len = obj.get("byteLength").and_then(as_uint).unwrap_or(0) as usize;
                 let Some(bytes) = src.get(off..off.saturating_add(len)) else {
                     continue;
                 };

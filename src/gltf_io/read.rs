@@ -172,7 +172,7 @@ impl Asset {
             let obj = object_at(&file, b, &place)?;
             let len = obj
                 .get("byteLength")
-                .and_then(Value::as_u64)
+                .and_then(super::json::as_uint)
                 .ok_or_else(|| {
                     IoError::invalid(
                         &file,

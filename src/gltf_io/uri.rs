@@ -4,7 +4,7 @@
 //! (RFC 3986 §4.2), percent-encoded. We accept exactly:
 //!
 //! - `data:[<mediatype>];base64,<data>`, decoded with the standard base64
-//!   alphabet (RFC 4648 §4);
+//!   alphabet (RFC 4648 §4), and `data:[<mediatype>],<data>` percent-encoded;
 //! - relative paths that, once percent-decoded, stay inside the asset's own
 //!   folder, name a regular file and do not escape through a symbolic link.
 //!
@@ -53,6 +53,18 @@ fn has_scheme(uri: &str) -> bool {
 /// Strict percent-decoding (RFC 3986 §2.1): every `%` must introduce two
 /// hex digits and the decoded bytes must be UTF-8 without NUL.
 pub fn percent_decode_strict(s: &str) -> Result<String, Refusal> {
+    let out = percent_decode_bytes(s)?;
+    let text =
+        String::from_utf8(out).map_err(|_| "percent-encoded bytes are not UTF-8".to_string())?;
+    if text.contains('\0') {
+        return Err("contains a NUL character".into());
+    }
+    Ok(text)
+}
+
+/// Percent-decodes to raw bytes (RFC 3986 §2.1); `Err` on a `%` not
+/// followed by two hex digits.
+fn percent_decode_bytes(s: &str) -> Result<Vec<u8>, Refusal> {
     let bytes = s.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -70,29 +82,27 @@ pub fn percent_decode_strict(s: &str) -> Result<String, Refusal> {
             i += 1;
         }
     }
-    let text =
-        String::from_utf8(out).map_err(|_| "percent-encoded bytes are not UTF-8".to_string())?;
-    if text.contains('\0') {
-        return Err("contains a NUL character".into());
-    }
-    Ok(text)
+    Ok(out)
 }
 
-/// Decodes a `data:` URI; `Err` unless it is `data:<mime>;base64,<payload>`.
+/// Decodes a `data:` URI (RFC 2397): `data:<mediatype>;base64,<payload>`
+/// in base64, or `data:<mediatype>,<payload>` percent-encoded.
 pub fn decode_data_uri(uri: &str) -> Result<(String, Vec<u8>), Refusal> {
     let rest = &uri[5..];
     let comma = rest
         .find(',')
         .ok_or_else(|| "data URI without a comma".to_string())?;
     let header = &rest[..comma];
-    let mime = header
-        .strip_suffix(";base64")
-        .ok_or_else(|| "data URI is not base64-encoded".to_string())?;
-    let payload = rest[comma + 1..].trim_end_matches('=');
-    let bytes = base64::engine::general_purpose::STANDARD_NO_PAD
-        .decode(payload)
-        .map_err(|e| format!("bad base64 in data URI: {e}"))?;
-    Ok((mime.to_string(), bytes))
+    let payload = &rest[comma + 1..];
+    match header.strip_suffix(";base64") {
+        Some(mime) => {
+            let bytes = base64::engine::general_purpose::STANDARD_NO_PAD
+                .decode(payload.trim_end_matches('='))
+                .map_err(|e| format!("bad base64 in data URI: {e}"))?;
+            Ok((mime.to_string(), bytes))
+        }
+        None => Ok((header.to_string(), percent_decode_bytes(payload)?)),
+    }
 }
 
 /// Normalizes a decoded relative path: splits on `/` and `\`, drops `.`
@@ -210,7 +220,9 @@ mod tests {
         let (m, b) = decode_data_uri("data:application/octet-stream;base64,AAEC").unwrap();
         assert_eq!(m, "application/octet-stream");
         assert_eq!(b, vec![0, 1, 2]);
-        assert!(decode_data_uri("data:text/plain,abc").is_err());
+        let (_, b) = decode_data_uri("data:application/gltf-buffer,%00A").unwrap();
+        assert_eq!(b, vec![0, b'A']);
+        assert!(decode_data_uri("data:application/gltf-buffer;base64,@@").is_err());
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! `.glb`), every resource is made to resolve from the output's folder,
 //! and files are replaced atomically.
 
+use super::json::as_uint;
 use super::read::{CHUNK_BIN, CHUNK_JSON, GLB_MAGIC};
 use super::uri::encode_relative;
 use super::{Asset, ImageSource, IoError};
@@ -26,32 +27,21 @@ enum Container {
     Gltf,
 }
 
-/// The media type of an image, from its leading bytes, else its name.
-fn image_mime(bytes: &[u8], name: &str) -> &'static str {
-    if bytes.starts_with(b"\x89PNG") {
-        "image/png"
+/// The media type of an image from its leading bytes (PNG, JPEG, WebP,
+/// KTX2, DDS signatures); `None` for content we do not recognize.
+fn image_mime(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        Some("image/png")
     } else if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
-        "image/jpeg"
+        Some("image/jpeg")
     } else if bytes.len() >= 12 && &bytes[0..4] == b"RIFF" && &bytes[8..12] == b"WEBP" {
-        "image/webp"
-    } else if bytes.starts_with(b"\xABKTX 20\xBB") {
-        "image/ktx2"
+        Some("image/webp")
+    } else if bytes.starts_with(b"\xABKTX 20\xBB\r\n\x1a\n") {
+        Some("image/ktx2")
     } else if bytes.starts_with(b"DDS ") {
-        "image/vnd-ms.dds"
+        Some("image/vnd-ms.dds")
     } else {
-        match name
-            .rsplit('.')
-            .next()
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
-            Some("png") => "image/png",
-            Some("jpg" | "jpeg") => "image/jpeg",
-            Some("webp") => "image/webp",
-            Some("ktx2") => "image/ktx2",
-            Some("avif") => "image/avif",
-            _ => "application/octet-stream",
-        }
+        None
     }
 }
 
@@ -138,16 +128,31 @@ impl Asset {
         let mut doc = self.doc.clone();
         let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
         let mut bin: Option<&[u8]> = None;
+        // GLB buffer 0 without data (no uri in a .gltf, or a GLB without
+        // BIN chunk): its contents are undefined, and a GLB would have to
+        // carry them in its BIN chunk. Refused rather than made up.
+        let dataless_bin =
+            container == Container::Glb && self.buffers.first().is_some_and(|b| b.bytes.is_none());
+        if dataless_bin
+            && self
+                .root_array("bufferViews")
+                .iter()
+                .any(|v| v.get("buffer").and_then(as_uint) == Some(0))
+        {
+            return Err(IoError::invalid(
+                &self.name,
+                "buffers[0]",
+                "has no data of its own (no uri) but buffer views use it, so it cannot become a GLB BIN chunk; write .gltf",
+            ));
+        }
 
         for (i, b) in self.buffers.iter().enumerate() {
+            let pointer = format!("/buffers/{i}");
             let Some(bytes) = b.bytes.as_deref() else {
                 continue;
             };
-            let pointer = format!("/buffers/{i}");
             if let Some(obj) = doc.pointer_mut(&pointer).and_then(Value::as_object_mut) {
-                let same =
-                    obj.get("byteLength").and_then(Value::as_u64) == Some(bytes.len() as u64);
-                if !same {
+                if obj.get("byteLength").and_then(as_uint) != Some(bytes.len() as u64) {
                     obj.insert("byteLength".into(), json!(bytes.len()));
                 }
             }
@@ -155,11 +160,8 @@ impl Asset {
                 set_uri(&mut doc, &pointer, None);
                 bin = Some(bytes);
             } else if opts.embed {
-                set_uri(
-                    &mut doc,
-                    &pointer,
-                    Some(data_uri("application/octet-stream", bytes)),
-                );
+                let uri = data_uri("application/octet-stream", bytes);
+                set_uri(&mut doc, &pointer, Some(uri));
             } else {
                 let name = if i == 0 {
                     format!("{stem}.bin")
@@ -179,33 +181,28 @@ impl Asset {
             else {
                 continue;
             };
-            let read_err = |source| IoError::Read {
+            let bytes = std::fs::read(src).map_err(|source| IoError::Read {
                 file: self.name.clone(),
                 path: src.clone(),
                 source,
-            };
-            let target = dir.join(relative);
-            if opts.embed {
-                let bytes = std::fs::read(src).map_err(read_err)?;
-                let declared = doc
-                    .pointer(&format!("/images/{i}/mimeType"))
-                    .and_then(Value::as_str);
-                let mime = declared
-                    .unwrap_or_else(|| image_mime(&bytes, relative))
-                    .to_string();
+            })?;
+            // An image of a format we cannot name is copied, not embedded:
+            // a data URI must declare a media type matching its content.
+            if let (true, Some(mime)) = (opts.embed, image_mime(&bytes)) {
                 set_uri(
                     &mut doc,
                     &format!("/images/{i}"),
-                    Some(data_uri(&mime, &bytes)),
+                    Some(data_uri(mime, &bytes)),
                 );
-            } else {
-                let same = match (std::fs::canonicalize(&target), std::fs::canonicalize(src)) {
-                    (Ok(a), Ok(b)) => a == b,
-                    _ => false,
-                };
-                if !same {
-                    files.push((target, std::fs::read(src).map_err(read_err)?));
-                }
+                continue;
+            }
+            let target = dir.join(relative);
+            let same = match (std::fs::canonicalize(&target), std::fs::canonicalize(src)) {
+                (Ok(a), Ok(b)) => a == b,
+                _ => false,
+            };
+            if !same {
+                files.push((target, bytes));
             }
         }
 

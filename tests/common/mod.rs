@@ -1,0 +1,88 @@
+//! Shared test helpers: paths, and the Khronos glTF-Validator run through
+//! `node tests/js/validate.mjs` (installed by `npm ci --prefix tests/js`).
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The crate root (where Cargo.toml is).
+pub fn crate_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A committed fixture.
+pub fn fixture(name: &str) -> PathBuf {
+    crate_root().join("fixtures").join(name)
+}
+
+/// `<crate root>/../shared`, where the corpora live (beside the clone).
+pub fn shared_dir() -> PathBuf {
+    crate_root().join("..").join("shared")
+}
+
+/// One file's glTF-Validator verdict.
+#[derive(Debug, Clone)]
+pub struct ValidatorReport {
+    /// The file validated.
+    pub file: String,
+    /// Issues of severity error.
+    pub num_errors: u64,
+    /// Issues of severity warning.
+    pub num_warnings: u64,
+    /// Every message (code, severity, pointer, message).
+    pub messages: Vec<serde_json::Value>,
+}
+
+impl ValidatorReport {
+    /// The error messages only, for assertion output.
+    pub fn errors(&self) -> Vec<&serde_json::Value> {
+        self.messages
+            .iter()
+            .filter(|m| m.get("severity").and_then(|s| s.as_u64()) == Some(0))
+            .collect()
+    }
+}
+
+/// Validates one file.
+pub fn validate(path: &Path) -> ValidatorReport {
+    validate_many(&[path.to_path_buf()]).remove(0)
+}
+
+/// Validates many files with one node process. Panics (the test fails)
+/// when node or the validator package is missing: CI installs them.
+pub fn validate_many(paths: &[PathBuf]) -> Vec<ValidatorReport> {
+    let js = crate_root().join("tests/js");
+    assert!(
+        js.join("node_modules/gltf-validator").is_dir(),
+        "tests/js/node_modules/gltf-validator is missing: run `npm ci --prefix tests/js`"
+    );
+    let mut out = Vec::with_capacity(paths.len());
+    for chunk in paths.chunks(200) {
+        let result = Command::new("node")
+            .arg(js.join("validate.mjs"))
+            .args(chunk)
+            .output()
+            .expect("cannot run node");
+        assert!(
+            result.status.success(),
+            "validate.mjs failed: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        for line in String::from_utf8_lossy(&result.stdout).lines() {
+            let v: serde_json::Value = serde_json::from_str(line).expect("validator JSON line");
+            out.push(ValidatorReport {
+                file: v["file"].as_str().unwrap_or_default().to_string(),
+                num_errors: v["numErrors"].as_u64().expect("numErrors"),
+                num_warnings: v["numWarnings"].as_u64().unwrap_or(0),
+                messages: v["messages"].as_array().cloned().unwrap_or_default(),
+            });
+        }
+    }
+    assert_eq!(out.len(), paths.len(), "one report per file");
+    out
+}
+
+/// The built `gltf-pace` binary.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gltf-pace"))
+}

@@ -1,0 +1,159 @@
+//! `inspect` and `convert` over every .gltf/.glb of the Khronos
+//! glTF-Validator test corpus (`<crate root>/../shared/corpus/
+//! khronos-validator`): no panic, exit 0 or 1 with a message naming the
+//! file, no output on failure; every input the stored report finds
+//! error-free converts to an output the validator finds error-free.
+
+mod common;
+
+use common::{bin, shared_dir, validate_many};
+use std::path::{Path, PathBuf};
+
+fn corpus_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("cannot read corpus {}: {e}", dir.display()))
+        .map(|e| e.expect("dir entry").path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            corpus_files(&p, out);
+        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+            out.push(p);
+        }
+    }
+}
+
+/// numErrors of the stored `<file>.report.json`, if there is one.
+fn stored_errors(file: &Path) -> Option<u64> {
+    let mut name = file.as_os_str().to_owned();
+    name.push(".report.json");
+    let text = std::fs::read_to_string(PathBuf::from(name)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["issues"]["numErrors"].as_u64()
+}
+
+#[test]
+fn khronos_validator_corpus_inspect_and_convert() {
+    let root = shared_dir().join("corpus/khronos-validator");
+    let mut files = Vec::new();
+    corpus_files(&root, &mut files);
+    assert!(
+        files.len() > 300,
+        "corpus looks incomplete: {} files",
+        files.len()
+    );
+    let out_dir = tempfile::tempdir().expect("tempdir");
+    let mut outputs = Vec::new();
+    let mut converted_valid = 0;
+    let mut failed = 0;
+    let mut bad = Vec::new();
+    for (i, file) in files.iter().enumerate() {
+        let name = file.display().to_string();
+        let ins = bin()
+            .arg("inspect")
+            .arg("--json")
+            .arg(file)
+            .output()
+            .expect("run inspect");
+        let stderr = String::from_utf8_lossy(&ins.stderr);
+        assert!(
+            !stderr.contains("panicked"),
+            "inspect panicked on {name}: {stderr}"
+        );
+        match ins.status.code() {
+            Some(0) => {
+                let v: serde_json::Value = serde_json::from_slice(&ins.stdout)
+                    .unwrap_or_else(|e| panic!("inspect --json on {name} is not JSON: {e}"));
+                assert_eq!(v["schema"], 1);
+            }
+            Some(1) => assert!(
+                stderr.contains("error:") && stderr.contains(&name),
+                "{name}: {stderr}"
+            ),
+            c => panic!("inspect {name}: exit {c:?}: {stderr}"),
+        }
+
+        // Cycle through the three containers.
+        let (out_name, embed) = match i % 3 {
+            0 => (format!("out{i}.glb"), false),
+            1 => (format!("out{i}.gltf"), false),
+            _ => (format!("out{i}.gltf"), true),
+        };
+        let out = out_dir.path().join(&out_name);
+        let mut cmd = bin();
+        cmd.arg("convert").arg(file).arg("-o").arg(&out);
+        if embed {
+            cmd.arg("--embed");
+        }
+        let mut conv = cmd.output().expect("run convert");
+        let mut out = out;
+        if String::from_utf8_lossy(&conv.stderr).contains("cannot become a GLB BIN chunk") {
+            // The buffer has no bytes (valid in .gltf only): a GLB cannot
+            // hold it, but a .gltf must still work.
+            out = out_dir.path().join(format!("out{i}.gltf"));
+            conv = bin()
+                .arg("convert")
+                .arg(file)
+                .arg("-o")
+                .arg(&out)
+                .output()
+                .expect("run convert");
+        }
+        let stderr = String::from_utf8_lossy(&conv.stderr);
+        assert!(
+            !stderr.contains("panicked"),
+            "convert panicked on {name}: {stderr}"
+        );
+        match conv.status.code() {
+            Some(0) => {
+                assert!(out.is_file(), "{name}: exit 0 but no output");
+                if stored_errors(file) == Some(0) {
+                    outputs.push((file.clone(), out));
+                }
+            }
+            Some(1) => {
+                failed += 1;
+                assert!(
+                    stderr.contains("error:") && stderr.contains(&name),
+                    "{name}: {stderr}"
+                );
+                assert!(!out.exists(), "{name}: failed but wrote {}", out.display());
+                // glTF-Validator does not fetch `http:` URIs and so finds
+                // no error; this tool must refuse every URI with a scheme.
+                let scheme_refused = stderr.contains("URIs with a scheme are not read");
+                if stored_errors(file) == Some(0) && !scheme_refused {
+                    bad.push(format!("{name} is valid but convert failed: {stderr}"));
+                }
+            }
+            c => panic!("convert {name}: exit {c:?}: {stderr}"),
+        }
+    }
+    let paths: Vec<PathBuf> = outputs.iter().map(|(_, o)| o.clone()).collect();
+    let reports = validate_many(&paths);
+    for ((input, _), r) in outputs.iter().zip(&reports) {
+        if r.num_errors == 0 {
+            converted_valid += 1;
+        } else {
+            bad.push(format!(
+                "{} -> {}: {:?}",
+                input.display(),
+                r.file,
+                r.errors()
+            ));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "{} outputs with validator errors:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+    eprintln!(
+        "corpus: {} files, {} valid inputs converted with 0 validator errors, {} refused",
+        files.len(),
+        converted_valid,
+        failed
+    );
+    assert!(converted_valid > 100);
+}
