@@ -11,11 +11,14 @@ cubic_path.glb
 embedded.gltf
     Data URIs only; rotation output as normalized signed shorts; a sparse
     translation output; an interleaved vertex buffer with byteStride 24.
+pixel.png
+    A 1x1 PNG for image-reference tests.
 """
 import base64
 import json
 import math
 import struct
+import zlib
 from pathlib import Path
 
 OUT = Path(__file__).resolve().parent.parent / "fixtures"
@@ -194,8 +197,18 @@ def embedded():
     (OUT / "embedded.gltf").write_text(json.dumps(doc, indent=2) + "\n")
 
 
+def pixel_png():
+    """A 1x1 RGBA PNG (PNG spec: signature, IHDR, IDAT, IEND)."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 6, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(b"\x00\xff\x80\x00\xff")) + chunk(b"IEND", b"")
+    (OUT / "pixel.png").write_bytes(png)
+
+
 if __name__ == "__main__":
     OUT.mkdir(exist_ok=True)
     camera_path()
     cubic_path()
     embedded()
+    pixel_png()
