@@ -25,6 +25,24 @@
 //! checked, every accessor bound is checked against the bytes that exist
 //! before memory is taken, so no input leads to a panic or a large
 //! allocation on the word of a declared size.
+//!
+//! ```
+//! use gltf_pace::gltf_io::{Asset, SaveOptions};
+//! use gltf_pace::track::TargetPath;
+//!
+//! let asset = Asset::load(std::path::Path::new("fixtures/camera_path.gltf"))?;
+//! let channels = asset.channels()?;
+//! let dolly = &channels[0];
+//! assert_eq!(dolly.target, Some(TargetPath::Translation));
+//! assert_eq!(dolly.node_name.as_deref(), Some("Camera"));
+//! assert_eq!(dolly.track.len(), 12);
+//!
+//! let dir = tempfile::tempdir()?;
+//! asset.save(&dir.path().join("camera.glb"), &SaveOptions::default())?;
+//! let again = Asset::load(&dir.path().join("camera.glb"))?;
+//! assert_eq!(again.channels()?, channels);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -93,6 +111,11 @@ impl Asset {
     /// The name used in messages (the loaded path).
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The file the asset was loaded from (`None` for [`Asset::from_slice`]).
+    pub fn source(&self) -> Option<&std::path::Path> {
+        self.source.as_deref()
     }
 
     /// The JSON document (read-only).
