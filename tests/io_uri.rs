@@ -141,3 +141,19 @@ fn buffer_file_shorter_than_byte_length_is_an_error() {
         "{err}"
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn fifo_input_and_fifo_buffer_are_refused_without_blocking() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fifo = dir.path().join("pipe.bin");
+    let status = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo");
+    assert!(status.success());
+    assert!(matches!(Asset::load(&fifo), Err(IoError::Read { .. })));
+    let p = write_asset(dir.path(), "a.gltf", "pipe.bin", None);
+    assert!(matches!(Asset::load(&p), Err(IoError::Uri { .. })));
+    assert!(matches!(Asset::load(dir.path()), Err(IoError::Read { .. })));
+}

@@ -122,14 +122,22 @@ fn read_limited(file: &str, path: &Path, limit: u64, place: &str) -> Result<Vec<
 impl Asset {
     /// Loads a `.gltf` or `.glb` file (the container is told by the GLB
     /// magic, not the name), resolving buffers and images relative to the
-    /// file's folder.
+    /// file's folder. Only regular files are read (a FIFO would block).
     pub fn load(path: &Path) -> Result<Asset, IoError> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| IoError::Read {
+        let read_err = |source| IoError::Read {
             file: name.clone(),
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        // A FIFO or device would block or never end: regular files only.
+        if !std::fs::metadata(path).map_err(read_err)?.is_file() {
+            return Err(read_err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file",
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(read_err)?;
         let base = path.parent().map(|p| {
             if p.as_os_str().is_empty() {
                 Path::new(".")
