@@ -265,3 +265,35 @@ proptest! {
         prop_assert_eq!(input["max"][0].as_f64(), Some(*track.times.last().unwrap() as f32 as f64));
     }
 }
+
+#[test]
+fn keys_go_to_a_new_buffer_when_none_holds_data() {
+    // An asset whose only data is in accessors without buffer views.
+    let doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "nodes": [{}],
+        "accessors": [
+            {"componentType": 5126, "count": 2, "type": "SCALAR",
+             "sparse": {"count": 1, "indices": {"bufferView": 0, "componentType": 5121},
+                        "values": {"bufferView": 1}}},
+            {"componentType": 5126, "count": 2, "type": "VEC3"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteLength": 1}, {"buffer": 0, "byteOffset": 4, "byteLength": 4}],
+        "buffers": [{"byteLength": 8}],
+        "animations": [{"samplers": [{"input": 0, "output": 1}],
+                        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]
+    });
+    let mut a =
+        Asset::from_slice(&serde_json::to_vec(&doc).expect("json"), None, "m").expect("load");
+    assert!(a.buffer_bytes(0).is_none());
+    a.set_sampler_keys(0, 0, &line_track(3, 1.0)).expect("set");
+    assert!(
+        a.buffer_bytes(0).is_none(),
+        "the dataless buffer gains nothing"
+    );
+    assert_eq!(a.buffer_bytes(1).map(<[u8]>::len), Some(3 * 4 + 9 * 4));
+    assert_eq!(
+        a.channels().expect("channels")[0].track,
+        f32_rounded(&line_track(3, 1.0))
+    );
+}

@@ -2,7 +2,8 @@
 //!
 //! Like glTF-Transform's functions, an accessor another sampler (or a
 //! mesh) may share is never changed: new float accessors and buffer views
-//! are appended to buffer 0 and the sampler is re-pointed; the old ones
+//! are appended to the first buffer holding data and the sampler is
+//! re-pointed; the old ones
 //! become orphans for [`Asset::prune_unused`].
 
 use super::{Asset, BufferData, IoError};
@@ -16,20 +17,22 @@ fn number(x: f32) -> Value {
 }
 
 impl Asset {
-    /// Appends `bytes` to buffer 0 (created when the asset has none) as a
-    /// new buffer view aligned to 4 bytes; returns the view index.
+    /// Appends `bytes` to the first buffer that holds data (a new buffer
+    /// when none does) as a new buffer view starting on a 4-byte boundary;
+    /// returns the view index.
     fn append_view(&mut self, bytes: &[u8]) -> usize {
-        if self.buffers.is_empty() {
-            self.buffers.push(BufferData {
-                bytes: Some(Vec::new()),
-            });
-            let root = self.doc.as_object_mut().expect("checked on load");
-            root.entry("buffers").or_insert_with(|| json!([]));
-            if let Some(b) = root.get_mut("buffers").and_then(Value::as_array_mut) {
-                b.push(json!({"byteLength": 0}));
+        // The first buffer that holds data; a buffer without data of its
+        // own (e.g. a compression fallback) must not gain some.
+        let target = match self.buffers.iter().position(|b| b.bytes.is_some()) {
+            Some(i) => i,
+            None => {
+                self.buffers.push(BufferData {
+                    bytes: Some(Vec::new()),
+                });
+                self.push_root("buffers", json!({"byteLength": 0}))
             }
-        }
-        let data = self.buffers[0].bytes.get_or_insert_with(Vec::new);
+        };
+        let data = self.buffers[target].bytes.get_or_insert_with(Vec::new);
         while data.len() % 4 != 0 {
             data.push(0);
         }
@@ -38,14 +41,14 @@ impl Asset {
         let new_len = data.len();
         if let Some(b) = self
             .doc
-            .pointer_mut("/buffers/0")
+            .pointer_mut(&format!("/buffers/{target}"))
             .and_then(Value::as_object_mut)
         {
             b.insert("byteLength".into(), json!(new_len));
         }
         self.push_root(
             "bufferViews",
-            json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}),
+            json!({"buffer": target, "byteOffset": offset, "byteLength": bytes.len()}),
         )
     }
 
