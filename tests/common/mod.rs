@@ -86,3 +86,64 @@ pub fn validate_many(paths: &[PathBuf]) -> Vec<ValidatorReport> {
 pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gltf-pace"))
 }
+
+/// One translation track as three.js plays it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayedTrack {
+    /// three's track name (`<node>.position`).
+    pub name: String,
+    /// The interpolation three chose (`LINEAR`, `STEP`, `CUBICSPLINE`).
+    pub interpolation: String,
+    /// Sample times in seconds, evenly spaced over the track.
+    pub times: Vec<f64>,
+    /// Played positions, x, y, z per sample.
+    pub values: Vec<f64>,
+}
+
+/// Plays every translation track of each file with three.js
+/// (`tests/js/play.mjs`) at `samples` evenly spaced times; one node
+/// process for all files.
+pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Vec<Vec<PlayedTrack>> {
+    let js = crate_root().join("tests/js");
+    assert!(
+        js.join("node_modules/three").is_dir(),
+        "tests/js/node_modules/three is missing: run `npm ci --prefix tests/js`"
+    );
+    let result = Command::new("node")
+        .arg(js.join("play.mjs"))
+        .arg(samples.to_string())
+        .args(paths)
+        .output()
+        .expect("cannot run node");
+    assert!(
+        result.status.success(),
+        "play.mjs failed: {}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let nums = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .expect("array")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect()
+    };
+    let out: Vec<Vec<PlayedTrack>> = String::from_utf8_lossy(&result.stdout)
+        .lines()
+        .map(|line| {
+            let v: serde_json::Value = serde_json::from_str(line).expect("play JSON line");
+            v["tracks"]
+                .as_array()
+                .expect("tracks")
+                .iter()
+                .map(|t| PlayedTrack {
+                    name: t["name"].as_str().unwrap_or_default().to_string(),
+                    interpolation: t["interpolation"].as_str().unwrap_or_default().to_string(),
+                    times: nums(&t["times"]),
+                    values: nums(&t["values"]),
+                })
+                .collect()
+        })
+        .collect();
+    assert_eq!(out.len(), paths.len(), "one line per file");
+    out
+}

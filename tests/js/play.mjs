@@ -1,0 +1,67 @@
+// Plays every translation track of a glTF file with three.js (GLTFLoader
+// and its keyframe interpolants, CUBICSPLINE included) and prints one JSON
+// line per file: {file, tracks: [{name, interpolation, times, values}]},
+// where `times` are N evenly spaced sample times over the track's range and
+// `values` the played positions (x, y, z per sample).
+//
+// Usage: node play.mjs N FILE...
+import { readFile } from "node:fs/promises";
+import path from "node:path";
+import { pathToFileURL } from "node:url";
+import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
+
+// GLTFLoader reports fetch progress with a browser event type.
+globalThis.ProgressEvent ??= class ProgressEvent extends Event {
+  constructor(type, init = {}) {
+    super(type);
+    Object.assign(this, init);
+  }
+};
+
+const interpolationName = (track) => {
+  const mode = track.getInterpolation();
+  if (track.createInterpolant?.isInterpolantFactoryMethodGLTFCubicSpline) return "CUBICSPLINE";
+  return { 2300: "STEP", 2301: "LINEAR", 2302: "SMOOTH" }[mode] ?? String(mode);
+};
+
+async function play(file, n) {
+  let bytes = await readFile(file);
+  if (bytes[0] === 0x7b) {
+    // Node's fetch cannot read file: URLs, so external buffers of a .gltf
+    // are inlined as data URIs first (relative to the file's folder).
+    const doc = JSON.parse(bytes.toString("utf8"));
+    for (const b of doc.buffers ?? []) {
+      if (b.uri && !b.uri.startsWith("data:")) {
+        const data = await readFile(path.join(path.dirname(file), decodeURIComponent(b.uri)));
+        b.uri = "data:application/octet-stream;base64," + data.toString("base64");
+      }
+    }
+    bytes = Buffer.from(JSON.stringify(doc));
+  }
+  const ab = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+  const base = pathToFileURL(path.dirname(path.resolve(file)) + "/").href;
+  const gltf = await new Promise((resolve, reject) => new GLTFLoader().parse(ab, base, resolve, reject));
+  const tracks = [];
+  for (const clip of gltf.animations) {
+    for (const track of clip.tracks) {
+      if (!track.name.endsWith(".position")) continue;
+      const interp = track.createInterpolant();
+      const t0 = track.times[0];
+      const t1 = track.times[track.times.length - 1];
+      const times = [];
+      const values = [];
+      for (let i = 0; i < n; i++) {
+        const t = n === 1 ? t0 : t0 + ((t1 - t0) * i) / (n - 1);
+        times.push(t);
+        values.push(...interp.evaluate(t));
+      }
+      tracks.push({ name: track.name, interpolation: interpolationName(track), times, values });
+    }
+  }
+  return { file, tracks };
+}
+
+const [n, ...files] = process.argv.slice(2);
+for (const file of files) {
+  process.stdout.write(JSON.stringify(await play(file, Number(n))) + "\n");
+}
