@@ -38,7 +38,7 @@
 //! of a hold).
 
 use crate::curve::{CubicPath, Curve};
-use crate::retime::TimeWarp;
+use crate::retime::{one_sided_direction, Side, TimeWarp};
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
@@ -118,7 +118,7 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
         }
     };
     grid.push(t1);
-    let breaks = warp.breakpoints();
+    let breaks: Vec<f64> = warp.breakpoints().into_iter().map(|b| b.0).collect();
     if !breaks.is_empty() {
         let last = grid.len() - 1;
         let mut kept: Vec<f64> = grid
@@ -147,9 +147,23 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
 /// at `times` (from [`key_times`]).
 pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
     let targets: Vec<f64> = times.iter().map(|&t| warp.distance(t)).collect();
-    let originals: Vec<f64> = times.iter().map(|&t| warp.original_time(t)).collect();
+    let breaks: Vec<(f64, f64)> = warp
+        .breakpoints()
+        .into_iter()
+        .map(|(tau, t)| (f32_round(tau), t))
+        .collect();
+    // original times: exact at breakpoint keys (their output times were
+    // rounded to f32, which at a cusp moves the original time a long way)
+    let originals: Vec<f64> = times
+        .iter()
+        .map(|&tau| match breaks.iter().find(|b| b.0 == tau) {
+            Some(&(_, t)) => t,
+            None => warp.original_time(tau),
+        })
+        .collect();
+    let fixed: Vec<f64> = breaks.iter().map(|b| b.0).collect();
     match mode {
-        Emit::Linear => emit_linear(path, times, &targets, &originals),
+        Emit::Linear => emit_linear(path, warp, times, &targets, &originals, &fixed),
         Emit::Cubic => emit_cubic(path, warp, times, &originals),
     }
 }
@@ -160,20 +174,13 @@ fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &
     for k in 0..n {
         let t = originals[k];
         let p = path.position(t);
-        let dir = unit_tangent(path, t);
-        // one-sided target speeds: just before and just after the key
-        let eps = 1e-9 * (1.0 + times[k].abs());
-        let v_in = if k == 0 {
-            warp.speed(times[k])
-        } else {
-            warp.speed(times[k] - eps)
-        };
-        let v_out = if k + 1 == n {
-            warp.speed(times[k])
-        } else {
-            warp.speed(times[k] + eps)
-        };
-        for v in [dir * v_in, p, dir * v_out] {
+        let prev = if k == 0 { times[k] } else { times[k - 1] };
+        let next = if k + 1 == n { times[k] } else { times[k + 1] };
+        let v_in = one_sided_speed(warp, times[k], prev);
+        let v_out = one_sided_speed(warp, times[k], next);
+        let d_in = one_sided_direction(path, t, Side::Before);
+        let d_out = one_sided_direction(path, t, Side::After);
+        for v in [d_in * v_in, p, d_out * v_out] {
             values.extend_from_slice(&[v.x, v.y, v.z]);
         }
     }
@@ -185,48 +192,133 @@ fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &
     }
 }
 
-/// The unit tangent of the path at time `t`; at a point of zero velocity,
-/// the direction of the chord across it; zero if that is zero too.
-fn unit_tangent(path: &CubicPath, t: f64) -> DVec3 {
-    let v = path.velocity(t);
-    if v.length_squared() > 0.0 {
-        return v.normalize();
+/// The target speed at key time `tau` on the side of the neighbouring key
+/// time `toward` (scene units per second). Where the ease's speed is not
+/// finite (a vertical tangent, e.g. ease-in-circ at t = 1) the mean speed
+/// over the first thousandth of the interval on that side is used.
+fn one_sided_speed(warp: &TimeWarp<'_>, tau: f64, toward: f64) -> f64 {
+    let h = toward - tau;
+    if h == 0.0 {
+        return warp.speed(tau);
     }
-    let (a, b) = path.domain();
-    let h = 1e-6 * (b - a);
-    (path.position((t + h).min(b)) - path.position((t - h).max(a))).normalize_or_zero()
+    let eps = 1e-9 * (1.0 + tau.abs());
+    let v = warp.speed(tau + eps * h.signum());
+    if v.is_finite() {
+        return v;
+    }
+    let dt = 1e-3 * h;
+    (warp.distance(tau + dt) - warp.distance(tau)) / dt
 }
 
-fn emit_linear(path: &CubicPath, times: &[f64], targets: &[f64], originals: &[f64]) -> Track {
+fn emit_linear(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    times: &[f64],
+    targets: &[f64],
+    originals: &[f64],
+    fixed: &[f64],
+) -> Track {
     let n = times.len();
-    let mut points = vec![DVec3::ZERO; n];
-    // split at keys where the target distance stays put (holds, stalls):
-    // each maximal run of moving intervals is one stretch, shot on its own.
+    let mut times = times.to_vec();
+    let mut targets = targets.to_vec();
+    let mut points: Vec<DVec3> = originals
+        .iter()
+        .map(|&t| f32_round3(path.position(t)))
+        .collect();
+    // Stretches: runs of moving intervals, split where the target distance
+    // stays put (holds, stalls) and at fixed keys (corners, hold ends).
+    let mut stretches: Vec<(usize, usize)> = Vec::new();
     let mut k = 0;
-    while k < n {
-        let mut end = k;
-        while end + 1 < n && targets[end + 1] > targets[end] {
-            end += 1;
-        }
-        if end == k {
-            points[k] = f32_round3(path.position(originals[k]));
+    while k + 1 < n {
+        if targets[k + 1] <= targets[k] {
             k += 1;
             continue;
         }
-        equalize_chords(
-            path,
-            &targets[k..=end],
-            &originals[k..=end],
-            &mut points[k..=end],
-        );
-        k = end + 1;
+        let mut end = k + 1;
+        while end + 1 < n && targets[end + 1] > targets[end] && !fixed.contains(&times[end]) {
+            end += 1;
+        }
+        stretches.push((k, end));
+        k = end;
+    }
+    // Groups: stretches chained through a shared key (a corner). Within a
+    // group every stretch must play at the same chord/arc ratio, or the
+    // speed steps at the corner; the corner keys' times are moved (within
+    // their neighbours) until the ratios agree.
+    let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
+    for &st in &stretches {
+        match groups.last_mut() {
+            Some(g) if g.last().is_some_and(|last| last.1 == st.0) => g.push(st),
+            _ => groups.push(vec![st]),
+        }
+    }
+    for group in &groups {
+        for _ in 0..CORNER_ITERATIONS {
+            let polys: Vec<f64> = group
+                .iter()
+                .map(|&(a, b)| {
+                    equalize_chords(path, &targets[a..=b], &originals[a..=b], &mut points[a..=b])
+                })
+                .collect();
+            if group.len() == 1 {
+                break;
+            }
+            let (first, last) = (group[0].0, group[group.len() - 1].1);
+            let span = targets[last] - targets[first];
+            let total: f64 = polys.iter().sum();
+            let ratios: Vec<f64> = group
+                .iter()
+                .zip(&polys)
+                .map(|(&(a, b), p)| p / (targets[b] - targets[a]))
+                .collect();
+            let mean = total / span;
+            if ratios
+                .iter()
+                .all(|r| (r / mean - 1.0).abs() <= CORNER_RATIO_TOL)
+            {
+                break;
+            }
+            let mut done = 0.0;
+            for (j, &(_, b)) in group.iter().enumerate().take(group.len() - 1) {
+                done += polys[j];
+                let want = targets[first] + span * done / total;
+                let tau = time_at_distance(warp, want, times[b - 1], times[b + 1]);
+                let tau = f32_round(tau);
+                if tau > times[b - 1] && tau < times[b + 1] {
+                    times[b] = tau;
+                    targets[b] = warp.distance(tau);
+                }
+            }
+        }
     }
     Track {
-        times: times.to_vec(),
+        times,
         width: 3,
         interpolation: Interpolation::Linear,
         values: points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
     }
+}
+
+/// Rounds of moving corner keys in [`emit_linear`].
+const CORNER_ITERATIONS: usize = 6;
+
+/// Stretches of one group agree when their chord/arc ratios are within this
+/// fraction of each other (dimensionless).
+const CORNER_RATIO_TOL: f64 = 1e-9;
+
+/// The output time in `(lo, hi)` at which the warp's target distance is
+/// `distance`, by bisection (the warp's distance is non-decreasing).
+fn time_at_distance(warp: &TimeWarp<'_>, distance: f64, lo: f64, hi: f64) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if warp.distance(mid) < distance {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// Largest number of Newton iterations of [`equalize_chords`].
@@ -244,7 +336,12 @@ const MAX_NEWTON: usize = 50;
 /// equal-arc times (`originals`), where the chords are already within the
 /// chord/arc ratio of their targets, it converges quadratically; steps are
 /// halved until the key times stay increasing and the residual drops.
-fn equalize_chords(path: &CubicPath, targets: &[f64], originals: &[f64], points: &mut [DVec3]) {
+fn equalize_chords(
+    path: &CubicPath,
+    targets: &[f64],
+    originals: &[f64],
+    points: &mut [DVec3],
+) -> f64 {
     let m = targets.len();
     let d: Vec<f64> = targets.windows(2).map(|w| w[1] - w[0]).collect();
     let mut t = originals.to_vec();
@@ -322,4 +419,5 @@ fn equalize_chords(path: &CubicPath, targets: &[f64], originals: &[f64], points:
     for (dst, src) in points.iter_mut().zip(&p) {
         *dst = f32_round3(*src);
     }
+    p.windows(2).map(|w| (w[1] - w[0]).length()).sum()
 }

@@ -17,6 +17,7 @@ pub mod ease;
 pub mod emit;
 pub mod gltf_io;
 pub mod measure;
+pub mod reparam;
 pub mod retime;
 pub mod siblings;
 pub mod track;

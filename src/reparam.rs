@@ -60,7 +60,9 @@ impl std::str::FromStr for Siblings {
         match s {
             "warp" => Ok(Siblings::Warp),
             "keep" => Ok(Siblings::Keep),
-            _ => Err(format!("unknown siblings mode '{s}' (expected warp or keep)")),
+            _ => Err(format!(
+                "unknown siblings mode '{s}' (expected warp or keep)"
+            )),
         }
     }
 }
@@ -77,7 +79,9 @@ pub enum Selector {
 impl Selector {
     /// Parses a number as an index, anything else as a name.
     pub fn parse(s: &str) -> Selector {
-        s.parse().map(Selector::Index).unwrap_or_else(|_| Selector::Name(s.to_string()))
+        s.parse()
+            .map(Selector::Index)
+            .unwrap_or_else(|_| Selector::Name(s.to_string()))
     }
 
     fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
@@ -231,7 +235,10 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         warnings,
     };
     let mut edits: Vec<Planned> = Vec::new();
-    for ch in channels.iter().filter(|c| c.target == Some(TargetPath::Translation)) {
+    for ch in channels
+        .iter()
+        .filter(|c| c.target == Some(TargetPath::Translation))
+    {
         if !selected(ch, opts) {
             continue;
         }
@@ -253,7 +260,10 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
 
 fn selected(ch: &Channel, opts: &Options) -> bool {
     let node_ok = opts.nodes.is_empty()
-        || opts.nodes.iter().any(|s| s.matches(ch.node, ch.node_name.as_deref()));
+        || opts
+            .nodes
+            .iter()
+            .any(|s| s.matches(ch.node, ch.node_name.as_deref()));
     let anim_ok = opts.animations.is_empty()
         || opts
             .animations
@@ -302,7 +312,8 @@ fn retime_channel(
         (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
         (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
         (SplineChoice::Auto, Interpolation::Step) => {
-            rep.notes.push("STEP channel left alone (give --spline to re-time it)".into());
+            rep.notes
+                .push("STEP channel left alone (give --spline to re-time it)".into());
             return Ok((rep, Vec::new()));
         }
     };
@@ -332,7 +343,8 @@ fn retime_channel(
     rep.spline = Some(kind.cli_name().to_string());
     rep.length = Some(map.total());
     if map.total() <= 0.0 {
-        rep.notes.push("zero length: the node never moves; left as it is".into());
+        rep.notes
+            .push("zero length: the node never moves; left as it is".into());
         return Ok((rep, Vec::new()));
     }
     let key_profile = opts
@@ -376,12 +388,15 @@ fn retime_channel(
             s.animation == ch.animation
                 && s.node == ch.node
                 && s.channel != ch.channel
-                && matches!(s.target, Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights))
+                && matches!(
+                    s.target,
+                    Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
+                )
         }) {
             let sib_place = format!("animations[{}].channels[{}]", sib.animation, sib.channel);
-            let shared = all
-                .iter()
-                .any(|o| o.animation == sib.animation && o.sampler == sib.sampler && o.channel != sib.channel);
+            let shared = all.iter().any(|o| {
+                o.animation == sib.animation && o.sampler == sib.sampler && o.channel != sib.channel
+            });
             if shared {
                 rep.notes.push(format!(
                     "{sib_place}: its sampler also drives another channel; left as it is"

@@ -32,10 +32,134 @@
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
 use crate::ease::Ease;
+use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
 /// a hold (dimensionless; relative to the path length).
 pub const HOLD_REL_LENGTH: f64 = 1e-12;
+
+/// A knot where the path's direction of motion turns by more than this
+/// angle (radians) is a corner: emitted keys fall exactly on it.
+pub const CORNER_ANGLE_RAD: f64 = 1e-3;
+
+/// Which side of a knot a one-sided direction is taken from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Arriving: the segment that ends at the knot.
+    Before,
+    /// Leaving: the segment that starts at the knot.
+    After,
+}
+
+/// The unit direction of motion of `path` at time `t`, from one side.
+///
+/// Uses the first non-vanishing derivative of the segment on that side
+/// (a point where |P′| is below [`CUSP_REL_SPEED`] of the segment's speed
+/// moves along ±P″, or P‴, to leading order: Taylor expansion), with the
+/// sign of the step for the arriving side. Zero for a path that does not
+/// move on that side.
+pub fn one_sided_direction(path: &CubicPath, t: f64, side: Side) -> DVec3 {
+    let (mut i, mut u) = path.locate(t);
+    let n = path.segments().len();
+    // a time within KNOT_SNAP of a knot is that knot (key times pass through f32)
+    if side == Side::Before && u <= KNOT_SNAP && i > 0 {
+        (i, u) = (i - 1, 1.0);
+    }
+    if side == Side::After && u >= 1.0 - KNOT_SNAP && i + 1 < n {
+        (i, u) = (i + 1, 0.0);
+    }
+    let seg = &path.segments()[i];
+    let scale = (0..=8)
+        .map(|k| seg.deriv(k as f64 / 8.0).length())
+        .fold(0.0, f64::max);
+    let stopped = CUSP_REL_SPEED * scale;
+    let sign = if side == Side::Before { -1.0 } else { 1.0 };
+    let d1 = seg.deriv(u);
+    if d1.length() > stopped {
+        return d1.normalize();
+    }
+    let d2 = seg.deriv2(u);
+    if d2.length() > stopped {
+        return (sign * d2).normalize();
+    }
+    seg.deriv3().normalize_or_zero()
+}
+
+/// Local parameter distance from a knot within which a time counts as the
+/// knot itself in [`one_sided_direction`] (dimensionless, per segment).
+pub const KNOT_SNAP: f64 = 1e-6;
+
+/// Times at which the path turns by more than [`CORNER_ANGLE_RAD`]: knots
+/// where the one-sided directions differ, and cusps inside a segment (a
+/// local minimum of |P′| at which P′ vanishes to [`CUSP_REL_SPEED`] of the
+/// segment's largest |P′| and the direction of motion flips). Sorted.
+fn corners(path: &CubicPath) -> Vec<f64> {
+    let knots = path.knots();
+    let turns = |a: DVec3, b: DVec3| {
+        a != DVec3::ZERO && b != DVec3::ZERO && a.angle_between(b) > CORNER_ANGLE_RAD
+    };
+    let mut out: Vec<f64> = Vec::new();
+    for (i, seg) in path.segments().iter().enumerate() {
+        let t = knots[i];
+        if i > 0
+            && turns(
+                one_sided_direction(path, t, Side::Before),
+                one_sided_direction(path, t, Side::After),
+            )
+        {
+            out.push(t);
+        }
+        // interior cusps: sample |P'|², refine local minima by golden section
+        const N: usize = 64;
+        let speed2 = |u: f64| seg.deriv(u).length_squared();
+        let vmax = (0..=N)
+            .map(|k| speed2(k as f64 / N as f64))
+            .fold(0.0, f64::max)
+            .sqrt();
+        if vmax == 0.0 {
+            continue;
+        }
+        for k in 1..N {
+            let (a, m, b) = (
+                (k - 1) as f64 / N as f64,
+                k as f64 / N as f64,
+                (k + 1) as f64 / N as f64,
+            );
+            if !(speed2(m) <= speed2(a) && speed2(m) <= speed2(b)) {
+                continue;
+            }
+            let (mut lo, mut hi) = (a, b);
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..80 {
+                let (c, d) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if speed2(c) < speed2(d) {
+                    hi = d;
+                } else {
+                    lo = c;
+                }
+            }
+            let u = 0.5 * (lo + hi);
+            if speed2(u).sqrt() > CUSP_REL_SPEED * vmax || u <= 1e-9 || u >= 1.0 - 1e-9 {
+                continue;
+            }
+            let h = 1e-4;
+            let before = seg.deriv((u - h).max(0.0)).normalize_or_zero();
+            let after = seg.deriv((u + h).min(1.0)).normalize_or_zero();
+            if turns(before, after) {
+                let tc = t + u * path.segment_duration(i);
+                if out.last().is_none_or(|&p| tc > p) {
+                    out.push(tc);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A point inside a segment whose speed |P′| is below this fraction of the
+/// segment's largest speed counts as a stop where the path may reverse
+/// (dimensionless).
+pub const CUSP_REL_SPEED: f64 = 1e-6;
 
 /// What zero-length stretches of the path do (`--holds`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -83,6 +207,7 @@ pub struct TimeWarp<'a> {
     length: f64,
     moving_time: f64,
     holds: Vec<Hold>,
+    corners: Vec<f64>,
 }
 
 /// Why a warp could not be built.
@@ -121,6 +246,7 @@ impl<'a> TimeWarp<'a> {
             length,
             moving_time: t1 - t0,
             holds: Vec::new(),
+            corners: corners(path),
         };
         if holds == Holds::Keep {
             warp.place_holds();
@@ -281,14 +407,25 @@ impl<'a> TimeWarp<'a> {
         hi
     }
 
-    /// Output times at which holds begin and end: emitted keys must fall
-    /// there so the object stands exactly still for the hold.
-    pub fn breakpoints(&self) -> Vec<f64> {
-        self.holds
+    /// Keys that emission must place exactly, as (output time, original
+    /// time): where holds begin and end (so the object stands exactly
+    /// still) and where the path turns a corner (so the played path turns
+    /// exactly there). Sorted by output time.
+    pub fn breakpoints(&self) -> Vec<(f64, f64)> {
+        let mut b: Vec<(f64, f64)> = self
+            .holds
             .iter()
-            .flat_map(|h| [h.start, h.start + h.duration])
-            .filter(|&t| t > self.t0 && t < self.t1)
-            .collect()
+            .flat_map(|h| {
+                [
+                    (h.start, h.original_start),
+                    (h.start + h.duration, h.original_start + h.duration),
+                ]
+            })
+            .chain(self.corners.iter().map(|&t| (self.output_time(t), t)))
+            .filter(|&(tau, _)| tau > self.t0 && tau < self.t1)
+            .collect();
+        b.sort_by(|x, y| x.0.total_cmp(&y.0));
+        b
     }
 }
 

@@ -20,7 +20,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Re-time translation channels for constant speed or an ease curve.
-    Reparam(reparam::ReparamArgs),
+    Reparam(Box<reparam::ReparamArgs>),
     /// Show every animation channel and the played speed of translations.
     Inspect(inspect::InspectArgs),
     /// Convert between .gltf, .gltf with data: URIs, and .glb, losslessly.
@@ -30,14 +30,13 @@ enum Command {
 }
 
 /// Exit status for a usage error (bad flag values), as clap uses.
-#[allow(dead_code)]
 pub const EXIT_USAGE: u8 = 2;
 
 /// Parses the command line and runs the subcommand.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Reparam(args) => reparam::run(args),
+        Command::Reparam(args) => reparam::run(*args),
         Command::Inspect(args) => inspect::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Eases => eases::run(),

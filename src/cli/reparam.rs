@@ -1,14 +1,379 @@
-//! `gltf-pace reparam` (under construction).
+//! `gltf-pace reparam`: raw flags → validated [`Options`] → the library,
+//! one file at a time or a batch in parallel.
 
+use anyhow::Context as _;
+use gltf_pace::arclen::{ArcLengthOptions, InverseMethod, Method};
+use gltf_pace::curve::SplineKind;
+use gltf_pace::emit::{Emit, Timing};
+use gltf_pace::gltf_io::{Asset, SaveOptions};
+use gltf_pace::reparam::{reparam, ChannelReport, Options, Selector, Siblings, SplineChoice};
+use gltf_pace::retime::Holds;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Arguments of `gltf-pace reparam`.
+/// Arguments of `gltf-pace reparam` (shared/DESIGN.md "Command-line contract").
 #[derive(Debug, clap::Args)]
 pub struct ReparamArgs {
-    /// Input file(s).
-    pub input: Vec<std::path::PathBuf>,
+    /// Input .gltf/.glb files, or folders (every .gltf/.glb directly inside).
+    #[arg(required = true)]
+    pub input: Vec<PathBuf>,
+    /// Output file (one input only); .glb writes GLB, .gltf writes JSON + .bin.
+    #[arg(short = 'o', long = "output", conflicts_with_all = ["out_dir", "in_place"])]
+    pub output: Option<PathBuf>,
+    /// Output folder: each input is written there under its own file name.
+    #[arg(long = "out-dir", conflicts_with = "in_place")]
+    pub out_dir: Option<PathBuf>,
+    /// Write each result over its input.
+    #[arg(long = "in-place")]
+    pub in_place: bool,
+    /// Spline family: auto | linear | hermite | catmull-rom | centripetal |
+    /// chordal | cardinal | tcb | four-point | blended-parabolas | bezier |
+    /// bspline | natural.
+    #[arg(long, default_value = "auto")]
+    pub spline: String,
+    /// Tension for cardinal and tcb.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub tension: f64,
+    /// Continuity for tcb.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub continuity: f64,
+    /// Bias for tcb.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub bias: f64,
+    /// Distance-time function (`gltf-pace eases` lists the names).
+    #[arg(long, default_value = "constant")]
+    pub ease: String,
+    /// Accept eases that back up along the path (back, elastic, bounce).
+    #[arg(long = "allow-backtrack")]
+    pub allow_backtrack: bool,
+    /// Output keys per second.
+    #[arg(long, conflicts_with = "samples")]
+    pub fps: Option<f64>,
+    /// Output key count (evenly spaced).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Output interpolation: linear | cubic.
+    #[arg(long, default_value = "linear")]
+    pub emit: String,
+    /// Arc-length method: gauss | adaptive-gauss | simpson | adaptive-simpson |
+    /// trapezoid | table | adaptive-table.
+    #[arg(long = "arc-length", default_value = "adaptive-gauss")]
+    pub arc_length: String,
+    /// Inverse arc-length method: newton | table.
+    #[arg(long, default_value = "newton")]
+    pub inverse: String,
+    /// The node's other channels: warp | keep.
+    #[arg(long, default_value = "warp")]
+    pub siblings: String,
+    /// Zero-length stretches: keep | drop.
+    #[arg(long, default_value = "keep")]
+    pub holds: String,
+    /// Only this node (name or index); repeatable.
+    #[arg(long)]
+    pub node: Vec<String>,
+    /// Only this animation (name or index); repeatable.
+    #[arg(long)]
+    pub animation: Vec<String>,
+    /// Write a JSON report here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Compute and report, write no asset.
+    #[arg(long = "dry-run")]
+    pub dry_run: bool,
+    /// Files processed at once (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Print only errors.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print every channel.
+    #[arg(short, long)]
+    pub verbose: bool,
 }
 
-pub fn run(_args: ReparamArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("reparam is not built yet")
+/// A usage error: exit status 2, nothing processed.
+fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
+    eprintln!("error: {msg}");
+    Ok(ExitCode::from(super::EXIT_USAGE))
+}
+
+/// Where each input goes.
+struct Job {
+    input: PathBuf,
+    output: Option<PathBuf>,
+}
+
+fn options(args: &ReparamArgs) -> Result<Options, String> {
+    let spline = if args.spline == "auto" {
+        SplineChoice::Auto
+    } else {
+        SplineChoice::Kind(
+            SplineKind::from_cli(&args.spline, args.tension, args.continuity, args.bias)
+                .map_err(|e| format!("--spline: {e}"))?,
+        )
+    };
+    let ease = gltf_pace::ease::parse(&args.ease).map_err(|e| format!("--ease: {e}"))?;
+    // eases that need no key profile can be checked now, before any file is read
+    if !ease.needs_keys() {
+        ease.build(None, args.allow_backtrack)
+            .map_err(|e| format!("--ease: {e}"))?;
+    }
+    let timing = match (args.fps, args.samples) {
+        (Some(f), _) if !(f.is_finite() && f > 0.0 && f <= 10_000.0) => {
+            return Err(format!("--fps must be a number in (0, 10000], got {f}"))
+        }
+        (Some(f), _) => Timing::Fps(f),
+        (_, Some(n)) if n < 2 => return Err(format!("--samples must be at least 2, got {n}")),
+        (_, Some(n)) => Timing::Samples(n),
+        _ => Timing::default(),
+    };
+    let method: Method = args
+        .arc_length
+        .parse()
+        .map_err(|e| format!("--arc-length: {e}"))?;
+    let inverse: InverseMethod = args
+        .inverse
+        .parse()
+        .map_err(|e| format!("--inverse: {e}"))?;
+    Ok(Options {
+        spline,
+        ease,
+        allow_backtrack: args.allow_backtrack,
+        timing,
+        emit: args
+            .emit
+            .parse::<Emit>()
+            .map_err(|e| format!("--emit: {e}"))?,
+        arc_length: ArcLengthOptions {
+            method,
+            inverse,
+            ..ArcLengthOptions::default()
+        },
+        siblings: args
+            .siblings
+            .parse::<Siblings>()
+            .map_err(|e| format!("--siblings: {e}"))?,
+        holds: args
+            .holds
+            .parse::<Holds>()
+            .map_err(|e| format!("--holds: {e}"))?,
+        nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
+        animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
+    })
+}
+
+fn is_gltf(p: &Path) -> bool {
+    matches!(
+        p.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref(),
+        Some("gltf" | "glb")
+    )
+}
+
+fn jobs(args: &ReparamArgs) -> Result<Vec<Job>, String> {
+    let mut inputs = Vec::new();
+    for p in &args.input {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.is_file() && is_gltf(f))
+                .collect();
+            found.sort();
+            inputs.extend(found);
+        } else {
+            inputs.push(p.clone());
+        }
+    }
+    if inputs.is_empty() {
+        return Err("no .gltf or .glb input found".into());
+    }
+    let dirs_given = args.input.iter().any(|p| p.is_dir());
+    let out = |input: &Path| -> Result<Option<PathBuf>, String> {
+        if args.dry_run && args.output.is_none() && args.out_dir.is_none() {
+            return Ok(None);
+        }
+        if args.in_place {
+            return Ok(Some(input.to_path_buf()));
+        }
+        if let Some(o) = &args.output {
+            return Ok(Some(o.clone()));
+        }
+        if let Some(d) = &args.out_dir {
+            let name = input
+                .file_name()
+                .ok_or_else(|| format!("{}: not a file", input.display()))?;
+            return Ok(Some(d.join(name)));
+        }
+        Err("give -o OUTPUT, --out-dir DIR or --in-place".into())
+    };
+    if args.output.is_some() && (inputs.len() > 1 || dirs_given) {
+        return Err("-o takes one input; use --out-dir DIR for several".into());
+    }
+    inputs
+        .into_iter()
+        .map(|input| {
+            let output = out(&input)?;
+            Ok(Job { input, output })
+        })
+        .collect()
+}
+
+#[derive(Debug, Serialize)]
+struct FileReport {
+    input: PathBuf,
+    output: Option<PathBuf>,
+    status: &'static str,
+    error: Option<String>,
+    warnings: Vec<String>,
+    channels: Vec<ChannelReport>,
+}
+
+fn run_one(job: &Job, opts: &Options, dry_run: bool, in_place: bool) -> FileReport {
+    let result = (|| -> anyhow::Result<(Vec<String>, Vec<ChannelReport>)> {
+        let mut asset = Asset::load(&job.input)?;
+        let report = reparam(&mut asset, opts)?;
+        if let (false, Some(out)) = (dry_run, &job.output) {
+            if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            asset.save(
+                out,
+                &SaveOptions {
+                    embed: false,
+                    in_place,
+                },
+            )?;
+        }
+        Ok((report.warnings, report.channels))
+    })();
+    match result {
+        Ok((warnings, channels)) => FileReport {
+            input: job.input.clone(),
+            output: if dry_run { None } else { job.output.clone() },
+            status: "ok",
+            error: None,
+            warnings,
+            channels,
+        },
+        Err(e) => FileReport {
+            input: job.input.clone(),
+            output: None,
+            status: "error",
+            error: Some(format!("{e:#}")),
+            warnings: Vec::new(),
+            channels: Vec::new(),
+        },
+    }
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("-".into(), |v| format!("{v:.2e}"))
+}
+
+fn summary(r: &FileReport, verbose: bool) -> String {
+    let retimed = r.channels.iter().filter(|c| c.status == "retimed").count();
+    let worst = |f: fn(&ChannelReport) -> Option<f64>| {
+        r.channels
+            .iter()
+            .filter(|c| c.status == "retimed")
+            .filter_map(f)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
+    };
+    let mut s = format!(
+        "{} -> {}: {retimed} of {} translation channels re-timed, speed_dev {} -> {}",
+        r.input.display(),
+        r.output
+            .as_ref()
+            .map_or("(not written)".into(), |o| o.display().to_string()),
+        r.channels.len(),
+        fmt_opt(worst(|c| c.speed_dev_before)),
+        fmt_opt(worst(|c| c.speed_dev_after)),
+    );
+    if verbose {
+        for c in &r.channels {
+            s.push_str(&format!(
+                "\n  animations[{}].channels[{}] node {} {}: {} keys {} -> {}, length {}, speed_dev {} -> {}, keys_off {}, ease_err {}{}",
+                c.animation,
+                c.channel,
+                c.node.map_or("-".into(), |n| n.to_string()),
+                c.node_name.as_deref().unwrap_or(""),
+                c.status,
+                c.keys_in,
+                c.keys_out,
+                fmt_opt(c.length),
+                fmt_opt(c.speed_dev_before),
+                fmt_opt(c.speed_dev_after),
+                fmt_opt(c.keys_off),
+                fmt_opt(c.ease_err),
+                if c.notes.is_empty() { String::new() } else { format!(" ({})", c.notes.join("; ")) }
+            ));
+        }
+    }
+    for w in &r.warnings {
+        s.push_str(&format!("\n  warning: {w}"));
+    }
+    s
+}
+
+/// Runs `gltf-pace reparam`.
+pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
+    let opts = match options(&args) {
+        Ok(o) => o,
+        Err(e) => return usage(e),
+    };
+    let jobs = match jobs(&args) {
+        Ok(j) => j,
+        Err(e) => return usage(e),
+    };
+    let threads = args.jobs.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start worker threads")?;
+    let show_bar = !args.quiet && jobs.len() > 1 && std::io::stderr().is_terminal();
+    let bar = if show_bar {
+        indicatif::ProgressBar::new(jobs.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let reports: Vec<FileReport> = pool.install(|| {
+        jobs.par_iter()
+            .map(|job| {
+                let r = run_one(job, &opts, args.dry_run, args.in_place);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut failed = 0;
+    for r in &reports {
+        if let Some(e) = &r.error {
+            failed += 1;
+            eprintln!("error: {e}");
+        } else if !args.quiet {
+            println!("{}", summary(r, args.verbose));
+        }
+    }
+    if let Some(path) = &args.report {
+        let json = serde_json::json!({
+            "files": reports,
+            "failed": failed,
+        });
+        let text = serde_json::to_string_pretty(&json)?;
+        std::fs::write(path, text + "\n")
+            .with_context(|| format!("cannot write report {}", path.display()))?;
+    }
+    Ok(if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
