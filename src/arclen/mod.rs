@@ -156,22 +156,25 @@ impl ArcLengthMap {
             let stats = measure_segment(&sp, rule, opts, &mut us, &mut lens);
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
-            map.node_s.push(running.value());
+            map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));
             let mut within = Compensated::default();
             for (&u, &len) in us[1..].iter().zip(&lens) {
                 running.add(len);
                 within.add(len);
                 map.node_u.push(u);
-                map.node_s.push(running.value());
+                // the compensated value could in principle dip by an ulp;
+                // the table must never decrease
+                let prev = map.node_s.last().copied().unwrap_or(0.0);
+                map.node_s.push(running.value().max(prev));
             }
             map.seg_len.push(within.value());
-            map.seg_end.push(running.value());
+            map.seg_end.push(map.node_s.last().copied().unwrap_or(0.0));
             map.bound += stats.bound;
             map.evals += stats.evals;
             map.speeds.push(sp);
         }
         map.offsets.push(map.node_u.len());
-        map.total = running.value();
+        map.total = map.seg_end.last().copied().unwrap_or(0.0);
         map
     }
 
