@@ -149,25 +149,33 @@ fn closed_forms_are_exact_and_free() {
 
 #[test]
 fn cusp_segments_measure_to_their_closed_form() {
-    // semicubical parabola ((u−½)², (u−½)³): P′ = 0 at u = ½
-    let c = 0.5;
-    let cusp = CubicSegment::new(
-        DVec3::new(c * c, -c * c * c, 0.0),
-        DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
-        DVec3::new(1.0, -3.0 * c, 0.0),
-        DVec3::new(0.0, 1.0, 0.0),
-    );
-    let want = 2.0 / 27.0 * ((4.0f64 + 9.0 / 4.0).powf(1.5) - 8.0);
-    // P = d (u − ½)³: a straight cusp, length |d| / 4
-    let d = DVec3::new(3.0, 0.0, 4.0);
-    let line_cusp = CubicSegment::new(-d / 8.0, 0.75 * d, -1.5 * d, d);
-    for (seg, want) in [(cusp, want), (line_cusp, 1.25)] {
-        for method in [
-            Method::AdaptiveGauss,
-            Method::AdaptiveSimpson,
-            Method::AdaptiveTable,
-            Method::Gauss,
-        ] {
+    // semicubical parabola ((u−c)², (u−c)³): P′ = 0 at u = c; with
+    // F(x) = (4 + 9x²)^{3/2} / 27 its length is F(c) + F(1−c) − 2 F(0)
+    let semicubical = |c: f64| {
+        let seg = CubicSegment::new(
+            DVec3::new(c * c, -c * c * c, 0.0),
+            DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
+            DVec3::new(1.0, -3.0 * c, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        );
+        let f = |x: f64| (4.0 + 9.0 * x * x).powf(1.5) / 27.0;
+        (seg, f(c) + f(1.0 - c) - 2.0 * f(0.0))
+    };
+    // P = d ((u − c)³ + c³): a straight cusp, length |d| (c³ + (1 − c)³)
+    let straight = |c: f64| {
+        let d = DVec3::new(3.0, 0.0, 4.0);
+        let seg = CubicSegment::new(DVec3::ZERO, 3.0 * c * c * d, -3.0 * c * d, d);
+        (seg, 5.0 * (c * c * c + (1.0 - c).powi(3)))
+    };
+    // cusps on a table entry (c = ½) and between entries
+    let cases = [
+        semicubical(0.5),
+        semicubical(0.437),
+        straight(0.5),
+        straight(0.61),
+    ];
+    for (seg, want) in cases {
+        for method in Method::ALL {
             for acc in [1e-4, 1e-8] {
                 let map = ArcLengthMap::new(&path(vec![seg]), &opts(method, acc, true));
                 let err = (map.total() - want).abs();
@@ -176,7 +184,9 @@ fn cusp_segments_measure_to_their_closed_form() {
                     "{method} {acc}: {err:e} > {:e}",
                     map.error_bound()
                 );
-                assert!(err <= 10.0 * acc * want, "{method} {acc}: {err:e}");
+                if method != Method::Table {
+                    assert!(err <= acc * want, "{method} {acc}: {err:e}");
+                }
             }
         }
     }

@@ -146,7 +146,7 @@ fn table_inverse_is_exact_for_tables_and_close_for_quadratures() {
 }
 
 fn degenerate_path() -> CubicPath {
-    let c = 0.5;
+    let c = 0.437; // cusp off the table entries
     let cusp = CubicSegment::new(
         DVec3::new(c * c, -c * c * c, 0.0),
         DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
@@ -155,8 +155,9 @@ fn degenerate_path() -> CubicPath {
     );
     let end = cusp.eval(1.0);
     let d = DVec3::new(3.0, 0.0, 4.0);
-    // straight cusp P = end + d (u − ½)³ + d/8, starting at `end`
-    let line_cusp = CubicSegment::new(end, 0.75 * d, -1.5 * d, d);
+    // straight cusp P = end + d ((u − c2)³ + c2³), starting at `end`
+    let c2 = 0.61;
+    let line_cusp = CubicSegment::new(end, 3.0 * c2 * c2 * d, -3.0 * c2 * d, d);
     let end2 = line_cusp.eval(1.0);
     let segs = vec![
         CubicSegment::constant(cusp.eval(0.0)), // hold
@@ -208,6 +209,13 @@ fn degenerate_segments_neither_hang_nor_give_nan() {
                             "{method} {inverse}: {s} vs {back}"
                         );
                     }
+                }
+                // s(t) never decreases, also across the cusps at t ≈ 1.44, 3.11
+                let mut last_s = 0.0;
+                for k in 0..=20_000 {
+                    let s = map.length_at(4.0 * k as f64 / 20_000.0);
+                    assert!(s >= last_s, "{method}: s decreases at step {k}");
+                    last_s = s;
                 }
                 for t in [f64::NAN, -1.0, 9.0, f64::INFINITY] {
                     assert!(map.length_at(t).is_finite());

@@ -23,6 +23,12 @@
 //!
 //! T = accuracy × (chord polygon length over the steps). Closed-form
 //! segments get the steps with exact step lengths.
+//!
+//! A cusp inside a segment (P′(u*) = 0, where |P′| has a kink that no
+//! error estimate of a smooth rule can be trusted across) is added as an
+//! extra step boundary: u* is found as a common root of the components of
+//! P′ (each a quadratic, solved in closed form), so every panel sees a
+//! smooth integrand.
 
 use super::gauss::GaussLegendre;
 use super::options::{ArcLengthOptions, Method};
@@ -127,12 +133,19 @@ pub fn measure_segment(
     us.clear();
     lens.clear();
     let steps = opts.table_steps.get();
-    let grid = |j: usize, n: usize| if j == n { 1.0 } else { j as f64 / n as f64 };
+    let mut base: Vec<f64> = (0..=steps)
+        .map(|j| {
+            if j == steps {
+                1.0
+            } else {
+                j as f64 / steps as f64
+            }
+        })
+        .collect();
     if sp.is_closed() {
         let mut prev = sp.antiderivative(0.0);
         us.push(0.0);
-        for j in 1..=steps {
-            let u = grid(j, steps);
+        for &u in &base[1..] {
             let f = sp.antiderivative(u);
             us.push(u);
             lens.push((f - prev).max(0.0));
@@ -144,54 +157,120 @@ pub fn measure_segment(
         };
     }
     let mut stats = SegmentStats::default();
+    insert_cusps(sp, &mut base, &mut stats.evals);
     if opts.method == Method::Table {
-        fixed_table(sp, steps, us, lens, &mut stats);
+        fixed_table(sp, &base, us, lens, &mut stats);
         return stats;
     }
     // chord polygon: a lower bound of the length, to scale the tolerance
     let mut polygon = 0.0;
     let mut prev = sp.point(0.0);
-    for j in 1..=steps {
-        let p = sp.point(grid(j, steps));
+    for &u in &base[1..] {
+        let p = sp.point(u);
         polygon += (p - prev).length();
         prev = p;
     }
-    stats.evals += steps + 1;
+    stats.evals += base.len();
     let target = opts.accuracy.get() * polygon;
     match opts.method {
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
-            uniform(sp, rule, steps, target, us, lens, &mut stats)
+            uniform(sp, rule, &base, target, us, lens, &mut stats)
         }
         // adaptive-gauss, adaptive-simpson, adaptive-table (table returned above)
-        _ => adaptive(sp, rule, steps, target, us, lens, &mut stats),
+        _ => adaptive(sp, rule, &base, target, us, lens, &mut stats),
     }
     stats
 }
 
-/// One level of a uniform rule with `n` panels; returns the total.
+/// A speed at most this fraction (dimensionless) of the segment's speed
+/// scale |c1| + 2|c2| + 3|c3| marks a cusp.
+const CUSP_SPEED_REL: f64 = 1e-6;
+
+/// Closest table entries a cusp may sit to an existing one (in u) and
+/// still be added.
+const CUSP_MIN_GAP: f64 = 1e-9;
+
+/// Adds interior cusps of the segment (common roots of the components of
+/// P′ in (0, 1)) to the ascending breakpoints `base`.
+fn insert_cusps(sp: &Speed, base: &mut Vec<f64>, evals: &mut usize) {
+    let [_, c1, c2, c3] = sp.coeffs();
+    let scale = c1.length() + 2.0 * c2.length() + 3.0 * c3.length();
+    for k in 0..3 {
+        // P′_k(u) = 3 c3 u² + 2 c2 u + c1
+        for r in quadratic_roots(3.0 * c3[k], 2.0 * c2[k], c1[k])
+            .into_iter()
+            .flatten()
+        {
+            if !(r > 0.0 && r < 1.0) {
+                continue;
+            }
+            *evals += 1;
+            if sp.at(r) > CUSP_SPEED_REL * scale {
+                continue;
+            }
+            let j = base.partition_point(|&u| u < r);
+            let near = |i: usize| base.get(i).is_some_and(|&u| (u - r).abs() < CUSP_MIN_GAP);
+            if !near(j) && (j == 0 || !near(j - 1)) {
+                base.insert(j, r);
+            }
+        }
+    }
+}
+
+/// Real roots of a x² + b x + c (a double root once; none if all vanish),
+/// by the cancellation-free formula q = −½ (b + sign(b) √(b² − 4ac)).
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
+    if a == 0.0 {
+        return [(b != 0.0).then(|| -c / b), None];
+    }
+    let mut disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        // a double root rounded to a slightly negative discriminant
+        if disc >= -8.0 * f64::EPSILON * b * b {
+            disc = 0.0;
+        } else {
+            return [None, None];
+        }
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        return [Some(0.0), None];
+    }
+    [Some(q / a), Some(c / q)]
+}
+
+/// One level of a uniform rule: every base interval split into `m` equal
+/// panels; returns the total.
 fn uniform_level(
     sp: &Speed,
     rule: Rule,
-    n: usize,
+    base: &[f64],
+    m: usize,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
     evals: &mut usize,
 ) -> f64 {
     us.clear();
     lens.clear();
-    let u_at = |j: usize| if j == n { 1.0 } else { j as f64 / n as f64 };
     let mut a = 0.0;
     let mut ea = rule.end(sp, a, evals);
     us.push(a);
     let mut total = 0.0;
-    for j in 1..=n {
-        let b = u_at(j);
-        let eb = rule.end(sp, b, evals);
-        let v = rule.panel(sp, a, b, ea, eb, evals);
-        us.push(b);
-        lens.push(v);
-        total += v;
-        (a, ea) = (b, eb);
+    for w in base.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        for j in 1..=m {
+            let b = if j == m {
+                hi
+            } else {
+                lo + (hi - lo) * (j as f64 / m as f64)
+            };
+            let eb = rule.end(sp, b, evals);
+            let v = rule.panel(sp, a, b, ea, eb, evals);
+            us.push(b);
+            lens.push(v);
+            total += v;
+            (a, ea) = (b, eb);
+        }
     }
     total
 }
@@ -199,16 +278,17 @@ fn uniform_level(
 fn uniform(
     sp: &Speed,
     rule: Rule,
-    steps: usize,
+    base: &[f64],
     target: f64,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
     stats: &mut SegmentStats,
 ) {
-    let mut n = steps;
-    let mut prev = uniform_level(sp, rule, n, us, lens, &mut stats.evals);
+    let steps = base.len() - 1;
+    let mut m = 1;
+    let mut prev = uniform_level(sp, rule, base, m, us, lens, &mut stats.evals);
     loop {
-        if 2 * n > MAX_PANELS_PER_SEGMENT {
+        if 2 * m * steps > MAX_PANELS_PER_SEGMENT {
             // cannot refine: the bound is the last difference seen (or, on
             // the first level, the whole value: nothing is known).
             if stats.bound == 0.0 {
@@ -216,8 +296,8 @@ fn uniform(
             }
             return;
         }
-        n *= 2;
-        let next = uniform_level(sp, rule, n, us, lens, &mut stats.evals);
+        m *= 2;
+        let next = uniform_level(sp, rule, base, m, us, lens, &mut stats.evals);
         let diff = (next - prev).abs();
         stats.bound = diff;
         if diff <= target {
@@ -230,7 +310,7 @@ fn uniform(
 fn adaptive(
     sp: &Speed,
     rule: Rule,
-    steps: usize,
+    base: &[f64],
     target: f64,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
@@ -248,13 +328,8 @@ fn adaptive(
     let mut stack: Vec<Panel> = Vec::with_capacity(64);
     us.push(0.0);
     let mut ea0 = rule.end(sp, 0.0, evals);
-    for j in 0..steps {
-        let a = if j == 0 { 0.0 } else { j as f64 / steps as f64 };
-        let b = if j + 1 == steps {
-            1.0
-        } else {
-            (j + 1) as f64 / steps as f64
-        };
+    for w in base.windows(2) {
+        let (a, b) = (w[0], w[1]);
         let eb0 = rule.end(sp, b, evals);
         let value = rule.panel(sp, a, b, ea0, eb0, evals);
         stack.push(Panel {
@@ -305,24 +380,16 @@ fn adaptive(
 
 fn fixed_table(
     sp: &Speed,
-    steps: usize,
+    base: &[f64],
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
     stats: &mut SegmentStats,
 ) {
-    let u_at = |j: usize| {
-        if j == steps {
-            1.0
-        } else {
-            j as f64 / steps as f64
-        }
-    };
     let mut a = 0.0;
     let mut pa = sp.point(a);
     us.push(a);
     let mut halving = 0.0;
-    for j in 1..=steps {
-        let b = u_at(j);
+    for &b in &base[1..] {
         let pb = sp.point(b);
         let pm = sp.point(0.5 * (a + b));
         let chord = (pb - pa).length();
@@ -331,6 +398,48 @@ fn fixed_table(
         lens.push(chord);
         (a, pa) = (b, pb);
     }
-    stats.evals += 2 * steps + 1;
+    stats.evals += 2 * base.len() - 1;
     stats.bound = 2.0 * halving;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::CubicSegment;
+
+    #[test]
+    fn quadratic_roots_are_accurate_and_handle_degenerate_cases() {
+        let [r0, r1] = quadratic_roots(1.0, -1e8, 1.0);
+        let (big, small) = (r0.unwrap(), r1.unwrap());
+        assert!((big - 1e8).abs() < 1e-6 && (small - 1e-8).abs() < 1e-22);
+        assert_eq!(quadratic_roots(0.0, 2.0, -1.0), [Some(0.5), None]);
+        assert_eq!(quadratic_roots(0.0, 0.0, 1.0), [None, None]);
+        assert_eq!(quadratic_roots(1.0, 0.0, 1.0), [None, None]);
+        // (u − 0.3)², rounded
+        let [a, b] = quadratic_roots(1.0, -0.6, 0.09);
+        assert!((a.unwrap() - 0.3).abs() < 1e-8 && (b.unwrap() - 0.3).abs() < 1e-8);
+    }
+
+    #[test]
+    fn interior_cusps_become_table_entries() {
+        let c = 0.437;
+        let cusp = CubicSegment::new(
+            DVec3::new(c * c, -c * c * c, 0.0),
+            DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
+            DVec3::new(1.0, -3.0 * c, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        );
+        let sp = Speed::new(&cusp, true);
+        let opts = ArcLengthOptions::default();
+        let rule = Rule::of(opts.method, super::super::gauss::cached(8));
+        let (mut us, mut lens) = (Vec::new(), Vec::new());
+        measure_segment(&sp, rule, &opts, &mut us, &mut lens);
+        assert!(us.iter().any(|&u| (u - c).abs() < 1e-12), "{us:?}");
+        assert!(us.windows(2).all(|w| w[0] < w[1]));
+        // a smooth segment gets none
+        let smooth = CubicSegment::new(DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z);
+        let mut base = vec![0.0, 0.5, 1.0];
+        insert_cusps(&Speed::new(&smooth, true), &mut base, &mut 0);
+        assert_eq!(base, vec![0.0, 0.5, 1.0]);
+    }
 }

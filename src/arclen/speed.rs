@@ -114,6 +114,11 @@ impl Speed {
         }
     }
 
+    /// Power-form coefficients `[c0, c1, c2, c3]` of the segment.
+    pub fn coeffs(&self) -> [DVec3; 4] {
+        self.seg.coeffs
+    }
+
     /// Position P(u) (for the chord tables).
     pub fn point(&self, u: f64) -> DVec3 {
         self.seg.eval(u)
