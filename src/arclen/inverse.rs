@@ -2,8 +2,8 @@
 //! s(u) = s, given s(a) = s_a ≤ s ≤ s_b = s(b).
 //!
 //! [`solve`] is the safeguarded Newton–Raphson iteration of Eberly
-//! ("Moving Along a Curve with Specified Speed", 2008, §4) and Parent
-//! ("Computer Animation", §3.2.3): the step u ← u − (s(u) − s)/|P′(u)| is
+//! ("Moving Along a Curve with Specified Speed", 2008) and Parent
+//! ("Computer Animation", §3.2): the step u ← u − (s(u) − s)/|P′(u)| is
 //! taken only while it stays strictly inside the shrinking bracket and the
 //! speed is not near zero; otherwise the bracket is bisected (Press et al.,
 //! "Numerical Recipes", §9.4, `rtsafe`). The bracket halves at least every

@@ -38,10 +38,10 @@ pub enum ArcLenError {
 /// How segment lengths (and s(u) inside a segment) are computed.
 ///
 /// The quadratures integrate the analytic speed |P′(u)| (Parent, "Computer
-/// Animation", 3rd ed., §3.2.1; Burden & Faires, "Numerical Analysis",
+/// Animation", 3rd ed., §3.2; Burden & Faires, "Numerical Analysis",
 /// ch. 4); the tables sum chord lengths (Parent, Table 3.1, "forward
 /// differencing"). Every method starts from [`TableSteps`] equal parameter
-/// steps per segment.
+/// steps per segment, plus a step boundary at each interior cusp (P′ = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Method {
     /// Composite Gauss–Legendre with uniform panels, doubled until two

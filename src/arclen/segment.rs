@@ -15,7 +15,7 @@
 //!   the segment being 1 wide in u),
 //!   keep the two halves, and add that difference to the bound
 //!   (Lyness, "Notes on the adaptive Simpson quadrature routine", JACM
-//!   1969; for chords, Parent, "Computer Animation", §3.2.2, adaptive
+//!   1969; for chords, Parent, "Computer Animation", §3.2, adaptive
 //!   forward differencing);
 //! - `table` keeps the `table_steps` chords (Parent, Table 3.1); its bound
 //!   is twice the summed chord-halving differences, since a chord's error

@@ -3,7 +3,7 @@
 //!
 //! For P(u) = c0 + c1 u + c2 u² + c3 u³ the squared speed is the quartic
 //! A u⁴ + B u³ + C u² + D u + E of [`CubicSegment::speed_squared_poly`]
-//! (Parent, "Computer Animation", 3rd ed., §3.2.1, eq. 3.14 in 3-D), so
+//! (Parent, "Computer Animation", 3rd ed., §3.2, in 3-D), so
 //! |P′(u)| = √(A u⁴ + B u³ + C u² + D u + E), evaluated by Horner's scheme
 //! and clamped at 0 against round-off.
 //!
@@ -13,7 +13,7 @@
 //!   Writing p + q u = q (u + u₀) + h with h ⊥ q gives
 //!   |P′| = |q| √(x² + k²), x = u + u₀, u₀ = p·q / |q|², k = |h| / |q|, and
 //!   ∫ √(x² + k²) dx = ½ (x √(x² + k²) + k² asinh(x / k))
-//!   (Gradshteyn & Ryzhik 2.271.3; the vector form avoids the cancellation
+//!   (a table integral; the vector form avoids the cancellation
 //!   of the textbook ∫√(a u² + b u + c) when b² ≈ 4ac).
 //!
 //! A coefficient below [`NEGLIGIBLE_COEFF_REL`] of the others is treated as
