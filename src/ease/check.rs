@@ -118,6 +118,31 @@ mod tests {
     }
 
     #[test]
+    fn dips_are_found_down_to_the_tolerance() {
+        // A cubic dip of depth `depth` on [0.5, 0.5 + w] (w = 0.01), on top
+        // of a stall: found with its exact depth for every depth above the
+        // tolerance, none below it.
+        for depth in [1e-1, 1e-3, 1e-6, 1e-9, 1e-11, 1e-13] {
+            let f = move |t: f64| {
+                let u = ((t - 0.5) / 0.01).clamp(0.0, 1.0);
+                0.5 - depth * 27.0 / 4.0 * u * (1.0 - u) * (1.0 - u)
+            };
+            // Minimum of u(1 − u)² at u = 1/3, value 4/27.
+            let w = find_backtrack(&f, &[0.5 + 0.01 / 3.0]);
+            if depth > BACKTRACK_TOL_DISTANCE {
+                let w = w.expect("dip found");
+                let found = w.distance_earlier - w.distance_later;
+                assert!(
+                    (found - depth).abs() <= 1e-9 * depth + 1e-15,
+                    "{depth}: {found}"
+                );
+            } else {
+                assert!(w.is_none(), "{depth}");
+            }
+        }
+    }
+
+    #[test]
     fn witness_is_the_deepest_drop() {
         // Sine wave over a ramp: drops by ~0.17 on each descending flank.
         let f = |t: f64| 0.5 * t + 0.1 * (20.0 * t).sin();

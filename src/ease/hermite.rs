@@ -183,6 +183,25 @@ mod tests {
     }
 
     #[test]
+    fn fritsch_carlson_slopes_by_hand() {
+        // Secants 0.1 and 0.9; initial slopes 0.1, 0.5, 0.9. On the first
+        // interval α = 1, β = 5, α² + β² = 26 > 9: both scaled by 3/√26.
+        let h = Hermite::new(vec![0.0, 1.0, 2.0], vec![0.0, 0.1, 1.0], &[None; 3]);
+        let tau = 3.0 / 26f64.sqrt();
+        let want = [tau * 0.1, tau * 0.5, 0.9];
+        for (m, w) in h.m.iter().zip(want) {
+            assert!((m - w).abs() < 1e-15, "{m} vs {w}");
+        }
+        // A local extremum and a flat stretch get zero slopes.
+        let h = Hermite::new(
+            vec![0.0, 1.0, 2.0, 3.0],
+            vec![0.0, 1.0, 1.0, 0.5],
+            &[None; 4],
+        );
+        assert_eq!(h.m, vec![1.0, 0.0, 0.0, -0.5]);
+    }
+
+    #[test]
     fn integral_matches_simpson_on_each_interval() {
         let h = Hermite::new(vec![0.0, 0.4, 1.0], vec![1.0, 3.0, 2.0], &[None; 3]);
         for i in 0..2 {
