@@ -7,8 +7,10 @@
 //! time, plus the exact last key time (a grid key closer than half a frame
 //! to the end is left out, so no interval is shorter than half a frame);
 //! with `--samples N` at `N` evenly spaced times. Keys are added where holds
-//! begin and end, and grid keys closer than a quarter frame to those are
-//! left out. Times are rounded to f32 *before* anything else is computed
+//! begin and end and where the path turns a corner; with CUBICSPLINE output
+//! also where the path passes each input key (the fitted curve is only C1
+//! or G1 there, and one Hermite across such a key cannot keep the speed).
+//! Grid keys closer than a quarter frame to those are left out. Times are rounded to f32 *before* anything else is computed
 //! from them, so the speeds below hold for the times a player reads.
 //!
 //! # LINEAR: chord-equalized sampling
@@ -95,7 +97,7 @@ fn f32_round3(p: DVec3) -> DVec3 {
 
 /// Output key times for `warp` (see the module docs), f32-exact and
 /// strictly increasing as f32.
-pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
+pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
     let (t0, t1) = warp.domain();
     let duration = t1 - t0;
     let (mut grid, step) = match timing {
@@ -118,7 +120,11 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
         }
     };
     grid.push(t1);
-    let breaks: Vec<f64> = warp.breakpoints().into_iter().map(|b| b.0).collect();
+    let breaks: Vec<f64> = warp
+        .breakpoints(mode == Emit::Cubic)
+        .into_iter()
+        .map(|b| b.0)
+        .collect();
     if !breaks.is_empty() {
         let last = grid.len() - 1;
         let mut kept: Vec<f64> = grid
@@ -148,7 +154,7 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
 pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
     let targets: Vec<f64> = times.iter().map(|&t| warp.distance(t)).collect();
     let breaks: Vec<(f64, f64)> = warp
-        .breakpoints()
+        .breakpoints(mode == Emit::Cubic)
         .into_iter()
         .map(|(tau, t)| (f32_round(tau), t))
         .collect();
@@ -201,7 +207,9 @@ fn one_sided_speed(warp: &TimeWarp<'_>, tau: f64, toward: f64) -> f64 {
     if h == 0.0 {
         return warp.speed(tau);
     }
-    let eps = 1e-9 * (1.0 + tau.abs());
+    // beyond the f32 rounding of key times, so a key at a hold's end
+    // (rounded a hair into the hold) still sees the motion after it
+    let eps = 4.0 * f64::from(f32::EPSILON) * (1.0 + tau.abs());
     let v = warp.speed(tau + eps * h.signum());
     if v.is_finite() {
         return v;

@@ -38,6 +38,13 @@ pub struct SpeedStats {
     pub speed_dev: f64,
     /// Time-weighted standard deviation of speed over `mean_speed` (dimensionless).
     pub cv: f64,
+    /// Seconds spent in holds: key intervals in which the node stands still
+    /// (equal keys, and zero tangents for CUBICSPLINE).
+    pub hold_time: f64,
+    /// `speed_dev` over the moving intervals only, against
+    /// `length / (duration − hold_time)`: how even the speed is while the
+    /// node moves (dimensionless; 0 for a path of zero length).
+    pub moving_speed_dev: f64,
 }
 
 // 16-point Gauss–Legendre nodes and weights on [-1, 1] (positive half).
@@ -71,6 +78,14 @@ enum Piece {
 }
 
 impl Piece {
+    /// True when the node stands still for the whole interval.
+    fn is_hold(&self) -> bool {
+        match *self {
+            Piece::Line(a, b) => a == b,
+            Piece::Hermite([p0, m0, p1, m1]) => p0 == p1 && m0 == DVec3::ZERO && m1 == DVec3::ZERO,
+        }
+    }
+
     fn eval(&self, u: f64) -> DVec3 {
         match *self {
             Piece::Line(a, b) => a.lerp(b, u),
@@ -173,9 +188,15 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     let mut speed_sq_time = 0.0; // ∫ v² dt
     let mut min_speed = f64::INFINITY;
     let mut max_speed: f64 = 0.0;
+    let mut hold_time = 0.0;
+    let (mut moving_min, mut moving_max) = (f64::INFINITY, 0.0f64);
     for &(piece, dt) in &pieces {
         if dt <= 0.0 {
             continue;
+        }
+        let hold = piece.is_hold();
+        if hold {
+            hold_time += dt;
         }
         length += piece.length_to(1.0);
         speed_sq_time += piece.speed_sq_integral() / dt;
@@ -192,8 +213,21 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
             let v = piece.deriv(u).length() / dt;
             min_speed = min_speed.min(v);
             max_speed = max_speed.max(v);
+            if !hold {
+                moving_min = moving_min.min(v);
+                moving_max = moving_max.max(v);
+            }
         }
     }
+    let moving_time = duration - hold_time;
+    let moving_speed_dev = if length > 0.0 && moving_time > 0.0 {
+        let m = length / moving_time;
+        (moving_max / m - 1.0)
+            .abs()
+            .max((moving_min / m - 1.0).abs())
+    } else {
+        0.0
+    };
     let mean_speed = length / duration;
     let (speed_dev, cv) = if mean_speed > 0.0 {
         let dev = (max_speed / mean_speed - 1.0)
@@ -212,6 +246,8 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         mean_speed,
         speed_dev,
         cv,
+        hold_time,
+        moving_speed_dev,
     })
 }
 

@@ -9,16 +9,17 @@
 //! write them back as new accessors ([`Asset::set_sampler_keys`]); then
 //! drop what nothing references any more ([`Asset::prune_unused`]).
 //!
-//! ```no_run
+//! ```
 //! use gltf_pace::gltf_io::{Asset, SaveOptions};
 //! use gltf_pace::reparam::{reparam, Options};
 //!
-//! let mut asset = Asset::load("fixtures/camera_path.gltf".as_ref())?;
+//! let mut asset = Asset::load("fixtures/cubic_path.glb".as_ref())?;
 //! let report = reparam(&mut asset, &Options::default())?;
-//! for ch in &report.channels {
-//!     println!("{:?}: speed_dev {:?} -> {:?}", ch.node_name, ch.speed_dev_before, ch.speed_dev_after);
-//! }
-//! asset.save("out.glb".as_ref(), &SaveOptions::default())?;
+//! let ch = &report.channels[0];
+//! assert!(ch.speed_dev_before.unwrap() > 1.0); // keys placed unevenly
+//! assert!(ch.speed_dev_after.unwrap() < 1e-4); // now constant speed
+//! let out = std::env::temp_dir().join("gltf-pace-doc-example.glb");
+//! asset.save(&out, &SaveOptions::default())?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -172,6 +173,10 @@ pub struct ChannelReport {
     pub speed_dev_before: Option<f64>,
     /// Played speed_dev of the output.
     pub speed_dev_after: Option<f64>,
+    /// Played speed_dev of the output while moving (holds left out).
+    pub moving_speed_dev_after: Option<f64>,
+    /// Seconds the output stands still in holds.
+    pub hold_time: Option<f64>,
     /// Farthest input key from the played output path, fraction of length.
     pub keys_off: Option<f64>,
     /// Largest gap between played and requested normalized distance.
@@ -292,6 +297,8 @@ fn base_report(ch: &Channel) -> ChannelReport {
         length: None,
         speed_dev_before: speed_stats(&ch.track).map(|s| s.speed_dev),
         speed_dev_after: None,
+        moving_speed_dev_after: None,
+        hold_time: None,
         keys_off: None,
         ease_err: None,
         siblings: Vec::new(),
@@ -365,13 +372,16 @@ fn retime_channel(
         accessor: ch.output_accessor,
         reason: e.to_string(),
     })?;
-    let times = key_times(&warp, opts.timing);
+    let times = key_times(&warp, opts.timing, opts.emit);
     let out = emit(&path, &warp, &times, opts.emit);
     rep.status = "retimed";
     rep.ease = Some(ease.name());
     rep.emit = Some(out.interpolation.as_gltf());
     rep.keys_out = out.len();
-    rep.speed_dev_after = speed_stats(&out).map(|s| s.speed_dev);
+    let after = speed_stats(&out);
+    rep.speed_dev_after = after.map(|s| s.speed_dev);
+    rep.moving_speed_dev_after = after.map(|s| s.moving_speed_dev);
+    rep.hold_time = after.map(|s| s.hold_time);
     if kind.is_interpolating() {
         rep.keys_off = keys_off(&out, &points);
     }

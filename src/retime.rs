@@ -410,8 +410,11 @@ impl<'a> TimeWarp<'a> {
     /// Keys that emission must place exactly, as (output time, original
     /// time): where holds begin and end (so the object stands exactly
     /// still) and where the path turns a corner (so the played path turns
-    /// exactly there). Sorted by output time.
-    pub fn breakpoints(&self) -> Vec<(f64, f64)> {
+    /// exactly there); with `knots`, also every key of the input (the
+    /// curve is only C1 or G1 there, which a Hermite across the key cannot
+    /// follow). Sorted by output time.
+    pub fn breakpoints(&self, knots: bool) -> Vec<(f64, f64)> {
+        let knot_times: &[f64] = if knots { self.path.knots() } else { &[] };
         let mut b: Vec<(f64, f64)> = self
             .holds
             .iter()
@@ -422,9 +425,11 @@ impl<'a> TimeWarp<'a> {
                 ]
             })
             .chain(self.corners.iter().map(|&t| (self.output_time(t), t)))
+            .chain(knot_times.iter().map(|&t| (self.output_time(t), t)))
             .filter(|&(tau, _)| tau > self.t0 && tau < self.t1)
             .collect();
         b.sort_by(|x, y| x.0.total_cmp(&y.0));
+        b.dedup_by(|x, y| x.0 == y.0);
         b
     }
 }

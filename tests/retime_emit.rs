@@ -37,7 +37,7 @@ fn linear_emission_is_constant_speed() {
         .unwrap();
     let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
     for mode in [Emit::Linear, Emit::Cubic] {
-        let kt = key_times(&warp, Timing::Fps(30.0));
+        let kt = key_times(&warp, Timing::Fps(30.0), mode);
         let out = emit(&path, &warp, &kt, mode);
         let st = speed_stats(&out).unwrap();
         let off = keys_off(&out, &pts).unwrap();
@@ -51,6 +51,14 @@ fn linear_emission_is_constant_speed() {
             st.length,
             map.total()
         );
+        let bound = if mode == Emit::Linear { 1e-4 } else { 3e-4 };
+        assert!(
+            st.speed_dev <= bound,
+            "{mode:?}: speed_dev {}",
+            st.speed_dev
+        );
+        assert!(off <= 1e-4, "{mode:?}: keys_off {off}");
+        assert!(ee <= 1e-6, "{mode:?}: ease_err {ee}");
         assert_eq!(out.times[0], 0.0);
         assert_eq!(*out.times.last().unwrap(), 4.2f32 as f64);
     }
@@ -91,7 +99,7 @@ fn centripetal_camera_path_linear_and_cubic() {
             .unwrap();
         let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
         for mode in [Emit::Linear, Emit::Cubic] {
-            let kt = key_times(&warp, Timing::Fps(30.0));
+            let kt = key_times(&warp, Timing::Fps(30.0), mode);
             let out = emit(&path, &warp, &kt, mode);
             let st = speed_stats(&out).unwrap();
             let off = keys_off(&out, &pts).unwrap();

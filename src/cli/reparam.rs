@@ -287,7 +287,7 @@ fn summary(r: &FileReport, verbose: bool) -> String {
             .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
     };
     let mut s = format!(
-        "{} -> {}: {retimed} of {} translation channels re-timed, speed_dev {} -> {}",
+        "{} -> {}: {retimed} of {} translation channels re-timed, speed_dev {} -> {} (while moving: {})",
         r.input.display(),
         r.output
             .as_ref()
@@ -295,11 +295,12 @@ fn summary(r: &FileReport, verbose: bool) -> String {
         r.channels.len(),
         fmt_opt(worst(|c| c.speed_dev_before)),
         fmt_opt(worst(|c| c.speed_dev_after)),
+        fmt_opt(worst(|c| c.moving_speed_dev_after)),
     );
     if verbose {
         for c in &r.channels {
             s.push_str(&format!(
-                "\n  animations[{}].channels[{}] node {} {}: {} keys {} -> {}, length {}, speed_dev {} -> {}, keys_off {}, ease_err {}{}",
+                "\n  animations[{}].channels[{}] node {} {}: {} keys {} -> {}, length {}, speed_dev {} -> {} (while moving {}, holds {} s), keys_off {}, ease_err {}{}",
                 c.animation,
                 c.channel,
                 c.node.map_or("-".into(), |n| n.to_string()),
@@ -310,6 +311,8 @@ fn summary(r: &FileReport, verbose: bool) -> String {
                 fmt_opt(c.length),
                 fmt_opt(c.speed_dev_before),
                 fmt_opt(c.speed_dev_after),
+                fmt_opt(c.moving_speed_dev_after),
+                c.hold_time.map_or("-".into(), |h| format!("{h:.3}")),
                 fmt_opt(c.keys_off),
                 fmt_opt(c.ease_err),
                 if c.notes.is_empty() { String::new() } else { format!(" ({})", c.notes.join("; ")) }

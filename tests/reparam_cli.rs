@@ -1,0 +1,569 @@
+//! `gltf-pace reparam` end to end: outputs validated by the Khronos
+//! glTF-Validator, measured by playing them (DESIGN.md measures, and
+//! three.js as an independent player), exit statuses and batch behaviour.
+
+mod common;
+
+use base64::Engine as _;
+use common::{bin, fixture, play_translations, validate_many};
+use glam::DVec3;
+use gltf_pace::ease::{catalogue, parse};
+use gltf_pace::emit::Timing;
+use gltf_pace::gltf_io::Asset;
+use gltf_pace::measure::{keys_off, speed_stats};
+use gltf_pace::reparam::{reparam, Options};
+use gltf_pace::track::{Interpolation, TargetPath, Track};
+use std::path::{Path, PathBuf};
+
+/// Key times of the generated helix: uneven, so the input speed jumps.
+const HELIX_TIMES: [f64; 14] = [
+    0.0, 0.15, 0.5, 0.6, 1.1, 1.4, 1.45, 2.0, 2.6, 2.7, 3.1, 3.5, 3.9, 4.0,
+];
+
+fn helix_point(t: f64) -> DVec3 {
+    // a smooth camera path: a rising helix, keyed at uneven times along it
+    let a = 1.4 * t;
+    DVec3::new(3.0 * a.cos(), 0.5 * t, 3.0 * a.sin())
+}
+
+/// Writes a .gltf (data: URI buffer) with a camera node whose LINEAR
+/// translation is keyed unevenly on a helix, and a rotation channel that
+/// shares its time accessor.
+fn write_helix(dir: &Path) -> PathBuf {
+    let n = HELIX_TIMES.len();
+    let mut bytes: Vec<u8> = Vec::new();
+    for &t in &HELIX_TIMES {
+        bytes.extend((t as f32).to_le_bytes());
+    }
+    // uneven spacing in distance too: warp the curve parameter
+    for &t in &HELIX_TIMES {
+        let p = helix_point(t * t / 4.0 * 1.2 + 0.2 * t);
+        for c in [p.x, p.y, p.z] {
+            bytes.extend((c as f32).to_le_bytes());
+        }
+    }
+    for (i, _) in HELIX_TIMES.iter().enumerate() {
+        let half = 0.1 * i as f64;
+        for c in [0.0, half.sin(), 0.0, half.cos()] {
+            bytes.extend((c as f32).to_le_bytes());
+        }
+    }
+    let (lt, lp, lr) = (4 * n, 12 * n, 16 * n);
+    let doc = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "Cam", "camera": 0}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "buffers": [{"byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bytes))}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": lt},
+            {"buffer": 0, "byteOffset": lt, "byteLength": lp},
+            {"buffer": 0, "byteOffset": lt + lp, "byteLength": lr}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "SCALAR", "min": [0.0], "max": [4.0]},
+            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": n, "type": "VEC4"}
+        ],
+        "animations": [{"name": "Fly", "samplers": [
+            {"input": 0, "output": 1, "interpolation": "LINEAR"},
+            {"input": 0, "output": 2, "interpolation": "LINEAR"}
+        ], "channels": [
+            {"sampler": 0, "target": {"node": 0, "path": "translation"}},
+            {"sampler": 1, "target": {"node": 0, "path": "rotation"}}
+        ]}]
+    });
+    let path = dir.join("helix.gltf");
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    path
+}
+
+fn translation(path: &Path) -> Track {
+    let asset = Asset::load(path).unwrap();
+    asset
+        .channels()
+        .unwrap()
+        .into_iter()
+        .find(|c| c.target == Some(TargetPath::Translation))
+        .expect("a translation channel")
+        .track
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    bin()
+        .arg("reparam")
+        .args(args)
+        .output()
+        .expect("run gltf-pace")
+}
+
+#[test]
+fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_helix(dir.path());
+    let input_track = translation(&input);
+    let before = speed_stats(&input_track).unwrap();
+    assert!(
+        before.speed_dev > 0.5,
+        "the generated input is uneven: {}",
+        before.speed_dev
+    );
+    let keys = input_track.points().unwrap();
+    let mut outputs = Vec::new();
+    // Bounds measured on this deliberately sparse, sharply bending path.
+    // LINEAR is chord-equalized to float precision; its keys_off is the
+    // sagitta of a 30 fps chord. CUBICSPLINE keys sit on every input key
+    // (keys_off 0), but one Hermite per short, strongly bending segment
+    // leaves about 1.3e-2 of speed ripple here (smooth, densely keyed
+    // paths reach 1e-5: tests/retime_emit.rs).
+    for (emit, ext, bound, off_bound) in
+        [("linear", "glb", 1e-4, 2e-4), ("cubic", "gltf", 2e-2, 1e-4)]
+    {
+        let out = dir.path().join(format!("out_{emit}.{ext}"));
+        let o = run(&[
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--emit",
+            emit,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let tr = translation(&out);
+        let st = speed_stats(&tr).unwrap();
+        let off = keys_off(&tr, &keys).unwrap();
+        eprintln!(
+            "helix {emit}: speed_dev {:.3e} keys_off {:.3e} keys {}",
+            st.speed_dev,
+            off,
+            tr.len()
+        );
+        assert!(st.speed_dev <= bound, "{emit}: speed_dev {}", st.speed_dev);
+        assert!(off <= off_bound, "{emit}: keys_off {off}");
+        assert_eq!(tr.times[0], 0.0);
+        assert_eq!(*tr.times.last().unwrap(), 4.0);
+        if emit == "linear" {
+            // keys at exact multiples of 1/30 s (as f32) plus the end
+            for (k, &t) in tr.times.iter().enumerate().take(tr.len() - 1) {
+                assert_eq!(t, (k as f64 / 30.0) as f32 as f64);
+            }
+        }
+        assert_eq!(
+            tr.interpolation,
+            if emit == "linear" {
+                Interpolation::Linear
+            } else {
+                Interpolation::CubicSpline
+            }
+        );
+        outputs.push(out);
+    }
+    for r in validate_many(&outputs) {
+        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
+    }
+}
+
+#[test]
+fn three_js_plays_the_output_at_constant_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_helix(dir.path());
+    let mut outs = Vec::new();
+    for emit in ["linear", "cubic"] {
+        let out = dir.path().join(format!("three_{emit}.glb"));
+        let o = run(&[
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--emit",
+            emit,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outs.push(out);
+    }
+    // 481 samples: every 1/120 s, so no sample interval straddles a key
+    // (a secant across a LINEAR corner is shorter than the played path)
+    let played = play_translations(481, &outs);
+    for (file, tracks) in outs.iter().zip(&played) {
+        let t = &tracks[0];
+        let p = |i: usize| DVec3::new(t.values[3 * i], t.values[3 * i + 1], t.values[3 * i + 2]);
+        let speeds: Vec<f64> = (0..t.times.len() - 1)
+            .map(|i| (p(i + 1) - p(i)).length() / (t.times[i + 1] - t.times[i]))
+            .collect();
+        let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+        let dev = speeds
+            .iter()
+            .map(|v| (v / mean - 1.0).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "three.js {}: speed_dev {dev:.3e} over {} samples",
+            file.display(),
+            speeds.len()
+        );
+        let bound = if file.to_string_lossy().contains("linear") {
+            1e-3
+        } else {
+            2e-2
+        };
+        assert!(dev <= bound, "{}: three.js speed_dev {dev}", file.display());
+    }
+}
+
+#[test]
+fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_helix(dir.path());
+    let mut specs: Vec<String> = catalogue()
+        .into_iter()
+        .map(|(name, _)| name)
+        .filter(|n| !n.contains([':', '(', '@', ' ', '=']) && n != "smooth-keys")
+        // circ eases have unbounded speed at an end (E′ = ∞): no key rate
+        // follows a square root there; measured separately below
+        .filter(|n| !n.contains("circ"))
+        .collect();
+    specs.extend(
+        [
+            "sine-ramps:0.2,0.7",
+            "parabolic:0.3,0.8",
+            "cubic-bezier(0.25,0.1,0.25,1)",
+            "keys:0.5=0.3,0.8=0.9",
+            "velocity:0=0,0.5=1,1=0",
+        ]
+        .map(String::from),
+    );
+    let mut checked = 0;
+    for spec in &specs {
+        let ease = parse(spec).unwrap();
+        if ease.build(None, false).is_err() {
+            continue; // backs up: refused without --allow-backtrack
+        }
+        let mut asset = Asset::load(&input).unwrap();
+        let opts = Options {
+            ease,
+            timing: Timing::Fps(60.0),
+            ..Options::default()
+        };
+        let report = reparam(&mut asset, &opts).unwrap();
+        let ch = &report.channels[0];
+        let err = ch.ease_err.expect("ease_err measured");
+        assert!(err <= 1e-3, "{spec}: ease_err {err}");
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} eases checked");
+    // the circ family: bounded, and the error shrinks with the key rate
+    for spec in ["ease-in-circ", "ease-out-circ", "ease-in-out-circ"] {
+        let errs: Vec<f64> = [60.0, 240.0]
+            .iter()
+            .map(|&fps| {
+                let mut asset = Asset::load(&input).unwrap();
+                let opts = Options {
+                    ease: parse(spec).unwrap(),
+                    timing: Timing::Fps(fps),
+                    ..Options::default()
+                };
+                reparam(&mut asset, &opts).unwrap().channels[0]
+                    .ease_err
+                    .unwrap()
+            })
+            .collect();
+        eprintln!(
+            "{spec}: ease_err {:.3e} at 60 fps, {:.3e} at 240 fps",
+            errs[0], errs[1]
+        );
+        assert!(
+            errs[0] <= 3e-2 && errs[1] < 0.6 * errs[0],
+            "{spec}: {errs:?}"
+        );
+    }
+}
+
+#[test]
+fn smooth_keys_reaches_every_key_at_its_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_helix(dir.path());
+    let out = dir.path().join("smooth.glb");
+    let o = run(&[
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--ease",
+        "smooth-keys",
+        "--emit",
+        "cubic",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let tr = translation(&out);
+    let original = translation(&input);
+    // play the output at each original key time: the node is at that key
+    for (i, &t) in original.times.iter().enumerate() {
+        let k = tr
+            .times
+            .partition_point(|&x| x <= t)
+            .saturating_sub(1)
+            .min(tr.len() - 2);
+        let (t0, t1) = (tr.times[k], tr.times[k + 1]);
+        let dt = t1 - t0;
+        let u = (t - t0) / dt;
+        let seg = gltf_pace::curve::CubicSegment::hermite(
+            DVec3::from_slice(tr.key_value(k)),
+            DVec3::from_slice(tr.out_tangent(k).unwrap()) * dt,
+            DVec3::from_slice(tr.key_value(k + 1)),
+            DVec3::from_slice(tr.in_tangent(k + 1).unwrap()) * dt,
+        );
+        let key = DVec3::from_slice(original.key_value(i));
+        let d = (seg.eval(u) - key).length();
+        assert!(d < 2e-3, "key {i} at {t} s: {d} away");
+    }
+}
+
+#[test]
+fn siblings_are_warped_with_unit_quaternions_and_original_keys_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cam.glb");
+    let o = run(&[
+        fixture("camera_path.gltf").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = Asset::load(&fixture("camera_path.gltf"))
+        .unwrap()
+        .channels()
+        .unwrap();
+    let after = Asset::load(&out).unwrap().channels().unwrap();
+    let rot_in = before
+        .iter()
+        .find(|c| c.target == Some(TargetPath::Rotation))
+        .unwrap();
+    let rot_out = after
+        .iter()
+        .find(|c| c.target == Some(TargetPath::Rotation))
+        .unwrap();
+    let tr_out = after
+        .iter()
+        .find(|c| c.target == Some(TargetPath::Translation))
+        .unwrap();
+    assert_ne!(rot_out.input_accessor, rot_in.input_accessor);
+    assert_eq!(rot_out.track.times[0], rot_in.track.times[0]);
+    assert_eq!(rot_out.track.times.last(), rot_in.track.times.last());
+    assert!(rot_out.track.times.windows(2).all(|w| w[1] > w[0]));
+    for i in 0..rot_out.track.len() {
+        let q = rot_out.track.key_value(i);
+        let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!(
+            (len - 1.0).abs() < 1e-6,
+            "rotation key {i} has length {len}"
+        );
+    }
+    for i in 0..rot_in.track.len() {
+        let q = rot_in.track.key_value(i);
+        let found = (0..rot_out.track.len()).any(|j| rot_out.track.key_value(j) == q);
+        assert!(found, "original rotation key {i} is kept");
+    }
+    assert!(tr_out.track.len() > 100);
+    let r = validate_many(&[out]);
+    assert_eq!(r[0].num_errors, 0, "{:?}", r[0].errors());
+}
+
+#[test]
+fn refused_ease_exits_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.glb");
+    for ease in [
+        "ease-in-back",
+        "bogus",
+        "keys:0.5=0.8,0.6=0.2",
+        "cubic-bezier(2,0,0,1)",
+    ] {
+        let o = run(&[
+            fixture("camera_path.gltf").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--ease",
+            ease,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{ease}");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(msg.contains("--ease"), "{ease}: {msg}");
+        assert!(!out.exists());
+    }
+    // accepted with --allow-backtrack
+    let o = run(&[
+        fixture("camera_path.gltf").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--ease",
+        "ease-in-back",
+        "--allow-backtrack",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.glb");
+    let cam = fixture("camera_path.gltf");
+    let cases: Vec<Vec<&str>> = vec![
+        vec![
+            cam.to_str().unwrap(),
+            cam.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        vec![
+            cam.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--spline",
+            "nurbs",
+        ],
+        vec![
+            cam.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--fps",
+            "0",
+        ],
+        vec![
+            cam.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--emit",
+            "step",
+        ],
+        vec![
+            cam.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--arc-length",
+            "magic",
+        ],
+        vec![cam.to_str().unwrap()],
+    ];
+    for args in cases {
+        let o = run(&args);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn batch_skips_a_bad_file_writes_the_others_and_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = dir.path().join("in");
+    std::fs::create_dir(&inputs).unwrap();
+    std::fs::copy(fixture("cubic_path.glb"), inputs.join("good.glb")).unwrap();
+    write_helix(&inputs);
+    std::fs::write(
+        inputs.join("broken.glb"),
+        b"glTF\x02\x00\x00\x00\x08\x00\x00\x00",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let report = dir.path().join("report.json");
+    let o = run(&[
+        inputs.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("broken.glb"), "{err}");
+    assert!(out.join("good.glb").exists() && out.join("helix.gltf").exists());
+    assert!(!out.join("broken.glb").exists());
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(rep["failed"], 1);
+    assert_eq!(rep["files"].as_array().unwrap().len(), 3);
+    let outs = vec![out.join("good.glb"), out.join("helix.gltf")];
+    for r in validate_many(&outs) {
+        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
+    }
+}
+
+#[test]
+fn dry_run_reports_and_writes_no_asset() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.glb");
+    let report = dir.path().join("r.json");
+    let o = run(&[
+        fixture("cubic_path.glb").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--dry-run",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(!out.exists());
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let ch = &rep["files"][0]["channels"][0];
+    assert_eq!(ch["status"], "retimed");
+    assert!(ch["speed_dev_before"].as_f64().unwrap() > 1.0);
+    assert!(ch["speed_dev_after"].as_f64().unwrap() < 1e-4);
+}
+
+#[test]
+fn every_spline_family_runs_from_the_cli_and_validates() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_helix(dir.path());
+    let mut outs = Vec::new();
+    for kind in gltf_pace::curve::CLI_NAMES {
+        let out = dir.path().join(format!("{kind}.glb"));
+        let mut args = vec![
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--spline",
+            kind,
+        ];
+        if kind == "cardinal" || kind == "tcb" {
+            args.extend(["--tension", "0.3"]);
+        }
+        let o = run(&args);
+        assert!(
+            o.status.success(),
+            "{kind}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let st = speed_stats(&translation(&out)).unwrap();
+        assert!(st.speed_dev <= 1e-4, "{kind}: speed_dev {}", st.speed_dev);
+        outs.push(out);
+    }
+    for r in validate_many(&outs) {
+        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
+    }
+}
+
+#[test]
+fn step_channels_are_left_alone_unless_a_spline_is_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e.gltf");
+    let o = run(&[
+        fixture("embedded.gltf").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-v",
+    ]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("STEP channel left alone"));
+    let before = Asset::load(&fixture("embedded.gltf"))
+        .unwrap()
+        .channels()
+        .unwrap();
+    let after = Asset::load(&out).unwrap().channels().unwrap();
+    assert_eq!(before.len(), after.len());
+    for (a, b) in before.iter().zip(&after) {
+        assert_eq!(a.track, b.track);
+    }
+}
