@@ -152,20 +152,23 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
 /// Emits the re-timed translation track for `path` under `warp`, with keys
 /// at `times` (from [`key_times`]).
 pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
-    let targets: Vec<f64> = times.iter().map(|&t| warp.distance(t)).collect();
-    let breaks: Vec<(f64, f64)> = warp
+    // (key time as f32, exact output time, original time) of breakpoints
+    let breaks: Vec<(f64, f64, f64)> = warp
         .breakpoints(mode == Emit::Cubic)
         .into_iter()
-        .map(|(tau, t)| (f32_round(tau), t))
+        .map(|(tau, t)| (f32_round(tau), tau, t))
         .collect();
-    // original times: exact at breakpoint keys (their output times were
-    // rounded to f32, which at a cusp moves the original time a long way)
+    // at breakpoint keys the target distance and the original time come
+    // from the exact breakpoint: rounding its time to f32 could land a hair
+    // inside a hold, or (at a cusp) move the original time a long way
+    let exact = |tau: f64| breaks.iter().find(|b| b.0 == tau);
+    let targets: Vec<f64> = times
+        .iter()
+        .map(|&tau| warp.distance(exact(tau).map_or(tau, |b| b.1)))
+        .collect();
     let originals: Vec<f64> = times
         .iter()
-        .map(|&tau| match breaks.iter().find(|b| b.0 == tau) {
-            Some(&(_, t)) => t,
-            None => warp.original_time(tau),
-        })
+        .map(|&tau| exact(tau).map_or_else(|| warp.original_time(tau), |b| b.2))
         .collect();
     let fixed: Vec<f64> = breaks.iter().map(|b| b.0).collect();
     match mode {
@@ -256,7 +259,14 @@ fn emit_linear(
     let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
     for &st in &stretches {
         match groups.last_mut() {
-            Some(g) if g.last().is_some_and(|last| last.1 == st.0) => g.push(st),
+            // chained through a shared key (a corner) or a stretch that
+            // stands still (a hold or a stall of the ease)
+            Some(g)
+                if g.last()
+                    .is_some_and(|last| targets[last.1] == targets[st.0]) =>
+            {
+                g.push(st)
+            }
             _ => groups.push(vec![st]),
         }
     }
@@ -287,14 +297,36 @@ fn emit_linear(
                 break;
             }
             let mut done = 0.0;
-            for (j, &(_, b)) in group.iter().enumerate().take(group.len() - 1) {
+            for j in 0..group.len() - 1 {
                 done += polys[j];
                 let want = targets[first] + span * done / total;
-                let tau = time_at_distance(warp, want, times[b - 1], times[b + 1]);
-                let tau = f32_round(tau);
-                if tau > times[b - 1] && tau < times[b + 1] {
-                    times[b] = tau;
-                    targets[b] = warp.distance(tau);
+                let (b, a) = (group[j].1, group[j + 1].0);
+                if a == b {
+                    // a corner: move its key within its neighbours
+                    let tau = f32_round(time_at_distance(warp, want, times[b - 1], times[b + 1]));
+                    if tau > times[b - 1] && tau < times[b + 1] {
+                        times[b] = tau;
+                        targets[b] = warp.distance(tau);
+                    }
+                } else {
+                    // a hold from key b to key a: shift it whole, keeping its
+                    // duration, by the time the motion before it takes to
+                    // cover the distance still wanted
+                    let v = (targets[b] - targets[b - 1]) / (times[b] - times[b - 1]);
+                    let shift = (want - targets[b]) / v;
+                    let (nb, na) = (f32_round(times[b] + shift), f32_round(times[a] + shift));
+                    if shift.is_finite()
+                        && nb > times[b - 1]
+                        && nb < times[b + 1]
+                        && na > times[a - 1]
+                        && na < times[a + 1]
+                    {
+                        times[b] = nb;
+                        times[a] = na;
+                        for k in b..=a {
+                            targets[k] = want;
+                        }
+                    }
                 }
             }
         }
