@@ -323,9 +323,7 @@ fn emit_linear(
                     {
                         times[b] = nb;
                         times[a] = na;
-                        for k in b..=a {
-                            targets[k] = want;
-                        }
+                        targets[b..=a].fill(want);
                     }
                 }
             }
