@@ -130,9 +130,7 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
         let mut kept: Vec<f64> = grid
             .iter()
             .enumerate()
-            .filter(|&(i, &t)| {
-                i == 0 || i == last || breaks.iter().all(|&b| (t - b).abs() >= 0.25 * step)
-            })
+            .filter(|&(i, &t)| i == 0 || i == last || !near(&breaks, t, 0.25 * step))
             .map(|(_, &t)| t)
             .collect();
         kept.extend(breaks);
@@ -149,6 +147,12 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
     out
 }
 
+/// True when sorted `sorted` has a value within `tol` of `x` (binary search).
+pub(crate) fn near(sorted: &[f64], x: f64, tol: f64) -> bool {
+    let i = sorted.partition_point(|&v| v < x);
+    (i < sorted.len() && sorted[i] - x < tol) || (i > 0 && x - sorted[i - 1] < tol)
+}
+
 /// Emits the re-timed translation track for `path` under `warp`, with keys
 /// at `times` (from [`key_times`]).
 pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
@@ -161,7 +165,10 @@ pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) ->
     // at breakpoint keys the target distance and the original time come
     // from the exact breakpoint: rounding its time to f32 could land a hair
     // inside a hold, or (at a cusp) move the original time a long way
-    let exact = |tau: f64| breaks.iter().find(|b| b.0 == tau);
+    let exact = |tau: f64| {
+        let i = breaks.partition_point(|b| b.0 < tau);
+        breaks.get(i).filter(|b| b.0 == tau)
+    };
     let targets: Vec<f64> = times
         .iter()
         .map(|&tau| warp.distance(exact(tau).map_or(tau, |b| b.1)))
@@ -246,7 +253,12 @@ fn emit_linear(
             continue;
         }
         let mut end = k + 1;
-        while end + 1 < n && targets[end + 1] > targets[end] && !fixed.contains(&times[end]) {
+        while end + 1 < n
+            && targets[end + 1] > targets[end]
+            && fixed
+                .binary_search_by(|f| f.total_cmp(&times[end]))
+                .is_err()
+        {
             end += 1;
         }
         stretches.push((k, end));

@@ -383,28 +383,26 @@ impl<'a> TimeWarp<'a> {
     }
 
     /// Output time at which original time `t` is reached (the inverse warp),
-    /// seconds: the smallest τ with `original_time(τ) ≥ t`, by bisection to
-    /// 1e-12 s.
+    /// seconds: inside a hold, the same offset into the hold; elsewhere the
+    /// first output time at which the eased distance reaches the arc length
+    /// at `t` (the ease inverted by bisection, [`Self::moving_clock_at`]),
+    /// plus the holds already passed. The identity outside the domain.
     pub fn output_time(&self, t: f64) -> f64 {
-        if t <= self.t0 {
+        if t <= self.t0 || t >= self.t1 {
             return t;
         }
-        if t >= self.t1 {
-            return t;
-        }
-        let (mut lo, mut hi) = (self.t0, self.t1);
-        while hi - lo > 1e-12 * (1.0 + hi.abs()) {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
+        let mut held = 0.0;
+        for h in &self.holds {
+            if t < h.original_start {
                 break;
             }
-            if self.original_time(mid) >= t {
-                hi = mid;
-            } else {
-                lo = mid;
+            if t <= h.original_start + h.duration {
+                return h.start + (t - h.original_start);
             }
+            held += h.duration;
         }
-        hi
+        let m = self.moving_clock_at(self.map.length_at(t));
+        (self.t0 + m + held).clamp(self.t0, self.t1)
     }
 
     /// Keys that emission must place exactly, as (output time, original

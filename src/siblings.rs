@@ -127,7 +127,7 @@ pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid
     when.extend(
         grid.iter()
             .filter(|&&g| g > first && g < last)
-            .filter(|&&g| moved.iter().all(|&m| (g - m).abs() >= 0.25 * step))
+            .filter(|&&g| !crate::emit::near(&moved, g, 0.25 * step))
             .map(|&g| (g, None)),
     );
     when.sort_by(|a, b| a.0.total_cmp(&b.0));
