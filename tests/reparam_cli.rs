@@ -567,3 +567,32 @@ fn step_channels_are_left_alone_unless_a_spline_is_given() {
         assert_eq!(a.track, b.track);
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn outputs_are_ordinary_readable_files() {
+    use std::os::unix::fs::PermissionsExt as _;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.gltf");
+    let o = run(&[
+        fixture("cubic_path.glb").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    for f in [out.clone(), dir.path().join("p.bin")] {
+        let mode = std::fs::metadata(&f).unwrap().permissions().mode();
+        assert_ne!(
+            mode & 0o044,
+            0,
+            "{} is mode {mode:o}: others cannot read it",
+            f.display()
+        );
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}

@@ -250,11 +250,16 @@ fn write_all_atomic(files: Vec<(PathBuf, Vec<u8>)>) -> Result<(), IoError> {
             _ => PathBuf::from("."),
         };
         std::fs::create_dir_all(&folder).map_err(werr)?;
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".gltf-pace-")
-            .suffix(".tmp")
-            .tempfile_in(&folder)
-            .map_err(werr)?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".gltf-pace-").suffix(".tmp");
+        // an ordinary file once renamed: rw for all, less the umask
+        // (tempfile's own default, 0600, would hide outputs from others)
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let mut tmp = builder.tempfile_in(&folder).map_err(werr)?;
         tmp.write_all(&bytes).map_err(werr)?;
         tmp.as_file().sync_all().map_err(werr)?;
         temps.push((target, tmp));
