@@ -305,6 +305,13 @@ fn base_report(ch: &Channel) -> ChannelReport {
     }
 }
 
+/// True when another channel of the same animation uses `ch`'s sampler:
+/// editing it would re-time that channel too.
+fn shares_sampler(ch: &Channel, all: &[Channel]) -> bool {
+    all.iter()
+        .any(|o| o.animation == ch.animation && o.sampler == ch.sampler && o.channel != ch.channel)
+}
+
 /// Plans the new keys of one translation channel and its siblings.
 fn retime_channel(
     file: &str,
@@ -326,6 +333,11 @@ fn retime_channel(
     };
     if ch.track.len() < 2 {
         rep.notes.push("a single key: left as it is".into());
+        return Ok((rep, Vec::new()));
+    }
+    if shares_sampler(ch, all) {
+        rep.notes
+            .push("its sampler also drives another channel; left as it is".into());
         return Ok((rep, Vec::new()));
     }
     let points = ch.track.points().ok_or_else(|| ReparamError::Keys {
@@ -421,14 +433,6 @@ fn retime_channel(
             });
             rep.siblings.push(sib_place);
         }
-    }
-    if all
-        .iter()
-        .any(|o| o.animation == ch.animation && o.sampler == ch.sampler && o.channel != ch.channel)
-    {
-        rep.status = "skipped";
-        rep.notes = vec!["its sampler also drives another channel; left as it is".into()];
-        return Ok((rep, Vec::new()));
     }
     Ok((rep, planned))
 }
