@@ -16,6 +16,7 @@ pub mod curve;
 pub mod ease;
 pub mod emit;
 pub mod gltf_io;
+pub mod golden;
 pub mod measure;
 pub mod reparam;
 pub mod retime;

@@ -15,6 +15,7 @@
 //! speed is the square root of a quartic, smooth on each interval); extrema
 //! are taken over [`CUBIC_SAMPLES_PER_INTERVAL`] evenly spaced samples.
 
+use crate::golden::golden_min;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
@@ -298,20 +299,13 @@ fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
             (k_best, d_best) = (k, d);
         }
     }
-    let (mut a, mut b) = (
-        (k_best.saturating_sub(1)) as f64 / m as f64,
-        ((k_best + 1).min(m)) as f64 / m as f64,
+    let u = golden_min(
+        dist,
+        k_best.saturating_sub(1) as f64 / m as f64,
+        (k_best + 1).min(m) as f64 / m as f64,
+        60,
     );
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..60 {
-        let (c, d) = (b - g * (b - a), a + g * (b - a));
-        if dist(c) < dist(d) {
-            b = d;
-        } else {
-            a = c;
-        }
-    }
-    d_best.min(dist(0.5 * (a + b)))
+    d_best.min(dist(u))
 }
 
 /// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`

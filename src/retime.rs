@@ -32,6 +32,7 @@
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
 use crate::ease::Ease;
+use crate::golden::golden_min;
 use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
@@ -128,17 +129,7 @@ fn corners(path: &CubicPath) -> Vec<f64> {
             if !(speed2(m) <= speed2(a) && speed2(m) <= speed2(b)) {
                 continue;
             }
-            let (mut lo, mut hi) = (a, b);
-            let g = 0.5 * (5f64.sqrt() - 1.0);
-            for _ in 0..80 {
-                let (c, d) = (hi - g * (hi - lo), lo + g * (hi - lo));
-                if speed2(c) < speed2(d) {
-                    hi = d;
-                } else {
-                    lo = c;
-                }
-            }
-            let u = 0.5 * (lo + hi);
+            let u = golden_min(speed2, a, b, 80);
             if speed2(u).sqrt() > CUSP_REL_SPEED * vmax || u <= 1e-9 || u >= 1.0 - 1e-9 {
                 continue;
             }

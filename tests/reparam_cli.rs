@@ -403,43 +403,19 @@ fn usage_errors_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.glb");
     let cam = fixture("camera_path.gltf");
-    let cases: Vec<Vec<&str>> = vec![
-        vec![
-            cam.to_str().unwrap(),
-            cam.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ],
-        vec![
-            cam.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--spline",
-            "nurbs",
-        ],
-        vec![
-            cam.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--fps",
-            "0",
-        ],
-        vec![
-            cam.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--emit",
-            "step",
-        ],
-        vec![
-            cam.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--arc-length",
-            "magic",
-        ],
-        vec![cam.to_str().unwrap()],
+    let (cam, out_s) = (cam.to_str().unwrap(), out.to_str().unwrap());
+    let bad_flags: [&[&str]; 5] = [
+        &[cam],
+        &["--spline", "nurbs"],
+        &["--fps", "0"],
+        &["--emit", "step"],
+        &["--arc-length", "magic"],
     ];
+    let mut cases: Vec<Vec<&str>> = bad_flags
+        .iter()
+        .map(|flags| [&[cam, "-o", out_s][..], flags].concat())
+        .collect();
+    cases.push(vec![cam]);
     for args in cases {
         let o = run(&args);
         assert_eq!(
