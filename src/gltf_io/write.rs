@@ -133,16 +133,13 @@ impl Asset {
         // carry them in its BIN chunk. Refused rather than made up.
         let dataless_bin =
             container == Container::Glb && self.buffers.first().is_some_and(|b| b.bytes.is_none());
-        if dataless_bin
-            && self
-                .root_array("bufferViews")
-                .iter()
-                .any(|v| v.get("buffer").and_then(as_uint) == Some(0))
-        {
+        // (even when nothing uses it: the GLB rules tie buffer 0 without a
+        // uri to the BIN chunk, so leaving the chunk out is invalid too)
+        if dataless_bin {
             return Err(IoError::invalid(
                 &self.name,
                 "buffers[0]",
-                "has no data of its own (no uri) but buffer views use it, so it cannot become a GLB BIN chunk; write .gltf",
+                "has no data of its own (no uri), so it cannot become a GLB BIN chunk; write .gltf",
             ));
         }
 
