@@ -1,5 +1,5 @@
-// Plays every translation track of a glTF file with three.js (GLTFLoader
-// and its keyframe interpolants, CUBICSPLINE included) and prints one JSON
+// Plays every translation track of a glTF file with three.js (GLTFLoader,
+// then an AnimationMixer driving the loaded scene, CUBICSPLINE included) and prints one JSON
 // line per file: {file, tracks: [{name, interpolation, times, values}]},
 // where `times` are N evenly spaced sample times over the track's range and
 // `values` the played positions (x, y, z per sample).
@@ -8,6 +8,7 @@
 import { readFile } from "node:fs/promises";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
+import { AnimationMixer, LoopOnce, PropertyBinding } from "three";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 
 // GLTFLoader reports fetch progress with a browser event type.
@@ -41,22 +42,33 @@ async function play(file, n) {
   const ab = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
   const base = pathToFileURL(path.dirname(path.resolve(file)) + "/").href;
   const gltf = await new Promise((resolve, reject) => new GLTFLoader().parse(ab, base, resolve, reject));
+  // Play each clip as an application does: an AnimationMixer on the
+  // loaded scene, the clip's action played once and held at its end, the
+  // mixer set to each sample time, the node's position read back.
   const tracks = [];
   for (const clip of gltf.animations) {
+    const mixer = new AnimationMixer(gltf.scene);
+    const action = mixer.clipAction(clip);
+    action.setLoop(LoopOnce, 1);
+    action.clampWhenFinished = true;
+    action.play();
     for (const track of clip.tracks) {
       if (!track.name.endsWith(".position")) continue;
-      const interp = track.createInterpolant();
+      const { nodeName } = PropertyBinding.parseTrackName(track.name);
+      const node = PropertyBinding.findNode(gltf.scene, nodeName);
       const t0 = track.times[0];
       const t1 = track.times[track.times.length - 1];
       const times = [];
       const values = [];
       for (let i = 0; i < n; i++) {
         const t = n === 1 ? t0 : t0 + ((t1 - t0) * i) / (n - 1);
+        mixer.setTime(t);
         times.push(t);
-        values.push(...interp.evaluate(t));
+        values.push(node.position.x, node.position.y, node.position.z);
       }
       tracks.push({ name: track.name, interpolation: interpolationName(track), times, values });
     }
+    mixer.stopAllAction();
   }
   return { file, tracks };
 }
