@@ -258,7 +258,13 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         asset.set_sampler_keys(e.animation, e.sampler, &e.track)?;
     }
     if !edits.is_empty() {
-        asset.prune_unused();
+        let pruned = asset.prune_unused();
+        if !pruned.skipped_for.is_empty() {
+            report.warnings.push(format!(
+                "unused accessors kept: extension(s) {} may refer to them",
+                pruned.skipped_for.join(", ")
+            ));
+        }
     }
     Ok(report)
 }

@@ -65,17 +65,24 @@ fn shared_input_accessor_is_never_edited_in_place() {
             .expect("decode"),
         shared
     );
-    let after = a.channels().expect("channels");
-    assert_eq!(after[1], rotation, "the sibling channel is untouched");
-    assert_eq!(after[0].track, f32_rounded(&track));
-    let input = &a.document()["accessors"][after[0].input_accessor];
+    let edited = a.channels().expect("channels");
+    assert_eq!(edited[1], rotation, "the sibling channel is untouched");
+    assert_eq!(edited[0].track, f32_rounded(&track));
+    let input = &a.document()["accessors"][edited[0].input_accessor];
     assert_eq!(input["min"][0].as_f64(), Some(0.0));
     assert_eq!(input["max"][0].as_f64(), Some(4.0f32 as f64));
 
-    // An unknown extension is present: pruning keeps everything.
+    // The fixture's unknown extension holds no number that could be an
+    // index, so it cannot refer to data: the old translation output (now
+    // unused) is pruned; the shared time accessor stays for the rotation.
     let report = a.prune_unused();
-    assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);
-    assert_eq!(accessor_count(&a), n0 + 2);
+    assert!(report.skipped_for.is_empty(), "{:?}", report.skipped_for);
+    assert_eq!(accessor_count(&a), n0 + 1);
+    let after = a.channels().expect("channels");
+    assert_eq!(
+        after[1].track, rotation.track,
+        "the sibling channel plays the same"
+    );
 
     let dir = tempfile::tempdir().expect("tempdir");
     for name in ["edited.glb", "edited.gltf"] {
@@ -296,4 +303,20 @@ fn keys_go_to_a_new_buffer_when_none_holds_data() {
         a.channels().expect("channels")[0].track,
         f32_rounded(&line_track(3, 1.0))
     );
+}
+
+#[test]
+fn an_unknown_extension_that_may_hold_an_index_stops_pruning() {
+    let text = std::fs::read_to_string(fixture("camera_path.gltf")).expect("read");
+    let mut doc: serde_json::Value = serde_json::from_str(&text).expect("json");
+    doc["nodes"][0]["extensions"]["VENDOR_fixture_note"]["accessor"] = serde_json::json!(1);
+    let bytes = serde_json::to_vec(&doc).expect("json");
+    let mut a = Asset::from_slice(&bytes, Some(&fixture("")), "indexed.gltf").expect("load");
+    let n0 = accessor_count(&a);
+    let translation = a.channels().expect("channels")[0].clone();
+    a.set_sampler_keys(0, translation.sampler, &line_track(31, 4.0))
+        .expect("set keys");
+    let report = a.prune_unused();
+    assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);
+    assert_eq!(accessor_count(&a), n0 + 2, "nothing removed");
 }

@@ -73,14 +73,23 @@ impl Asset {
     /// views (4-byte aligned), so no dead bytes remain.
     ///
     /// Does nothing when the asset uses an extension outside
-    /// [`KNOWN_EXTENSIONS`]: such an extension might refer to data, and
-    /// losing data is worse than keeping dead bytes. Meant to be called
+    /// [`KNOWN_EXTENSIONS`] whose contents hold a whole number that could be
+    /// an index of an accessor, buffer view or buffer (0 ≤ n < count): such
+    /// an extension might refer to data, and losing data is worse than
+    /// keeping dead bytes. An unknown extension holding no such number
+    /// cannot refer to any of them, and does not stop pruning. Meant to be called
     /// after [`Asset::set_sampler_keys`].
     pub fn prune_unused(&mut self) -> PruneReport {
         let mut report = PruneReport::default();
+        let limit = ["accessors", "bufferViews", "buffers"]
+            .iter()
+            .map(|k| self.root_array(k).len())
+            .max()
+            .unwrap_or(0);
         let unknown: Vec<String> = extension_names(&self.doc)
             .into_iter()
             .filter(|n| !KNOWN_EXTENSIONS.contains(&n.as_str()))
+            .filter(|n| could_refer(&self.doc, n, limit))
             .collect();
         if !unknown.is_empty() {
             report.skipped_for = unknown;
@@ -199,4 +208,33 @@ impl Asset {
         report.bytes = before.saturating_sub(after);
         report
     }
+}
+
+/// True when some `extensions.<name>` object anywhere in `doc` holds a
+/// whole number in `0..limit` (a possible index), outside `extras`.
+fn could_refer(doc: &Value, name: &str, limit: usize) -> bool {
+    fn has_index(v: &Value, limit: usize) -> bool {
+        match v {
+            Value::Number(n) => n
+                .as_f64()
+                .is_some_and(|x| x >= 0.0 && x.fract() == 0.0 && x < limit as f64),
+            Value::Array(a) => a.iter().any(|v| has_index(v, limit)),
+            Value::Object(m) => m.values().any(|v| has_index(v, limit)),
+            _ => false,
+        }
+    }
+    fn walk(v: &Value, name: &str, limit: usize) -> bool {
+        match v {
+            Value::Object(m) => m.iter().any(|(k, v)| match k.as_str() {
+                "extras" => false,
+                "extensions" => {
+                    v.get(name).is_some_and(|e| has_index(e, limit)) || walk(v, name, limit)
+                }
+                _ => walk(v, name, limit),
+            }),
+            Value::Array(a) => a.iter().any(|v| walk(v, name, limit)),
+            _ => false,
+        }
+    }
+    walk(doc, name, limit)
 }
