@@ -360,6 +360,15 @@ fn siblings_are_warped_with_unit_quaternions_and_original_keys_kept() {
         assert!(found, "original rotation key {i} is kept");
     }
     assert!(tr_out.track.len() > 100);
+    // no dead data: the shared time accessor and both old outputs are gone,
+    // two new inputs and two new outputs are in
+    let count = |p: &Path| {
+        Asset::load(p).unwrap().document()["accessors"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
+    assert_eq!(count(&out), count(&fixture("camera_path.gltf")) + 1);
     let r = validate_many(&[out]);
     assert_eq!(r[0].num_errors, 0, "{:?}", r[0].errors());
 }
