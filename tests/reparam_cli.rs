@@ -111,14 +111,12 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
     );
     let keys = input_track.points().unwrap();
     let mut outputs = Vec::new();
-    // Bounds measured on this deliberately sparse, sharply bending path.
     // LINEAR is chord-equalized to float precision; its keys_off is the
-    // sagitta of a 30 fps chord. CUBICSPLINE keys sit on every input key
-    // (keys_off 0), but one Hermite per short, strongly bending segment
-    // leaves about 1.3e-2 of speed ripple here (smooth, densely keyed
-    // paths reach 1e-5: tests/retime_emit.rs).
+    // sagitta of a 30 fps chord on this deliberately sparse, sharply
+    // bending path. CUBICSPLINE keys sit on every input key (keys_off 0)
+    // and are refined where one Hermite cannot follow the re-timed curve.
     for (emit, ext, bound, off_bound) in
-        [("linear", "glb", 1e-4, 2e-4), ("cubic", "gltf", 2e-2, 1e-4)]
+        [("linear", "glb", 1e-4, 2e-4), ("cubic", "gltf", 3e-4, 1e-4)]
     {
         let out = dir.path().join(format!("out_{emit}.{ext}"));
         let o = run(&[
@@ -180,9 +178,11 @@ fn three_js_plays_the_output_at_constant_speed() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         outs.push(out);
     }
-    // 481 samples: every 1/120 s, so no sample interval straddles a key
-    // (a secant across a LINEAR corner is shorter than the played path)
-    let played = play_translations(481, &outs);
+    // 4801 samples: every 1/1200 s, so no sample interval straddles a
+    // LINEAR key (a secant across a corner is shorter than the played
+    // path), and a secant across a tight CUBICSPLINE bend is within
+    // (curvature × step)² / 24 of the arc
+    let played = play_translations(4801, &outs);
     for (file, tracks) in outs.iter().zip(&played) {
         let t = &tracks[0];
         let p = |i: usize| DVec3::new(t.values[3 * i], t.values[3 * i + 1], t.values[3 * i + 2]);
@@ -199,12 +199,7 @@ fn three_js_plays_the_output_at_constant_speed() {
             file.display(),
             speeds.len()
         );
-        let bound = if file.to_string_lossy().contains("linear") {
-            1e-3
-        } else {
-            2e-2
-        };
-        assert!(dev <= bound, "{}: three.js speed_dev {dev}", file.display());
+        assert!(dev <= 1e-3, "{}: three.js speed_dev {dev}", file.display());
     }
 }
 
