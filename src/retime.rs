@@ -376,7 +376,7 @@ impl<'a> TimeWarp<'a> {
     /// Output time at which original time `t` is reached (the inverse warp),
     /// seconds: inside a hold, the same offset into the hold; elsewhere the
     /// first output time at which the eased distance reaches the arc length
-    /// at `t` (the ease inverted by bisection, [`Self::moving_clock_at`]),
+    /// at `t` (the ease inverted by bisection),
     /// plus the holds already passed. The identity outside the domain.
     pub fn output_time(&self, t: f64) -> f64 {
         if t <= self.t0 || t >= self.t1 {
