@@ -40,6 +40,7 @@
 //! of a hold).
 
 use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::golden::golden_min;
 use crate::retime::{one_sided_direction, Side, TimeWarp};
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
@@ -311,10 +312,59 @@ fn emit_linear(
     let n = times.len();
     let mut times = times.to_vec();
     let mut targets = targets.to_vec();
+    let mut originals = originals.to_vec();
+    let mut fixed = fixed.to_vec();
     let mut points: Vec<DVec3> = originals
         .iter()
         .map(|&t| f32_round3(path.position(t)))
         .collect();
+    // Sharp turns: where two consecutive chords of the equal-arc keys turn
+    // by more than SHARP_TURN_RAD, the path bends within about one chord
+    // (a hairpin), and no chord system through it is well posed. The key
+    // there moves onto the bend's apex (largest curvature) and is fixed.
+    for k in 1..n.saturating_sub(1) {
+        if !(targets[k - 1] < targets[k] && targets[k] < targets[k + 1])
+            || is_fixed(&fixed, times[k])
+        {
+            continue;
+        }
+        let (a, b) = (points[k] - points[k - 1], points[k + 1] - points[k]);
+        if a == DVec3::ZERO || b == DVec3::ZERO || a.angle_between(b) <= SHARP_TURN_RAD {
+            continue;
+        }
+        let curvature = |t: f64| {
+            let (v, acc) = (path.velocity(t), path.acceleration(t));
+            let s = v.length();
+            if s > 0.0 {
+                v.cross(acc).length() / (s * s * s)
+            } else {
+                f64::MAX
+            }
+        };
+        let apex = golden_min(|t| -curvature(t), originals[k - 1], originals[k + 1], 60);
+        let tau = f32_round(warp.output_time(apex));
+        // the key nearest the apex in time moves there, so no interval gets
+        // much shorter than half a frame (short intervals magnify f32
+        // rounding of positions into speed)
+        let j = (k - 1..=k + 1)
+            .min_by(|&x, &y| (times[x] - tau).abs().total_cmp(&(times[y] - tau).abs()))
+            .expect("three candidates");
+        if j == 0 || j + 1 >= n || is_fixed(&fixed, times[j]) {
+            continue;
+        }
+        if tau > times[j - 1]
+            && tau < times[j + 1]
+            && targets[j - 1] < targets[j]
+            && targets[j] < targets[j + 1]
+        {
+            times[j] = tau;
+            originals[j] = apex;
+            targets[j] = warp.distance(tau);
+            points[j] = f32_round3(path.position(apex));
+            let at = fixed.partition_point(|&f| f < tau);
+            fixed.insert(at, tau);
+        }
+    }
     // Stretches: runs of moving intervals, split where the target distance
     // stays put (holds, stalls) and at fixed keys (corners, hold ends).
     let mut stretches: Vec<(usize, usize)> = Vec::new();
@@ -421,8 +471,17 @@ fn emit_linear(
     }
 }
 
+/// Two consecutive chords turning by more than this angle mark a sharp
+/// turn in [`emit_linear`] (radians; 0.5 rad ≈ 29°).
+pub const SHARP_TURN_RAD: f64 = 0.5;
+
+/// True when sorted `fixed` holds `tau`.
+fn is_fixed(fixed: &[f64], tau: f64) -> bool {
+    fixed.binary_search_by(|f| f.total_cmp(&tau)).is_ok()
+}
+
 /// Rounds of moving corner keys in [`emit_linear`].
-const CORNER_ITERATIONS: usize = 6;
+const CORNER_ITERATIONS: usize = 20;
 
 /// Stretches of one group agree when their chord/arc ratios are within this
 /// fraction of each other (dimensionless).
@@ -478,11 +537,16 @@ fn equalize_chords(
             .collect()
     };
     let norm = |e: &[f64]| e.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    // merit for the damped steps: the sum of squares, so that a step that
+    // settles the bulk of the stretch is taken even where one tight bend
+    // (a turn within one chord) keeps its own residual
+    let merit = |e: &[f64]| e.iter().map(|x| x * x).sum::<f64>();
     let mut e = residual(&p, rho);
     let tol = CHORD_ABS_TOL_REL * arc.max(f64::MIN_POSITIVE);
     let (mut alpha, mut beta) = (vec![0.0; m], vec![0.0; m]);
     for _ in 0..MAX_NEWTON {
         let err = norm(&e);
+        let err2 = merit(&e);
         if err <= tol {
             break;
         }
@@ -526,7 +590,7 @@ fn equalize_chords(
                 let pn = pos(&tn);
                 let rn = rho + lambda * drho;
                 let en = residual(&pn, rn);
-                if norm(&en) < err {
+                if merit(&en) < err2 {
                     (t, p, rho, e) = (tn, pn, rn, en);
                     accepted = true;
                     break;

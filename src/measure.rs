@@ -265,28 +265,90 @@ pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     if length <= 0.0 {
         return None;
     }
+    let tree = BoxTree::new(&pieces);
     let mut worst: f64 = 0.0;
     for &q in points {
-        let mut best = f64::INFINITY;
-        for &(piece, _) in &pieces {
-            let d = match piece {
-                Piece::Line(a, b) => {
-                    let ab = b - a;
-                    let l2 = ab.length_squared();
-                    let u = if l2 > 0.0 {
-                        ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    (a + ab * u - q).length()
-                }
-                Piece::Hermite(_) => nearest_on_piece(&piece, q),
-            };
-            best = best.min(d);
-        }
-        worst = worst.max(best);
+        worst = worst.max(tree.nearest(&pieces, q));
     }
     Some(worst / length)
+}
+
+/// Pieces per leaf box and leaf boxes per group in [`BoxTree`].
+const BOX_FANOUT: usize = 32;
+
+/// Axis-aligned bounding boxes over runs of consecutive pieces, two levels
+/// deep, so that a nearest-distance query skips every run whose box is
+/// farther than the best distance found so far: exact, and about
+/// O(√n) boxes per query instead of n pieces on paths that do not fold
+/// back on themselves.
+struct BoxTree {
+    leaves: Vec<(DVec3, DVec3)>,
+    groups: Vec<(DVec3, DVec3)>,
+}
+
+impl BoxTree {
+    fn new(pieces: &[(Piece, f64)]) -> Self {
+        // a Hermite piece lies in the hull of its Bézier control points
+        let piece_box = |p: &Piece| match *p {
+            Piece::Line(a, b) => (a.min(b), a.max(b)),
+            Piece::Hermite([p0, m0, p1, m1]) => {
+                let (c1, c2) = (p0 + m0 / 3.0, p1 - m1 / 3.0);
+                (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
+            }
+        };
+        let merge = |bs: &[(DVec3, DVec3)]| {
+            bs.iter()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), b| {
+                    (lo.min(b.0), hi.max(b.1))
+                })
+        };
+        let boxes: Vec<(DVec3, DVec3)> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
+        let leaves: Vec<(DVec3, DVec3)> = boxes.chunks(BOX_FANOUT).map(merge).collect();
+        let groups = leaves.chunks(BOX_FANOUT).map(merge).collect();
+        BoxTree { leaves, groups }
+    }
+
+    /// Distance from `q` to the box `(lo, hi)` (0 inside).
+    fn box_distance(b: &(DVec3, DVec3), q: DVec3) -> f64 {
+        (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
+    }
+
+    /// The exact distance from `q` to the nearest piece.
+    fn nearest(&self, pieces: &[(Piece, f64)], q: DVec3) -> f64 {
+        let mut best = f64::INFINITY;
+        for (g, gb) in self.groups.iter().enumerate() {
+            if Self::box_distance(gb, q) >= best {
+                continue;
+            }
+            let leaves = g * BOX_FANOUT..((g + 1) * BOX_FANOUT).min(self.leaves.len());
+            for l in leaves {
+                if Self::box_distance(&self.leaves[l], q) >= best {
+                    continue;
+                }
+                let run = l * BOX_FANOUT..((l + 1) * BOX_FANOUT).min(pieces.len());
+                for (piece, _) in &pieces[run] {
+                    best = best.min(piece_distance(piece, q));
+                }
+            }
+        }
+        best
+    }
+}
+
+fn piece_distance(piece: &Piece, q: DVec3) -> f64 {
+    match *piece {
+        Piece::Line(a, b) => {
+            let ab = b - a;
+            let l2 = ab.length_squared();
+            let u = if l2 > 0.0 {
+                ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a + ab * u - q).length()
+        }
+        Piece::Hermite(_) => nearest_on_piece(piece, q),
+    }
 }
 
 fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
