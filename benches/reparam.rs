@@ -3,8 +3,8 @@
 //! a few nodes, each with a LINEAR translation and a LINEAR rotation
 //! channel sharing one time accessor (the generator of
 //! `examples/gen_bench_asset`, seed 1), for `--emit linear` and
-//! `--emit cubic`, at two key counts per channel so that the per-key cost
-//! shows whether the pipeline scales linearly.
+//! `--emit cubic`, at two key counts per channel (4× apart) so that the
+//! per-key cost shows whether the pipeline scales linearly.
 //!
 //! Parsing (`Asset::from_slice`) is set-up and not timed; the timed part is
 //! the whole `reparam` call: decoding, fitting, arc length, re-timing,
@@ -28,12 +28,18 @@ use std::time::{Duration, Instant};
 
 /// Animated nodes in the asset.
 const CHANNELS: usize = 4;
-/// Input keys per channel, per case.
-const KEYS: [usize; 2] = [500, 2_000];
+/// Input keys per channel for `--emit linear`.
+const LINEAR_KEYS: [usize; 2] = [500, 2_000];
+/// Input keys per channel for `--emit cubic`, fewer because its
+/// `keys_off` measure costs O(keys in × keys out) Hermite distance searches.
+const CUBIC_KEYS: [usize; 2] = [100, 400];
 /// Generator seed.
 const SEED: u64 = 1;
 /// Runs behind each median of the printed table.
-const TABLE_RUNS: usize = 5;
+const TABLE_RUNS: usize = 3;
+
+/// The emission modes with their generated assets (keys per channel, GLB bytes).
+type Cases = Vec<(Emit, Vec<(usize, Vec<u8>)>)>;
 
 fn options(emit: Emit) -> Options {
     Options {
@@ -61,13 +67,13 @@ fn output_keys(bytes: &[u8], opts: &Options) -> u64 {
     report.channels.iter().map(|c| c.keys_out as u64).sum()
 }
 
-fn print_table(cases: &[(usize, Vec<u8>)]) {
+fn print_table(cases: &Cases) {
     println!("reparam on {CHANNELS} nodes (translation + rotation), default options, median of {TABLE_RUNS}:");
     println!("| emit | keys/channel in | output keys | ms per run | ns per output key |");
     println!("|---|---:|---:|---:|---:|");
-    for emit in [Emit::Linear, Emit::Cubic] {
-        let opts = options(emit);
-        for (keys, bytes) in cases {
+    for (emit, assets) in cases {
+        let (emit, opts) = (*emit, options(*emit));
+        for (keys, bytes) in assets {
             let out = output_keys(bytes, &opts);
             let mut runs: Vec<f64> = (0..TABLE_RUNS)
                 .map(|_| {
@@ -90,12 +96,12 @@ fn print_table(cases: &[(usize, Vec<u8>)]) {
     println!();
 }
 
-fn benches(c: &mut Criterion, cases: &[(usize, Vec<u8>)]) {
+fn benches(c: &mut Criterion, cases: &Cases) {
     let mut group = c.benchmark_group("reparam");
     group.sampling_mode(SamplingMode::Flat);
-    for emit in [Emit::Linear, Emit::Cubic] {
-        let opts = options(emit);
-        for (keys, bytes) in cases {
+    for (emit, assets) in cases {
+        let (emit, opts) = (*emit, options(*emit));
+        for (keys, bytes) in assets {
             group.throughput(Throughput::Elements(output_keys(bytes, &opts)));
             group.bench_with_input(
                 BenchmarkId::new(emit_name(emit), keys),
@@ -114,10 +120,15 @@ fn benches(c: &mut Criterion, cases: &[(usize, Vec<u8>)]) {
 }
 
 fn run_benches(c: &mut Criterion) {
-    let cases: Vec<(usize, Vec<u8>)> = KEYS
-        .iter()
-        .map(|&k| (k, asset::bench_glb(CHANNELS, k, SEED)))
-        .collect();
+    let assets = |keys: &[usize]| -> Vec<(usize, Vec<u8>)> {
+        keys.iter()
+            .map(|&k| (k, asset::bench_glb(CHANNELS, k, SEED)))
+            .collect()
+    };
+    let cases: Cases = vec![
+        (Emit::Linear, assets(&LINEAR_KEYS)),
+        (Emit::Cubic, assets(&CUBIC_KEYS)),
+    ];
     print_table(&cases);
     benches(c, &cases);
 }
