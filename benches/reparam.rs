@@ -15,7 +15,8 @@
 //!
 //! Run: `cargo bench --bench reparam`
 
-#[allow(dead_code)]
+// its own checks are tests of the example, not benchmarks
+#[allow(dead_code, unused_imports)]
 #[path = "../examples/gen_bench_asset/asset.rs"]
 mod asset;
 
