@@ -129,6 +129,12 @@ done
             printf "- %d keys/channel: %.2f s per 10^6 keys\n", k, w / (k * c / 1e6) }'
     done
     echo
+    echo "gltf-pace's own summary (played speed_dev before -> after, DESIGN.md measures):"
+    echo
+    for keys in $sizes; do
+        echo "- $keys keys/channel: $(grep -m1 -o 'speed_dev.*' "$work/pace_$keys.log" || echo '(none printed)')"
+    done
+    echo
     first=${sizes%% *} last=${sizes##* }
     awk -v pw="$p_wall" -v tw="$t_wall" -v pr="$p_rss" -v f="$in_mb" -v k0="$first" -v k1="$last" \
         -v w0="${pace_wall[$first]}" -v w1="${pace_wall[$last]}" 'BEGIN {
