@@ -502,6 +502,40 @@ fn time_at_distance(warp: &TimeWarp<'_>, distance: f64, lo: f64, hi: f64) -> f64
     0.5 * (lo + hi)
 }
 
+/// Positions (or, with `velocity`, velocities per second) of `path` at the
+/// increasing times `ts`, walking the knots once instead of a binary search
+/// per time: O(n + m).
+fn eval_sorted(path: &CubicPath, ts: &[f64], velocity: bool) -> Vec<DVec3> {
+    let knots = path.knots();
+    let segs = path.segments();
+    let last = segs.len() - 1;
+    let mut i = 0;
+    ts.iter()
+        .map(|&t| {
+            while i < last && t >= knots[i + 1] {
+                i += 1;
+            }
+            while i > 0 && t < knots[i] {
+                i -= 1; // not increasing after all: walk back
+            }
+            if path.is_point() {
+                return if velocity {
+                    DVec3::ZERO
+                } else {
+                    segs[0].eval(0.0)
+                };
+            }
+            let h = knots[i + 1] - knots[i];
+            let u = ((t - knots[i]) / h).clamp(0.0, 1.0);
+            if velocity {
+                segs[i].deriv(u) / h
+            } else {
+                segs[i].eval(u)
+            }
+        })
+        .collect()
+}
+
 /// Largest number of Newton iterations of [`equalize_chords`].
 const MAX_NEWTON: usize = 50;
 
@@ -527,7 +561,7 @@ fn equalize_chords(
     let d: Vec<f64> = targets.windows(2).map(|w| w[1] - w[0]).collect();
     let mut t = originals.to_vec();
     let arc: f64 = d.iter().sum();
-    let pos = |t: &[f64]| -> Vec<DVec3> { t.iter().map(|&x| path.position(x)).collect() };
+    let pos = |t: &[f64]| -> Vec<DVec3> { eval_sorted(path, t, false) };
     let mut p = pos(&t);
     let poly: f64 = p.windows(2).map(|w| (w[1] - w[0]).length()).sum();
     let mut rho = poly / arc;
@@ -542,7 +576,11 @@ fn equalize_chords(
     // (a turn within one chord) keeps its own residual
     let merit = |e: &[f64]| e.iter().map(|x| x * x).sum::<f64>();
     let mut e = residual(&p, rho);
-    let tol = CHORD_ABS_TOL_REL * arc.max(f64::MIN_POSITIVE);
+    // the floor f64 can reach: a few ulps of the coordinates' magnitude
+    let scale = p.iter().fold(0.0f64, |a, q| a.max(q.abs().max_element()));
+    let tol = (CHORD_ABS_TOL_REL * arc)
+        .max(16.0 * f64::EPSILON * scale)
+        .max(f64::MIN_POSITIVE);
     let (mut alpha, mut beta) = (vec![0.0; m], vec![0.0; m]);
     for _ in 0..MAX_NEWTON {
         let err = norm(&e);
@@ -551,11 +589,12 @@ fn equalize_chords(
             break;
         }
         // forward sweep: a_k δt_k + b_k δt_{k+1} − d_k δρ = −E_k
+        let vel = eval_sorted(path, &t, true);
         for k in 0..m - 1 {
             let chord = p[k + 1] - p[k];
             let u = chord.normalize_or_zero();
-            let a = -u.dot(path.velocity(t[k]));
-            let b = u.dot(path.velocity(t[k + 1]));
+            let a = -u.dot(vel[k]);
+            let b = u.dot(vel[k + 1]);
             if k + 1 == m - 1 {
                 break;
             }
@@ -566,7 +605,7 @@ fn equalize_chords(
         // last equation: a δt_{m−2} − d δρ = −E  (δt_{m−1} = 0)
         let k = m - 2;
         let u = (p[k + 1] - p[k]).normalize_or_zero();
-        let a = -u.dot(path.velocity(t[k]));
+        let a = -u.dot(vel[k]);
         let (al, be) = if k == 0 {
             (0.0, 0.0)
         } else {

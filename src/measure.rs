@@ -267,8 +267,11 @@ pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     }
     let tree = BoxTree::new(&pieces);
     let mut worst: f64 = 0.0;
+    let mut hint = 0;
     for &q in points {
-        worst = worst.max(tree.nearest(&pieces, q));
+        let (d, at) = tree.nearest(&pieces, q, hint);
+        worst = worst.max(d);
+        hint = at;
     }
     Some(worst / length)
 }
@@ -313,21 +316,31 @@ impl BoxTree {
         (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
     }
 
-    /// The exact distance from `q` to the nearest piece.
-    fn nearest(&self, pieces: &[(Piece, f64)], q: DVec3) -> f64 {
-        let mut best = f64::INFINITY;
+    /// The exact distance from `q` to the nearest piece, and that piece.
+    /// Pieces near `hint` (the previous answer: consecutive keys lie along
+    /// the path) are tried first, so the bound prunes from the start.
+    fn nearest(&self, pieces: &[(Piece, f64)], q: DVec3, hint: usize) -> (f64, usize) {
+        let mut best = (f64::INFINITY, 0);
+        let consider = |i: usize, best: &mut (f64, usize)| {
+            let d = piece_distance(&pieces[i].0, q);
+            if d < best.0 {
+                *best = (d, i);
+            }
+        };
+        for i in hint.saturating_sub(4)..(hint + 5).min(pieces.len()) {
+            consider(i, &mut best);
+        }
         for (g, gb) in self.groups.iter().enumerate() {
-            if Self::box_distance(gb, q) >= best {
+            if Self::box_distance(gb, q) >= best.0 {
                 continue;
             }
             let leaves = g * BOX_FANOUT..((g + 1) * BOX_FANOUT).min(self.leaves.len());
             for l in leaves {
-                if Self::box_distance(&self.leaves[l], q) >= best {
+                if Self::box_distance(&self.leaves[l], q) >= best.0 {
                     continue;
                 }
-                let run = l * BOX_FANOUT..((l + 1) * BOX_FANOUT).min(pieces.len());
-                for (piece, _) in &pieces[run] {
-                    best = best.min(piece_distance(piece, q));
+                for i in l * BOX_FANOUT..((l + 1) * BOX_FANOUT).min(pieces.len()) {
+                    consider(i, &mut best);
                 }
             }
         }

@@ -32,6 +32,7 @@ use crate::measure::{ease_err, keys_off, speed_stats};
 use crate::retime::{moving_clock_keys, Holds, TimeWarp};
 use crate::siblings::warp_sibling;
 use crate::track::{Interpolation, TargetPath, Track};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Which spline to fit (`--spline`).
@@ -240,14 +241,13 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         warnings,
     };
     let mut edits: Vec<Planned> = Vec::new();
-    for ch in channels
-        .iter()
-        .filter(|c| c.target == Some(TargetPath::Translation))
-    {
-        if !selected(ch, opts) {
-            continue;
-        }
-        let (entry, planned) = retime_channel(&file, ch, &channels, opts)?;
+    // channels are independent: plan them in parallel (rayon), in order
+    let plans: Vec<(ChannelReport, Vec<Planned>)> = channels
+        .par_iter()
+        .filter(|c| c.target == Some(TargetPath::Translation) && selected(c, opts))
+        .map(|ch| retime_channel(&file, ch, &channels, opts))
+        .collect::<Result<_, _>>()?;
+    for (entry, planned) in plans {
         report.channels.push(entry);
         edits.extend(planned);
     }

@@ -111,7 +111,7 @@ fn corners(path: &CubicPath) -> Vec<f64> {
             out.push(t);
         }
         // interior cusps: sample |P'|², refine local minima by golden section
-        const N: usize = 64;
+        const N: usize = 16;
         let speed2 = |u: f64| seg.deriv(u).length_squared();
         let vmax = (0..=N)
             .map(|k| speed2(k as f64 / N as f64))
