@@ -622,7 +622,16 @@ fn equalize_chords(
         for _ in 0..30 {
             let mut tn = t.clone();
             for j in 1..m - 1 {
-                tn[j] = t[j] + lambda * (alpha[j] + beta[j] * drho);
+                // each key moves at most 40% of the way to its neighbours, so
+                // one ill-conditioned spot (a bend within a chord) cannot
+                // throttle the step everywhere else
+                let step = lambda * (alpha[j] + beta[j] * drho);
+                let room = if step > 0.0 {
+                    t[j + 1] - t[j]
+                } else {
+                    t[j] - t[j - 1]
+                };
+                tn[j] = t[j] + step.clamp(-0.4 * room, 0.4 * room);
             }
             let increasing = tn.windows(2).all(|w| w[1] > w[0]);
             if increasing && tn.iter().all(|x| x.is_finite()) {
