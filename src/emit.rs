@@ -26,9 +26,11 @@
 //! (one O(m) sweep per iteration, see `equalize_chords`), from the keys at
 //! equal arcs, until every chord is within [`CHORD_ABS_TOL_REL`] of its
 //! target. Each stretch between holds is solved on its own, so holds are
-//! met exactly. Known limit: a loop of the path smaller than one chord
-//! cannot be followed by any polyline at that key rate; Newton then stops
-//! at its best iterate and the report shows the speed_dev reached.
+//! met exactly. Where two consecutive chords turn by more than
+//! [`SHARP_TURN_RAD`] (a bend within one chord), the nearest key moves onto
+//! the bend's apex and is fixed like a corner. Known limit: where Newton
+//! still cannot settle a stretch it stops at its best iterate, and the
+//! report shows the speed_dev reached.
 //!
 //! # CUBICSPLINE
 //!

@@ -81,7 +81,7 @@ fn dense_smooth_path_meets_the_speed_targets() {
 }
 
 #[test]
-fn sharp_reversal_linear_stays_even_for_centripetal() {
+fn sharp_reversal_linear_stays_even() {
     // uneven keys: the speed jumps tenfold, and the path nearly reverses at key 4
     let times = vec![0.0, 0.4, 0.6, 1.9, 2.0, 2.2, 3.5, 4.0, 6.0, 6.3];
     let pts = vec![
@@ -108,9 +108,9 @@ fn sharp_reversal_linear_stays_even_for_centripetal() {
                 "{kind:?} {:?}: keys {} speed_dev {:.3e} keys_off {:.3e}",
                 m.mode, m.keys, m.stats.speed_dev, m.keys_off
             );
-            // the natural spline loops at the reversal (a loop smaller than
-            // one chord, which no polyline at 30 fps follows)
-            if m.mode == Emit::Linear && kind == SplineKind::Centripetal {
+            // the natural spline loops at the reversal: its apex becomes a
+            // fixed key, and LINEAR stays even for both
+            if m.mode == Emit::Linear {
                 assert!(m.stats.speed_dev <= 1e-4, "{kind:?}: {}", m.stats.speed_dev);
             }
             assert!(m.stats.speed_dev.is_finite() && m.keys_off.is_finite());
