@@ -474,7 +474,7 @@ fn emit_linear(
 }
 
 /// Two consecutive chords turning by more than this angle mark a sharp
-/// turn in [`emit_linear`] (radians; 0.5 rad ≈ 29°).
+/// turn in LINEAR emission (radians; 0.5 rad ≈ 29°).
 pub const SHARP_TURN_RAD: f64 = 0.5;
 
 /// True when sorted `fixed` holds `tau`.
