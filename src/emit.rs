@@ -356,6 +356,8 @@ fn emit_linear(
         }
         if tau > times[j - 1]
             && tau < times[j + 1]
+            && apex > originals[j - 1]
+            && apex < originals[j + 1]
             && targets[j - 1] < targets[j]
             && targets[j] < targets[j + 1]
         {
@@ -632,7 +634,8 @@ fn equalize_chords(
                     t[j + 1] - t[j]
                 } else {
                     t[j] - t[j - 1]
-                };
+                }
+                .max(0.0);
                 tn[j] = t[j] + step.clamp(-0.4 * room, 0.4 * room);
             }
             let increasing = tn.windows(2).all(|w| w[1] > w[0]);

@@ -117,3 +117,42 @@ fn sharp_reversal_linear_stays_even() {
         }
     }
 }
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Random keys, uneven in time and space, with sharp turns and
+        /// near-holds: emission never panics, keeps the end times, writes
+        /// strictly increasing times and finite values.
+        #[test]
+        fn emission_is_total(
+            raw in proptest::collection::vec((0.01f64..1.0, -5.0f64..5.0, -5.0f64..5.0, -5.0f64..5.0), 3..40),
+            cubic in any::<bool>(),
+        ) {
+            let mut t = 0.0;
+            let mut times = Vec::new();
+            let mut pts = Vec::new();
+            for (dt, x, y, z) in raw {
+                times.push(t);
+                t += dt;
+                pts.push(DVec3::new(x, y, z));
+            }
+            let keys = Keys { times: &times, points: &pts, tangents: None };
+            let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+            let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+            prop_assume!(map.total() > 1e-9);
+            let ease = gltf_pace::ease::parse("constant").unwrap().build(None, false).unwrap();
+            let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+            let mode = if cubic { Emit::Cubic } else { Emit::Linear };
+            let kt = key_times(&warp, Timing::Fps(30.0), mode);
+            let out = emit(&path, &warp, &kt, mode);
+            prop_assert_eq!(out.times[0], times[0] as f32 as f64);
+            prop_assert_eq!(*out.times.last().unwrap(), *times.last().unwrap() as f32 as f64);
+            prop_assert!(out.times.windows(2).all(|w| (w[1] as f32) > (w[0] as f32)));
+            prop_assert!(out.values.iter().all(|v| v.is_finite()));
+        }
+    }
+}
