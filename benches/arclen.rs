@@ -19,25 +19,12 @@ use criterion::{black_box, criterion_group, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
 use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, Method};
 use gltf_pace::curve::{CubicPath, CubicSegment};
+use reference::Rng;
 use std::time::{Duration, Instant};
 
 const SEGMENTS: usize = 16;
 const QUERIES: usize = 256;
 const ACCURACIES: [f64; 3] = [1e-4, 1e-6, 1e-9];
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn vec(&mut self, scale: f64) -> DVec3 {
-        DVec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
-    }
-}
 
 fn bench_path() -> CubicPath {
     let mut rng = Rng(2024);

@@ -12,6 +12,7 @@ use gltf_pace::arclen::{
     Accuracy, ArcLengthMap, ArcLengthOptions, GaussPoints, Method, MAX_PANELS_PER_SEGMENT,
 };
 use gltf_pace::curve::{CubicPath, CubicSegment};
+use reference::Rng;
 use reference::{parabola_length, reference_length};
 
 /// Round-off allowance on top of a reported bound, relative to the length
@@ -31,21 +32,6 @@ fn opts(method: Method, acc: f64, closed_forms: bool) -> ArcLengthOptions {
         accuracy: Accuracy::new(acc).unwrap(),
         closed_forms,
         ..ArcLengthOptions::default()
-    }
-}
-
-/// A small deterministic generator (SplitMix64) for test curves.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn vec(&mut self, scale: f64) -> DVec3 {
-        DVec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
     }
 }
 

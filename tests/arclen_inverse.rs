@@ -2,26 +2,16 @@
 //! for multi-segment paths with uneven knots; degenerate segments (zero
 //! length, cusps, a single point) neither hang nor give NaN.
 
+#[path = "arclen_reference.rs"]
+mod reference;
+
 use glam::DVec3;
 use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, InverseMethod, Method};
 use gltf_pace::curve::{CubicPath, CubicSegment, Curve};
+use reference::Rng;
 
 /// Required |s(t(s)) − s| relative to s (dimensionless).
 const INVERSE_REL: f64 = 1e-12;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn vec(&mut self, scale: f64) -> DVec3 {
-        DVec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
-    }
-}
 
 /// A C¹ Hermite path through random keys with random tangents and uneven knots.
 fn random_path(rng: &mut Rng, keys: usize) -> CubicPath {

@@ -67,6 +67,28 @@ pub fn parabola_length(x: f64) -> f64 {
     0.5 * x * (1.0 + 4.0 * x * x).sqrt() + 0.25 * (2.0 * x).asinh()
 }
 
+/// A small deterministic generator (SplitMix64; Steele, Lea & Flood,
+/// OOPSLA 2014) for the test and benchmark curves.
+#[allow(dead_code)] // each including target uses its own part
+pub struct Rng(pub u64);
+
+#[allow(dead_code, clippy::should_implement_trait)]
+impl Rng {
+    /// The next number, uniform in [0, 1).
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A vector with components uniform in [−scale, scale).
+    pub fn vec(&mut self, scale: f64) -> glam::DVec3 {
+        glam::DVec3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0 * scale
+    }
+}
+
 #[cfg(test)]
 mod reference_checks {
     use super::*;
