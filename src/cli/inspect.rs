@@ -117,7 +117,7 @@ fn print_table(r: &Report) {
                 .unwrap_or_default()
         );
         println!(
-            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>7}",
+            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
             "ch",
             "node",
             "path",
@@ -129,6 +129,7 @@ fn print_table(r: &Report) {
             "v max",
             "v mean",
             "speed_dev",
+            "moving",
             "cv"
         );
         for c in &a.channels {
@@ -141,8 +142,14 @@ fn print_table(r: &Report) {
             let times = format!("{:.3}..{:.3}", c.time_start, c.time_end);
             let speed = match &c.speed {
                 Some(s) => format!(
-                    "{:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>7.4}",
-                    s.length, s.min_speed, s.max_speed, s.mean_speed, s.speed_dev, s.cv
+                    "{:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>9.2e} {:>9.2e} {:>9.2e}",
+                    s.length,
+                    s.min_speed,
+                    s.max_speed,
+                    s.mean_speed,
+                    s.speed_dev,
+                    s.moving_speed_dev,
+                    s.cv
                 ),
                 None => String::new(),
             };
