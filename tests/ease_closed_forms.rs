@@ -349,10 +349,18 @@ proptest::proptest! {
                 prev = s;
             }
             // Distance and speed are continuous across both knots.
+            // The window of 2e-10 lets a continuous speed change by up to
+            // 2e-10 × |acceleration|, which is large when a ramp lasts only
+            // microseconds; the acceleration on each side is measured one
+            // window further out, so a true jump is not mistaken for it.
             for k in [a, b] {
-                let (lo, hi) = ((k - 1e-10).max(0.0), (k + 1e-10).min(1.0));
+                let h = 1e-10;
+                let (lo, hi) = ((k - h).max(0.0), (k + h).min(1.0));
                 proptest::prop_assert!((e.distance(hi) - e.distance(lo)).abs() < 1e-8);
-                proptest::prop_assert!((e.speed(hi) - e.speed(lo)).abs() < 1e-6 * (1.0 + e.speed(lo)), "{} speed jumps at {}", spec, k);
+                let accel_lo = (e.speed(lo) - e.speed((lo - h).max(0.0))).abs() / h;
+                let accel_hi = (e.speed((hi + h).min(1.0)) - e.speed(hi)).abs() / h;
+                let allowed = 1e-6 * (1.0 + e.speed(lo)) + 3.0 * h * accel_lo.max(accel_hi);
+                proptest::prop_assert!((e.speed(hi) - e.speed(lo)).abs() < allowed, "{} speed jumps at {}", spec, k);
             }
         }
     }
