@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{bin, fixture, validate_many};
+use common::{assert_valid, bin, fixture};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::measure::speed_stats;
 use serde_json::Value;
@@ -118,10 +118,7 @@ fn every_container_into_every_other() {
             assert!(!text.contains(".bin\""), "{} refers to a .bin", p.display());
         }
     }
-    let reports = validate_many(&outputs);
-    for r in &reports {
-        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
-    }
+    let reports = assert_valid(&outputs);
     assert_eq!(reports.len(), 36);
 }
 

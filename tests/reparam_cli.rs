@@ -5,7 +5,7 @@
 mod common;
 
 use base64::Engine as _;
-use common::{bin, fixture, play_translations, validate_many};
+use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
 use gltf_pace::ease::{catalogue, parse};
 use gltf_pace::emit::Timing;
@@ -90,6 +90,11 @@ fn translation(path: &Path) -> Track {
         .track
 }
 
+/// The JSON document in `path`.
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 fn run(args: &[&str]) -> std::process::Output {
     bin()
         .arg("reparam")
@@ -156,9 +161,7 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
         );
         outputs.push(out);
     }
-    for r in validate_many(&outputs) {
-        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
-    }
+    assert_valid(&outputs);
 }
 
 #[test]
@@ -364,8 +367,7 @@ fn siblings_are_warped_with_unit_quaternions_and_original_keys_kept() {
             .len()
     };
     assert_eq!(count(&out), count(&fixture("camera_path.gltf")) + 1);
-    let r = validate_many(&[out]);
-    assert_eq!(r[0].num_errors, 0, "{:?}", r[0].errors());
+    assert_valid(&[out]);
 }
 
 #[test]
@@ -460,14 +462,11 @@ fn batch_skips_a_bad_file_writes_the_others_and_exits_1() {
     assert!(err.contains("broken.glb"), "{err}");
     assert!(out.join("good.glb").exists() && out.join("helix.gltf").exists());
     assert!(!out.join("broken.glb").exists());
-    let rep: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let rep = read_json(&report);
     assert_eq!(rep["failed"], 1);
     assert_eq!(rep["files"].as_array().unwrap().len(), 3);
     let outs = vec![out.join("good.glb"), out.join("helix.gltf")];
-    for r in validate_many(&outs) {
-        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
-    }
+    assert_valid(&outs);
 }
 
 #[test]
@@ -485,8 +484,7 @@ fn dry_run_reports_and_writes_no_asset() {
     ]);
     assert!(o.status.success());
     assert!(!out.exists());
-    let rep: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let rep = read_json(&report);
     let ch = &rep["files"][0]["channels"][0];
     assert_eq!(ch["status"], "retimed");
     assert!(ch["speed_dev_before"].as_f64().unwrap() > 1.0);
@@ -520,9 +518,7 @@ fn every_spline_family_runs_from_the_cli_and_validates() {
         assert!(st.speed_dev <= 1e-4, "{kind}: speed_dev {}", st.speed_dev);
         outs.push(out);
     }
-    for r in validate_many(&outs) {
-        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
-    }
+    assert_valid(&outs);
 }
 
 #[test]

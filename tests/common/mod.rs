@@ -48,6 +48,17 @@ pub fn validate(path: &Path) -> ValidatorReport {
     validate_many(&[path.to_path_buf()]).remove(0)
 }
 
+/// Validates `paths` with one node process and fails the test, naming the
+/// file and its error messages, unless every one has 0 validator errors.
+/// Returns the reports (for counts and warnings).
+pub fn assert_valid(paths: &[PathBuf]) -> Vec<ValidatorReport> {
+    let reports = validate_many(paths);
+    for r in &reports {
+        assert_eq!(r.num_errors, 0, "{}: {:?}", r.file, r.errors());
+    }
+    reports
+}
+
 /// Validates many files with one node process. Panics (the test fails)
 /// when node or the validator package is missing: CI installs them.
 pub fn validate_many(paths: &[PathBuf]) -> Vec<ValidatorReport> {
