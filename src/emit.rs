@@ -98,9 +98,10 @@ fn f32_round3(p: DVec3) -> DVec3 {
     DVec3::new(f32_round(p.x), f32_round(p.y), f32_round(p.z))
 }
 
-/// Output key times for `warp` (see the module docs), f32-exact and
-/// strictly increasing as f32.
-pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
+/// The grid of `timing` over `warp`'s domain with the sorted output times
+/// `breaks` merged in (grid keys within a quarter step of them left out),
+/// rounded to f32 and strictly increasing.
+fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) -> Vec<f64> {
     let (t0, t1) = warp.domain();
     let duration = t1 - t0;
     let (mut grid, step) = match timing {
@@ -123,20 +124,15 @@ pub fn key_times(warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Vec<f64> {
         }
     };
     grid.push(t1);
-    let breaks: Vec<f64> = warp
-        .breakpoints(mode == Emit::Cubic)
-        .into_iter()
-        .map(|b| b.0)
-        .collect();
     if !breaks.is_empty() {
         let last = grid.len() - 1;
         let mut kept: Vec<f64> = grid
             .iter()
             .enumerate()
-            .filter(|&(i, &t)| i == 0 || i == last || !near(&breaks, t, 0.25 * step))
+            .filter(|&(i, &t)| i == 0 || i == last || !near(breaks, t, 0.25 * step))
             .map(|(_, &t)| t)
             .collect();
-        kept.extend(breaks);
+        kept.extend_from_slice(breaks);
         kept.sort_by(f64::total_cmp);
         grid = kept;
     }
@@ -157,14 +153,19 @@ pub(crate) fn near(sorted: &[f64], x: f64, tol: f64) -> bool {
 }
 
 /// Emits the re-timed translation track for `path` under `warp`, with keys
-/// at `times` (from [`key_times`]).
-pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], mode: Emit) -> Track {
-    // (key time as f32, exact output time, original time) of breakpoints
+/// on the grid of `timing` plus the warp's breakpoints (see the module
+/// docs), f32-exact and strictly increasing as f32.
+pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Track {
+    // (key time as f32, exact output time, original time) of breakpoints,
+    // found once: they place the keys and fix their targets
     let breaks: Vec<(f64, f64, f64)> = warp
         .breakpoints(mode == Emit::Cubic)
         .into_iter()
         .map(|(tau, t)| (f32_round(tau), tau, t))
         .collect();
+    let exact_taus: Vec<f64> = breaks.iter().map(|b| b.1).collect();
+    let times = merge_keys(warp, timing, &exact_taus);
+    let times = &times[..];
     // at breakpoint keys the target distance and the original time come
     // from the exact breakpoint: rounding its time to f32 could land a hair
     // inside a hold, or (at a cusp) move the original time a long way

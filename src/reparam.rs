@@ -26,7 +26,7 @@
 use crate::arclen::{ArcLengthMap, ArcLengthOptions};
 use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::{Ease, EaseError, EaseSpec};
-use crate::emit::{emit, key_times, Emit, Timing};
+use crate::emit::{emit, Emit, Timing};
 use crate::gltf_io::{Asset, Channel, IoError};
 use crate::measure::{ease_err, keys_off, speed_stats};
 use crate::retime::{moving_clock_keys, Holds, TimeWarp};
@@ -390,8 +390,8 @@ fn retime_channel(
         accessor: ch.output_accessor,
         reason: e.to_string(),
     })?;
-    let times = key_times(&warp, opts.timing, opts.emit);
-    let out = emit(&path, &warp, &times, opts.emit);
+    let out = emit(&path, &warp, opts.timing, opts.emit);
+    let times = out.times.clone();
     rep.status = "retimed";
     rep.ease = Some(ease.name());
     rep.emit = Some(out.interpolation.as_gltf());

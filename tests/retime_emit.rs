@@ -3,7 +3,7 @@
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
-use gltf_pace::emit::{emit, key_times, Emit, Timing};
+use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::measure::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
 
@@ -28,11 +28,10 @@ fn emit_both(path: &CubicPath, points: &[DVec3]) -> Vec<Measured> {
     [Emit::Linear, Emit::Cubic]
         .into_iter()
         .map(|mode| {
-            let kt = key_times(&warp, Timing::Fps(30.0), mode);
-            let out = emit(path, &warp, &kt, mode);
+            let out = emit(path, &warp, Timing::Fps(30.0), mode);
             Measured {
                 mode,
-                keys: kt.len(),
+                keys: out.len(),
                 stats: speed_stats(&out).unwrap(),
                 keys_off: keys_off(&out, points).unwrap(),
                 ease_err: ease_err(&out, |t| t).unwrap(),
@@ -147,8 +146,7 @@ mod props {
             let ease = gltf_pace::ease::parse("constant").unwrap().build(None, false).unwrap();
             let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
             let mode = if cubic { Emit::Cubic } else { Emit::Linear };
-            let kt = key_times(&warp, Timing::Fps(30.0), mode);
-            let out = emit(&path, &warp, &kt, mode);
+            let out = emit(&path, &warp, Timing::Fps(30.0), mode);
             prop_assert_eq!(out.times[0], times[0] as f32 as f64);
             prop_assert_eq!(*out.times.last().unwrap(), *times.last().unwrap() as f32 as f64);
             prop_assert!(out.times.windows(2).all(|w| (w[1] as f32) > (w[0] as f32)));
