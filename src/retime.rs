@@ -286,9 +286,10 @@ impl<'a> TimeWarp<'a> {
         }
     }
 
-    /// The smallest moving-clock time (seconds from t0) at which the eased
-    /// distance reaches `distance`; bisection to 1e-15 of the duration.
-    fn moving_clock_at(&self, distance: f64) -> f64 {
+    /// The smallest moving-clock time (seconds from t0, holds not counted)
+    /// at which the eased distance reaches `distance` (scene units);
+    /// bisection on the ease to 2^-64 of the moving time.
+    pub fn moving_clock_at(&self, distance: f64) -> f64 {
         let target = (distance / self.length).clamp(0.0, 1.0);
         if target <= 0.0 {
             return 0.0;
@@ -303,6 +304,17 @@ impl<'a> TimeWarp<'a> {
             }
         }
         hi * self.moving_time
+    }
+
+    /// The eased distance (scene units) at moving-clock time `m` (seconds
+    /// from t0, holds not counted), clamped to the moving time.
+    pub fn distance_on_clock(&self, m: f64) -> f64 {
+        self.length * self.ease.distance((m / self.moving_time).clamp(0.0, 1.0))
+    }
+
+    /// The moving time: the duration less the holds kept, seconds.
+    pub fn moving_time(&self) -> f64 {
+        self.moving_time
     }
 
     /// First and last output (and original) time, seconds.

@@ -1,0 +1,306 @@
+//! Chord-equalized placement of the keys of one moving stretch, by
+//! shooting.
+//!
+//! Given the stretch's fixed end points `P(t_a)`, `P(t_b)` on the path and
+//! the target distance of every key interval `Δσ_k`, the inner keys are
+//! placed so that every chord is `ρ·Δσ_k`, with one ratio `ρ` (polyline
+//! length over target length, just below 1) for the whole stretch.
+//!
+//! For a trial `ρ` the keys are *marched* from `P(t_a)`: key `k+1` is the
+//! first point after key `k` whose distance from it is `ρ·Δσ_k` (one
+//! safeguarded Newton solve on `|P(t) − P_k|² = (ρΔσ_k)²`). The miss at
+//! the far end, `h(ρ) = ρ·Δσ_last − |P(t_b) − P_last|`, increases with `ρ`
+//! (a longer chord moves every key forward), with slope close to the
+//! stretch's target length; `ρ` is found by a bracketed secant on `h`
+//! (a shooting method, e.g. Stoer & Bulirsch, *Introduction to Numerical
+//! Analysis*, §7.3). Each march costs a few curve evaluations per key, and
+//! the march is stable: a small change of one key moves the next by a
+//! factor close to the ratio of the path's speeds there.
+
+use crate::curve::{CubicPath, CubicSegment};
+use glam::DVec3;
+
+/// Positions and velocities of a path at times that mostly increase,
+/// walking the knots from the last segment used instead of a binary search.
+pub(super) struct Cursor<'a> {
+    knots: &'a [f64],
+    segs: &'a [CubicSegment],
+    i: usize,
+}
+
+impl<'a> Cursor<'a> {
+    pub(super) fn new(path: &'a CubicPath) -> Self {
+        Cursor {
+            knots: path.knots(),
+            segs: path.segments(),
+            i: 0,
+        }
+    }
+
+    fn seek(&mut self, t: f64) -> (usize, f64, f64) {
+        let last = self.segs.len() - 1;
+        while self.i < last && t >= self.knots[self.i + 1] {
+            self.i += 1;
+        }
+        while self.i > 0 && t < self.knots[self.i] {
+            self.i -= 1;
+        }
+        let i = self.i;
+        let h = self.knots[i + 1] - self.knots[i];
+        let u = if h > 0.0 {
+            ((t - self.knots[i]) / h).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (i, u, h)
+    }
+
+    /// Position at time `t` (clamped to the domain).
+    pub(super) fn position(&mut self, t: f64) -> DVec3 {
+        let (i, u, _) = self.seek(t);
+        self.segs[i].eval(u)
+    }
+
+    /// Position and velocity (scene units per second) at time `t`.
+    pub(super) fn eval(&mut self, t: f64) -> (DVec3, DVec3) {
+        let (i, u, h) = self.seek(t);
+        let v = if h > 0.0 {
+            self.segs[i].deriv(u) / h
+        } else {
+            DVec3::ZERO
+        };
+        (self.segs[i].eval(u), v)
+    }
+}
+
+/// The path time after `t_k` (at most `t_end`) at distance `c` from `p_k`
+/// (= `P(t_k)`), starting from `t_k + dt_guess`; `None` when the path is
+/// still within `c` of `p_k` at `t_end`. Newton on
+/// `f(t) = |P(t) − p_k|² − c²`, kept inside a bracket `[lo, hi]`
+/// (bisection when a Newton step leaves it). While no upper end is known
+/// the search reaches at most four guesses ahead, then twice as far each
+/// time, so it finds the first crossing and does not jump over a loop of
+/// the path that comes back near `p_k`. Stops when `f` is within
+/// [`CHORD_REL_TOL`] of `c²` or the step is at the f64 floor of `t`.
+pub(super) fn next_point(
+    cur: &mut Cursor<'_>,
+    t_k: f64,
+    p_k: DVec3,
+    c: f64,
+    dt_guess: f64,
+    t_end: f64,
+) -> Option<(f64, DVec3)> {
+    if c <= 0.0 {
+        return Some((t_k, p_k));
+    }
+    let c2 = c * c;
+    let tol = 2.0 * CHORD_REL_TOL * c2;
+    let guess = if dt_guess > 0.0 && dt_guess.is_finite() {
+        dt_guess
+    } else {
+        let (_, v) = cur.eval(t_k);
+        let s = v.length();
+        if s > 0.0 {
+            c / s
+        } else {
+            t_end - t_k
+        }
+    };
+    let (mut lo, mut hi) = (t_k, None::<f64>);
+    let mut reach = (t_k + 4.0 * guess).min(t_end);
+    let mut t = (t_k + guess).min(t_end);
+    for _ in 0..MAX_STEP_ITERATIONS {
+        let (p, v) = cur.eval(t);
+        let d = p - p_k;
+        let f = d.length_squared() - c2;
+        if f.abs() <= tol {
+            return Some((t, p));
+        }
+        if f < 0.0 {
+            if t >= t_end {
+                return None;
+            }
+            lo = t;
+        } else {
+            hi = Some(t);
+        }
+        let fp = 2.0 * d.dot(v);
+        let newton = t - f / fp;
+        let next = match hi {
+            Some(h) if fp > 0.0 && newton > lo && newton < h => newton,
+            Some(h) => 0.5 * (lo + h),
+            None if fp > 0.0 && newton > lo && newton < reach => newton,
+            None => {
+                let r = reach;
+                if r <= lo {
+                    reach = (t_k + 2.0 * (reach - t_k)).min(t_end);
+                    reach
+                } else {
+                    reach = (t_k + 2.0 * (reach - t_k)).min(t_end);
+                    r
+                }
+            }
+        };
+        if (next - t).abs() <= 2.0 * f64::EPSILON * t.abs().max(1.0) {
+            return Some((next, cur.position(next)));
+        }
+        t = next;
+    }
+    Some((t, cur.position(t)))
+}
+
+/// A chord within this fraction of its target length counts as met
+/// (dimensionless; the f64 floor of the chord equations is near 1e-13).
+pub const CHORD_REL_TOL: f64 = 1e-14;
+
+/// Largest number of Newton/bisection steps for one key.
+const MAX_STEP_ITERATIONS: usize = 100;
+
+/// Largest number of trial ratios for one stretch.
+const MAX_SHOTS: usize = 60;
+
+/// One stretch to place: path times and positions of its fixed ends and
+/// the target distance of each key interval (`dsig.len()` intervals,
+/// `dsig.len() + 1` keys).
+pub(super) struct Stretch<'a> {
+    pub t_a: f64,
+    pub t_b: f64,
+    pub p_a: DVec3,
+    pub p_b: DVec3,
+    pub dsig: &'a [f64],
+}
+
+/// Marches the keys of `st` for the ratio `rho` into `times`/`points` (ends
+/// included); returns the miss `h(ρ)` (+∞ when the march reaches the far
+/// end before the last interval). `guess` holds the previous march's times
+/// (or is empty): key `k+1` starts from it, shifted by how far key `k` moved.
+fn march(
+    cur: &mut Cursor<'_>,
+    st: &Stretch<'_>,
+    rho: f64,
+    guess: &[f64],
+    times: &mut Vec<f64>,
+    points: &mut Vec<DVec3>,
+) -> f64 {
+    let m = st.dsig.len();
+    times.clear();
+    points.clear();
+    times.push(st.t_a);
+    points.push(st.p_a);
+    let mut dt_prev = 0.0;
+    let mut c_prev = 0.0;
+    for k in 0..m - 1 {
+        let (t_k, p_k) = (times[k], points[k]);
+        let c = rho * st.dsig[k];
+        let dt_guess = if guess.len() == m + 1 {
+            guess[k + 1] - guess[k]
+        } else if c_prev > 0.0 && dt_prev > 0.0 {
+            dt_prev * c / c_prev
+        } else {
+            let (_, v) = cur.eval(t_k);
+            let s = v.length();
+            if s > 0.0 {
+                c / s
+            } else {
+                0.0
+            }
+        };
+        let Some((t, p)) = next_point(cur, t_k, p_k, c, dt_guess, st.t_b) else {
+            return f64::INFINITY;
+        };
+        if c > 0.0 {
+            (dt_prev, c_prev) = (t - t_k, c);
+        }
+        times.push(t);
+        points.push(p);
+    }
+    times.push(st.t_b);
+    points.push(st.p_b);
+    rho * st.dsig[m - 1] - (st.p_b - points[m - 1]).length()
+}
+
+/// Places the keys of `st` (see the module docs), starting from the ratio
+/// `rho0`. Where no ratio closes the stretch (a bend within one chord can
+/// make the miss jump) the best march found is kept.
+pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64) -> Vec<DVec3> {
+    let m = st.dsig.len();
+    let total: f64 = st.dsig.iter().sum();
+    let mut cur = Cursor::new(path);
+    let (mut times, mut points) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
+    if m == 1 {
+        return vec![st.p_a, st.p_b];
+    }
+    let scale = st.p_a.abs().max_element().max(st.p_b.abs().max_element());
+    let last_target = |rho: f64| rho * st.dsig[m - 1];
+    let tol = |rho: f64| (1e-12 * last_target(rho)).max(64.0 * f64::EPSILON * scale);
+    // (ratio, miss) of the best march and of the bracket's ends
+    let mut best: Option<(f64, f64, Vec<f64>, Vec<DVec3>)> = None;
+    let mut lo: Option<(f64, f64)> = None; // miss < 0
+    let mut hi: Option<(f64, f64)> = None; // miss > 0
+    let mut prev: Option<(f64, f64)> = None;
+    let mut rho = if rho0.is_finite() && rho0 > 0.0 {
+        rho0
+    } else {
+        1.0
+    };
+    let mut guess: Vec<f64> = Vec::new();
+    let mut shots = 0;
+    while shots < MAX_SHOTS {
+        shots += 1;
+        let h = march(&mut cur, st, rho, &guess, &mut times, &mut points);
+        if h.is_finite() && best.as_ref().is_none_or(|b| h.abs() < b.1.abs()) {
+            best = Some((rho, h, times.clone(), points.clone()));
+        }
+        if h.is_finite() && h.abs() <= tol(rho) {
+            break;
+        }
+        if h < 0.0 {
+            lo = Some((rho, h));
+        } else {
+            hi = Some((rho, h));
+        }
+        if h.is_finite() && times.len() == m + 1 {
+            guess.clone_from(&times);
+        }
+        // next trial: secant through the last two finite misses, else a
+        // Newton step with the slope ≈ the stretch's target length; kept
+        // inside the bracket (bisection otherwise)
+        let mut next = match prev {
+            Some((r0, h0)) if h.is_finite() && h0.is_finite() && h != h0 => {
+                rho - h * (rho - r0) / (h - h0)
+            }
+            _ if h.is_finite() => rho - h / total,
+            _ => f64::NAN,
+        };
+        if h.is_finite() {
+            prev = Some((rho, h));
+        }
+        match (lo, hi) {
+            (Some((rl, _)), Some((rh, _))) if !(next > rl.min(rh) && next < rl.max(rh)) => {
+                next = 0.5 * (rl + rh);
+            }
+            (None, Some((rh, _))) if next >= rh || next.is_nan() => {
+                // overshoot with no lower end yet: shorten the chords
+                next = rh - 2.0 * (1.0 - rh).abs().max(1e-3);
+            }
+            (Some((rl, _)), None) if next <= rl || next.is_nan() => {
+                next = rl + 2.0 * (1.0 - rl).abs().max(1e-3);
+            }
+            _ => {}
+        }
+        if !next.is_finite() || next <= 0.0 || next == rho {
+            break;
+        }
+        rho = next;
+    }
+    let (_, _, _, points) = best.unwrap_or_else(|| {
+        // never closed: fall back to keys at equal path-time steps
+        let n = m + 1;
+        let ts: Vec<f64> = (0..n)
+            .map(|k| st.t_a + (st.t_b - st.t_a) * k as f64 / m as f64)
+            .collect();
+        let ps = ts.iter().map(|&t| cur.position(t)).collect();
+        (1.0, 0.0, ts, ps)
+    });
+    points
+}

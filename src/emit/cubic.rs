@@ -1,0 +1,151 @@
+//! CUBICSPLINE emission (see the parent module's docs).
+
+use super::{f32_round, merge_keys, Timing};
+use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::retime::{one_sided_direction, Side, TimeWarp};
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// CUBICSPLINE keys for `path` under `warp`: the grid of `timing` merged
+/// with the warp's breakpoints and every input key's output time, then
+/// refined (see [`refine`]).
+pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
+    // (key time as f32, exact output time, original time) of breakpoints:
+    // at those keys the original time comes from the exact breakpoint
+    // (rounding its time to f32 could land a hair inside a hold, or, at a
+    // cusp, move the original time a long way)
+    let breaks: Vec<(f64, f64, f64)> = warp
+        .breakpoints(true)
+        .into_iter()
+        .map(|(tau, t)| (f32_round(tau), tau, t))
+        .collect();
+    let exact_taus: Vec<f64> = breaks.iter().map(|b| b.1).collect();
+    let times = merge_keys(warp, timing, &exact_taus);
+    let originals: Vec<f64> = times
+        .iter()
+        .map(|&tau| {
+            let i = breaks.partition_point(|b| b.0 < tau);
+            breaks
+                .get(i)
+                .filter(|b| b.0 == tau)
+                .map_or_else(|| warp.original_time(tau), |b| b.2)
+        })
+        .collect();
+    refine(path, warp, &times, &originals)
+}
+
+/// A CUBICSPLINE key at output time `tau`, original time `t`:
+/// `[in-tangent, value, out-tangent]`, tangents per second, one-sided.
+fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3; 3] {
+    let (t0, t1) = warp.domain();
+    let v_in = one_sided_speed(warp, tau, if tau > t0 { t0 } else { tau });
+    let v_out = one_sided_speed(warp, tau, if tau < t1 { t1 } else { tau });
+    [
+        one_sided_direction(path, t, Side::Before) * v_in,
+        path.position(t),
+        one_sided_direction(path, t, Side::After) * v_out,
+    ]
+}
+
+/// Largest deviation of the played Hermite speed from the target speed
+/// over the interval from key `a` to key `b`, as a fraction of `mean`
+/// (sampled at [`CUBIC_CHECK_SAMPLES`] interior points).
+fn cubic_interval_error(
+    warp: &TimeWarp<'_>,
+    a: (f64, &[DVec3; 3]),
+    b: (f64, &[DVec3; 3]),
+    mean: f64,
+) -> f64 {
+    let dt = b.0 - a.0;
+    let seg = CubicSegment::hermite(a.1[1], a.1[2] * dt, b.1[1], b.1[0] * dt);
+    (0..CUBIC_CHECK_SAMPLES)
+        .map(|j| {
+            let u = (j as f64 + 0.5) / CUBIC_CHECK_SAMPLES as f64;
+            (seg.deriv(u).length() / dt - warp.speed(a.0 + u * dt)).abs() / mean
+        })
+        .fold(0.0, f64::max)
+}
+
+/// CUBICSPLINE emission with refinement: after placing the keys, any
+/// interval whose played speed strays from the target by more than
+/// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
+/// to [`CUBIC_REFINE_PASSES`] rounds and down to intervals of
+/// [`CUBIC_MIN_INTERVAL_S`]. On smooth, densely keyed paths no key is
+/// added; keys are added only where one Hermite per frame cannot follow
+/// the re-timed curve (a tight bend inside a short input segment).
+fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64]) -> Track {
+    let (t0, t1) = warp.domain();
+    let mean = (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE);
+    let mut keys: Vec<(f64, [DVec3; 3])> = times
+        .iter()
+        .zip(originals)
+        .map(|(&tau, &t)| (tau, cubic_key(path, warp, tau, t)))
+        .collect();
+    for _ in 0..CUBIC_REFINE_PASSES {
+        let mut refined: Vec<(f64, [DVec3; 3])> = Vec::with_capacity(keys.len());
+        let mut added = false;
+        for i in 0..keys.len() {
+            refined.push(keys[i]);
+            let Some(next) = keys.get(i + 1) else { break };
+            let (a, b) = (keys[i].0, next.0);
+            if b - a < 2.0 * CUBIC_MIN_INTERVAL_S
+                || cubic_interval_error(warp, (a, &keys[i].1), (b, &next.1), mean)
+                    <= CUBIC_SPEED_TOL
+            {
+                continue;
+            }
+            let mid = f32_round(0.5 * (a + b));
+            if mid > a && mid < b {
+                refined.push((mid, cubic_key(path, warp, mid, warp.original_time(mid))));
+                added = true;
+            }
+        }
+        keys = refined;
+        if !added {
+            break;
+        }
+    }
+    Track {
+        times: keys.iter().map(|k| k.0).collect(),
+        width: 3,
+        interpolation: Interpolation::CubicSpline,
+        values: keys
+            .iter()
+            .flat_map(|k| k.1)
+            .flat_map(|v| [v.x, v.y, v.z])
+            .collect(),
+    }
+}
+
+/// CUBICSPLINE refinement threshold: played speed within this fraction of
+/// the mean speed of the target speed (dimensionless).
+pub const CUBIC_SPEED_TOL: f64 = 1e-4;
+
+/// Rounds of CUBICSPLINE refinement (each may halve an interval).
+pub const CUBIC_REFINE_PASSES: usize = 10;
+
+/// Intervals shorter than this are not split further, seconds.
+pub const CUBIC_MIN_INTERVAL_S: f64 = 1e-4;
+
+/// Interior points per interval at which refinement checks the speed.
+const CUBIC_CHECK_SAMPLES: usize = 16;
+
+/// The target speed at key time `tau` on the side of the neighbouring key
+/// time `toward` (scene units per second). Where the ease's speed is not
+/// finite (a vertical tangent, e.g. ease-in-circ at t = 1) the mean speed
+/// over the first thousandth of the interval on that side is used.
+fn one_sided_speed(warp: &TimeWarp<'_>, tau: f64, toward: f64) -> f64 {
+    let h = toward - tau;
+    if h == 0.0 {
+        return warp.speed(tau);
+    }
+    // beyond the f32 rounding of key times, so a key at a hold's end
+    // (rounded a hair into the hold) still sees the motion after it
+    let eps = 4.0 * f64::from(f32::EPSILON) * (1.0 + tau.abs());
+    let v = warp.speed(tau + eps * h.signum());
+    if v.is_finite() {
+        return v;
+    }
+    let dt = 1e-3 * h;
+    (warp.distance(tau + dt) - warp.distance(tau)) / dt
+}

@@ -1,0 +1,290 @@
+//! LINEAR emission: keys on the output grid, placed on the curve so that
+//! the polyline a player draws moves at the requested speed.
+//!
+//! # Fixed keys and stretches
+//!
+//! Some keys sit at fixed points of the path: the ends, corners (where the
+//! direction jumps), the two ends of every hold, and the apex of every
+//! sharp turn (two consecutive chords turning by more than
+//! [`SHARP_TURN_RAD`]: the path bends within about one chord, and only a
+//! key at the apex keeps the played path on it). Between two fixed keys
+//! lies a *stretch*: its inner keys are at the output grid times and are
+//! placed by [`super::chord::place`] so that every chord is `ρ_j·Δσ_k`.
+//!
+//! # Where the fixed keys go in time
+//!
+//! A fixed point's position is given, but its output time is not: the
+//! played distance is the *polyline* length, which falls short of the arc
+//! length by a different amount on every stretch (tight bends lose more).
+//! If a corner kept the time at which the arc length reaches it, the
+//! stretches around it would play at different ratios `ρ_j` and the speed
+//! would step there. So the fixed keys are re-timed from the polyline:
+//! with `D_F` the polyline length up to fixed point `F` and
+//! `ρ = D_total / L`, `F` is reached when the eased distance reaches
+//! `D_F / ρ` (holds keep their durations). Inside a stretch the ease's
+//! shape is kept by mapping the stretch's new time span affinely onto its
+//! span on the arc-length warp. The key set is then merged again (grid keys
+//! within a quarter frame of a fixed key are left out) and the stretches
+//! placed again; this converges in two or three rounds because the
+//! polyline length to a point barely depends on where the keys fall.
+//! Fixed key times are f32, so a stretch of duration `Δ` keeps a speed
+//! error up to `ulp(τ)/(2Δ)` (e.g. 1.5e-4 for a 0.1 s stretch after 256 s).
+
+use super::chord::{place, Stretch};
+use super::march::{time_fixed, RHO_START};
+use super::{f32_round, f32_round3, grid_step, merge_keys, Timing};
+use crate::curve::{CubicPath, Curve};
+use crate::retime::TimeWarp;
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// Two consecutive chords turning by more than this angle mark a sharp
+/// turn in LINEAR emission (radians; 0.5 rad ≈ 29°).
+pub const SHARP_TURN_RAD: f64 = 0.5;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Kind {
+    /// First or last key of the channel.
+    End,
+    /// A corner or the apex of a sharp turn.
+    Corner,
+    /// The object stops here (a hold begins).
+    HoldStart,
+    /// The object starts again (a hold ends); `hold` is its duration.
+    HoldEnd,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Fixed {
+    pub kind: Kind,
+    /// Path (original) time, seconds.
+    pub t: f64,
+    /// Position as written (f32-exact).
+    pub p: DVec3,
+    /// Output time on the arc-length warp, seconds.
+    pub base: f64,
+    /// Output time of the key (f32-exact), seconds.
+    pub tau: f64,
+    /// Seconds of holds completed before this key (this hold included for
+    /// a hold end).
+    pub held_before: f64,
+    /// Duration of the hold that ends here (hold ends only), seconds.
+    pub hold: f64,
+    /// Eased distance at which the march reaches the key (polyline length
+    /// up to it over the ratio ρ), scene units.
+    pub label: f64,
+}
+
+/// The fixed points of `warp`'s path: ends, corners and hold ends, sorted.
+fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
+    let (t0, t1) = warp.domain();
+    let at = |kind, t: f64, base: f64, held_before, hold| Fixed {
+        kind,
+        t,
+        p: f32_round3(path.position(t)),
+        base,
+        tau: f32_round(base),
+        held_before,
+        hold,
+        label: f64::NAN,
+    };
+    let mut out = vec![at(Kind::End, t0, t0, 0.0, 0.0)];
+    let holds = warp.holds();
+    let mut held = 0.0;
+    let mut h = 0;
+    let corners: Vec<(f64, f64)> = warp
+        .breakpoints(false)
+        .into_iter()
+        .filter(|&(tau, t)| {
+            !holds.iter().any(|hd| {
+                (tau == hd.start && t == hd.original_start)
+                    || (tau == hd.start + hd.duration && t == hd.original_start + hd.duration)
+            })
+        })
+        .collect();
+    let mut c = 0;
+    loop {
+        let next_hold = holds.get(h).map(|hd| hd.start);
+        let next_corner = corners.get(c).map(|x| x.0);
+        match (next_hold, next_corner) {
+            (Some(hs), nc) if nc.is_none_or(|x| hs <= x) => {
+                let hd = holds[h];
+                if hd.start > t0 {
+                    out.push(at(Kind::HoldStart, hd.original_start, hd.start, held, 0.0));
+                }
+                held += hd.duration;
+                let end = hd.start + hd.duration;
+                if end < t1 {
+                    out.push(at(
+                        Kind::HoldEnd,
+                        hd.original_start + hd.duration,
+                        end,
+                        held,
+                        hd.duration,
+                    ));
+                }
+                h += 1;
+            }
+            (_, Some(_)) => {
+                let (tau, t) = corners[c];
+                out.push(at(Kind::Corner, t, tau, held, 0.0));
+                c += 1;
+            }
+            _ => break,
+        }
+    }
+    out.push(at(Kind::End, t1, t1, held, 0.0));
+    out.retain(|f| f.base >= t0 && f.base <= t1);
+    make_increasing(&mut out, t1);
+    out
+}
+
+/// Makes the fixed keys' times strictly increasing as f32 (a key that
+/// rounds onto the one before moves one f32 step later), the last kept at
+/// `t1`; keys that cannot fit before `t1` are dropped.
+fn make_increasing(fixed: &mut Vec<Fixed>, t1: f64) {
+    for i in 1..fixed.len() {
+        if fixed[i].tau <= fixed[i - 1].tau {
+            fixed[i].tau = f64::from(next_f32(fixed[i - 1].tau as f32));
+        }
+    }
+    let n = fixed.len();
+    if n >= 2 {
+        fixed[n - 1].tau = t1;
+        let last = fixed[n - 1];
+        fixed.truncate(n - 1);
+        fixed.retain(|f| f.tau < t1);
+        fixed.push(last);
+    }
+}
+
+fn next_f32(x: f32) -> f32 {
+    if x.is_nan() || x == f32::INFINITY {
+        return x;
+    }
+    let bits = x.to_bits();
+    let next = if x == 0.0 {
+        1
+    } else if x > 0.0 {
+        bits + 1
+    } else {
+        bits - 1
+    };
+    f32::from_bits(next)
+}
+
+/// Places every key at the given `times` (the fixed keys' times among
+/// them): holds stand still, each moving stretch between two fixed keys is
+/// chord-equalized from the march's ratio `rho`.
+fn layout(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    times: Vec<f64>,
+    fixed: &[Fixed],
+    rho: f64,
+) -> (Vec<f64>, Vec<DVec3>) {
+    let at: Vec<usize> = fixed
+        .iter()
+        .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
+        .collect();
+    let n = times.len();
+    let mut points = vec![DVec3::ZERO; n];
+    for j in 0..fixed.len() - 1 {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        let (ka, kb) = (at[j], at[j + 1]);
+        if kb <= ka {
+            continue;
+        }
+        if a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd {
+            // a hold: every key stands at its point
+            points[ka..=kb].fill(a.p);
+            continue;
+        }
+        // target distances: the stretch's time span mapped onto its span on
+        // the arc-length warp, so the ease keeps its shape
+        let scale = (b.base - a.base) / (b.tau - a.tau);
+        let sigma: Vec<f64> = (ka..=kb)
+            .map(|k| {
+                let phi = if k == ka {
+                    a.base
+                } else if k == kb {
+                    b.base
+                } else {
+                    a.base + (times[k] - a.tau) * scale
+                };
+                warp.distance(phi)
+            })
+            .collect();
+        let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
+        let total: f64 = dsig.iter().sum();
+        if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
+            // the ease backs up (or never moves) here: keys at equal arcs
+            for k in ka..=kb {
+                let t = if k == ka {
+                    a.t
+                } else if k == kb {
+                    b.t
+                } else {
+                    warp.original_time(a.base + (times[k] - a.tau) * scale)
+                };
+                points[k] = f32_round3(path.position(t));
+            }
+            continue;
+        }
+        // the march's ratio, rescaled from its distance labels to the arc
+        // lengths of the warp
+        let rho0 = Some(rho * (b.label - a.label) / total)
+            .filter(|r| r.is_finite() && *r > 0.0)
+            .unwrap_or(RHO_START);
+        let placed = place(
+            path,
+            &Stretch {
+                t_a: a.t,
+                t_b: b.t,
+                p_a: a.p,
+                p_b: b.p,
+                dsig: &dsig,
+            },
+            rho0,
+        );
+        for (k, &p) in placed.iter().enumerate() {
+            points[ka + k] = if k == 0 || ka + k == kb {
+                p
+            } else {
+                f32_round3(p)
+            };
+        }
+    }
+    (times, points)
+}
+
+/// Emits LINEAR keys for `path` under `warp` (see the module docs).
+pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
+    let (_, t1) = warp.domain();
+    let mut fixed = initial_fixed(path, warp);
+    let grid = merge_keys(warp, timing, &[]);
+    let inner = &grid[1..grid.len() - 1];
+    let (rho, kept) = time_fixed(path, warp, inner, grid_step(warp, timing), &mut fixed);
+    // key times are f32: round the fixed keys' times, a hold keeping its
+    // duration
+    for j in 1..fixed.len() - 1 {
+        let tau = match fixed[j].kind {
+            Kind::HoldEnd => fixed[j - 1].tau + fixed[j].hold,
+            _ => fixed[j].tau,
+        };
+        fixed[j].tau = f32_round(tau);
+    }
+    make_increasing(&mut fixed, t1);
+    // the march's key set: the grid keys it kept and the fixed keys
+    let mut times: Vec<f64> = kept.iter().map(|&i| inner[i]).collect();
+    times.extend(fixed.iter().map(|f| f.tau));
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let (times, points) = layout(path, warp, times, &fixed, rho);
+    Track {
+        times,
+        width: 3,
+        interpolation: Interpolation::Linear,
+        values: points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+    }
+}

@@ -1,0 +1,348 @@
+//! Output times of the fixed keys (corners, hold ends, sharp-turn apexes)
+//! by one march along the whole channel.
+//!
+//! For a trial ratio `ρ` the keys are marched in output-time order from the
+//! first key: each grid key lands on the path at chord `ρ·Δσ` from the key
+//! before it (`Δσ` the eased distance over the interval, on the moving
+//! clock), and when the next fixed point comes before the next grid key
+//! (or within a quarter frame after it) it is reached by its own chord:
+//! its output time is where the eased distance reaches `σ + chord/ρ`. A
+//! hold then lasts its own duration. The miss at the far end, `σ_end − L`
+//! (the eased distance at which the last key would be reached, less the
+//! path length), falls as `ρ` grows; `ρ` is found by the secant method on
+//! it. The first march also finds the sharp turns: where two consecutive
+//! chords turn by more than [`SHARP_TURN_RAD`] a fixed point is put at the
+//! largest curvature between the neighbouring keys, and the march steps
+//! back one key.
+
+use super::chord::{next_point, Cursor};
+use super::f32_round3;
+use super::linear::{Fixed, Kind, SHARP_TURN_RAD};
+use crate::curve::{CubicPath, Curve};
+use crate::golden::golden_min;
+use crate::retime::TimeWarp;
+use glam::DVec3;
+
+/// Largest number of trial ratios.
+const MAX_SHOTS: usize = 40;
+
+/// Trial ratios before the key order is frozen.
+const FREE_SHOTS: usize = 6;
+
+/// The ratio of the first march (chords a hair shorter than the eased
+/// distance; dimensionless).
+pub(super) const RHO_START: f64 = 1.0 - 1e-6;
+
+/// One key of a march, in output-time order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Item {
+    /// The grid time of this index.
+    Grid(usize),
+    /// The fixed key of this index.
+    Fixed(usize),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Key {
+    /// Output time, seconds.
+    tau: f64,
+    /// Moving clock, seconds.
+    m: f64,
+    /// Eased distance label, scene units.
+    sigma: f64,
+    /// Path time, seconds.
+    t: f64,
+    p: DVec3,
+    /// Index of the next grid time.
+    gi: usize,
+    fixed: bool,
+}
+
+/// Curvature |P′ × P″| / |P′|³ of `path` at `t` (1 / scene units).
+fn curvature(path: &CubicPath, t: f64) -> f64 {
+    let (v, a) = (path.velocity(t), path.acceleration(t));
+    let s = v.length();
+    if s > 0.0 {
+        v.cross(a).length() / (s * s * s)
+    } else {
+        f64::MAX
+    }
+}
+
+/// One march for ratio `rho` (see the module docs): sets every fixed key's
+/// exact output time in `fixed[..].tau` and returns the miss in scene
+/// units. With `detect`, sharp-turn apexes are added to `fixed`.
+fn shoot(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (grid, step): (&[f64], f64),
+    fixed: &mut Vec<Fixed>,
+    rho: f64,
+    detect: bool,
+    seq: &mut Vec<Item>,
+) -> f64 {
+    seq.clear();
+    let (t0, _) = warp.domain();
+    let quarter = 0.25 * step;
+    let mut cur = Cursor::new(path);
+    let mut c = Key {
+        tau: t0,
+        m: 0.0,
+        sigma: 0.0,
+        t: fixed[0].t,
+        p: fixed[0].p,
+        gi: 0,
+        fixed: true,
+    };
+    fixed[0].tau = t0;
+    fixed[0].label = 0.0;
+    let mut j = 1;
+    if fixed.len() > 2 && fixed[1].kind == Kind::HoldEnd {
+        // a hold at the very start
+        c.tau = t0 + fixed[1].hold;
+        c.t = fixed[1].t;
+        c.p = fixed[1].p;
+        fixed[1].tau = c.tau;
+        fixed[1].label = 0.0;
+        j = 2;
+    }
+    let mut prev: Option<Key> = None;
+    let mut dt_guess = 0.0;
+    loop {
+        let f = fixed[j];
+        let gap = if c.fixed { quarter } else { 0.0 };
+        while c.gi < grid.len() && grid[c.gi] <= c.tau + gap {
+            c.gi += 1;
+        }
+        let mut found = None;
+        if let Some(&tg) = grid.get(c.gi) {
+            let mg = c.m + (tg - c.tau);
+            let sg = warp.distance_on_clock(mg);
+            let chord = rho * (sg - c.sigma);
+            if let Some((t, p)) = next_point(&mut cur, c.t, c.p, chord, dt_guess, f.t) {
+                // a fixed point within a quarter frame after the grid key
+                // takes the grid key's place
+                // (judged by path time, at the last step's pace: the path
+                // may loop back near the fixed point long before it)
+                let rest = (f.t - t) / (t - c.t) * (tg - c.tau);
+                if f.kind == Kind::End || rest >= quarter || rest.is_nan() {
+                    found = Some(Key {
+                        tau: tg,
+                        m: mg,
+                        sigma: sg,
+                        t,
+                        p,
+                        gi: c.gi + 1,
+                        fixed: false,
+                    });
+                }
+            }
+        }
+        if let Some(k) = found {
+            if detect && !c.fixed {
+                if let Some(pv) = prev.filter(|pv| !pv.fixed) {
+                    let (a, b) = (c.p - pv.p, k.p - c.p);
+                    if a != DVec3::ZERO
+                        && b != DVec3::ZERO
+                        && a.angle_between(b) > SHARP_TURN_RAD
+                        && k.t > pv.t
+                    {
+                        let apex = golden_min(|t| -curvature(path, t), pv.t, k.t, 60);
+                        if apex > pv.t && apex < k.t && apex < f.t {
+                            fixed.insert(
+                                j,
+                                Fixed {
+                                    kind: Kind::Corner,
+                                    t: apex,
+                                    p: f32_round3(path.position(apex)),
+                                    base: warp.output_time(apex),
+                                    tau: f64::NAN,
+                                    held_before: fixed[j - 1].held_before,
+                                    hold: 0.0,
+                                    label: f64::NAN,
+                                },
+                            );
+                            if !c.fixed {
+                                seq.pop();
+                            }
+                            c = pv;
+                            prev = None;
+                            continue;
+                        }
+                    }
+                }
+            }
+            if k.t > c.t {
+                dt_guess = k.t - c.t;
+            }
+            prev = Some(c);
+            c = k;
+            seq.push(Item::Grid(k.gi - 1));
+            continue;
+        }
+        // the fixed point comes next
+        let sf = c.sigma + (f.p - c.p).length() / rho;
+        fixed[j].label = sf;
+        seq.push(Item::Fixed(j));
+        if f.kind == Kind::End {
+            let last = fixed.len() - 1;
+            fixed[last].tau = c.tau + (warp.moving_clock_at(sf) - c.m).max(0.0);
+            return sf - warp.length();
+        }
+        let mf = warp.moving_clock_at(sf).max(c.m);
+        let tau = c.tau + (mf - c.m);
+        fixed[j].tau = tau;
+        prev = Some(c);
+        c = Key {
+            tau,
+            m: mf,
+            sigma: sf,
+            t: f.t,
+            p: f.p,
+            gi: c.gi,
+            fixed: true,
+        };
+        j += 1;
+        if f.kind == Kind::HoldStart && fixed[j].kind == Kind::HoldEnd {
+            let end = fixed[j];
+            c.tau = tau + end.hold;
+            c.t = end.t;
+            c.p = end.p;
+            fixed[j].tau = c.tau;
+            fixed[j].label = sf;
+            seq.push(Item::Fixed(j));
+            j += 1;
+        }
+        if j >= fixed.len() {
+            return sf - warp.length();
+        }
+    }
+}
+
+/// A march for ratio `rho` with the key order `seq` of an earlier march
+/// kept (which grid keys are left out near fixed keys, and on which side of
+/// a grid key each fixed key falls), so that the miss is continuous in `ρ`
+/// and the secant method can close it. Returns the miss in scene units.
+fn shoot_frozen(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    grid: &[f64],
+    fixed: &mut [Fixed],
+    rho: f64,
+    seq: &[Item],
+) -> f64 {
+    let (t0, _) = warp.domain();
+    let mut cur = Cursor::new(path);
+    let (mut tau, mut m, mut sigma) = (t0, 0.0, 0.0);
+    let (mut t, mut p) = (fixed[0].t, fixed[0].p);
+    if fixed.len() > 2 && fixed[1].kind == Kind::HoldEnd {
+        tau = t0 + fixed[1].hold;
+        (t, p) = (fixed[1].t, fixed[1].p);
+        fixed[1].tau = tau;
+    }
+    let mut dt_guess = 0.0;
+    let mut miss = 0.0;
+    for (n, item) in seq.iter().enumerate() {
+        match *item {
+            Item::Grid(i) => {
+                let next_fixed = seq[n..].iter().find_map(|x| match x {
+                    Item::Fixed(j) => Some(fixed[*j].t),
+                    Item::Grid(_) => None,
+                });
+                let tg = grid[i];
+                let mg = m + (tg - tau);
+                let sg = warp.distance_on_clock(mg);
+                let chord = rho * (sg - sigma);
+                let end = next_fixed.unwrap_or(fixed[fixed.len() - 1].t);
+                let (tn, pn) = next_point(&mut cur, t, p, chord, dt_guess, end)
+                    .unwrap_or_else(|| (end, cur.position(end)));
+                if tn > t {
+                    dt_guess = tn - t;
+                }
+                (tau, m, sigma, t, p) = (tg, mg, sg, tn, pn);
+            }
+            Item::Fixed(j) => {
+                let f = fixed[j];
+                if f.kind == Kind::HoldEnd && j > 0 && fixed[j - 1].kind == Kind::HoldStart {
+                    tau = fixed[j - 1].tau + f.hold;
+                    (t, p) = (f.t, f.p);
+                    fixed[j].tau = tau;
+                    fixed[j].label = sigma;
+                    continue;
+                }
+                let sf = sigma + (f.p - p).length() / rho;
+                let mf = warp.moving_clock_at(sf).max(m);
+                fixed[j].tau = tau + (mf - m);
+                fixed[j].label = sf;
+                miss = sf - warp.length();
+                (tau, m, sigma, t, p) = (tau + (mf - m), mf, sf, f.t, f.p);
+            }
+        }
+    }
+    miss
+}
+
+/// Sets the exact output time and distance label of every fixed key
+/// (`fixed[..].tau`, `.label`) and adds the sharp-turn apexes; returns the
+/// ratio `ρ` found and the indices of the grid times the march keeps.
+/// `grid`: the inner grid times (f32, increasing); `step`: the grid
+/// spacing, seconds.
+pub(super) fn time_fixed(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    grid: &[f64],
+    step: f64,
+    fixed: &mut Vec<Fixed>,
+) -> (f64, Vec<usize>) {
+    let length = warp.length();
+    let scale = fixed
+        .iter()
+        .fold(0.0f64, |a, f| a.max(f.p.abs().max_element()));
+    let tol = (1e-12 * length).max(1e3 * f64::EPSILON * scale);
+    let mut seq = Vec::with_capacity(grid.len() + fixed.len());
+    let (mut x0, mut f0) = (
+        RHO_START,
+        shoot(path, warp, (grid, step), fixed, RHO_START, true, &mut seq),
+    );
+    // (ratio, signed miss, fixed keys, key order) of the best march
+    let mut best = (x0, f0, fixed.clone(), seq.clone());
+    // the miss falls by about L/ρ per unit of ρ
+    let mut x1 = x0 + f0 * x0 / length;
+    let mut frozen: Option<Vec<Item>> = None;
+    for shot in 0..MAX_SHOTS {
+        if best.1.abs() <= tol || !(x1.is_finite() && x1 > 0.0) {
+            break;
+        }
+        if frozen.is_none() && shot >= FREE_SHOTS {
+            // the key order flips where a fixed key crosses a quarter
+            // frame, which makes the miss jump: keep the best order
+            frozen = Some(best.3.clone());
+            *fixed = best.2.clone();
+            (x0, f0) = (best.0, best.1);
+            x1 = x0 + f0 * x0 / length;
+        }
+        let f1 = match &frozen {
+            Some(order) => shoot_frozen(path, warp, grid, fixed, x1, order),
+            None => shoot(path, warp, (grid, step), fixed, x1, false, &mut seq),
+        };
+        if f1.abs() < best.1.abs() {
+            let order = frozen.clone().unwrap_or_else(|| seq.clone());
+            best = (x1, f1, fixed.clone(), order);
+        }
+        if f1 == f0 {
+            break;
+        }
+        let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+        (x0, f0, x1) = (x1, f1, x2);
+    }
+    *fixed = best.2;
+    let kept = best
+        .3
+        .iter()
+        .filter_map(|x| match x {
+            Item::Grid(i) => Some(*i),
+            Item::Fixed(_) => None,
+        })
+        .collect();
+    (best.0, kept)
+}
