@@ -103,26 +103,23 @@ fn shared_input_accessor_is_never_edited_in_place() {
 #[test]
 fn prune_removes_orphans_renumbers_and_compacts() {
     let mut a = Asset::load(&fixture("cubic_path.glb")).expect("load");
-    let old_len = a.buffer_bytes(0).expect("bin").len();
+    let old_len = a.buffer_len(0).expect("bin");
     let mut track = line_track(10, 5.0);
     track.interpolation = Interpolation::CubicSpline;
     track.values = (0..10)
         .flat_map(|i| [1.0, 0.0, 0.0, i as f64, 0.0, 0.0, 1.0, 0.0, 0.0])
         .collect();
     a.set_sampler_keys(0, 0, &track).expect("set");
-    assert_eq!(
-        a.buffer_bytes(0).expect("bin").len(),
-        old_len + 10 * 4 + 30 * 12
-    );
+    assert_eq!(a.buffer_len(0).expect("bin"), old_len + 10 * 4 + 30 * 12);
     let report = a.prune_unused();
     assert!(report.skipped_for.is_empty());
     assert_eq!(
         (report.accessors, report.buffer_views, report.buffers),
         (2, 2, 0)
     );
-    assert_eq!(report.bytes, old_len);
+    assert_eq!(report.bytes as u64, old_len);
     // No dead bytes: the buffer is exactly the two new views.
-    assert_eq!(a.buffer_bytes(0).expect("bin").len(), 10 * 4 + 30 * 12);
+    assert_eq!(a.buffer_len(0).expect("bin"), 10 * 4 + 30 * 12);
     let ch = a.channels().expect("channels");
     assert_eq!((ch[0].input_accessor, ch[0].output_accessor), (0, 1));
     assert_eq!(ch[0].track, f32_rounded(&track));
@@ -292,13 +289,13 @@ fn keys_go_to_a_new_buffer_when_none_holds_data() {
     });
     let mut a =
         Asset::from_slice(&serde_json::to_vec(&doc).expect("json"), None, "m").expect("load");
-    assert!(a.buffer_bytes(0).is_none());
+    assert!(a.buffer_len(0).is_none());
     a.set_sampler_keys(0, 0, &line_track(3, 1.0)).expect("set");
     assert!(
-        a.buffer_bytes(0).is_none(),
+        a.buffer_len(0).is_none(),
         "the dataless buffer gains nothing"
     );
-    assert_eq!(a.buffer_bytes(1).map(<[u8]>::len), Some(3 * 4 + 9 * 4));
+    assert_eq!(a.buffer_len(1), Some(3 * 4 + 9 * 4));
     assert_eq!(
         a.channels().expect("channels")[0].track,
         f32_rounded(&line_track(3, 1.0))

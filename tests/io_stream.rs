@@ -233,7 +233,7 @@ fn reparam_in_place_rewrites_the_input_it_streams_from() {
             .expect("ch");
         assert_ne!(after, before, "{name}: the input was rewritten");
         assert_eq!(after, expected, "{name}: as if written elsewhere");
-        assert_valid(&[input.clone()]);
+        assert_valid(std::slice::from_ref(&input));
         // nothing but the outputs is left behind (no temporary files)
         let stray: Vec<String> = std::fs::read_dir(dir.path())
             .expect("ls")

@@ -94,8 +94,8 @@ fn relative_uri_into_a_subfolder_works_and_survives_conversion() {
     );
     let a = Asset::load(&p).expect("subfolder URI");
     assert_eq!(
-        a.buffer_bytes(0),
-        Some(&[1u8, 2, 3, 4][..]),
+        a.read_buffer(0).expect("read"),
+        Some(vec![1u8, 2, 3, 4]),
         "at most byteLength bytes read"
     );
 

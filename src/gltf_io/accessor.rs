@@ -9,8 +9,23 @@
 //! `u16: c/65535`. `min`/`max` are never trusted.
 
 use super::json::{check_in, object_at, opt_index, req_index};
+use super::store::read_range;
 use super::{Asset, IoError};
 use serde_json::Value;
+use std::borrow::Cow;
+
+/// A buffer view after bound checks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ViewRange {
+    /// Its buffer.
+    pub buffer: usize,
+    /// Where it starts in the buffer (bytes).
+    pub offset: usize,
+    /// Its length (bytes).
+    pub length: usize,
+    /// Its byteStride, when given.
+    pub stride: Option<usize>,
+}
 
 /// Most components an accessor without a buffer view (all zeros, perhaps
 /// sparse) may declare: such an accessor has no bytes to bound its count,
@@ -148,12 +163,9 @@ pub struct Decoded {
 }
 
 impl Asset {
-    /// Bytes of buffer view `view` after bound checks, and its byteStride.
-    pub(crate) fn view_bytes(
-        &self,
-        view: usize,
-        place: &str,
-    ) -> Result<(&[u8], Option<usize>), IoError> {
+    /// Buffer view `view` after bound checks: its buffer, byte range and
+    /// byteStride. Errors when the buffer has no data.
+    pub(crate) fn view_range(&self, view: usize, place: &str) -> Result<ViewRange, IoError> {
         let file = &self.name;
         let views = self.root_array("bufferViews");
         check_in(file, view, views.len(), place, "bufferView")?;
@@ -167,26 +179,49 @@ impl Asset {
             &format!("{vplace}.buffer"),
             "buffer",
         )?;
-        let data = self.buffers[buffer].bytes.as_deref().ok_or_else(|| {
+        let data_len = self.buffers[buffer].len().ok_or_else(|| {
             IoError::invalid(file, &vplace, format!("buffer {buffer} has no data"))
         })?;
         let offset = opt_index(file, v, "byteOffset", &vplace)?.unwrap_or(0);
         let length = req_index(file, v, "byteLength", &vplace)?;
-        let end = offset
+        offset
             .checked_add(length)
-            .filter(|&e| e <= data.len())
+            .filter(|&e| e as u64 <= data_len)
             .ok_or_else(|| {
                 IoError::invalid(
                     file,
                     &vplace,
-                    format!(
-                        "bytes {offset}+{length} run past buffer {buffer} of {} bytes",
-                        data.len()
-                    ),
+                    format!("bytes {offset}+{length} run past buffer {buffer} of {data_len} bytes"),
                 )
             })?;
         let stride = opt_index(file, v, "byteStride", &vplace)?;
-        Ok((&data[offset..end], stride))
+        Ok(ViewRange {
+            buffer,
+            offset,
+            length,
+            stride,
+        })
+    }
+
+    /// `len` bytes of buffer view `view` from `from` (checked by the
+    /// caller to lie inside it), read from wherever they are.
+    fn view_read(
+        &self,
+        view: &ViewRange,
+        from: usize,
+        len: usize,
+    ) -> Result<Cow<'_, [u8]>, IoError> {
+        let layout = self.buffers[view.buffer]
+            .data
+            .as_ref()
+            .expect("view_range checked the buffer has data");
+        read_range(
+            layout,
+            &self.chunks,
+            (view.offset + from) as u64,
+            len as u64,
+        )
+        .map_err(|source| self.read_error(layout, source))
     }
 
     /// Decodes accessor `index` to f64; `place` names the referencing
@@ -240,8 +275,8 @@ impl Asset {
 
         let mut values = match opt_index(file, a, "bufferView", &aplace)? {
             Some(view) => {
-                let (bytes, stride) = self.view_bytes(view, &format!("{aplace}.bufferView"))?;
-                let stride = stride.unwrap_or(elem_size);
+                let range = self.view_range(view, &format!("{aplace}.bufferView"))?;
+                let stride = range.stride.unwrap_or(elem_size);
                 if stride < elem_size {
                     return Err(bad(
                         "bufferView",
@@ -253,21 +288,22 @@ impl Asset {
                     .checked_mul(stride)
                     .and_then(|x| x.checked_add(offset))
                     .and_then(|x| x.checked_add(elem_size))
-                    .filter(|&n| n <= bytes.len())
+                    .filter(|&n| n <= range.length)
                     .ok_or_else(|| {
                         bad(
                             "count",
                             format!(
                                 "{count} elements of {elem_size} bytes (stride {stride}, offset {offset}) do not fit buffer view {view} of {} bytes",
-                                bytes.len()
+                                range.length
                             ),
                         )
                     })?;
-                debug_assert!(need <= bytes.len());
+                // only the bytes this accessor spans are read
+                let bytes = self.view_read(&range, offset, need - offset)?;
                 let s = ct.size();
                 let mut out = Vec::with_capacity(total);
                 for e in 0..count {
-                    let base = offset + e * stride;
+                    let base = e * stride;
                     for c in 0..cols {
                         for r in 0..rows {
                             let at = base + c * col_stride + r * s;
@@ -397,15 +433,14 @@ impl Asset {
         place: &str,
         n: usize,
         size: usize,
-    ) -> Result<&[u8], IoError> {
+    ) -> Result<Cow<'_, [u8]>, IoError> {
         let file = &self.name;
         let view = req_index(file, obj, "bufferView", place)?;
-        let (bytes, _) = self.view_bytes(view, &format!("{place}.bufferView"))?;
+        let range = self.view_range(view, &format!("{place}.bufferView"))?;
         let offset = opt_index(file, obj, "byteOffset", place)?.unwrap_or(0);
-        let end = n
+        let len = n
             .checked_mul(size)
-            .and_then(|x| x.checked_add(offset))
-            .filter(|&e| e <= bytes.len())
+            .filter(|&l| l.checked_add(offset).is_some_and(|e| e <= range.length))
             .ok_or_else(|| {
                 IoError::invalid(
                     file,
@@ -413,6 +448,6 @@ impl Asset {
                     format!("{n} entries do not fit buffer view {view}"),
                 )
             })?;
-        Ok(&bytes[offset..end])
+        self.view_read(&range, offset, len)
     }
 }

@@ -6,9 +6,12 @@
 //! re-pointed; the old ones
 //! become orphans for [`Asset::prune_unused`].
 
-use super::{Asset, BufferData, IoError};
+use super::store::Layout;
+use super::{Asset, BufferData, IoError, NewInput};
 use crate::track::{Interpolation, Track};
 use serde_json::{json, Map, Value};
+use std::hash::{Hash as _, Hasher as _};
+use std::sync::Arc;
 
 /// A JSON number holding exactly the f32 `x` (written through f64, so the
 /// text reads back to the same f32 in any parser).
@@ -16,29 +19,75 @@ fn number(x: f32) -> Value {
     serde_json::Number::from_f64(x as f64).map_or(Value::Null, Value::Number)
 }
 
+/// Little-endian bytes of `values`.
+fn f32_bytes(values: &[f32]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(4 * values.len());
+    for v in values {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
+}
+
+/// New keys for one sampler, checked and encoded to f32 by
+/// [`Asset::stage_sampler_keys`], their bytes already stored with the
+/// asset (in memory or its scratch file); [`Asset::commit_sampler_keys`]
+/// puts them into the document. Holds no key data itself.
+#[derive(Debug, Clone)]
+pub struct StagedKeys {
+    animation: usize,
+    sampler: usize,
+    interpolation: Interpolation,
+    /// The chunk of f32 times, its hash, key count, first and last time.
+    times: usize,
+    times_hash: u64,
+    keys: usize,
+    range: (f32, f32),
+    /// The chunk of f32 values and its element count and type.
+    values: usize,
+    elements: usize,
+    ty: &'static str,
+    /// The store the chunks are in (commits into another asset are refused).
+    store: Arc<super::store::Chunks>,
+}
+
+impl StagedKeys {
+    /// The animation whose sampler the keys are for.
+    pub fn animation(&self) -> usize {
+        self.animation
+    }
+
+    /// The sampler within that animation.
+    pub fn sampler(&self) -> usize {
+        self.sampler
+    }
+
+    /// Number of keys.
+    pub fn keys(&self) -> usize {
+        self.keys
+    }
+}
+
 impl Asset {
-    /// Appends `bytes` to the first buffer that holds data (a new buffer
-    /// when none does) as a new buffer view starting on a 4-byte boundary;
-    /// returns the view index.
-    fn append_view(&mut self, bytes: &[u8]) -> usize {
+    /// Appends `len` bytes of chunk `chunk` to the first buffer that
+    /// holds data (a new buffer when none does) as a new buffer view
+    /// starting on a 4-byte boundary; returns the view index.
+    fn append_view(&mut self, chunk: usize, len: u64) -> usize {
         // The first buffer that holds data; a buffer without data of its
         // own (e.g. a compression fallback) must not gain some.
-        let target = match self.buffers.iter().position(|b| b.bytes.is_some()) {
+        let target = match self.buffers.iter().position(|b| b.data.is_some()) {
             Some(i) => i,
             None => {
                 self.buffers.push(BufferData {
-                    bytes: Some(Vec::new()),
+                    data: Some(Layout::whole(super::store::Base::Empty)),
                 });
                 self.push_root("buffers", json!({"byteLength": 0}))
             }
         };
-        let data = self.buffers[target].bytes.get_or_insert_with(Vec::new);
-        while data.len() % 4 != 0 {
-            data.push(0);
-        }
-        let offset = data.len();
-        data.extend_from_slice(bytes);
-        let new_len = data.len();
+        let data = self.buffers[target]
+            .data
+            .get_or_insert_with(|| Layout::whole(super::store::Base::Empty));
+        let offset = data.append_chunk(chunk, len);
+        let new_len = data.len;
         if let Some(b) = self
             .doc
             .pointer_mut(&format!("/buffers/{target}"))
@@ -48,7 +97,7 @@ impl Asset {
         }
         self.push_root(
             "bufferViews",
-            json!({"buffer": target, "byteOffset": offset, "byteLength": bytes.len()}),
+            json!({"buffer": target, "byteOffset": offset, "byteLength": len}),
         )
     }
 
@@ -65,24 +114,23 @@ impl Asset {
         a.len() - 1
     }
 
-    /// Writes a new float accessor of `count` elements of `ty`.
+    /// Writes a new float accessor of `count` elements of `ty` over chunk
+    /// `chunk`, with `min`/`max` when given.
     fn new_float_accessor(
         &mut self,
-        values: &[f32],
+        chunk: usize,
         count: usize,
         ty: &str,
-        min_max: bool,
+        min_max: Option<(f32, f32)>,
     ) -> usize {
-        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let view = self.append_view(&bytes);
+        let len = self.chunks.len(chunk);
+        let view = self.append_view(chunk, len);
         let mut acc = Map::new();
         acc.insert("bufferView".into(), json!(view));
         acc.insert("componentType".into(), json!(5126));
         acc.insert("count".into(), json!(count));
         acc.insert("type".into(), json!(ty));
-        if min_max {
-            let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
-            let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        if let Some((lo, hi)) = min_max {
             acc.insert("min".into(), json!([number(lo)]));
             acc.insert("max".into(), json!([number(hi)]));
         }
@@ -101,13 +149,31 @@ impl Asset {
     /// not match (width against the old output type, value count against
     /// key count × width × 3 for CUBICSPLINE), or when the times are not
     /// finite and strictly increasing once rounded to f32, or a value
-    /// overflows f32.
+    /// overflows f32. The same as [`Asset::stage_sampler_keys`] followed by
+    /// [`Asset::commit_sampler_keys`].
     pub fn set_sampler_keys(
         &mut self,
         animation: usize,
         sampler: usize,
         track: &Track,
     ) -> Result<(), IoError> {
+        let staged = self.stage_sampler_keys(animation, sampler, track)?;
+        self.commit_sampler_keys(staged)
+    }
+
+    /// The first half of [`Asset::set_sampler_keys`], callable from many
+    /// threads at once (`&self`): checks `track` against the sampler (the
+    /// same errors), encodes it to f32 and stores the bytes with the asset
+    /// (kept in memory up to [`super::MEMORY_BUDGET_BYTES`] in all, then
+    /// in a scratch file), so `track` can be dropped at once. The document
+    /// does not change until [`Asset::commit_sampler_keys`]; staged keys
+    /// never committed only take scratch space.
+    pub fn stage_sampler_keys(
+        &self,
+        animation: usize,
+        sampler: usize,
+        track: &Track,
+    ) -> Result<StagedKeys, IoError> {
         let file = self.name.clone();
         let sp = format!("animations[{animation}].samplers[{sampler}]");
         let old_out = self
@@ -123,9 +189,8 @@ impl Asset {
             .get(old_out)
             .and_then(|a| a.get("type"))
             .and_then(Value::as_str)
-            .unwrap_or("")
-            .to_string();
-        let ty = match (old_ty.as_str(), track.width) {
+            .unwrap_or("");
+        let ty = match (old_ty, track.width) {
             ("SCALAR", w) if w >= 1 => "SCALAR",
             ("VEC3", 3) => "VEC3",
             ("VEC4", 4) => "VEC4",
@@ -175,33 +240,125 @@ impl Asset {
                 ),
             ));
         }
-        let values: Vec<f32> = track.values.iter().map(|&v| v as f32).collect();
-        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+        if let Some(k) = track.values.iter().position(|&v| !(v as f32).is_finite()) {
             return Err(IoError::invalid(
                 &file,
                 &sp,
                 format!("value {k} is not finite in f32"),
             ));
         }
-        let bits: Vec<u32> = times.iter().map(|t| t.to_bits()).collect();
-        let input = match self.new_inputs.iter().find(|(b, _)| *b == bits) {
-            Some(&(_, i)) => i,
+        // strictly increasing: the first and last are the min and max
+        let range = (times[0], times[n - 1]);
+        let time_bytes = f32_bytes(&times);
+        drop(times);
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        time_bytes.hash(&mut hasher);
+        let times_hash = hasher.finish();
+        let mut value_bytes = Vec::with_capacity(4 * track.values.len());
+        for &v in &track.values {
+            value_bytes.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+        let stored = |bytes| {
+            self.chunks.push(bytes).map_err(|source| IoError::Write {
+                path: super::store::scratch_dir(),
+                source,
+            })
+        };
+        let times_chunk = stored(time_bytes)?;
+        let values_chunk = stored(value_bytes)?;
+        Ok(StagedKeys {
+            animation,
+            sampler,
+            interpolation: track.interpolation,
+            times: times_chunk,
+            times_hash,
+            keys: n,
+            range,
+            values: values_chunk,
+            elements: track.values.len() / if ty == "SCALAR" { 1 } else { track.width },
+            ty,
+            store: self.chunks.clone(),
+        })
+    }
+
+    /// The second half of [`Asset::set_sampler_keys`]: new accessors and
+    /// buffer views over the staged bytes, the sampler re-pointed. The
+    /// input accessor is shared with an earlier one of identical f32
+    /// times. Errors (changing nothing) when the keys were staged by
+    /// another asset (not a clone of this one) or the sampler is gone.
+    pub fn commit_sampler_keys(&mut self, staged: StagedKeys) -> Result<(), IoError> {
+        let file = self.name.clone();
+        let sp = format!(
+            "animations[{}].samplers[{}]",
+            staged.animation, staged.sampler
+        );
+        if !Arc::ptr_eq(&staged.store, &self.chunks) {
+            return Err(IoError::invalid(
+                &file,
+                &sp,
+                "keys staged by another asset cannot be committed here",
+            ));
+        }
+        let pointer = format!(
+            "/animations/{}/samplers/{}",
+            staged.animation, staged.sampler
+        );
+        if self
+            .doc
+            .pointer(&pointer)
+            .and_then(Value::as_object)
+            .is_none()
+        {
+            return Err(IoError::invalid(&file, &sp, "no such sampler"));
+        }
+        let mut shared = None;
+        for c in self
+            .new_inputs
+            .iter()
+            .filter(|c| c.hash == staged.times_hash)
+        {
+            let same = self
+                .chunks
+                .same(c.chunk, staged.times)
+                .map_err(|source| IoError::Read {
+                    file: file.clone(),
+                    path: super::store::scratch_dir(),
+                    source,
+                })?;
+            if same {
+                shared = Some(c.accessor);
+                break;
+            }
+        }
+        let input = match shared {
+            Some(i) => i,
             None => {
-                let i = self.new_float_accessor(&times, n, "SCALAR", true);
-                self.new_inputs.push((bits, i));
+                let i = self.new_float_accessor(
+                    staged.times,
+                    staged.keys,
+                    "SCALAR",
+                    Some(staged.range),
+                );
+                self.new_inputs.push(NewInput {
+                    hash: staged.times_hash,
+                    chunk: staged.times,
+                    accessor: i,
+                });
                 i
             }
         };
-        let elements = values.len() / if ty == "SCALAR" { 1 } else { track.width };
-        let output = self.new_float_accessor(&values, elements, ty, false);
+        let output = self.new_float_accessor(staged.values, staged.elements, staged.ty, None);
         let s = self
             .doc
-            .pointer_mut(&format!("/animations/{animation}/samplers/{sampler}"))
+            .pointer_mut(&pointer)
             .and_then(Value::as_object_mut)
-            .ok_or_else(|| IoError::invalid(&file, &sp, "no such sampler"))?;
+            .expect("checked above");
         s.insert("input".into(), json!(input));
         s.insert("output".into(), json!(output));
-        s.insert("interpolation".into(), json!(track.interpolation.as_gltf()));
+        s.insert(
+            "interpolation".into(),
+            json!(staged.interpolation.as_gltf()),
+        );
         self.edited = true;
         Ok(())
     }

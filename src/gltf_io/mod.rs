@@ -2,8 +2,14 @@
 //!
 //! An [`Asset`] keeps the document as an order-preserving JSON tree
 //! (`serde_json::Value` with `preserve_order` and `arbitrary_precision`,
-//! so key order and the text of every number survive) and its buffers as
-//! bytes. Nothing the tool does not change is re-encoded: unknown
+//! so key order and the text of every number survive) and, for each
+//! buffer, where its bytes are: a byte range of the input file (a GLB's
+//! BIN chunk, an external `.bin`) read only when an accessor is decoded
+//! or the asset is saved, bytes in memory (data URIs, and everything
+//! parsed by [`Asset::from_slice`]), and new chunks written by edits
+//! (spilled to a scratch file beyond [`MEMORY_BUDGET_BYTES`]). So the
+//! memory an asset takes is its JSON plus what is being decoded, not its
+//! file size. Nothing the tool does not change is re-encoded: unknown
 //! extensions at every level, `extras`, unknown members and defaults left
 //! out stay as written.
 //!
@@ -13,13 +19,19 @@
 //!   relative paths that stay inside the asset's folder.
 //! - Tracks ([`Asset::channels`]): every animation channel decoded to a
 //!   [`Track`](crate::track::Track) in f64, after checks that name the
-//!   place of any fault.
-//! - Editing ([`Asset::set_sampler_keys`], [`Asset::prune_unused`]): new
-//!   float accessors for a sampler, never editing a shared one in place;
-//!   orphans removed and buffers compacted afterwards.
+//!   place of any fault; or listed without its keys
+//!   ([`Asset::channel_infos`]) and decoded one at a time
+//!   ([`Asset::decode_channel`]).
+//! - Editing ([`Asset::set_sampler_keys`], or [`Asset::stage_sampler_keys`]
+//!   from many threads then [`Asset::commit_sampler_keys`];
+//!   [`Asset::prune_unused`]): new float accessors for a sampler, never
+//!   editing a shared one in place; orphans removed and buffers compacted
+//!   afterwards (a new layout; no byte is copied until saving).
 //! - Writing ([`Asset::save`]): the container follows the output name
 //!   (`.glb`, or `.gltf` with an external `.bin` or with data URIs);
-//!   atomic (temporary file in the target folder, then rename).
+//!   buffers are streamed from where their bytes are; atomic (temporary
+//!   file in the target folder, then rename), so `in_place` works while
+//!   the input is still being read.
 //!
 //! Structural checks are ours and come first: every index is range
 //! checked, every accessor bound is checked against the bytes that exist
@@ -55,12 +67,15 @@ mod json;
 mod prune;
 mod read;
 pub mod refs;
+mod store;
 pub mod uri;
 mod write;
 
 pub use channels::Channel;
+pub use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;
+pub use store::MEMORY_BUDGET_BYTES;
 pub use write::SaveOptions;
 
 /// The bytes of one `buffers[i]` entry.
@@ -68,7 +83,26 @@ pub use write::SaveOptions;
 pub(crate) struct BufferData {
     /// `None` for a buffer that has no data of its own (no `uri` and not
     /// the GLB BIN chunk, e.g. an `EXT_meshopt_compression` fallback).
-    pub bytes: Option<Vec<u8>>,
+    pub data: Option<store::Layout>,
+}
+
+impl BufferData {
+    /// The buffer's length in bytes, `None` without data.
+    pub fn len(&self) -> Option<u64> {
+        self.data.as_ref().map(|d| d.len)
+    }
+}
+
+/// An input accessor written by [`Asset::set_sampler_keys`], for sharing
+/// among samplers given identical f32 times.
+#[derive(Debug, Clone)]
+pub(crate) struct NewInput {
+    /// Hash of the f32 time bytes.
+    pub hash: u64,
+    /// The chunk holding those bytes.
+    pub chunk: usize,
+    /// The accessor.
+    pub accessor: usize,
 }
 
 /// Where an image's pixels live.
@@ -102,9 +136,10 @@ pub struct Asset {
     pub(crate) input_files: Vec<PathBuf>,
     /// True once anything was edited.
     pub(crate) edited: bool,
-    /// Input accessors written by [`Asset::set_sampler_keys`], keyed by
-    /// the bits of their f32 times, for sharing.
-    pub(crate) new_inputs: Vec<(Vec<u32>, usize)>,
+    /// Input accessors written by [`Asset::set_sampler_keys`], for sharing.
+    pub(crate) new_inputs: Vec<NewInput>,
+    /// New bytes written by edits.
+    pub(crate) chunks: std::sync::Arc<store::Chunks>,
 }
 
 impl Asset {
@@ -128,9 +163,38 @@ impl Asset {
         self.edited
     }
 
-    /// Bytes of buffer `i`, `None` when it does not exist or has no data.
-    pub fn buffer_bytes(&self, i: usize) -> Option<&[u8]> {
-        self.buffers.get(i)?.bytes.as_deref()
+    /// Length in bytes of buffer `i`, `None` when it does not exist or
+    /// has no data.
+    pub fn buffer_len(&self, i: usize) -> Option<u64> {
+        self.buffers.get(i)?.len()
+    }
+
+    /// Reads the whole of buffer `i` into memory (from the input file,
+    /// memory or new chunks, as it is laid out now); `Ok(None)` when it
+    /// does not exist or has no data. Errors when an input file cannot be
+    /// read or was changed since it was loaded.
+    pub fn read_buffer(&self, i: usize) -> Result<Option<Vec<u8>>, IoError> {
+        let Some(layout) = self.buffers.get(i).and_then(|b| b.data.as_ref()) else {
+            return Ok(None);
+        };
+        let mut out = Vec::new();
+        store::write_buffer(layout, &self.chunks, &mut out)
+            .map_err(|source| self.read_error(layout, source))?;
+        Ok(Some(out))
+    }
+
+    /// An [`IoError::Read`] for a failed read of `layout`'s bytes, naming
+    /// its file (or the scratch folder for new chunks).
+    pub(crate) fn read_error(&self, layout: &store::Layout, source: std::io::Error) -> IoError {
+        let path = match &layout.base {
+            store::Base::File { file, .. } => file.path.clone(),
+            _ => self.source.clone().unwrap_or_else(store::scratch_dir),
+        };
+        IoError::Read {
+            file: self.name.clone(),
+            path,
+            source,
+        }
     }
 
     /// The top-level array `key`, empty when absent or not an array.
@@ -211,8 +275,8 @@ impl Asset {
             let place = format!("bufferViews[{i}]");
             let view = json::object_at(file, &self.root_array("bufferViews")[i], &place)?;
             let buffer = json::req_index(file, view, "buffer", &place)?;
-            if self.buffers[buffer].bytes.is_some() {
-                self.view_bytes(i, &place)?;
+            if self.buffers[buffer].data.is_some() {
+                self.view_range(i, &place)?;
             }
         }
         Ok(())

@@ -3,6 +3,7 @@
 
 use super::json::{as_index, as_uint};
 use super::refs::{extension_names, visit_refs, RefKind, KNOWN_EXTENSIONS};
+use super::store::Piece;
 use super::Asset;
 use serde_json::{json, Value};
 
@@ -70,7 +71,9 @@ impl Asset {
     /// that nothing refers to any more, renumbers all references (meshes,
     /// skins, animations, sparse, images, KHR_draco_mesh_compression,
     /// EXT_mesh_gpu_instancing) and rebuilds each buffer from its live
-    /// views (4-byte aligned), so no dead bytes remain.
+    /// views (4-byte aligned), so no dead bytes remain. No byte is copied:
+    /// the compacted buffers are layouts over the same source bytes, which
+    /// [`Asset::save`] streams.
     ///
     /// Does nothing when the asset uses an extension outside
     /// [`KNOWN_EXTENSIONS`] whose contents hold a whole number that could be
@@ -95,21 +98,17 @@ impl Asset {
             report.skipped_for = unknown;
             return report;
         }
-        let before: usize = self
-            .buffers
-            .iter()
-            .map(|b| b.bytes.as_ref().map_or(0, Vec::len))
-            .sum();
+        let before: u64 = self.buffers.iter().filter_map(|b| b.len()).sum();
 
         let n = self.root_array("accessors").len();
         let keep = used(&mut self.doc, RefKind::Accessor, n);
         report.accessors = keep.iter().filter(|k| !**k).count();
         let map = retain_root(&mut self.doc, "accessors", &keep);
         renumber(&mut self.doc, RefKind::Accessor, &map);
-        for (_, idx) in self.new_inputs.iter_mut() {
-            *idx = map.get(*idx).copied().flatten().unwrap_or(usize::MAX);
+        for c in self.new_inputs.iter_mut() {
+            c.accessor = map.get(c.accessor).copied().flatten().unwrap_or(usize::MAX);
         }
-        self.new_inputs.retain(|(_, i)| *i != usize::MAX);
+        self.new_inputs.retain(|c| c.accessor != usize::MAX);
 
         let n = self.root_array("bufferViews").len();
         let keep = used(&mut self.doc, RefKind::BufferView, n);
@@ -119,11 +118,12 @@ impl Asset {
 
         // Compact: each buffer with data becomes the concatenation of its
         // live views, each starting on a 4-byte boundary (the largest
-        // component size, so accessor alignment is kept).
-        let mut fresh: Vec<Option<Vec<u8>>> = self
+        // component size, so accessor alignment is kept). Only the layout
+        // is rebuilt: the new pieces point at the same source bytes.
+        let mut fresh: Vec<Option<(Vec<Piece>, u64)>> = self
             .buffers
             .iter()
-            .map(|b| b.bytes.as_ref().map(|_| Vec::new()))
+            .map(|b| b.data.as_ref().map(|_| (Vec::new(), 0)))
             .collect();
         if let Some(views) = self
             .doc
@@ -135,22 +135,20 @@ impl Asset {
                     continue;
                 };
                 let b = obj.get("buffer").and_then(as_uint).unwrap_or(u64::MAX) as usize;
-                let (Some(Some(src)), Some(Some(dst))) = (
-                    self.buffers.get(b).map(|x| x.bytes.as_ref()),
+                let (Some(Some(src)), Some(Some((pieces, len)))) = (
+                    self.buffers.get(b).map(|x| x.data.as_ref()),
                     fresh.get_mut(b),
                 ) else {
                     continue;
                 };
-                let off = obj.get("byteOffset").and_then(as_uint).unwrap_or(0) as usize;
-                let len = obj.get("byteLength").and_then(as_uint).unwrap_or(0) as usize;
-                let Some(bytes) = src.get(off..off.saturating_add(len)) else {
+                let off = obj.get("byteOffset").and_then(as_uint).unwrap_or(0);
+                let n = obj.get("byteLength").and_then(as_uint).unwrap_or(0);
+                if off.checked_add(n).is_none_or(|end| end > src.len) {
                     continue;
-                };
-                while dst.len() % 4 != 0 {
-                    dst.push(0);
                 }
-                let new_off = dst.len();
-                dst.extend_from_slice(bytes);
+                let new_off = len.div_ceil(4) * 4;
+                pieces.extend(src.slice(off, n, new_off));
+                *len = new_off + n;
                 if new_off == 0 {
                     obj.remove("byteOffset");
                 } else {
@@ -159,8 +157,10 @@ impl Asset {
             }
         }
         for (b, data) in self.buffers.iter_mut().zip(fresh) {
-            if data.is_some() {
-                b.bytes = data;
+            if let (Some(layout), Some((pieces, len))) = (b.data.as_mut(), data) {
+                layout.pieces = pieces;
+                layout.len = len;
+                layout.drop_unused_base();
             }
         }
 
@@ -168,7 +168,7 @@ impl Asset {
         let mut keep = used(&mut self.doc, RefKind::Buffer, n);
         for (i, k) in keep.iter_mut().enumerate() {
             // Buffers without data of their own are kept: they cost nothing.
-            *k |= self.buffers[i].bytes.is_none();
+            *k |= self.buffers[i].data.is_none();
         }
         report.buffers = keep.iter().filter(|k| !**k).count();
         let map = retain_root(&mut self.doc, "buffers", &keep);
@@ -179,13 +179,13 @@ impl Asset {
             keep[i - 1]
         });
         for (i, b) in self.buffers.iter().enumerate() {
-            if let (Some(bytes), Some(obj)) = (
-                &b.bytes,
+            if let (Some(len), Some(obj)) = (
+                b.len(),
                 self.doc
                     .pointer_mut(&format!("/buffers/{i}"))
                     .and_then(Value::as_object_mut),
             ) {
-                obj.insert("byteLength".into(), json!(bytes.len()));
+                obj.insert("byteLength".into(), json!(len));
             }
         }
         for key in ["accessors", "bufferViews", "buffers"] {
@@ -200,12 +200,8 @@ impl Asset {
                 }
             }
         }
-        let after: usize = self
-            .buffers
-            .iter()
-            .map(|b| b.bytes.as_ref().map_or(0, Vec::len))
-            .sum();
-        report.bytes = before.saturating_sub(after);
+        let after: u64 = self.buffers.iter().filter_map(|b| b.len()).sum();
+        report.bytes = before.saturating_sub(after) as usize;
         report
     }
 }

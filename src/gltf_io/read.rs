@@ -3,11 +3,12 @@
 //! every buffer and image reference through [`super::uri`].
 
 use super::json::{array, object_at, opt_str};
+use super::store::{Base, Layout, SourceFile};
 use super::uri::{resolve, Resolved};
 use super::{Asset, BufferData, ImageSource, IoError};
 use serde_json::Value;
-use std::io::Read as _;
 use std::path::Path;
+use std::sync::Arc;
 
 /// `glTF` as a little-endian u32 (GLB header magic).
 pub(crate) const GLB_MAGIC: u32 = 0x4654_6C67;
@@ -21,51 +22,66 @@ fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
     Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
-/// Splits a GLB into its JSON text and optional BIN chunk, checking the
-/// 12-byte header (magic, version 2, total length) and every chunk bound.
-fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u8]>), IoError> {
+/// Reads `len` bytes of the container at `offset`; the caller keeps
+/// `offset + len` within the container's length.
+type ReadAt<'a> = dyn FnMut(u64, usize) -> Result<Vec<u8>, IoError> + 'a;
+
+/// Where a GLB's parts are: its JSON text and the (offset, length) of
+/// its BIN chunk's data, if any.
+struct GlbParts {
+    json: Vec<u8>,
+    bin: Option<(u64, u64)>,
+}
+
+/// Splits a GLB of `size` bytes into its JSON text and the place of its
+/// optional BIN chunk, checking the 12-byte header (magic, version 2,
+/// total length) and every chunk bound. Only the header, the chunk
+/// headers and the JSON chunk are read.
+fn split_glb(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<GlbParts, IoError> {
     let err = |reason: String| IoError::Glb {
         file: file.to_string(),
         reason,
     };
-    if bytes.len() < 12 {
+    if size < 12 {
         return Err(err(format!(
-            "{} bytes is shorter than the 12-byte header",
-            bytes.len()
+            "{size} bytes is shorter than the 12-byte header"
         )));
     }
-    let version = u32_at(bytes, 4).unwrap_or(0);
+    let header = read(0, 12)?;
+    let version = u32_at(&header, 4).unwrap_or(0);
     if version != 2 {
         return Err(err(format!("version {version}, only 2 is supported")));
     }
-    let length = u32_at(bytes, 8).unwrap_or(0) as usize;
-    if length < 12 || length > bytes.len() {
+    let length = u64::from(u32_at(&header, 8).unwrap_or(0));
+    if length < 12 || length > size {
         return Err(err(format!(
-            "header length {length} does not fit the file of {} bytes",
-            bytes.len()
+            "header length {length} does not fit the file of {size} bytes"
         )));
     }
-    let bytes = &bytes[..length];
-    let mut at = 12;
-    let mut chunks: Vec<(u32, &[u8])> = Vec::new();
-    while at < bytes.len() {
-        let (Some(len), Some(kind)) = (u32_at(bytes, at), u32_at(bytes, at + 4)) else {
+    let mut at = 12u64;
+    // (type, data offset, data length) of every chunk
+    let mut chunks: Vec<(u32, u64, u64)> = Vec::new();
+    while at < length {
+        if at + 8 > length {
             return Err(err(format!("chunk header at byte {at} runs past the end")));
-        };
+        }
+        let h = read(at, 8)?;
+        let (len, kind) = (
+            u64::from(u32_at(&h, 0).unwrap_or(0)),
+            u32_at(&h, 4).unwrap_or(0),
+        );
         let start = at + 8;
-        let end = start
-            .checked_add(len as usize)
-            .filter(|&e| e <= bytes.len())
-            .ok_or_else(|| {
-                err(format!(
-                    "chunk at byte {at} of {len} bytes runs past the end"
-                ))
-            })?;
-        chunks.push((kind, &bytes[start..end]));
+        let end = start + len;
+        if end > length {
+            return Err(err(format!(
+                "chunk at byte {at} of {len} bytes runs past the end"
+            )));
+        }
+        chunks.push((kind, start, len));
         // Chunks are 4-byte aligned (§4.4.3); tolerate a missing final pad.
         at = end.div_ceil(4) * 4;
     }
-    let (first_kind, json) = *chunks
+    let &(first_kind, json_at, json_len) = chunks
         .first()
         .ok_or_else(|| err("no JSON chunk".to_string()))?;
     if first_kind != CHUNK_JSON {
@@ -74,55 +90,104 @@ fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u
         )));
     }
     let bin = match chunks.get(1) {
-        Some(&(CHUNK_BIN, b)) => Some(b),
+        Some(&(CHUNK_BIN, o, l)) => Some((o, l)),
         _ => None,
     };
     if chunks
         .iter()
         .skip(2)
-        .any(|&(k, _)| k == CHUNK_BIN || k == CHUNK_JSON)
+        .any(|&(k, _, _)| k == CHUNK_BIN || k == CHUNK_JSON)
     {
         return Err(err("more than one JSON or BIN chunk".to_string()));
     }
-    Ok((json, bin))
+    // the JSON chunk lies inside the file, which is known to be this long
+    let json = read(json_at, json_len as usize)?;
+    Ok(GlbParts { json, bin })
 }
 
-/// Reads at most `limit` bytes of a regular file, refusing a shorter one;
-/// nothing is allocated on the word of `limit`.
-fn read_limited(file: &str, path: &Path, limit: u64, place: &str) -> Result<Vec<u8>, IoError> {
-    let read_err = |source| IoError::Read {
+/// Opens a resource file of `limit` bytes or more, refusing a shorter one
+/// (nothing is read now: its bytes are read when needed).
+fn open_limited(
+    file: &str,
+    path: &Path,
+    limit: u64,
+    place: &str,
+) -> Result<Arc<SourceFile>, IoError> {
+    let src = SourceFile::open(path).map_err(|source| IoError::Read {
         file: file.to_string(),
         path: path.to_path_buf(),
         source,
-    };
-    let f = std::fs::File::open(path).map_err(read_err)?;
-    let actual = f.metadata().map_err(read_err)?.len();
-    if actual < limit {
+    })?;
+    if src.len() < limit {
         return Err(IoError::invalid(
             file,
             place,
             format!(
-                "byteLength {limit} but {} holds {actual} bytes",
-                path.display()
+                "byteLength {limit} but {} holds {} bytes",
+                path.display(),
+                src.len()
             ),
         ));
     }
-    let mut out = Vec::new();
-    f.take(limit).read_to_end(&mut out).map_err(read_err)?;
-    if (out.len() as u64) < limit {
-        return Err(IoError::invalid(
-            file,
-            place,
-            format!("{} ended early", path.display()),
-        ));
+    Ok(Arc::new(src))
+}
+
+/// Where a GLB's BIN chunk is.
+enum Bin<'a> {
+    /// In memory.
+    Memory(&'a [u8]),
+    /// `len` bytes of an open file from `offset`.
+    File {
+        file: Arc<SourceFile>,
+        offset: u64,
+        len: u64,
+    },
+}
+
+impl Bin<'_> {
+    fn len(&self) -> u64 {
+        match self {
+            Bin::Memory(b) => b.len() as u64,
+            Bin::File { len, .. } => *len,
+        }
     }
-    Ok(out)
+}
+
+/// Reads through a window of a file, so that the many small reads of a
+/// GLB's chunk headers take few system calls.
+struct Window<'a> {
+    file: &'a SourceFile,
+    start: u64,
+    bytes: Vec<u8>,
+}
+
+/// Bytes read at once by [`Window`].
+const WINDOW_BYTES: usize = 64 << 10;
+
+impl Window<'_> {
+    fn read(&mut self, offset: u64, len: usize) -> std::io::Result<Vec<u8>> {
+        let inside =
+            offset >= self.start && offset + len as u64 <= self.start + self.bytes.len() as u64;
+        if !inside {
+            let n = (len.max(WINDOW_BYTES) as u64).min(self.file.len() - offset) as usize;
+            self.bytes = vec![0; n];
+            self.file.read_at(&mut self.bytes, offset)?;
+            self.start = offset;
+        }
+        let from = (offset - self.start) as usize;
+        Ok(self.bytes[from..from + len].to_vec())
+    }
 }
 
 impl Asset {
     /// Loads a `.gltf` or `.glb` file (the container is told by the GLB
     /// magic, not the name), resolving buffers and images relative to the
     /// file's folder. Only regular files are read (a FIFO would block).
+    ///
+    /// A GLB's BIN chunk and external `.bin` files are not read now: the
+    /// files stay open and the bytes an accessor spans are read when it is
+    /// decoded, and the rest when the asset is saved. Reading fails (and
+    /// says so) if such a file is changed in place meanwhile.
     pub fn load(path: &Path) -> Result<Asset, IoError> {
         let name = path.display().to_string();
         let read_err = |source| IoError::Read {
@@ -137,7 +202,7 @@ impl Asset {
                 "not a regular file",
             )));
         }
-        let bytes = std::fs::read(path).map_err(read_err)?;
+        let src = Arc::new(SourceFile::open(path).map_err(read_err)?);
         let base = path.parent().map(|p| {
             if p.as_os_str().is_empty() {
                 Path::new(".")
@@ -145,7 +210,30 @@ impl Asset {
                 p
             }
         });
-        let mut asset = Asset::from_slice(&bytes, base, &name)?;
+        let mut window = Window {
+            file: &src,
+            start: 0,
+            bytes: Vec::new(),
+        };
+        let size = src.len();
+        let magic = if size >= 4 {
+            window.read(0, 4).map_err(read_err)?
+        } else {
+            Vec::new()
+        };
+        let mut asset = if u32_at(&magic, 0) == Some(GLB_MAGIC) {
+            let parts = split_glb(&name, size, &mut |o, l| window.read(o, l).map_err(read_err))?;
+            let bin = parts.bin.map(|(offset, len)| Bin::File {
+                file: src.clone(),
+                offset,
+                len,
+            });
+            Asset::from_parts(&parts.json, bin, base, &name)?
+        } else {
+            let mut text = vec![0; size as usize];
+            src.read_at(&mut text, 0).map_err(read_err)?;
+            Asset::from_parts(&text, None, base, &name)?
+        };
         asset.source = Some(path.to_path_buf());
         if let Ok(c) = std::fs::canonicalize(path) {
             asset.input_files.push(c);
@@ -155,15 +243,31 @@ impl Asset {
 
     /// Parses an asset from memory. `base_dir` is the folder relative URIs
     /// resolve in (`None`: only data URIs and the GLB BIN chunk are
-    /// available); `name` is used in messages.
+    /// available); `name` is used in messages. A GLB's BIN chunk is copied
+    /// into the asset; external `.bin` files are opened and read when
+    /// needed, as by [`Asset::load`].
     pub fn from_slice(bytes: &[u8], base_dir: Option<&Path>, name: &str) -> Result<Asset, IoError> {
-        let file = name.to_string();
-        let is_glb = u32_at(bytes, 0) == Some(GLB_MAGIC);
-        let (json_bytes, bin) = if is_glb {
-            split_glb(&file, bytes)?
+        if u32_at(bytes, 0) == Some(GLB_MAGIC) {
+            let parts = split_glb(name, bytes.len() as u64, &mut |o, l| {
+                Ok(bytes[o as usize..o as usize + l].to_vec())
+            })?;
+            let bin = parts
+                .bin
+                .map(|(o, l)| Bin::Memory(&bytes[o as usize..(o + l) as usize]));
+            Asset::from_parts(&parts.json, bin, base_dir, name)
         } else {
-            (bytes, None)
-        };
+            Asset::from_parts(bytes, None, base_dir, name)
+        }
+    }
+
+    /// Builds an asset from its JSON text and its GLB BIN chunk, if any.
+    fn from_parts(
+        json_bytes: &[u8],
+        bin: Option<Bin<'_>>,
+        base_dir: Option<&Path>,
+        name: &str,
+    ) -> Result<Asset, IoError> {
+        let file = name.to_string();
         let doc: Value = serde_json::from_slice(json_bytes).map_err(|e| IoError::Json {
             file: file.clone(),
             reason: e.to_string(),
@@ -175,6 +279,7 @@ impl Asset {
         let mut input_files = Vec::new();
 
         let mut buffers = Vec::new();
+        let mut bin = bin;
         for (i, b) in array(&file, root, "buffers", "")?.iter().enumerate() {
             let place = format!("buffers[{i}]");
             let obj = object_at(&file, b, &place)?;
@@ -188,7 +293,7 @@ impl Asset {
                         "is missing or not a non-negative integer",
                     )
                 })?;
-            let data = match opt_str(&file, obj, "uri", &place)? {
+            let base = match opt_str(&file, obj, "uri", &place)? {
                 Some(uri) => {
                     let uplace = format!("{place}.uri");
                     let refuse = |reason: String| IoError::Uri {
@@ -210,33 +315,47 @@ impl Asset {
                                 ));
                             }
                             bytes.truncate(len as usize);
-                            Some(bytes)
+                            Some(Base::Memory(Arc::new(bytes)))
                         }
                         Resolved::File { path, .. } => {
-                            let data = read_limited(&file, &path, len, &uplace)?;
+                            let src = open_limited(&file, &path, len, &uplace)?;
                             if let Ok(c) = std::fs::canonicalize(&path) {
                                 input_files.push(c);
                             }
-                            Some(data)
+                            Some(Base::File {
+                                file: src,
+                                offset: 0,
+                                len,
+                            })
                         }
                     }
                 }
                 None if i == 0 && bin.is_some() => {
-                    let bin = bin.unwrap_or_default();
-                    if (bin.len() as u64) < len {
+                    let have = bin.as_ref().map_or(0, Bin::len);
+                    if have < len {
                         return Err(IoError::invalid(
                             &file,
                             format!("{place}.byteLength"),
-                            format!("{len} but the GLB BIN chunk holds {} bytes", bin.len()),
+                            format!("{len} but the GLB BIN chunk holds {have} bytes"),
                         ));
                     }
-                    Some(bin[..len as usize].to_vec())
+                    match bin.take() {
+                        Some(Bin::Memory(b)) => {
+                            Some(Base::Memory(Arc::new(b[..len as usize].to_vec())))
+                        }
+                        Some(Bin::File { file, offset, .. }) => {
+                            Some(Base::File { file, offset, len })
+                        }
+                        None => None,
+                    }
                 }
                 // A buffer without data, e.g. an EXT_meshopt_compression
                 // fallback; a buffer view into it fails when decoded.
                 None => None,
             };
-            buffers.push(BufferData { bytes: data });
+            buffers.push(BufferData {
+                data: base.map(Layout::whole),
+            });
         }
 
         let mut images = Vec::new();
@@ -276,6 +395,7 @@ impl Asset {
             input_files,
             edited: false,
             new_inputs: Vec::new(),
+            chunks: Default::default(),
         };
         asset.check_structure()?;
         Ok(asset)
@@ -321,7 +441,7 @@ mod tests {
     fn glb_bin_chunk_feeds_buffer_zero() {
         let j = br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":3}]}"#;
         let a = Asset::from_slice(&glb(j, Some(&[1, 2, 3, 0]), None), None, "t").unwrap();
-        assert_eq!(a.buffers[0].bytes.as_deref(), Some(&[1u8, 2, 3][..]));
+        assert_eq!(a.read_buffer(0).unwrap().as_deref(), Some(&[1u8, 2, 3][..]));
         let j = br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":9}]}"#;
         assert!(Asset::from_slice(&glb(j, Some(&[1, 2, 3, 0]), None), None, "t").is_err());
     }
