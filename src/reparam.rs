@@ -27,11 +27,11 @@ use crate::arclen::{ArcLengthMap, ArcLengthOptions};
 use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::{Ease, EaseError, EaseSpec};
 use crate::emit::{emit, Emit, Timing};
-use crate::gltf_io::{Asset, Channel, IoError};
+use crate::gltf_io::{Asset, Channel, ChannelInfo, IoError, StagedKeys};
 use crate::measure::{ease_err, keys_off, speed_stats};
 use crate::retime::{moving_clock_keys, Holds, TimeWarp};
 use crate::siblings::warp_sibling;
-use crate::track::{Interpolation, TargetPath, Track};
+use crate::track::{Interpolation, TargetPath};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -225,39 +225,99 @@ pub enum ReparamError {
     },
 }
 
-struct Planned {
-    animation: usize,
-    sampler: usize,
-    track: Track,
+/// What the parallel pass found for one channel.
+enum Outcome {
+    /// A selected translation channel: its report and its keys (and its
+    /// siblings'), staged in the asset.
+    Retimed(Box<ChannelReport>, Vec<StagedKeys>),
+    /// Another channel, decoded only to check it (a warning when a
+    /// non-core channel could not be decoded and is left out).
+    Checked(Option<String>),
+    /// A sibling a selected translation channel decodes and re-times.
+    Sibling,
+}
+
+/// True when `s` is one of the channels re-timed with translation
+/// channel `t` (same animation and node, rotation, scale or weights).
+fn is_sibling(t: &ChannelInfo, s: &ChannelInfo) -> bool {
+    s.animation == t.animation
+        && s.node == t.node
+        && s.channel != t.channel
+        && matches!(
+            s.target,
+            Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
+        )
 }
 
 /// Re-times the selected translation channels of `asset` per `opts` and
-/// returns what was done. On error the asset is left unchanged.
+/// returns what was done. On error the asset's document is left
+/// unchanged.
+///
+/// Every channel is decoded once, in parallel (rayon), in a task of its
+/// own or of the translation channel it is a sibling of; each task turns
+/// its results straight into f32 bytes stored with the asset
+/// ([`Asset::stage_sampler_keys`]) and drops its f64 tracks, so memory
+/// holds only the channels being worked on. The staged keys are then
+/// written into the document in channel order
+/// ([`Asset::commit_sampler_keys`]) and orphans pruned.
 pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError> {
     let file = asset.name().to_string();
-    let (channels, warnings) = asset.channels_with_warnings()?;
-    let mut report = Report {
-        channels: Vec::new(),
-        warnings,
+    let infos = asset.channel_infos()?;
+    let task = |c: &ChannelInfo| c.target == Some(TargetPath::Translation) && selected(c, opts);
+    // (animation, node) of every selected translation channel
+    let moving: std::collections::HashSet<(usize, Option<usize>)> = infos
+        .iter()
+        .filter(|c| task(c))
+        .map(|c| (c.animation, c.node))
+        .collect();
+    let sibling = |c: &ChannelInfo| {
+        opts.siblings == Siblings::Warp
+            && !task(c)
+            && moving.contains(&(c.animation, c.node))
+            && matches!(
+                c.target,
+                Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
+            )
     };
-    let mut edits: Vec<Planned> = Vec::new();
-    // channels are independent: plan them in parallel (rayon), in order
-    let plans: Vec<(ChannelReport, Vec<Planned>)> = channels
+    let shared: &Asset = asset;
+    let outcomes: Vec<Result<Outcome, ReparamError>> = infos
         .par_iter()
-        .filter(|c| c.target == Some(TargetPath::Translation) && selected(c, opts))
-        .map(|ch| retime_channel(&file, ch, &channels, opts))
-        .collect::<Result<_, _>>()?;
-    for (entry, planned) in plans {
-        report.channels.push(entry);
-        edits.extend(planned);
+        .map(|info| {
+            if task(info) {
+                let (rep, staged) = retime_channel(shared, &file, info, &infos, opts)?;
+                Ok(Outcome::Retimed(Box::new(rep), staged))
+            } else if sibling(info) {
+                Ok(Outcome::Sibling)
+            } else {
+                match shared.decode_channel(info) {
+                    Ok(_) => Ok(Outcome::Checked(None)),
+                    Err(e) if info.target.is_none() => {
+                        Ok(Outcome::Checked(Some(info.left_out(&e))))
+                    }
+                    Err(e) => Err(e.into()),
+                }
+            }
+        })
+        .collect();
+    let mut report = Report::default();
+    let mut edits: Vec<StagedKeys> = Vec::new();
+    for outcome in outcomes {
+        match outcome? {
+            Outcome::Retimed(entry, staged) => {
+                report.channels.push(*entry);
+                edits.extend(staged);
+            }
+            Outcome::Checked(Some(w)) => report.warnings.push(w),
+            Outcome::Checked(None) | Outcome::Sibling => {}
+        }
     }
-    // every channel succeeded: now edit (set_sampler_keys checks layouts
-    // before it changes anything, so a failure here leaves earlier edits;
-    // the caller discards the asset on error)
-    for e in &edits {
-        asset.set_sampler_keys(e.animation, e.sampler, &e.track)?;
+    // every channel succeeded: now edit (staging checked every track
+    // against its sampler; the caller discards the asset on error)
+    let edited = !edits.is_empty();
+    for e in edits {
+        asset.commit_sampler_keys(e)?;
     }
-    if !edits.is_empty() {
+    if edited {
         let pruned = asset.prune_unused();
         if !pruned.skipped_for.is_empty() {
             report.warnings.push(format!(
@@ -269,7 +329,7 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
     Ok(report)
 }
 
-fn selected(ch: &Channel, opts: &Options) -> bool {
+fn selected(ch: &ChannelInfo, opts: &Options) -> bool {
     let node_ok = opts.nodes.is_empty()
         || opts
             .nodes
@@ -313,18 +373,30 @@ fn base_report(ch: &Channel) -> ChannelReport {
 
 /// True when another channel of the same animation uses `ch`'s sampler:
 /// editing it would re-time that channel too.
-fn shares_sampler(ch: &Channel, all: &[Channel]) -> bool {
+fn shares_sampler(animation: usize, sampler: usize, channel: usize, all: &[ChannelInfo]) -> bool {
     all.iter()
-        .any(|o| o.animation == ch.animation && o.sampler == ch.sampler && o.channel != ch.channel)
+        .any(|o| o.animation == animation && o.sampler == sampler && o.channel != channel)
 }
 
-/// Plans the new keys of one translation channel and its siblings.
+/// Decodes one translation channel and its siblings, re-times them and
+/// stages their new keys in `asset`.
 fn retime_channel(
+    asset: &Asset,
     file: &str,
-    ch: &Channel,
-    all: &[Channel],
+    info: &ChannelInfo,
+    all: &[ChannelInfo],
     opts: &Options,
-) -> Result<(ChannelReport, Vec<Planned>), ReparamError> {
+) -> Result<(ChannelReport, Vec<StagedKeys>), ReparamError> {
+    let ch = &asset.decode_channel(info)?;
+    // siblings are decoded (and so checked) whatever happens below
+    let siblings: Vec<Channel> = if opts.siblings == Siblings::Warp {
+        all.iter()
+            .filter(|s| is_sibling(info, s))
+            .map(|s| asset.decode_channel(s))
+            .collect::<Result<_, _>>()?
+    } else {
+        Vec::new()
+    };
     let mut rep = base_report(ch);
     let place = format!("animations[{}].channels[{}]", ch.animation, ch.channel);
     let kind = match (&opts.spline, ch.track.interpolation) {
@@ -341,7 +413,7 @@ fn retime_channel(
         rep.notes.push("a single key: left as it is".into());
         return Ok((rep, Vec::new()));
     }
-    if shares_sampler(ch, all) {
+    if shares_sampler(ch.animation, ch.sampler, ch.channel, all) {
         rep.notes
             .push("its sampler also drives another channel; left as it is".into());
         return Ok((rep, Vec::new()));
@@ -406,39 +478,20 @@ fn retime_channel(
     if warp.holds().is_empty() {
         rep.ease_err = ease_err(&out, |t| ease.distance(t));
     }
-    let mut planned = vec![Planned {
-        animation: ch.animation,
-        sampler: ch.sampler,
-        track: out,
-    }];
-    if opts.siblings == Siblings::Warp {
-        for sib in all.iter().filter(|s| {
-            s.animation == ch.animation
-                && s.node == ch.node
-                && s.channel != ch.channel
-                && matches!(
-                    s.target,
-                    Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
-                )
-        }) {
-            let sib_place = format!("animations[{}].channels[{}]", sib.animation, sib.channel);
-            let shared = all.iter().any(|o| {
-                o.animation == sib.animation && o.sampler == sib.sampler && o.channel != sib.channel
-            });
-            if shared {
-                rep.notes.push(format!(
-                    "{sib_place}: its sampler also drives another channel; left as it is"
-                ));
-                continue;
-            }
-            let target = sib.target.expect("filtered on a core target");
-            planned.push(Planned {
-                animation: sib.animation,
-                sampler: sib.sampler,
-                track: warp_sibling(&sib.track, target, &warp, &times),
-            });
-            rep.siblings.push(sib_place);
+    let mut staged = vec![asset.stage_sampler_keys(ch.animation, ch.sampler, &out)?];
+    drop(out);
+    for sib in &siblings {
+        let sib_place = format!("animations[{}].channels[{}]", sib.animation, sib.channel);
+        if shares_sampler(sib.animation, sib.sampler, sib.channel, all) {
+            rep.notes.push(format!(
+                "{sib_place}: its sampler also drives another channel; left as it is"
+            ));
+            continue;
         }
+        let target = sib.target.expect("filtered on a core target");
+        let track = warp_sibling(&sib.track, target, &warp, &times);
+        staged.push(asset.stage_sampler_keys(sib.animation, sib.sampler, &track)?);
+        rep.siblings.push(sib_place);
     }
-    Ok((rep, planned))
+    Ok((rep, staged))
 }

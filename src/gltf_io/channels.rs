@@ -33,6 +33,42 @@ pub struct Channel {
     pub track: Track,
 }
 
+/// One `animations[a].channels[c]` entry without its keys: where it is,
+/// what it targets and which sampler drives it ([`Asset::channel_infos`]).
+/// [`Asset::decode_channel`] decodes its keys.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelInfo {
+    /// Index of the animation.
+    pub animation: usize,
+    /// `animations[a].name`.
+    pub animation_name: Option<String>,
+    /// Index of the channel within its animation.
+    pub channel: usize,
+    /// Index of the sampler within its animation (checked to exist).
+    pub sampler: usize,
+    /// `target.node` (checked to exist); `None` for e.g. KHR_animation_pointer targets.
+    pub node: Option<usize>,
+    /// `nodes[node].name`.
+    pub node_name: Option<String>,
+    /// The raw `target.path` (`"translation"`, `"pointer"`, ...).
+    pub path: String,
+    /// The path when it is one of the four core node properties.
+    pub target: Option<TargetPath>,
+}
+
+impl ChannelInfo {
+    /// `animations[a].channels[c]`, for messages.
+    pub fn place(&self) -> String {
+        format!("animations[{}].channels[{}]", self.animation, self.channel)
+    }
+
+    /// The warning [`Asset::channels_with_warnings`] gives for a channel
+    /// with a non-core path whose keys failed to decode with `error`.
+    pub fn left_out(&self, error: &IoError) -> String {
+        format!("{} (path {:?}) left out: {error}", self.place(), self.path)
+    }
+}
+
 impl Asset {
     /// Every animation channel, decoded. Channels with a core target path
     /// that cannot be decoded are errors naming the place; channels with
@@ -44,12 +80,28 @@ impl Asset {
     }
 
     /// Every animation channel, plus one warning per channel left out
-    /// (a non-core path whose keys could not be decoded), naming it.
+    /// (a non-core path whose keys could not be decoded), naming it:
+    /// [`Asset::channel_infos`], each decoded by [`Asset::decode_channel`].
     pub fn channels_with_warnings(&self) -> Result<(Vec<Channel>, Vec<String>), IoError> {
+        let mut out = Vec::new();
+        let mut warnings = Vec::new();
+        for info in self.channel_infos()? {
+            match self.decode_channel(&info) {
+                Ok(c) => out.push(c),
+                Err(e) if info.target.is_none() => warnings.push(info.left_out(&e)),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok((out, warnings))
+    }
+
+    /// Every animation channel in document order, without decoding any
+    /// keys. Errors name the place when a channel's structure is broken
+    /// (not an object, a sampler or node index out of range, no path).
+    pub fn channel_infos(&self) -> Result<Vec<ChannelInfo>, IoError> {
         let file = &self.name;
         let nodes = self.root_array("nodes");
         let mut out = Vec::new();
-        let mut warnings = Vec::new();
         for (a, anim) in self.root_array("animations").iter().enumerate() {
             let aplace = format!("animations[{a}]");
             let anim = object_at(file, anim, &aplace)?;
@@ -79,31 +131,56 @@ impl Asset {
                 let path = opt_str(file, target, "path", &tplace)?
                     .ok_or_else(|| IoError::invalid(file, format!("{tplace}.path"), "is missing"))?
                     .to_string();
-                let tp = TargetPath::from_gltf(&path);
-                let sp = format!("{aplace}.samplers[{sampler}]");
-                let decoded = self.decode_sampler(&samplers[sampler], &sp, tp);
-                match decoded {
-                    Ok((input_accessor, output_accessor, track)) => out.push(Channel {
-                        animation: a,
-                        animation_name: animation_name.clone(),
-                        channel: c,
-                        sampler,
-                        node,
-                        node_name,
-                        path,
-                        target: tp,
-                        input_accessor,
-                        output_accessor,
-                        track,
-                    }),
-                    Err(e) if tp.is_none() => {
-                        warnings.push(format!("{cplace} (path {path:?}) left out: {e}"));
-                    }
-                    Err(e) => return Err(e),
-                }
+                out.push(ChannelInfo {
+                    animation: a,
+                    animation_name: animation_name.clone(),
+                    channel: c,
+                    sampler,
+                    node,
+                    node_name,
+                    target: TargetPath::from_gltf(&path),
+                    path,
+                });
             }
         }
-        Ok((out, warnings))
+        Ok(out)
+    }
+
+    /// Decodes the keys of one channel listed by [`Asset::channel_infos`]
+    /// (reading only the bytes its two accessors span). Errors name the
+    /// sampler, accessor and what is wrong.
+    pub fn decode_channel(&self, info: &ChannelInfo) -> Result<Channel, IoError> {
+        let file = &self.name;
+        let aplace = format!("animations[{}]", info.animation);
+        let samplers = self
+            .root_array("animations")
+            .get(info.animation)
+            .and_then(|a| a.get("samplers"))
+            .and_then(Value::as_array)
+            .map_or(&[][..], |v| v);
+        check_in(
+            file,
+            info.sampler,
+            samplers.len(),
+            &format!("{}.sampler", info.place()),
+            "sampler",
+        )?;
+        let sp = format!("{aplace}.samplers[{}]", info.sampler);
+        let (input_accessor, output_accessor, track) =
+            self.decode_sampler(&samplers[info.sampler], &sp, info.target)?;
+        Ok(Channel {
+            animation: info.animation,
+            animation_name: info.animation_name.clone(),
+            channel: info.channel,
+            sampler: info.sampler,
+            node: info.node,
+            node_name: info.node_name.clone(),
+            path: info.path.clone(),
+            target: info.target,
+            input_accessor,
+            output_accessor,
+            track,
+        })
     }
 
     /// Decodes one sampler: (input accessor, output accessor, track).

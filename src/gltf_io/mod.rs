@@ -71,7 +71,7 @@ mod store;
 pub mod uri;
 mod write;
 
-pub use channels::Channel;
+pub use channels::{Channel, ChannelInfo};
 pub use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;
