@@ -145,6 +145,66 @@ fn element_layout(ty: &str, ct: ComponentType) -> (usize, usize, usize) {
     }
 }
 
+/// Decodes `count` elements laid out `(cols, rows, col_stride)`, each
+/// `stride` bytes after the last, from the start of `bytes` (which holds
+/// them all) onto `out`. The component type is matched once, outside the
+/// loops; tightly packed vectors and scalars decode as one run.
+fn read_elements(
+    bytes: &[u8],
+    count: usize,
+    stride: usize,
+    layout: (usize, usize, usize),
+    ct: ComponentType,
+    normalized: bool,
+    out: &mut Vec<f64>,
+) {
+    fn run<const S: usize>(
+        bytes: &[u8],
+        count: usize,
+        stride: usize,
+        (cols, rows, col_stride): (usize, usize, usize),
+        out: &mut Vec<f64>,
+        f: impl Fn([u8; S]) -> f64,
+    ) {
+        let word = |at: usize| -> [u8; S] {
+            let mut w = [0u8; S];
+            w.copy_from_slice(&bytes[at..at + S]);
+            w
+        };
+        if cols == 1 && stride == rows * S {
+            out.extend(
+                bytes[..count * stride]
+                    .chunks_exact(S)
+                    .map(|b| f(b.try_into().expect("S bytes"))),
+            );
+            return;
+        }
+        for e in 0..count {
+            let base = e * stride;
+            for c in 0..cols {
+                for r in 0..rows {
+                    out.push(f(word(base + c * col_stride + r * S)));
+                }
+            }
+        }
+    }
+    use ComponentType as C;
+    match ct {
+        C::F32 => run::<4>(bytes, count, stride, layout, out, |b| {
+            f32::from_le_bytes(b) as f64
+        }),
+        C::U32 => run::<4>(bytes, count, stride, layout, out, |b| {
+            u32::from_le_bytes(b) as f64
+        }),
+        C::I8 | C::U8 => run::<1>(bytes, count, stride, layout, out, |b| {
+            ct.read(&b, normalized)
+        }),
+        C::I16 | C::U16 => run::<2>(bytes, count, stride, layout, out, |b| {
+            ct.read(&b, normalized)
+        }),
+    }
+}
+
 /// A decoded accessor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decoded {
@@ -300,17 +360,16 @@ impl Asset {
                     })?;
                 // only the bytes this accessor spans are read
                 let bytes = self.view_read(&range, offset, need - offset)?;
-                let s = ct.size();
                 let mut out = Vec::with_capacity(total);
-                for e in 0..count {
-                    let base = e * stride;
-                    for c in 0..cols {
-                        for r in 0..rows {
-                            let at = base + c * col_stride + r * s;
-                            out.push(ct.read(&bytes[at..at + s], normalized));
-                        }
-                    }
-                }
+                read_elements(
+                    &bytes,
+                    count,
+                    stride,
+                    (cols, rows, col_stride),
+                    ct,
+                    normalized,
+                    &mut out,
+                );
                 out
             }
             None => {
@@ -449,5 +508,66 @@ impl Asset {
                 )
             })?;
         self.view_read(&range, offset, len)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The layout-following decode one component at a time, as the
+    /// specification describes it, for comparison.
+    fn reference(
+        bytes: &[u8],
+        count: usize,
+        stride: usize,
+        (cols, rows, col_stride): (usize, usize, usize),
+        ct: ComponentType,
+        normalized: bool,
+    ) -> Vec<f64> {
+        let s = ct.size();
+        let mut out = Vec::new();
+        for e in 0..count {
+            for c in 0..cols {
+                for r in 0..rows {
+                    let at = e * stride + c * col_stride + r * s;
+                    out.push(ct.read(&bytes[at..at + s], normalized));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn read_elements_matches_the_component_by_component_decode() {
+        // bytes that are finite and distinct as every component type
+        let bytes: Vec<u8> = (0..4096u32)
+            .map(|i| (i.wrapping_mul(37) % 61) as u8 + 1)
+            .collect();
+        let types = [
+            ComponentType::I8,
+            ComponentType::U8,
+            ComponentType::I16,
+            ComponentType::U16,
+            ComponentType::U32,
+            ComponentType::F32,
+        ];
+        for ct in types {
+            for ty in ["SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"] {
+                for normalized in [false, true] {
+                    let layout = element_layout(ty, ct);
+                    let elem = layout.0 * layout.2;
+                    // packed, and strided by a few 4-byte steps
+                    for stride in [elem, elem.div_ceil(4) * 4 + 4, elem.div_ceil(4) * 4 + 12] {
+                        let count = 7;
+                        let mut got = Vec::new();
+                        read_elements(&bytes, count, stride, layout, ct, normalized, &mut got);
+                        let want = reference(&bytes, count, stride, layout, ct, normalized);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&got), bits(&want), "{ct:?} {ty} {normalized} {stride}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -10,7 +10,6 @@ use super::store::Layout;
 use super::{Asset, BufferData, IoError, NewInput};
 use crate::track::{Interpolation, Track};
 use serde_json::{json, Map, Value};
-use std::hash::{Hash as _, Hasher as _};
 use std::sync::Arc;
 
 /// A JSON number holding exactly the f32 `x` (written through f64, so the
@@ -19,13 +18,29 @@ fn number(x: f32) -> Value {
     serde_json::Number::from_f64(x as f64).map_or(Value::Null, Value::Number)
 }
 
-/// Little-endian bytes of `values`.
-fn f32_bytes(values: &[f32]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(4 * values.len());
-    for v in values {
-        out.extend_from_slice(&v.to_le_bytes());
+/// Little-endian bytes of `values` rounded to f32.
+fn f32_bytes(values: &[f64]) -> Vec<u8> {
+    let mut out = vec![0u8; 4 * values.len()];
+    for (b, &v) in out.chunks_exact_mut(4).zip(values) {
+        b.copy_from_slice(&(v as f32).to_le_bytes());
     }
     out
+}
+
+/// A fast 64-bit hash of `bytes` (a multiply-rotate mix of its 8-byte
+/// words and their count), to find candidate equal time chunks; equality
+/// is then checked byte by byte, so a collision costs only a comparison.
+fn hash_words(bytes: &[u8]) -> u64 {
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let mix = |h: u64, w: u64| (h.rotate_left(5) ^ w).wrapping_mul(K);
+    let mut words = bytes.chunks_exact(8);
+    let mut h = mix(0, bytes.len() as u64);
+    for w in &mut words {
+        h = mix(h, u64::from_le_bytes(w.try_into().expect("8 bytes")));
+    }
+    let mut tail = [0u8; 8];
+    tail[..words.remainder().len()].copy_from_slice(words.remainder());
+    mix(h, u64::from_le_bytes(tail))
 }
 
 /// New keys for one sampler, checked and encoded to f32 by
@@ -222,25 +237,30 @@ impl Asset {
                 ),
             ));
         }
-        let times: Vec<f32> = track.times.iter().map(|&t| t as f32).collect();
-        if let Some(k) = times.iter().position(|t| !t.is_finite()) {
+        let times = &track.times;
+        if let Some(k) = times.iter().position(|&t| !(t as f32).is_finite()) {
             return Err(IoError::invalid(
                 &file,
                 &sp,
                 format!("time of key {k} is not finite in f32"),
             ));
         }
-        if let Some(k) = times.windows(2).position(|w| w[1] <= w[0]) {
+        if let Some(k) = (1..n).find(|&k| times[k] as f32 <= times[k - 1] as f32) {
             return Err(IoError::invalid(
                 &file,
                 &sp,
                 format!(
-                    "times at keys {k} and {} are not increasing once rounded to f32",
-                    k + 1
+                    "times at keys {} and {k} are not increasing once rounded to f32",
+                    k - 1
                 ),
             ));
         }
-        if let Some(k) = track.values.iter().position(|&v| !(v as f32).is_finite()) {
+        if !track.values.iter().all(|&v| (v as f32).is_finite()) {
+            let k = track
+                .values
+                .iter()
+                .position(|&v| !(v as f32).is_finite())
+                .unwrap_or(0);
             return Err(IoError::invalid(
                 &file,
                 &sp,
@@ -248,16 +268,10 @@ impl Asset {
             ));
         }
         // strictly increasing: the first and last are the min and max
-        let range = (times[0], times[n - 1]);
-        let time_bytes = f32_bytes(&times);
-        drop(times);
-        let mut hasher = std::collections::hash_map::DefaultHasher::new();
-        time_bytes.hash(&mut hasher);
-        let times_hash = hasher.finish();
-        let mut value_bytes = Vec::with_capacity(4 * track.values.len());
-        for &v in &track.values {
-            value_bytes.extend_from_slice(&(v as f32).to_le_bytes());
-        }
+        let range = (times[0] as f32, times[n - 1] as f32);
+        let time_bytes = f32_bytes(times);
+        let times_hash = hash_words(&time_bytes);
+        let value_bytes = f32_bytes(&track.values);
         let stored = |bytes| {
             self.chunks.push(bytes).map_err(|source| IoError::Write {
                 path: super::store::scratch_dir(),

@@ -119,7 +119,9 @@ pub(crate) enum ImageSource {
     },
 }
 
-/// A glTF 2.0 asset held losslessly: the JSON tree plus buffer bytes.
+/// A glTF 2.0 asset held losslessly: the JSON tree plus, per buffer, where
+/// its bytes are (see the module docs). Clones share the input files and
+/// the new chunks, which never change once written.
 #[derive(Debug, Clone)]
 pub struct Asset {
     /// Name used in messages (the path it was loaded from).

@@ -119,6 +119,8 @@ pub(crate) struct SourceFile {
     len: u64,
     /// Its modification time when opened, where the system keeps one.
     modified: Option<SystemTime>,
+    /// Held while the file's cursor is moved for a [`Sink::copy_from`].
+    cursor: Mutex<()>,
 }
 
 impl SourceFile {
@@ -131,6 +133,7 @@ impl SourceFile {
             len: meta.len(),
             modified: meta.modified().ok(),
             file,
+            cursor: Mutex::new(()),
         })
     }
 
@@ -160,28 +163,70 @@ impl SourceFile {
     }
 
     /// Streams `len` bytes from `offset` into `w`.
-    fn copy_to(&self, offset: u64, len: u64, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    fn copy_to(&self, offset: u64, len: u64, w: &mut dyn Sink) -> std::io::Result<()> {
         self.check_unchanged()?;
-        copy_range(&self.file, offset, len, w)
+        let _cursor = self.cursor.lock().unwrap_or_else(|e| e.into_inner());
+        w.copy_from(&self.file, offset, len)
     }
 }
 
-/// Streams `len` bytes of `file` from `offset` into `w`, a block at a time.
-fn copy_range(
-    file: &File,
-    offset: u64,
-    len: u64,
-    w: &mut dyn std::io::Write,
-) -> std::io::Result<()> {
-    let mut block = vec![0u8; COPY_BLOCK_BYTES.min(len as usize)];
-    let mut done = 0u64;
-    while done < len {
-        let n = (len - done).min(block.len() as u64) as usize;
-        read_exact_at(file, &mut block[..n], offset + done)?;
-        w.write_all(&block[..n])?;
-        done += n as u64;
+/// Where buffers are streamed to: a writer that may also copy a range of
+/// a file in by the fastest means it has.
+pub(crate) trait Sink: std::io::Write {
+    /// Appends `len` bytes of `file` from `offset`. The caller holds the
+    /// file's cursor (it may be moved). By default a block at a time
+    /// through memory.
+    fn copy_from(&mut self, file: &File, offset: u64, len: u64) -> std::io::Result<()> {
+        let mut block = vec![0u8; COPY_BLOCK_BYTES.min(len as usize)];
+        let mut done = 0u64;
+        while done < len {
+            let n = (len - done).min(block.len() as u64) as usize;
+            read_exact_at(file, &mut block[..n], offset + done)?;
+            self.write_all(&block[..n])?;
+            done += n as u64;
+        }
+        Ok(())
     }
-    Ok(())
+}
+
+impl Sink for Vec<u8> {}
+
+/// A buffered output file. File ranges are copied file to file
+/// (`std::io::copy`, which the standard library hands to the kernel,
+/// e.g. `copy_file_range` on Linux, so the bytes need not pass through
+/// this process), after the buffer is flushed.
+pub(crate) struct FileSink<'a>(pub std::io::BufWriter<&'a File>);
+
+impl std::io::Write for FileSink<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.0.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}
+
+impl Sink for FileSink<'_> {
+    fn copy_from(&mut self, file: &File, offset: u64, len: u64) -> std::io::Result<()> {
+        use std::io::{Read as _, Seek as _, Write as _};
+        self.0.flush()?;
+        let mut src = file;
+        src.seek(std::io::SeekFrom::Start(offset))?;
+        let mut dst: &File = self.0.get_ref();
+        let copied = std::io::copy(&mut src.take(len), &mut dst)?;
+        if copied != len {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::UnexpectedEof,
+                format!("{copied} of {len} bytes copied: the file ended early"),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The original bytes of a buffer.
@@ -426,13 +471,7 @@ impl Chunks {
     }
 
     /// Streams `len` bytes of chunk `id` from `offset` into `w`.
-    fn copy_to(
-        &self,
-        id: usize,
-        offset: u64,
-        len: u64,
-        w: &mut dyn std::io::Write,
-    ) -> std::io::Result<()> {
+    fn copy_to(&self, id: usize, offset: u64, len: u64, w: &mut dyn Sink) -> std::io::Result<()> {
         let t = self.table();
         let end = offset + len;
         match t.chunks.get(id) {
@@ -440,8 +479,9 @@ impl Chunks {
                 w.write_all(&b[offset as usize..end as usize])
             }
             Some(&ChunkLoc::Scratch { offset: at, len: n }) if end <= n => {
+                // the table's lock holds the scratch file's cursor
                 let f = t.scratch.as_ref().ok_or_else(missing)?;
-                copy_range(f, at + offset, len, w)
+                w.copy_from(f, at + offset, len)
             }
             _ => Err(missing()),
         }
@@ -505,7 +545,7 @@ pub(crate) fn read_range<'a>(
 pub(crate) fn write_buffer(
     layout: &Layout,
     chunks: &Chunks,
-    w: &mut dyn std::io::Write,
+    w: &mut dyn Sink,
 ) -> std::io::Result<()> {
     let mut at = 0u64;
     for p in &layout.pieces {

@@ -6,7 +6,7 @@
 
 use super::json::as_uint;
 use super::read::{CHUNK_BIN, CHUNK_JSON, GLB_MAGIC};
-use super::store::{self, write_zeros};
+use super::store::{self, write_zeros, FileSink, Sink};
 use super::uri::encode_relative;
 use super::{Asset, ImageSource, IoError};
 use base64::Engine as _;
@@ -236,7 +236,7 @@ impl Asset {
     }
 
     /// Streams `content` into `w`.
-    fn write_content(&self, content: &Content, w: &mut dyn Write) -> Result<(), Fault> {
+    fn write_content(&self, content: &Content, w: &mut dyn Sink) -> Result<(), Fault> {
         match content {
             Content::Bytes(b) => w.write_all(b).map_err(Fault::Write),
             Content::Buffer(i) => self.write_buffer(*i, w),
@@ -279,7 +279,7 @@ impl Asset {
 
     /// Streams buffer `i` into `w`; a failure to read is told apart from
     /// a failure to write by checking the writer first.
-    fn write_buffer(&self, i: usize, w: &mut dyn Write) -> Result<(), Fault> {
+    fn write_buffer(&self, i: usize, w: &mut dyn Sink) -> Result<(), Fault> {
         let Some(layout) = self.buffers.get(i).and_then(|b| b.data.as_ref()) else {
             return Ok(());
         };
@@ -320,9 +320,9 @@ impl Asset {
                 use std::os::unix::fs::PermissionsExt as _;
                 builder.permissions(std::fs::Permissions::from_mode(0o666));
             }
-            let mut tmp = builder.tempfile_in(&folder).map_err(werr)?;
+            let tmp = builder.tempfile_in(&folder).map_err(werr)?;
             {
-                let mut out = BufWriter::with_capacity(WRITE_BUFFER_BYTES, tmp.as_file_mut());
+                let mut out = FileSink(BufWriter::with_capacity(WRITE_BUFFER_BYTES, tmp.as_file()));
                 self.write_content(&content, &mut out)
                     .map_err(|f| f.into_error(&self.name, &target))?;
                 out.flush().map_err(werr)?;
@@ -372,10 +372,19 @@ impl Fault {
     }
 }
 
-/// A writer that notes whether a write to it failed.
+/// A writer that notes whether a write to it failed (a failed
+/// [`Sink::copy_from`] counts as a failed write: it may be either side).
 struct Probe<'a> {
-    inner: &'a mut dyn Write,
+    inner: &'a mut dyn Sink,
     failed: bool,
+}
+
+impl Sink for Probe<'_> {
+    fn copy_from(&mut self, file: &std::fs::File, offset: u64, len: u64) -> std::io::Result<()> {
+        self.inner
+            .copy_from(file, offset, len)
+            .inspect_err(|_| self.failed = true)
+    }
 }
 
 impl Write for Probe<'_> {
