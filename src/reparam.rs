@@ -6,8 +6,12 @@
 //! the channel's own time range ([`TimeWarp`]), emit new keys
 //! ([`crate::emit`]), re-time the node's rotation/scale/weights channels
 //! of the same animation with the same warp ([`crate::siblings`]), and
-//! write them back as new accessors ([`Asset::set_sampler_keys`]); then
-//! drop what nothing references any more ([`Asset::prune_unused`]).
+//! write them back as new accessors ([`Asset::stage_sampler_keys`] in the
+//! channel's parallel task, [`Asset::commit_sampler_keys`] after all
+//! succeeded); then drop what nothing references any more
+//! ([`Asset::prune_unused`]). Channels are decoded one at a time, inside
+//! their task ([`Asset::decode_channel`]), so memory holds the channels
+//! being worked on, not the asset's whole animation data.
 //!
 //! ```
 //! use gltf_pace::gltf_io::{Asset, SaveOptions};

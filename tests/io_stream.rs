@@ -248,3 +248,59 @@ fn reparam_in_place_rewrites_the_input_it_streams_from() {
             .expect("json");
     assert_eq!(doc["buffers"][0]["uri"], "camera_path.bin");
 }
+
+#[test]
+fn edits_past_the_memory_budget_spill_and_read_back_exactly() {
+    // 10 nodes × 30,000 keys: 7.2 MB of new keys, more than the 4 MiB
+    // kept in memory, so the later chunks go through the scratch file.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = dir.path().join("big.glb");
+    std::fs::write(&input, asset::bench_glb(10, 30_000, 3)).expect("write");
+    let mut a = Asset::load(&input).expect("load");
+    let channels = a.channels().expect("channels");
+    let mut expected = Vec::new();
+    let mut new_bytes = 0;
+    for c in &channels {
+        let t = rewritten(&c.track, c.path == "rotation");
+        new_bytes += 4 * (t.times.len() + t.values.len());
+        a.set_sampler_keys(c.animation, c.sampler, &t)
+            .expect("set keys");
+        expected.push(Track {
+            times: t.times.iter().map(|&x| x as f32 as f64).collect(),
+            width: t.width,
+            interpolation: t.interpolation,
+            values: t.values.iter().map(|&x| x as f32 as f64).collect(),
+        });
+    }
+    assert!(new_bytes as u64 > 3 * gltf_pace::gltf_io::MEMORY_BUDGET_BYTES / 2);
+    a.prune_unused();
+    for name in ["o.glb", "o.gltf"] {
+        let out = dir.path().join(name);
+        a.save(&out, &SaveOptions::default()).expect("save");
+        let back = Asset::load(&out).expect("reload").channels().expect("ch");
+        let tracks: Vec<Track> = back.into_iter().map(|c| c.track).collect();
+        assert!(tracks == expected, "{name}: keys read back differ");
+    }
+}
+
+#[test]
+fn a_glb_changed_in_place_after_loading_is_refused_not_misread() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = dir.path().join("c.glb");
+    std::fs::copy(fixture("cubic_path.glb"), &input).expect("copy");
+    let a = Asset::load(&input).expect("load");
+    // the BIN chunk is read when a channel is decoded, not at load
+    let mut bytes = std::fs::read(&input).expect("read");
+    bytes.extend_from_slice(&[0; 4]);
+    std::fs::write(&input, &bytes).expect("rewrite in place");
+    let e = a.channels().expect_err("a changed file").to_string();
+    assert!(
+        e.contains("c.glb") && e.contains("changed since it was loaded"),
+        "{e}"
+    );
+    let e = a
+        .save(&dir.path().join("o.glb"), &SaveOptions::default())
+        .expect_err("a changed file")
+        .to_string();
+    assert!(e.contains("changed since it was loaded"), "{e}");
+}

@@ -50,7 +50,8 @@ pub(crate) fn read_exact_at(file: &File, buf: &mut [u8], offset: u64) -> std::io
                     ))
                 }
                 Ok(n) => {
-                    buf = &mut buf[n..];
+                    let rest = buf;
+                    buf = &mut rest[n..];
                     done += n as u64;
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
