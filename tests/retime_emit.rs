@@ -117,6 +117,53 @@ fn sharp_reversal_linear_stays_even() {
     }
 }
 
+#[path = "../examples/gen_bench_asset/asset.rs"]
+#[allow(dead_code)]
+mod asset;
+
+/// Regression: long wandering channels (the benchmark generator's, 4,000
+/// keys, ~130 s, sharp turns every few seconds) used to stall the chord
+/// solver and step the speed at corners moved by more than a frame
+/// (speed_dev up to 0.15); each must now play within the 1e-4 target with
+/// LINEAR keys at 30 fps.
+#[test]
+fn long_wandering_channels_play_at_one_speed() {
+    for node in 0..6 {
+        let k = asset::node_keys(1, node, 4000);
+        let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
+        let pts: Vec<DVec3> = k
+            .translations
+            .iter()
+            .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+            .collect();
+        let keys = Keys {
+            times: &times,
+            points: &pts,
+            tangents: None,
+        };
+        let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+        let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+        let ease = gltf_pace::ease::parse("constant")
+            .unwrap()
+            .build(None, false)
+            .unwrap();
+        let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+        let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+        let stats = speed_stats(&out).unwrap();
+        let off = keys_off(&out, &pts).unwrap();
+        eprintln!(
+            "node {node}: keys {} -> {}, speed_dev {:.3e}, keys_off {off:.3e}",
+            times.len(),
+            out.len(),
+            stats.speed_dev
+        );
+        assert!(stats.speed_dev <= 1e-4, "node {node}: {}", stats.speed_dev);
+        assert!(off <= 1e-4, "node {node}: keys_off {off}");
+        assert_eq!(out.times[0], times[0]);
+        assert_eq!(*out.times.last().unwrap(), *times.last().unwrap());
+    }
+}
+
 mod props {
     use super::*;
     use proptest::prelude::*;

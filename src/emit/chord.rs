@@ -76,12 +76,12 @@ impl<'a> Cursor<'a> {
 /// The path time after `t_k` (at most `t_end`) at distance `c` from `p_k`
 /// (= `P(t_k)`), starting from `t_k + dt_guess`; `None` when the path is
 /// still within `c` of `p_k` at `t_end`. Newton on
-/// `f(t) = |P(t) − p_k|² − c²`, kept inside a bracket `[lo, hi]`
+/// `g(t) = |P(t) − p_k| − c`, kept inside a bracket `[lo, hi]`
 /// (bisection when a Newton step leaves it). While no upper end is known
 /// the search reaches at most four guesses ahead, then twice as far each
 /// time, so it finds the first crossing and does not jump over a loop of
-/// the path that comes back near `p_k`. Stops when `f` is within
-/// [`CHORD_REL_TOL`] of `c²` or the step is at the f64 floor of `t`.
+/// the path that comes back near `p_k`. Stops when `g` is within
+/// [`CHORD_REL_TOL`] of `c` or the step is at the f64 floor of `t`.
 pub(super) fn next_point(
     cur: &mut Cursor<'_>,
     t_k: f64,
@@ -93,8 +93,8 @@ pub(super) fn next_point(
     if c <= 0.0 {
         return Some((t_k, p_k));
     }
-    let c2 = c * c;
-    let tol = 2.0 * CHORD_REL_TOL * c2;
+    // g's own rounding floor: a few ulps of the coordinates' magnitude
+    let tol = (CHORD_REL_TOL * c).max(8.0 * f64::EPSILON * p_k.abs().max_element());
     let guess = if dt_guess > 0.0 && dt_guess.is_finite() {
         dt_guess
     } else {
@@ -112,11 +112,12 @@ pub(super) fn next_point(
     for _ in 0..MAX_STEP_ITERATIONS {
         let (p, v) = cur.eval(t);
         let d = p - p_k;
-        let f = d.length_squared() - c2;
-        if f.abs() <= tol {
+        let dist = d.length();
+        let g = dist - c;
+        if g.abs() <= tol {
             return Some((t, p));
         }
-        if f < 0.0 {
+        if g < 0.0 {
             if t >= t_end {
                 return None;
             }
@@ -124,19 +125,25 @@ pub(super) fn next_point(
         } else {
             hi = Some(t);
         }
-        let fp = 2.0 * d.dot(v);
-        let newton = t - f / fp;
+        let gp = if dist > 0.0 { d.dot(v) / dist } else { 0.0 };
+        let newton = t - g / gp;
+        let upper = hi.unwrap_or(reach);
+        if gp > 0.0 && newton > lo && newton < upper {
+            // a Newton step this small leaves an error of order its square
+            if g.abs() <= NEWTON_ACCEPT_REL * c {
+                return Some((newton, cur.position(newton)));
+            }
+            t = newton;
+            continue;
+        }
         let next = match hi {
-            Some(h) if fp > 0.0 && newton > lo && newton < h => newton,
             Some(h) => 0.5 * (lo + h),
-            None if fp > 0.0 && newton > lo && newton < reach => newton,
             None => {
                 let r = reach;
+                reach = (t_k + 2.0 * (reach - t_k)).min(t_end);
                 if r <= lo {
-                    reach = (t_k + 2.0 * (reach - t_k)).min(t_end);
                     reach
                 } else {
-                    reach = (t_k + 2.0 * (reach - t_k)).min(t_end);
                     r
                 }
             }
@@ -149,9 +156,19 @@ pub(super) fn next_point(
     Some((t, cur.position(t)))
 }
 
+/// A Newton step taken from a miss below this fraction of the chord is
+/// accepted without another evaluation: the distance to a chord is close to
+/// linear in time, so the step leaves an error of order the miss squared
+/// over the chord (dimensionless).
+const NEWTON_ACCEPT_REL: f64 = 1e-7;
+
 /// A chord within this fraction of its target length counts as met
 /// (dimensionless; the f64 floor of the chord equations is near 1e-13).
 pub const CHORD_REL_TOL: f64 = 1e-14;
+
+/// A stretch counts as closed when its last chord is within this fraction
+/// of its target (dimensionless; f32 positions alone leave about 1e-6).
+pub const CLOSE_REL_TOL: f64 = 1e-10;
 
 /// Largest number of Newton/bisection steps for one key.
 const MAX_STEP_ITERATIONS: usize = 100;
@@ -232,7 +249,7 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64) -> Vec<DVec3>
     }
     let scale = st.p_a.abs().max_element().max(st.p_b.abs().max_element());
     let last_target = |rho: f64| rho * st.dsig[m - 1];
-    let tol = |rho: f64| (1e-12 * last_target(rho)).max(64.0 * f64::EPSILON * scale);
+    let tol = |rho: f64| (CLOSE_REL_TOL * last_target(rho)).max(64.0 * f64::EPSILON * scale);
     // (ratio, miss) of the best march and of the bracket's ends
     let mut best: Option<(f64, f64, Vec<f64>, Vec<DVec3>)> = None;
     let mut lo: Option<(f64, f64)> = None; // miss < 0

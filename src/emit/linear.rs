@@ -149,6 +149,7 @@ fn make_increasing(fixed: &mut Vec<Fixed>, t1: f64) {
         }
     }
     let n = fixed.len();
+    let t1 = f32_round(t1);
     if n >= 2 {
         fixed[n - 1].tau = t1;
         let last = fixed[n - 1];

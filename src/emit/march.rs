@@ -26,8 +26,14 @@ use glam::DVec3;
 /// Largest number of trial ratios.
 const MAX_SHOTS: usize = 40;
 
+/// The march's miss counts as closed within this fraction of the path
+/// length (dimensionless): the fixed keys' times are then right to about
+/// this fraction of the duration, far below what each stretch's own ratio
+/// absorbs.
+pub const MISS_REL_TOL: f64 = 1e-9;
+
 /// Trial ratios before the key order is frozen.
-const FREE_SHOTS: usize = 6;
+const FREE_SHOTS: usize = 3;
 
 /// The ratio of the first march (chords a hair shorter than the eased
 /// distance; dimensionless).
@@ -69,6 +75,19 @@ fn curvature(path: &CubicPath, t: f64) -> f64 {
     }
 }
 
+/// The path-time step to try from key `c` to the next grid key: the same
+/// step as in the previous march when both keys were grid keys there, else
+/// the last step taken.
+fn memo_guess(memo: &[f64], c: &Key, last: f64) -> f64 {
+    if !c.fixed && c.gi >= 1 && c.gi < memo.len() {
+        let dt = memo[c.gi] - memo[c.gi - 1];
+        if dt > 0.0 {
+            return dt;
+        }
+    }
+    last
+}
+
 /// One march for ratio `rho` (see the module docs): sets every fixed key's
 /// exact output time in `fixed[..].tau` and returns the miss in scene
 /// units. With `detect`, sharp-turn apexes are added to `fixed`.
@@ -79,7 +98,7 @@ fn shoot(
     fixed: &mut Vec<Fixed>,
     rho: f64,
     detect: bool,
-    seq: &mut Vec<Item>,
+    (seq, memo): (&mut Vec<Item>, &mut [f64]),
 ) -> f64 {
     seq.clear();
     let (t0, _) = warp.domain();
@@ -119,7 +138,8 @@ fn shoot(
             let mg = c.m + (tg - c.tau);
             let sg = warp.distance_on_clock(mg);
             let chord = rho * (sg - c.sigma);
-            if let Some((t, p)) = next_point(&mut cur, c.t, c.p, chord, dt_guess, f.t) {
+            let guess = memo_guess(memo, &c, dt_guess);
+            if let Some((t, p)) = next_point(&mut cur, c.t, c.p, chord, guess, f.t) {
                 // a fixed point within a quarter frame after the grid key
                 // takes the grid key's place
                 // (judged by path time, at the last step's pace: the path
@@ -178,6 +198,7 @@ fn shoot(
             prev = Some(c);
             c = k;
             seq.push(Item::Grid(k.gi - 1));
+            memo[k.gi - 1] = k.t;
             continue;
         }
         // the fixed point comes next
@@ -229,7 +250,7 @@ fn shoot_frozen(
     grid: &[f64],
     fixed: &mut [Fixed],
     rho: f64,
-    seq: &[Item],
+    (seq, memo): (&[Item], &mut [f64]),
 ) -> f64 {
     let (t0, _) = warp.domain();
     let mut cur = Cursor::new(path);
@@ -240,28 +261,41 @@ fn shoot_frozen(
         (t, p) = (fixed[1].t, fixed[1].p);
         fixed[1].tau = tau;
     }
+    // path time of the next fixed key after each item
+    let mut next_fixed = vec![fixed[fixed.len() - 1].t; seq.len()];
+    let mut upcoming = fixed[fixed.len() - 1].t;
+    for (n, item) in seq.iter().enumerate().rev() {
+        next_fixed[n] = upcoming;
+        if let Item::Fixed(j) = item {
+            upcoming = fixed[*j].t;
+        }
+    }
     let mut dt_guess = 0.0;
     let mut miss = 0.0;
+    let mut last_grid: Option<usize> = None;
     for (n, item) in seq.iter().enumerate() {
         match *item {
             Item::Grid(i) => {
-                let next_fixed = seq[n..].iter().find_map(|x| match x {
-                    Item::Fixed(j) => Some(fixed[*j].t),
-                    Item::Grid(_) => None,
-                });
                 let tg = grid[i];
                 let mg = m + (tg - tau);
                 let sg = warp.distance_on_clock(mg);
                 let chord = rho * (sg - sigma);
-                let end = next_fixed.unwrap_or(fixed[fixed.len() - 1].t);
-                let (tn, pn) = next_point(&mut cur, t, p, chord, dt_guess, end)
+                let end = next_fixed[n];
+                let guess = match last_grid {
+                    Some(g) if memo[i] > memo[g] => memo[i] - memo[g],
+                    _ => dt_guess,
+                };
+                let (tn, pn) = next_point(&mut cur, t, p, chord, guess, end)
                     .unwrap_or_else(|| (end, cur.position(end)));
                 if tn > t {
                     dt_guess = tn - t;
                 }
+                memo[i] = tn;
+                last_grid = Some(i);
                 (tau, m, sigma, t, p) = (tg, mg, sg, tn, pn);
             }
             Item::Fixed(j) => {
+                last_grid = None;
                 let f = fixed[j];
                 if f.kind == Kind::HoldEnd && j > 0 && fixed[j - 1].kind == Kind::HoldStart {
                     tau = fixed[j - 1].tau + f.hold;
@@ -298,11 +332,20 @@ pub(super) fn time_fixed(
     let scale = fixed
         .iter()
         .fold(0.0f64, |a, f| a.max(f.p.abs().max_element()));
-    let tol = (1e-12 * length).max(1e3 * f64::EPSILON * scale);
+    let tol = (MISS_REL_TOL * length).max(1e3 * f64::EPSILON * scale);
     let mut seq = Vec::with_capacity(grid.len() + fixed.len());
+    let mut memo = vec![f64::NAN; grid.len()];
     let (mut x0, mut f0) = (
         RHO_START,
-        shoot(path, warp, (grid, step), fixed, RHO_START, true, &mut seq),
+        shoot(
+            path,
+            warp,
+            (grid, step),
+            fixed,
+            RHO_START,
+            true,
+            (&mut seq, &mut memo),
+        ),
     );
     // (ratio, signed miss, fixed keys, key order) of the best march
     let mut best = (x0, f0, fixed.clone(), seq.clone());
@@ -322,8 +365,16 @@ pub(super) fn time_fixed(
             x1 = x0 + f0 * x0 / length;
         }
         let f1 = match &frozen {
-            Some(order) => shoot_frozen(path, warp, grid, fixed, x1, order),
-            None => shoot(path, warp, (grid, step), fixed, x1, false, &mut seq),
+            Some(order) => shoot_frozen(path, warp, grid, fixed, x1, (order, &mut memo)),
+            None => shoot(
+                path,
+                warp,
+                (grid, step),
+                fixed,
+                x1,
+                false,
+                (&mut seq, &mut memo),
+            ),
         };
         if f1.abs() < best.1.abs() {
             let order = frozen.clone().unwrap_or_else(|| seq.clone());

@@ -10,8 +10,9 @@
 //! begin and end and where the path turns a corner; with CUBICSPLINE output
 //! also where the path passes each input key (the fitted curve is only C1
 //! or G1 there, and one Hermite across such a key cannot keep the speed).
-//! Grid keys closer than a quarter frame to those are left out. Times are rounded to f32 *before* anything else is computed
-//! from them, so the speeds below hold for the times a player reads.
+//! Grid keys closer than a quarter frame to those are left out. Times are
+//! rounded to f32 *before* anything else is computed from them, so the
+//! speeds below hold for the times a player reads.
 //!
 //! # LINEAR: chord-equalized sampling
 //!
@@ -20,17 +21,15 @@
 //! speed error of the order of the chord/arc ratio spread (≈ 3e-3 at 30 fps
 //! on curved paths). Instead the keys `Q_k` are placed on the curve so that
 //! consecutive *chords* are proportional to the target distance covered in
-//! each interval: `|Q_{k+1} − Q_k| = ρ · (σ(τ_{k+1}) − σ(τ_k))`. The ratio
-//! `ρ` (polyline length over arc length, just below 1) and the key
-//! positions are found together by Newton's method on the chord equations
-//! (one O(m) sweep per iteration, see `equalize_chords`), from the keys at
-//! equal arcs, until every chord is within [`CHORD_ABS_TOL_REL`] of its
-//! target. Each stretch between holds is solved on its own, so holds are
-//! met exactly. Where two consecutive chords turn by more than
-//! [`SHARP_TURN_RAD`] (a bend within one chord), the nearest key moves onto
-//! the bend's apex and is fixed like a corner. Known limit: where Newton
-//! still cannot settle a stretch it stops at its best iterate, and the
-//! report shows the speed_dev reached.
+//! each interval: `|Q_{k+1} − Q_k| = ρ · Δσ_k`, with one ratio `ρ`
+//! (polyline length over arc length, just below 1) for the whole channel.
+//! Keys are *marched* along the curve, one chord at a time, and `ρ` is
+//! found by shooting (`march`): the march also decides when corners, hold
+//! ends and sharp-turn apexes are reached, from the polyline length up to
+//! them, so the speed does not step there. Each stretch between two such
+//! fixed keys is then placed again with the fixed keys' f32 times and its
+//! own ratio (`chord`), which absorbs their rounding. See `linear` for the
+//! details and the f32 limit on very short stretches late in long clips.
 //!
 //! # CUBICSPLINE
 //!
@@ -46,7 +45,8 @@ mod cubic;
 mod linear;
 mod march;
 
-pub use chord::CHORD_REL_TOL;
+pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
+pub use march::MISS_REL_TOL;
 pub use cubic::{CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES, CUBIC_SPEED_TOL};
 pub use linear::SHARP_TURN_RAD;
 
