@@ -209,8 +209,11 @@ fn march(
     for k in 0..m - 1 {
         let (t_k, p_k) = (times[k], points[k]);
         let c = rho * st.dsig[k];
-        let dt_guess = if guess.len() == m + 1 {
-            guess[k + 1] - guess[k]
+        let dt_guess = if guess.len() == m + 1 && guess[k + 1] > t_k {
+            // where the key was before: the root next to it, so a march
+            // follows the same branch where the distance from the key
+            // before barely grows (the path curls round a tight bend)
+            guess[k + 1] - t_k
         } else if c_prev > 0.0 && dt_prev > 0.0 {
             dt_prev * c / c_prev
         } else {
@@ -237,9 +240,11 @@ fn march(
 }
 
 /// Places the keys of `st` (see the module docs), starting from the ratio
-/// `rho0`. Where no ratio closes the stretch (a bend within one chord can
+/// `rho0` and the path times `start` (one per key, or empty): each key is
+/// sought near where it was found before, so every march follows the same
+/// branch where a chord could also reach across a tight bend. Where no ratio closes the stretch (a bend within one chord can
 /// make the miss jump) the best march found is kept.
-pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64) -> Vec<DVec3> {
+pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]) -> Vec<DVec3> {
     let m = st.dsig.len();
     let total: f64 = st.dsig.iter().sum();
     let mut cur = Cursor::new(path);
@@ -260,7 +265,11 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64) -> Vec<DVec3>
     } else {
         1.0
     };
-    let mut guess: Vec<f64> = Vec::new();
+    let mut guess: Vec<f64> = if start.len() == m + 1 && start.iter().all(|t| t.is_finite()) {
+        start.to_vec()
+    } else {
+        Vec::new()
+    };
     let mut shots = 0;
     while shots < MAX_SHOTS {
         shots += 1;

@@ -174,16 +174,18 @@ fn next_f32(x: f32) -> f32 {
     f32::from_bits(next)
 }
 
-/// Places every key at the given `times` (the fixed keys' times among
-/// them): holds stand still, each moving stretch between two fixed keys is
+/// Places every key at the given output times (`keys`: output time and
+/// the path time the march found there, the fixed keys among them): holds stand still, each moving stretch between two fixed keys is
 /// chord-equalized from the march's ratio `rho`.
 fn layout(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
-    times: Vec<f64>,
+    keys: &[(f64, f64)],
     fixed: &[Fixed],
     rho: f64,
 ) -> (Vec<f64>, Vec<DVec3>) {
+    let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
+    let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
     let at: Vec<usize> = fixed
         .iter()
         .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
@@ -247,6 +249,7 @@ fn layout(
                 dsig: &dsig,
             },
             rho0,
+            &guess[ka..=kb],
         );
         for (k, &p) in placed.iter().enumerate() {
             points[ka + k] = if k == 0 || ka + k == kb {
@@ -265,7 +268,8 @@ pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing)
     let mut fixed = initial_fixed(path, warp);
     let grid = merge_keys(warp, timing, &[]);
     let inner = &grid[1..grid.len() - 1];
-    let (rho, kept) = time_fixed(path, warp, inner, grid_step(warp, timing), &mut fixed);
+    let (rho, kept, path_times) =
+        time_fixed(path, warp, inner, grid_step(warp, timing), &mut fixed);
     // key times are f32: round the fixed keys' times, a hold keeping its
     // duration
     for j in 1..fixed.len() - 1 {
@@ -277,11 +281,12 @@ pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing)
     }
     make_increasing(&mut fixed, t1);
     // the march's key set: the grid keys it kept and the fixed keys
-    let mut times: Vec<f64> = kept.iter().map(|&i| inner[i]).collect();
-    times.extend(fixed.iter().map(|f| f.tau));
-    times.sort_by(f64::total_cmp);
-    times.dedup();
-    let (times, points) = layout(path, warp, times, &fixed, rho);
+    // (output time, path time in the march) of every key
+    let mut keys: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
+    keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
+    keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+    keys.dedup_by(|a, b| a.0 == b.0);
+    let (times, points) = layout(path, warp, &keys, &fixed, rho);
     Track {
         times,
         width: 3,

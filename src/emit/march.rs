@@ -318,7 +318,8 @@ fn shoot_frozen(
 
 /// Sets the exact output time and distance label of every fixed key
 /// (`fixed[..].tau`, `.label`) and adds the sharp-turn apexes; returns the
-/// ratio `ρ` found and the indices of the grid times the march keeps.
+/// ratio `ρ` found, the indices of the grid times the march keeps and the
+/// path time of each kept grid key (NaN for the others).
 /// `grid`: the inner grid times (f32, increasing); `step`: the grid
 /// spacing, seconds.
 pub(super) fn time_fixed(
@@ -327,7 +328,7 @@ pub(super) fn time_fixed(
     grid: &[f64],
     step: f64,
     fixed: &mut Vec<Fixed>,
-) -> (f64, Vec<usize>) {
+) -> (f64, Vec<usize>, Vec<f64>) {
     let length = warp.length();
     let scale = fixed
         .iter()
@@ -348,7 +349,7 @@ pub(super) fn time_fixed(
         ),
     );
     // (ratio, signed miss, fixed keys, key order) of the best march
-    let mut best = (x0, f0, fixed.clone(), seq.clone());
+    let mut best = (x0, f0, fixed.clone(), seq.clone(), memo.clone());
     // the miss falls by about L/ρ per unit of ρ
     let mut x1 = x0 + f0 * x0 / length;
     let mut frozen: Option<Vec<Item>> = None;
@@ -378,7 +379,7 @@ pub(super) fn time_fixed(
         };
         if f1.abs() < best.1.abs() {
             let order = frozen.clone().unwrap_or_else(|| seq.clone());
-            best = (x1, f1, fixed.clone(), order);
+            best = (x1, f1, fixed.clone(), order, memo.clone());
         }
         if f1 == f0 {
             break;
@@ -395,5 +396,5 @@ pub(super) fn time_fixed(
             Item::Fixed(_) => None,
         })
         .collect();
-    (best.0, kept)
+    (best.0, kept, best.4)
 }

@@ -46,9 +46,9 @@ mod linear;
 mod march;
 
 pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
-pub use march::MISS_REL_TOL;
 pub use cubic::{CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES, CUBIC_SPEED_TOL};
 pub use linear::SHARP_TURN_RAD;
+pub use march::MISS_REL_TOL;
 
 use crate::curve::CubicPath;
 use crate::retime::TimeWarp;
