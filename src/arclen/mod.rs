@@ -4,8 +4,10 @@
 //! The one public entry point is [`ArcLengthMap::new`]. It measures every
 //! segment with the chosen [`Method`] to the requested [`Accuracy`]
 //! (relative to each segment's length) and keeps, per segment, a table of
-//! parameter values u_j and cumulative lengths s_j: at least
-//! [`TableSteps`] equal steps (default 10), refined by the method. Queries
+//! parameter values u_j and cumulative lengths s_j: [`TableSteps`] equal
+//! steps (default 10) refined by the method, or for the default
+//! `adaptive-gauss` on a segment without a cusp the halves that its
+//! halving keeps (two or more). Queries
 //! then take O(log n) table search plus one rule evaluation, and allocate
 //! nothing:
 //!

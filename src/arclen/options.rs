@@ -41,7 +41,9 @@ pub enum ArcLenError {
 /// Animation", 3rd ed., §3.2; Burden & Faires, "Numerical Analysis",
 /// ch. 4); the tables sum chord lengths (Parent, Table 3.1, "forward
 /// differencing"). Every method starts from [`TableSteps`] equal parameter
-/// steps per segment, plus a step boundary at each interior cusp (P′ = 0).
+/// steps per segment, plus a step boundary at each interior cusp (P′ = 0),
+/// except `AdaptiveGauss` on a segment without a cusp, which starts from
+/// the whole segment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Method {
     /// Composite Gauss–Legendre with uniform panels, doubled until two
@@ -49,6 +51,8 @@ pub enum Method {
     Gauss,
     /// Gauss–Legendre with local halving: a panel is halved until its two
     /// halves agree with the whole to the panel's share of the tolerance.
+    /// The first panel is the whole segment (the table steps where the
+    /// segment has an interior cusp), so a smooth segment costs three rules.
     #[default]
     AdaptiveGauss,
     /// Composite Simpson, panels doubled until two sums agree.
@@ -244,8 +248,10 @@ impl Default for GaussPoints {
 /// size of Unreal Engine's spline reparametrisation table).
 ///
 /// The fixed table method uses exactly these steps; every other method
-/// starts from them (quadratures refine each step; the inverse brackets its
-/// Newton iteration by them).
+/// but `adaptive-gauss` on a cusp-free segment starts from them
+/// (quadratures refine each step; the inverse brackets its Newton
+/// iteration by the resulting entries). They also set the chord polygon
+/// that scales every method's tolerance ([`Accuracy`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct TableSteps(usize);
 

@@ -1,7 +1,12 @@
 //! Measuring one segment: the breakpoint table (u_j, length of each step)
 //! that the map stores, built by the chosen quadrature or chord table.
 //!
-//! Every method starts from `table_steps` equal parameter steps. Then:
+//! Every method but `adaptive-gauss` starts from `table_steps` equal
+//! parameter steps; `adaptive-gauss` starts from the whole segment when
+//! the segment has no interior cusp (a Gauss–Legendre rule of the default
+//! 8 points resolves the speed of a smooth cubic over [0, 1] to about the
+//! 1e-9 default or better, so a table floor would only multiply its cost;
+//! the halving below adds the entries it needs). Then:
 //! - uniform methods (`gauss`, `simpson`, `trapezoid`) split every step
 //!   into m equal panels, m = 1, 2, 4, …, until two successive totals
 //!   differ by at most the absolute target T (the composite-rule
@@ -157,7 +162,11 @@ pub fn measure_segment(
         };
     }
     let mut stats = SegmentStats::default();
-    insert_cusps(sp, &mut base, &mut stats.evals);
+    let mut cusps = vec![0.0, 1.0];
+    insert_cusps(sp, &mut cusps, &mut stats.evals);
+    for &c in &cusps[1..cusps.len() - 1] {
+        add_breakpoint(&mut base, c);
+    }
     if opts.method == Method::Table {
         fixed_table(sp, &base, us, lens, &mut stats);
         return stats;
@@ -176,7 +185,12 @@ pub fn measure_segment(
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
             uniform(sp, rule, &base, target, us, lens, &mut stats)
         }
-        // adaptive-gauss, adaptive-simpson, adaptive-table (table returned above)
+        // a Gauss rule resolves a smooth cubic's speed over the whole
+        // segment: halve from the segment itself
+        Method::AdaptiveGauss if cusps.len() == 2 => {
+            adaptive(sp, rule, &cusps, target, us, lens, &mut stats)
+        }
+        // adaptive-simpson, adaptive-table (table returned above)
         _ => adaptive(sp, rule, &base, target, us, lens, &mut stats),
     }
     stats
@@ -208,12 +222,18 @@ fn insert_cusps(sp: &Speed, base: &mut Vec<f64>, evals: &mut usize) {
             if sp.at(r) > CUSP_SPEED_REL * scale {
                 continue;
             }
-            let j = base.partition_point(|&u| u < r);
-            let near = |i: usize| base.get(i).is_some_and(|&u| (u - r).abs() < CUSP_MIN_GAP);
-            if !near(j) && (j == 0 || !near(j - 1)) {
-                base.insert(j, r);
-            }
+            add_breakpoint(base, r);
         }
+    }
+}
+
+/// Inserts `r` into the ascending breakpoints `base` unless one is within
+/// [`CUSP_MIN_GAP`] of it.
+fn add_breakpoint(base: &mut Vec<f64>, r: f64) {
+    let j = base.partition_point(|&u| u < r);
+    let near = |i: usize| base.get(i).is_some_and(|&u| (u - r).abs() < CUSP_MIN_GAP);
+    if !near(j) && (j == 0 || !near(j - 1)) {
+        base.insert(j, r);
     }
 }
 

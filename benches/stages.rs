@@ -1,0 +1,203 @@
+//! Stage benchmark: the cost of each step `reparam` takes on one channel,
+//! in ns per input key, so that a stage that is not linear or not cheap
+//! shows on its own.
+//!
+//! The channel is node 0 of the `examples/gen_bench_asset` generator
+//! (seed 1; LINEAR translation and LINEAR rotation on one clock) at
+//! [`KEYS`] keys, re-timed with the default options. The stages, in the
+//! order `reparam` runs them: `fit` (centripetal Catmull–Rom),
+//! `arclen` ([`ArcLengthMap::new`], adaptive Gauss 1e-9), `inverse`
+//! (one [`ArcLengthMap::time_at`] per output key at increasing distances,
+//! as emission asks), `warp` ([`TimeWarp::new`]), `emit_linear` and
+//! `emit_cubic`, `speed_stats` (input and output), `keys_off` (LINEAR and
+//! CUBICSPLINE output), `ease_err` and `siblings` (the rotation warped).
+//!
+//! Before the criterion runs it prints the median ns per input key of each
+//! stage (median of [`TABLE_RUNS`]) at two key counts 4× apart, so that the
+//! ratio shows whether a stage scales linearly.
+//!
+//! Run: `cargo bench --bench stages` (criterion part: append a stage name
+//! to filter, e.g. `cargo bench --bench stages -- arclen`).
+
+// its own checks are tests of the example, not benchmarks
+#[allow(dead_code, unused_imports)]
+#[path = "../examples/gen_bench_asset/asset.rs"]
+mod asset;
+
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
+use glam::DVec3;
+use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
+use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
+use gltf_pace::ease::{parse, Ease};
+use gltf_pace::emit::{emit, Emit, Timing};
+use gltf_pace::measure::{ease_err, keys_off, speed_stats};
+use gltf_pace::retime::{Holds, TimeWarp};
+use gltf_pace::siblings::warp_sibling;
+use gltf_pace::track::{Interpolation, TargetPath, Track};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+/// Input keys per channel of the criterion runs; the table adds `KEYS / 4`.
+const KEYS: usize = 8_000;
+/// Runs behind each median of the printed table.
+const TABLE_RUNS: usize = 5;
+
+/// One channel's inputs and the intermediate results the later stages need.
+struct Case {
+    keys: usize,
+    translation: Track,
+    rotation: Track,
+    points: Vec<DVec3>,
+    path: CubicPath,
+    map: ArcLengthMap,
+    ease: Ease,
+    linear: Track,
+    cubic: Track,
+    /// Output distances (scene units) of the linear output's keys.
+    distances: Vec<f64>,
+}
+
+fn case(keys: usize) -> Case {
+    let k = asset::node_keys(1, 0, keys);
+    let times: Vec<f64> = k.times.iter().map(|&t| t as f64).collect();
+    let track = |width: usize, values: Vec<f64>| Track {
+        times: times.clone(),
+        width,
+        interpolation: Interpolation::Linear,
+        values,
+    };
+    let translation = track(
+        3,
+        k.translations.iter().flatten().map(|&v| v as f64).collect(),
+    );
+    let rotation = track(4, k.rotations.iter().flatten().map(|&v| v as f64).collect());
+    let points = translation.points().expect("width 3");
+    let path = fit_path(&translation.times, &points);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = parse("constant")
+        .expect("constant parses")
+        .build(None, false)
+        .expect("constant builds");
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).expect("the path moves");
+    let linear = emit(&path, &warp, Timing::default(), Emit::Linear);
+    let cubic = emit(&path, &warp, Timing::default(), Emit::Cubic);
+    let distances = linear.times.iter().map(|&t| warp.distance(t)).collect();
+    Case {
+        keys,
+        translation,
+        rotation,
+        points,
+        path,
+        map,
+        ease,
+        linear,
+        cubic,
+        distances,
+    }
+}
+
+fn fit_path(times: &[f64], points: &[DVec3]) -> CubicPath {
+    let kind = SplineKind::from_cli("centripetal", 0.0, 0.0, 0.0).expect("a known spline");
+    let keys = Keys {
+        times,
+        points,
+        tangents: None,
+    };
+    fit(&keys, &kind).expect("the generated keys fit")
+}
+
+/// The stages by name; each runs once on `c` and returns something to keep.
+const STAGES: [&str; 11] = [
+    "fit",
+    "arclen",
+    "inverse",
+    "warp",
+    "emit_linear",
+    "emit_cubic",
+    "speed_stats",
+    "keys_off_linear",
+    "keys_off_cubic",
+    "ease_err",
+    "siblings",
+];
+
+fn run(stage: &str, c: &Case) -> f64 {
+    let warp = || TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep).expect("moves");
+    match stage {
+        "fit" => fit_path(&c.translation.times, &c.points).segments().len() as f64,
+        "arclen" => ArcLengthMap::new(&c.path, &ArcLengthOptions::default()).total(),
+        "inverse" => c.distances.iter().map(|&s| c.map.time_at(s)).sum(),
+        "warp" => warp().length(),
+        "emit_linear" => emit(&c.path, &warp(), Timing::default(), Emit::Linear).times[1],
+        "emit_cubic" => emit(&c.path, &warp(), Timing::default(), Emit::Cubic).times[1],
+        "speed_stats" => {
+            speed_stats(&c.translation).map_or(0.0, |s| s.speed_dev)
+                + speed_stats(&c.linear).map_or(0.0, |s| s.speed_dev)
+        }
+        "keys_off_linear" => keys_off(&c.linear, &c.points).unwrap_or(0.0),
+        "keys_off_cubic" => keys_off(&c.cubic, &c.points).unwrap_or(0.0),
+        "ease_err" => ease_err(&c.linear, |t| c.ease.distance(t)).unwrap_or(0.0),
+        "siblings" => {
+            warp_sibling(&c.rotation, TargetPath::Rotation, &warp(), &c.linear.times).times[1]
+        }
+        _ => unreachable!("a stage of STAGES"),
+    }
+}
+
+fn median_ns_per_key(stage: &str, c: &Case) -> f64 {
+    let mut runs: Vec<f64> = (0..TABLE_RUNS)
+        .map(|_| {
+            let start = Instant::now();
+            black_box(run(stage, black_box(c)));
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    runs.sort_by(f64::total_cmp);
+    runs[TABLE_RUNS / 2] * 1e9 / c.keys as f64
+}
+
+fn print_table(small: &Case, large: &Case) {
+    println!(
+        "reparam stages on one channel, default options, median of {TABLE_RUNS}, ns per input key:"
+    );
+    println!(
+        "| stage | {} keys | {} keys | ratio (1 = linear) |",
+        small.keys, large.keys
+    );
+    println!("|---|---:|---:|---:|");
+    for stage in STAGES {
+        let (a, b) = (
+            median_ns_per_key(stage, small),
+            median_ns_per_key(stage, large),
+        );
+        println!("| {stage} | {a:.0} | {b:.0} | {:.2} |", b / a);
+    }
+    println!();
+}
+
+fn benches(c: &mut Criterion) {
+    let large = case(KEYS);
+    print_table(&case(KEYS / 4), &large);
+    let mut group = c.benchmark_group("stage");
+    group.throughput(Throughput::Elements(KEYS as u64));
+    for stage in STAGES {
+        group.bench_with_input(BenchmarkId::new(stage, KEYS), &large, |b, case| {
+            b.iter(|| run(stage, black_box(case)))
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = stages;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1));
+    targets = benches
+}
+
+fn main() {
+    stages();
+    Criterion::default().configure_from_args().final_summary();
+}
