@@ -121,15 +121,18 @@ const STAGES: [&str; 11] = [
     "siblings",
 ];
 
-fn run(stage: &str, c: &Case) -> f64 {
-    let warp = || TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep).expect("moves");
+/// Runs `stage` once on `c`; `warp` is the case's own warp, built once
+/// (the `warp` stage builds a fresh one).
+fn run(stage: &str, c: &Case, warp: &TimeWarp<'_>) -> f64 {
     match stage {
         "fit" => fit_path(&c.translation.times, &c.points).segments().len() as f64,
         "arclen" => ArcLengthMap::new(&c.path, &ArcLengthOptions::default()).total(),
         "inverse" => c.distances.iter().map(|&s| c.map.time_at(s)).sum(),
-        "warp" => warp().length(),
-        "emit_linear" => emit(&c.path, &warp(), Timing::default(), Emit::Linear).times[1],
-        "emit_cubic" => emit(&c.path, &warp(), Timing::default(), Emit::Cubic).times[1],
+        "warp" => TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep)
+            .expect("moves")
+            .length(),
+        "emit_linear" => emit(&c.path, warp, Timing::default(), Emit::Linear).times[1],
+        "emit_cubic" => emit(&c.path, warp, Timing::default(), Emit::Cubic).times[1],
         "speed_stats" => {
             speed_stats(&c.translation).map_or(0.0, |s| s.speed_dev)
                 + speed_stats(&c.linear).map_or(0.0, |s| s.speed_dev)
@@ -138,17 +141,22 @@ fn run(stage: &str, c: &Case) -> f64 {
         "keys_off_cubic" => keys_off(&c.cubic, &c.points).unwrap_or(0.0),
         "ease_err" => ease_err(&c.linear, |t| c.ease.distance(t)).unwrap_or(0.0),
         "siblings" => {
-            warp_sibling(&c.rotation, TargetPath::Rotation, &warp(), &c.linear.times).times[1]
+            warp_sibling(&c.rotation, TargetPath::Rotation, warp, &c.linear.times).times[1]
         }
         _ => unreachable!("a stage of STAGES"),
     }
 }
 
+fn warp_of(c: &Case) -> TimeWarp<'_> {
+    TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep).expect("the path moves")
+}
+
 fn median_ns_per_key(stage: &str, c: &Case) -> f64 {
+    let warp = warp_of(c);
     let mut runs: Vec<f64> = (0..TABLE_RUNS)
         .map(|_| {
             let start = Instant::now();
-            black_box(run(stage, black_box(c)));
+            black_box(run(stage, black_box(c), &warp));
             start.elapsed().as_secs_f64()
         })
         .collect();
@@ -178,11 +186,12 @@ fn print_table(small: &Case, large: &Case) {
 fn benches(c: &mut Criterion) {
     let large = case(KEYS);
     print_table(&case(KEYS / 4), &large);
+    let warp = warp_of(&large);
     let mut group = c.benchmark_group("stage");
     group.throughput(Throughput::Elements(KEYS as u64));
     for stage in STAGES {
         group.bench_with_input(BenchmarkId::new(stage, KEYS), &large, |b, case| {
-            b.iter(|| run(stage, black_box(case)))
+            b.iter(|| run(stage, black_box(case), &warp))
         });
     }
     group.finish();

@@ -259,34 +259,76 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 /// LINEAR: exact point–segment distances. CUBICSPLINE: the nearest of
 /// [`CUBIC_SAMPLES_PER_INTERVAL`] samples per interval, refined by
 /// golden-section search on the distance within the neighbouring samples.
+/// Only intervals that can hold the nearest point are measured: a
+/// bounding-volume hierarchy over the intervals (`BoxTree`) skips every
+/// box farther than the best distance found so far, starting from the
+/// interval nearest to the previous point (consecutive keys lie along the
+/// path). The result is the same as measuring every interval, at about
+/// O(log n) boxes per point.
 pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     let pieces = pieces(track)?;
-    let length = speed_stats(track)?.length;
+    let length = played_length(track, &pieces)?;
     if length <= 0.0 {
         return None;
     }
     let tree = BoxTree::new(&pieces);
     let mut worst: f64 = 0.0;
     let mut hint = 0;
+    let mut stack = Vec::with_capacity(64);
     for &q in points {
-        let (d, at) = tree.nearest(&pieces, q, hint);
+        let (d, at) = tree.nearest(&pieces, q, hint, &mut stack);
         worst = worst.max(d);
         hint = at;
     }
     Some(worst / length)
 }
 
-/// Pieces per leaf box and leaf boxes per group in [`BoxTree`].
-const BOX_FANOUT: usize = 32;
+/// The played length (scene units) of `pieces`, the intervals of `track`,
+/// where [`speed_stats`] would give one: the same sum as its `length`.
+fn played_length(track: &Track, pieces: &[(Piece, f64)]) -> Option<f64> {
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
+    if duration <= 0.0 || !duration.is_finite() {
+        return None;
+    }
+    let mut length = 0.0;
+    for &(piece, dt) in pieces {
+        if dt > 0.0 {
+            length += piece.length_to(1.0);
+        }
+    }
+    Some(length)
+}
 
-/// Axis-aligned bounding boxes over runs of consecutive pieces, two levels
-/// deep, so that a nearest-distance query skips every run whose box is
-/// farther than the best distance found so far: exact, and about
-/// O(√n) boxes per query instead of n pieces on paths that do not fold
-/// back on themselves.
+/// An axis-aligned box (min corner, max corner).
+type Aabb = (DVec3, DVec3);
+
+/// Pieces per leaf of [`BoxTree`].
+const LEAF_PIECES: usize = 4;
+
+/// One node of [`BoxTree`]: its box, and either the leaf's range in
+/// `order` (`count > 0`) or, for an inner node, the index of its second
+/// child (the first child follows the node itself).
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    bounds: Aabb,
+    start: u32,
+    count: u32,
+    second: u32,
+}
+
+/// A bounding-volume hierarchy over the played intervals: each interval is
+/// boxed (a chord by its end points, a Hermite piece by the hull of its
+/// Bézier control points), and the boxes are split recursively at the
+/// median of their centres along the widest axis (a top-down BVH; Ericson,
+/// "Real-Time Collision Detection", §6.2). Splitting in space rather than
+/// along the path keeps every level's boxes small even where the path
+/// folds back through the same region many times, so a nearest-interval
+/// query visits O(log n) nodes.
 struct BoxTree {
-    leaves: Vec<(DVec3, DVec3)>,
-    groups: Vec<(DVec3, DVec3)>,
+    nodes: Vec<Node>,
+    /// Piece indices, grouped by leaf.
+    order: Vec<u32>,
 }
 
 impl BoxTree {
@@ -299,49 +341,103 @@ impl BoxTree {
                 (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
             }
         };
-        let merge = |bs: &[(DVec3, DVec3)]| {
-            bs.iter()
-                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), b| {
-                    (lo.min(b.0), hi.max(b.1))
-                })
-        };
-        let boxes: Vec<(DVec3, DVec3)> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
-        let leaves: Vec<(DVec3, DVec3)> = boxes.chunks(BOX_FANOUT).map(merge).collect();
-        let groups = leaves.chunks(BOX_FANOUT).map(merge).collect();
-        BoxTree { leaves, groups }
+        let boxes: Vec<Aabb> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
+        let mut order: Vec<u32> = (0..pieces.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * pieces.len() / LEAF_PIECES + 1);
+        Self::build(&boxes, &mut order, 0, &mut nodes);
+        BoxTree { nodes, order }
     }
 
-    /// Distance from `q` to the box `(lo, hi)` (0 inside).
-    fn box_distance(b: &(DVec3, DVec3), q: DVec3) -> f64 {
+    /// Appends the subtree over `items` (which start at `offset` in the
+    /// whole order) to `nodes`, depth first.
+    fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) {
+        let bounds = items
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
+                (lo.min(boxes[i as usize].0), hi.max(boxes[i as usize].1))
+            });
+        let at = nodes.len();
+        nodes.push(Node {
+            bounds,
+            start: offset as u32,
+            count: items.len() as u32,
+            second: 0,
+        });
+        if items.len() <= LEAF_PIECES {
+            return;
+        }
+        let centre = |i: u32| boxes[i as usize].0 + boxes[i as usize].1;
+        let (lo, hi) = items
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
+                (lo.min(centre(i)), hi.max(centre(i)))
+            });
+        let extent = hi - lo;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let mid = items.len() / 2;
+        items.select_nth_unstable_by(mid, |&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
+        let (left, right) = items.split_at_mut(mid);
+        nodes[at].count = 0;
+        Self::build(boxes, left, offset, nodes);
+        nodes[at].second = nodes.len() as u32;
+        Self::build(boxes, right, offset + mid, nodes);
+    }
+
+    /// Distance from `q` to the box `b` (0 inside).
+    fn box_distance(b: &Aabb, q: DVec3) -> f64 {
         (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
     }
 
     /// The exact distance from `q` to the nearest piece, and that piece.
-    /// Pieces near `hint` (the previous answer: consecutive keys lie along
-    /// the path) are tried first, so the bound prunes from the start.
-    fn nearest(&self, pieces: &[(Piece, f64)], q: DVec3, hint: usize) -> (f64, usize) {
-        let mut best = (f64::INFINITY, 0);
-        let consider = |i: usize, best: &mut (f64, usize)| {
-            let d = piece_distance(&pieces[i].0, q);
-            if d < best.0 {
-                *best = (d, i);
-            }
-        };
-        for i in hint.saturating_sub(4)..(hint + 5).min(pieces.len()) {
-            consider(i, &mut best);
-        }
-        for (g, gb) in self.groups.iter().enumerate() {
-            if Self::box_distance(gb, q) >= best.0 {
+    /// The piece `hint` (the previous answer) is measured first, so that
+    /// the bound prunes from the start; then the tree is searched depth
+    /// first, nearer child first, skipping boxes no nearer than the best.
+    /// `stack` is scratch space.
+    fn nearest(
+        &self,
+        pieces: &[(Piece, f64)],
+        q: DVec3,
+        hint: usize,
+        stack: &mut Vec<(f64, u32)>,
+    ) -> (f64, usize) {
+        let hint = hint.min(pieces.len() - 1);
+        let mut best = (piece_distance(&pieces[hint].0, q), hint);
+        stack.clear();
+        stack.push((Self::box_distance(&self.nodes[0].bounds, q), 0));
+        while let Some((d, n)) = stack.pop() {
+            if d >= best.0 {
                 continue;
             }
-            let leaves = g * BOX_FANOUT..((g + 1) * BOX_FANOUT).min(self.leaves.len());
-            for l in leaves {
-                if Self::box_distance(&self.leaves[l], q) >= best.0 {
-                    continue;
+            let node = &self.nodes[n as usize];
+            if node.count > 0 {
+                let (a, b) = (node.start as usize, (node.start + node.count) as usize);
+                for &i in &self.order[a..b] {
+                    let i = i as usize;
+                    if i != hint {
+                        let d = piece_distance(&pieces[i].0, q);
+                        if d < best.0 {
+                            best = (d, i);
+                        }
+                    }
                 }
-                for i in l * BOX_FANOUT..((l + 1) * BOX_FANOUT).min(pieces.len()) {
-                    consider(i, &mut best);
-                }
+                continue;
+            }
+            let (first, second) = (n + 1, node.second);
+            let df = Self::box_distance(&self.nodes[first as usize].bounds, q);
+            let ds = Self::box_distance(&self.nodes[second as usize].bounds, q);
+            // the nearer child is popped first
+            if df <= ds {
+                stack.push((ds, second));
+                stack.push((df, first));
+            } else {
+                stack.push((df, first));
+                stack.push((ds, second));
             }
         }
         best
@@ -456,6 +552,70 @@ mod tests {
         assert!(s.speed_dev < 1e-13);
         assert!(s.cv < 1e-6);
         assert!(ease_err(&t, |x| x).unwrap() < 1e-13);
+    }
+
+    /// A track that folds back on itself many times (a pseudo-random walk
+    /// in a small box), LINEAR or CUBICSPLINE with random tangents.
+    fn folded(n: usize, cubic: bool) -> Track {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut p = [0.0f64; 3];
+        let mut values = Vec::new();
+        for _ in 0..n {
+            for c in &mut p {
+                *c = (*c + next()).clamp(-2.0, 2.0);
+            }
+            let m: Vec<f64> = (0..3).map(|_| 3.0 * next()).collect();
+            if cubic {
+                values.extend(&m);
+                values.extend(p);
+                values.extend(&m);
+            } else {
+                values.extend(p);
+            }
+        }
+        Track {
+            times: (0..n).map(|i| i as f64 * 0.1).collect(),
+            width: 3,
+            interpolation: if cubic {
+                Interpolation::CubicSpline
+            } else {
+                Interpolation::Linear
+            },
+            values,
+        }
+    }
+
+    #[test]
+    fn keys_off_tree_search_equals_measuring_every_interval() {
+        for cubic in [false, true] {
+            let track = folded(if cubic { 120 } else { 600 }, cubic);
+            let pieces = pieces(&track).unwrap();
+            let length = speed_stats(&track).unwrap().length;
+            // points on, near and off the path, in an order unrelated to it
+            let mut probe = folded(90, false).points().unwrap();
+            probe.extend(track.points().unwrap().iter().rev().step_by(7));
+            probe.push(DVec3::new(9.0, -7.0, 3.0));
+            let brute = probe
+                .iter()
+                .map(|&q| {
+                    pieces
+                        .iter()
+                        .map(|(p, _)| piece_distance(p, q))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            assert_eq!(
+                keys_off(&track, &probe),
+                Some(brute / length),
+                "cubic {cubic}"
+            );
+        }
     }
 
     #[test]
