@@ -259,28 +259,113 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 /// LINEAR: exact point–segment distances. CUBICSPLINE: the nearest of
 /// [`CUBIC_SAMPLES_PER_INTERVAL`] samples per interval, refined by
 /// golden-section search on the distance within the neighbouring samples.
-/// Only intervals that can hold the nearest point are measured: a
-/// bounding-volume hierarchy over the intervals (`BoxTree`) skips every
-/// box farther than the best distance found so far, starting from the
-/// interval nearest to the previous point (consecutive keys lie along the
-/// path). The result is the same as measuring every interval, at about
-/// O(log n) boxes per point.
+///
+/// The result is the maximum over the points of the minimum over all
+/// intervals, found without measuring every interval: a first sweep walks
+/// along the path with the points (consecutive keys lie along it) and
+/// gives each point the distance to the nearest interval around the
+/// previous point's, an upper bound of its true distance. Then the points
+/// are taken in decreasing order of that bound and measured against every
+/// interval (skipping intervals whose bounding box is no nearer than the
+/// bound) until the bound of the next point cannot raise the maximum
+/// found. Where many points need that, a bounding-volume hierarchy over
+/// the intervals (`BoxTree`) answers them in about O(log n) boxes each.
 pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     let pieces = pieces(track)?;
     let length = played_length(track, &pieces)?;
     if length <= 0.0 {
         return None;
     }
-    let tree = BoxTree::new(&pieces);
-    let mut worst: f64 = 0.0;
+    let boxes: Vec<Aabb> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
+    let mut bounds: Vec<(f64, usize)> = Vec::with_capacity(points.len());
     let mut hint = 0;
-    let mut stack = Vec::with_capacity(64);
-    for &q in points {
-        let (d, at) = tree.nearest(&pieces, q, hint, &mut stack);
-        worst = worst.max(d);
+    for (k, &q) in points.iter().enumerate() {
+        let (d, at) = walk_nearest(&pieces, &boxes, q, hint);
+        bounds.push((d, k));
         hint = at;
     }
+    bounds.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    let mut worst: f64 = 0.0;
+    let mut tree: Option<BoxTree> = None;
+    let mut stack = Vec::new();
+    for (checked, &(bound, k)) in bounds.iter().enumerate() {
+        if bound <= worst {
+            break; // no later point can be farther than `worst`
+        }
+        let q = points[k];
+        let d = if checked < EXHAUSTIVE_CHECKS {
+            let mut best = bound;
+            for (piece, b) in pieces.iter().zip(&boxes) {
+                if box_distance(b, q) < best {
+                    best = best.min(piece_distance(&piece.0, q));
+                }
+            }
+            best
+        } else {
+            let tree = tree.get_or_insert_with(|| BoxTree::new(&boxes));
+            tree.nearest(&pieces, q, bound, &mut stack)
+        };
+        worst = worst.max(d);
+    }
     Some(worst / length)
+}
+
+/// Points [`keys_off`] measures against every interval before it builds a
+/// [`BoxTree`] for the rest.
+const EXHAUSTIVE_CHECKS: usize = 8;
+
+/// Intervals ahead of the current one that [`walk_nearest`] looks at
+/// before it stops.
+const WALK_AHEAD: usize = 4;
+
+/// An upper bound of the distance from `q` to the played path: the
+/// distance to the nearest interval found by walking from interval `hint`
+/// (one back, then forward while one of the next [`WALK_AHEAD`] intervals
+/// is nearer), and that interval. Intervals whose box is no nearer than
+/// the best so far are not measured.
+fn walk_nearest(pieces: &[(Piece, f64)], boxes: &[Aabb], q: DVec3, hint: usize) -> (f64, usize) {
+    let n = pieces.len();
+    let mut h = hint.min(n - 1);
+    let mut best = piece_distance(&pieces[h].0, q);
+    let try_piece = |j: usize, best: f64| {
+        (box_distance(&boxes[j], q) < best)
+            .then(|| piece_distance(&pieces[j].0, q))
+            .filter(|&d| d < best)
+    };
+    if h > 0 {
+        if let Some(d) = try_piece(h - 1, best) {
+            (h, best) = (h - 1, d);
+        }
+    }
+    loop {
+        let mut next = None;
+        for j in h + 1..(h + 1 + WALK_AHEAD).min(n) {
+            if let Some(d) = try_piece(j, next.map_or(best, |(_, d)| d)) {
+                next = Some((j, d));
+            }
+        }
+        match next {
+            Some((j, d)) => (h, best) = (j, d),
+            None => return (best, h),
+        }
+    }
+}
+
+/// The box of one interval: a chord by its end points, a Hermite piece by
+/// the hull of its Bézier control points (which holds the curve).
+fn piece_box(p: &Piece) -> Aabb {
+    match *p {
+        Piece::Line(a, b) => (a.min(b), a.max(b)),
+        Piece::Hermite([p0, m0, p1, m1]) => {
+            let (c1, c2) = (p0 + m0 / 3.0, p1 - m1 / 3.0);
+            (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
+        }
+    }
+}
+
+/// Distance from `q` to the box `b` (0 inside).
+fn box_distance(b: &Aabb, q: DVec3) -> f64 {
+    (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
 }
 
 /// The played length (scene units) of `pieces`, the intervals of `track`,
@@ -332,19 +417,10 @@ struct BoxTree {
 }
 
 impl BoxTree {
-    fn new(pieces: &[(Piece, f64)]) -> Self {
-        // a Hermite piece lies in the hull of its Bézier control points
-        let piece_box = |p: &Piece| match *p {
-            Piece::Line(a, b) => (a.min(b), a.max(b)),
-            Piece::Hermite([p0, m0, p1, m1]) => {
-                let (c1, c2) = (p0 + m0 / 3.0, p1 - m1 / 3.0);
-                (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
-            }
-        };
-        let boxes: Vec<Aabb> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
-        let mut order: Vec<u32> = (0..pieces.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * pieces.len() / LEAF_PIECES + 1);
-        Self::build(&boxes, &mut order, 0, &mut nodes);
+    fn new(boxes: &[Aabb]) -> Self {
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF_PIECES + 1);
+        Self::build(boxes, &mut order, 0, &mut nodes);
         BoxTree { nodes, order }
     }
 
@@ -389,48 +465,35 @@ impl BoxTree {
         Self::build(boxes, right, offset + mid, nodes);
     }
 
-    /// Distance from `q` to the box `b` (0 inside).
-    fn box_distance(b: &Aabb, q: DVec3) -> f64 {
-        (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
-    }
-
-    /// The exact distance from `q` to the nearest piece, and that piece.
-    /// The piece `hint` (the previous answer) is measured first, so that
-    /// the bound prunes from the start; then the tree is searched depth
-    /// first, nearer child first, skipping boxes no nearer than the best.
-    /// `stack` is scratch space.
+    /// The exact distance from `q` to the nearest piece, or `bound` if no
+    /// piece is nearer: the tree is searched depth first, nearer child
+    /// first, skipping boxes no nearer than the best so far. `stack` is
+    /// scratch space.
     fn nearest(
         &self,
         pieces: &[(Piece, f64)],
         q: DVec3,
-        hint: usize,
+        bound: f64,
         stack: &mut Vec<(f64, u32)>,
-    ) -> (f64, usize) {
-        let hint = hint.min(pieces.len() - 1);
-        let mut best = (piece_distance(&pieces[hint].0, q), hint);
+    ) -> f64 {
+        let mut best = bound;
         stack.clear();
-        stack.push((Self::box_distance(&self.nodes[0].bounds, q), 0));
+        stack.push((box_distance(&self.nodes[0].bounds, q), 0));
         while let Some((d, n)) = stack.pop() {
-            if d >= best.0 {
+            if d >= best {
                 continue;
             }
             let node = &self.nodes[n as usize];
             if node.count > 0 {
                 let (a, b) = (node.start as usize, (node.start + node.count) as usize);
                 for &i in &self.order[a..b] {
-                    let i = i as usize;
-                    if i != hint {
-                        let d = piece_distance(&pieces[i].0, q);
-                        if d < best.0 {
-                            best = (d, i);
-                        }
-                    }
+                    best = best.min(piece_distance(&pieces[i as usize].0, q));
                 }
                 continue;
             }
             let (first, second) = (n + 1, node.second);
-            let df = Self::box_distance(&self.nodes[first as usize].bounds, q);
-            let ds = Self::box_distance(&self.nodes[second as usize].bounds, q);
+            let df = box_distance(&self.nodes[first as usize].bounds, q);
+            let ds = box_distance(&self.nodes[second as usize].bounds, q);
             // the nearer child is popped first
             if df <= ds {
                 stack.push((ds, second));
@@ -460,23 +523,48 @@ fn piece_distance(piece: &Piece, q: DVec3) -> f64 {
     }
 }
 
+/// Distance from `q` to a Hermite piece: the squared distance
+/// |P(u) − q|² is a polynomial of degree 6 in u, expanded once from the
+/// power form of P − q; its nearest of [`CUBIC_SAMPLES_PER_INTERVAL`] + 1
+/// samples is refined by golden-section search between the neighbouring
+/// samples (all on that scalar polynomial), and the distance is then taken
+/// from the points themselves, not from the expanded polynomial.
 fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
+    let [p0, m0, p1, m1] = match *piece {
+        Piece::Hermite(h) => h,
+        Piece::Line(a, b) => [a, b - a, b, b - a],
+    };
+    // P(u) − q = a0 + a1 u + a2 u² + a3 u³
+    let a0 = p0 - q;
+    let a1 = m0;
+    let a2 = 3.0 * (p1 - p0) - 2.0 * m0 - m1;
+    let a3 = 2.0 * (p0 - p1) + m0 + m1;
+    let f = [
+        a0.dot(a0),
+        2.0 * a0.dot(a1),
+        a1.dot(a1) + 2.0 * a0.dot(a2),
+        2.0 * (a0.dot(a3) + a1.dot(a2)),
+        a2.dot(a2) + 2.0 * a1.dot(a3),
+        2.0 * a2.dot(a3),
+        a3.dot(a3),
+    ];
+    let squared = |u: f64| f.iter().rev().fold(0.0, |acc, &c| acc * u + c);
     let m = CUBIC_SAMPLES_PER_INTERVAL;
-    let dist = |u: f64| (piece.eval(u) - q).length();
-    let (mut k_best, mut d_best) = (0, f64::INFINITY);
+    let (mut k_best, mut f_best) = (0, f64::INFINITY);
     for k in 0..=m {
-        let d = dist(k as f64 / m as f64);
-        if d < d_best {
-            (k_best, d_best) = (k, d);
+        let v = squared(k as f64 / m as f64);
+        if v < f_best {
+            (k_best, f_best) = (k, v);
         }
     }
     let u = golden_min(
-        dist,
+        squared,
         k_best.saturating_sub(1) as f64 / m as f64,
         (k_best + 1).min(m) as f64 / m as f64,
         60,
     );
-    d_best.min(dist(u))
+    let dist = |u: f64| (piece.eval(u) - q).length();
+    dist(k_best as f64 / m as f64).min(dist(u))
 }
 
 /// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`
@@ -615,6 +703,21 @@ mod tests {
                 Some(brute / length),
                 "cubic {cubic}"
             );
+        }
+    }
+
+    #[test]
+    fn hermite_distance_matches_dense_sampling() {
+        let track = folded(40, true);
+        let pieces = pieces(&track).unwrap();
+        let probe = folded(40, false).points().unwrap();
+        for ((piece, _), &q) in pieces.iter().zip(&probe) {
+            let dense = (0..=20_000)
+                .map(|k| (piece.eval(k as f64 / 20_000.0) - q).length())
+                .fold(f64::INFINITY, f64::min);
+            let got = nearest_on_piece(piece, q);
+            // dense sampling is an upper bound, 1e-4 of the piece apart
+            assert!(got <= dense + 1e-12 && got >= dense - 1e-6, "{got} vs {dense}");
         }
     }
 
