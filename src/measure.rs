@@ -567,29 +567,66 @@ fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
     dist(k_best as f64 / m as f64).min(dist(u))
 }
 
+/// Longest stretch of the normalized duration (dimensionless) that
+/// [`ease_err`] models by one parabola; longer key intervals are split
+/// into at most [`CUBIC_SAMPLES_PER_INTERVAL`] equal parts.
+pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
+
 /// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`
-/// normalized to [0, 1] (DESIGN.md `ease_err`). Sampled at every key and
-/// at [`CUBIC_SAMPLES_PER_INTERVAL`] points inside each interval (LINEAR
-/// too, because `E` is curved between keys). `None` where [`speed_stats`]
-/// is `None` or the length is 0.
+/// normalized to [0, 1] (DESIGN.md `ease_err`). `None` where
+/// [`speed_stats`] is `None` or the length is 0.
+///
+/// The gap g(t) = s(t)/L − E(t) is evaluated at every key and at the
+/// middle of every key interval, or of each of its equal parts when the
+/// interval is longer than [`EASE_ERR_MAX_STEP`] (at most
+/// [`CUBIC_SAMPLES_PER_INTERVAL`] parts); where the parabola through a
+/// part's three values has its extremum inside the part, g is evaluated
+/// there too. A smooth g differs from that parabola by O(h³) over a part
+/// of width h, so the maximum is found to that order at 2–3 evaluations
+/// of E per part. s(t) is exact on LINEAR intervals and 16-point
+/// Gauss–Legendre on CUBICSPLINE ones.
 pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
     let pieces = pieces(track)?;
-    let stats = speed_stats(track)?;
-    if stats.length <= 0.0 {
+    let length = played_length(track, &pieces)?;
+    if length <= 0.0 {
         return None;
     }
-    let t0 = track.times[0];
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
     let mut travelled = 0.0;
     let mut worst: f64 = 0.0;
     for (i, &(piece, dt)) in pieces.iter().enumerate() {
-        let m = CUBIC_SAMPLES_PER_INTERVAL;
-        for k in 0..=m {
-            let u = k as f64 / m as f64;
-            let t = (track.times[i] + u * dt - t0) / stats.duration;
-            let s = (travelled + piece.length_to(u)) / stats.length;
-            worst = worst.max((s - ease(t)).abs());
+        let whole = piece.length_to(1.0);
+        let start = track.times[i];
+        // the gap at local parameter u of this interval
+        let gap = |u: f64| {
+            let along = match piece {
+                Piece::Line(..) => whole * u,
+                Piece::Hermite(_) => piece.length_to(u),
+            };
+            let t = (start + u * dt - t0) / duration;
+            (travelled + along) / length - ease(t)
+        };
+        let w = dt / duration;
+        let parts = ((w / EASE_ERR_MAX_STEP).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL);
+        let mut ga = gap(0.0);
+        worst = worst.max(ga.abs());
+        for k in 0..parts {
+            let (a, b) = (k as f64 / parts as f64, (k + 1) as f64 / parts as f64);
+            let m = 0.5 * (a + b);
+            let (gm, gb) = (gap(m), gap(b));
+            worst = worst.max(gm.abs()).max(gb.abs());
+            // vertex of the parabola through (a, ga), (m, gm), (b, gb)
+            let curvature = ga - 2.0 * gm + gb;
+            if curvature != 0.0 {
+                let x = m + 0.25 * (b - a) * (ga - gb) / curvature;
+                if x > a && x < b {
+                    worst = worst.max(gap(x).abs());
+                }
+            }
+            ga = gb;
         }
-        travelled += piece.length_to(1.0);
+        travelled += whole;
     }
     Some(worst)
 }
@@ -717,7 +754,41 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             let got = nearest_on_piece(piece, q);
             // dense sampling is an upper bound, 1e-4 of the piece apart
-            assert!(got <= dense + 1e-12 && got >= dense - 1e-6, "{got} vs {dense}");
+            assert!(
+                got <= dense + 1e-12 && got >= dense - 1e-6,
+                "{got} vs {dense}"
+            );
+        }
+    }
+
+    #[test]
+    fn ease_err_finds_the_maximum_between_samples() {
+        // smoothstep against tracks whose keys move at other speeds:
+        // few long intervals (split into parts) and many short ones
+        let ease = |t: f64| t * t * (3.0 - 2.0 * t);
+        for (n, cubic) in [(5, false), (400, false), (5, true), (60, true)] {
+            let track = folded(n, cubic);
+            let pieces = pieces(&track).unwrap();
+            let length = speed_stats(&track).unwrap().length;
+            let duration = track.times[n - 1] - track.times[0];
+            let mut brute: f64 = 0.0;
+            let mut travelled = 0.0;
+            for (i, (piece, dt)) in pieces.iter().enumerate() {
+                for k in 0..=4000 {
+                    let u = k as f64 / 4000.0;
+                    let t = (track.times[i] + u * dt - track.times[0]) / duration;
+                    let s = (travelled + piece.length_to(u)) / length;
+                    brute = brute.max((s - ease(t)).abs());
+                }
+                travelled += piece.length_to(1.0);
+            }
+            let got = ease_err(&track, ease).unwrap();
+            // both are below the true maximum: the dense sampling (1/4000
+            // of an interval apart) by up to about 1e-8 on these pieces
+            assert!(
+                (got - brute).abs() <= 1e-7,
+                "{n} keys, cubic {cubic}: {got} vs dense {brute}"
+            );
         }
     }
 
