@@ -20,43 +20,74 @@
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, TargetPath, Track};
 
-/// Plays `track` at time `t` as a glTF player does; `rotation` selects
-/// spherical linear interpolation and normalization of quaternions.
-fn play(track: &Track, rotation: bool, t: f64) -> Vec<f64> {
-    let n = track.len();
-    let w = track.width;
-    if t <= track.times[0] || n == 1 {
-        return track.key_value(0).to_vec();
+/// Plays `track` as a glTF player does, finding the key interval by
+/// walking from the previous one, so a sweep over m times that never
+/// decrease costs O(n + m). `rotation` selects spherical linear
+/// interpolation and normalization of quaternions.
+struct Player<'a> {
+    track: &'a Track,
+    rotation: bool,
+    /// Index of the key that starts the interval of the last time played.
+    at: usize,
+}
+
+impl<'a> Player<'a> {
+    fn new(track: &'a Track, rotation: bool) -> Self {
+        Player {
+            track,
+            rotation,
+            at: 0,
+        }
     }
-    if t >= track.times[n - 1] {
-        return track.key_value(n - 1).to_vec();
-    }
-    let i = track.times.partition_point(|&k| k <= t) - 1;
-    let (ta, tb) = (track.times[i], track.times[i + 1]);
-    let dt = tb - ta;
-    let u = (t - ta) / dt;
-    let a = track.key_value(i);
-    let b = track.key_value(i + 1);
-    match track.interpolation {
-        Interpolation::Step => a.to_vec(),
-        Interpolation::Linear if rotation => slerp(a, b, u),
-        Interpolation::Linear => (0..w).map(|c| a[c] + (b[c] - a[c]) * u).collect(),
-        Interpolation::CubicSpline => {
-            let m0 = track.out_tangent(i).expect("cubic");
-            let m1 = track.in_tangent(i + 1).expect("cubic");
-            let (u2, u3) = (u * u, u * u * u);
-            let mut v: Vec<f64> = (0..w)
-                .map(|c| {
+
+    /// Appends the value at time `t` (not before the previous `t`) to `out`.
+    fn play(&mut self, t: f64, out: &mut Vec<f64>) {
+        let track = self.track;
+        let n = track.len();
+        let w = track.width;
+        if t <= track.times[0] || n == 1 {
+            out.extend_from_slice(track.key_value(0));
+            return;
+        }
+        if t >= track.times[n - 1] {
+            out.extend_from_slice(track.key_value(n - 1));
+            return;
+        }
+        // the last key at or before t, walking on from the previous one
+        // (back too: an ease allowed to back up warps time backwards)
+        while self.at + 1 < n && track.times[self.at + 1] <= t {
+            self.at += 1;
+        }
+        while self.at > 0 && track.times[self.at] > t {
+            self.at -= 1;
+        }
+        let i = self.at;
+        let (ta, tb) = (track.times[i], track.times[i + 1]);
+        let dt = tb - ta;
+        let u = (t - ta) / dt;
+        let a = track.key_value(i);
+        let b = track.key_value(i + 1);
+        let start = out.len();
+        match track.interpolation {
+            Interpolation::Step => out.extend_from_slice(a),
+            Interpolation::Linear if self.rotation => slerp(a, b, u, out),
+            Interpolation::Linear => out.extend((0..w).map(|c| a[c] + (b[c] - a[c]) * u)),
+            Interpolation::CubicSpline => {
+                let none = [0.0; 4];
+                let m0 = track.out_tangent(i).unwrap_or(&none[..w.min(4)]);
+                let m1 = track.in_tangent(i + 1).unwrap_or(&none[..w.min(4)]);
+                let (u2, u3) = (u * u, u * u * u);
+                out.extend((0..w).map(|c| {
+                    let tangent = |m: &[f64]| m.get(c).copied().unwrap_or(0.0);
                     (2.0 * u3 - 3.0 * u2 + 1.0) * a[c]
-                        + (u3 - 2.0 * u2 + u) * dt * m0[c]
+                        + (u3 - 2.0 * u2 + u) * dt * tangent(m0)
                         + (-2.0 * u3 + 3.0 * u2) * b[c]
-                        + (u3 - u2) * dt * m1[c]
-                })
-                .collect();
-            if rotation {
-                normalize(&mut v);
+                        + (u3 - u2) * dt * tangent(m1)
+                }));
+                if self.rotation {
+                    normalize(&mut out[start..]);
+                }
             }
-            v
         }
     }
 }
@@ -69,8 +100,9 @@ fn normalize(v: &mut [f64]) {
 }
 
 /// Shortest-arc spherical linear interpolation of unit quaternions
-/// (Shoemake, "Animating rotation with quaternion curves", SIGGRAPH 1985).
-fn slerp(a: &[f64], b: &[f64], u: f64) -> Vec<f64> {
+/// (Shoemake, "Animating rotation with quaternion curves", SIGGRAPH 1985),
+/// appended to `out`.
+fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
     let mut dot: f64 = (0..4).map(|c| a[c] * b[c]).sum();
     let sign = if dot < 0.0 { -1.0 } else { 1.0 };
     dot *= sign;
@@ -81,16 +113,27 @@ fn slerp(a: &[f64], b: &[f64], u: f64) -> Vec<f64> {
         let s = theta.sin();
         (((1.0 - u) * theta).sin() / s, (u * theta).sin() / s)
     };
-    let mut v: Vec<f64> = (0..4).map(|c| wa * a[c] + wb * sign * b[c]).collect();
-    normalize(&mut v);
-    v
+    let start = out.len();
+    out.extend((0..4).map(|c| wa * a[c] + wb * sign * b[c]));
+    normalize(&mut out[start..]);
 }
 
 /// Re-times `track` (a channel of `target` on the same node) by `warp`;
 /// `grid` are the translation's new key times. See the module docs.
+///
+/// One pass each: the original keys are moved in order (the warp is
+/// monotone), merged with the grid times in order (a grid time within a
+/// quarter grid step of a moved key is left out), and the track is played
+/// at the warped grid times, which never decrease, by walking through its
+/// key intervals.
 pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid: &[f64]) -> Track {
     let rotation = target == TargetPath::Rotation;
-    let moved: Vec<f64> = track.times.iter().map(|&t| warp.output_time(t)).collect();
+    // the warp is monotone; a running maximum keeps any rounding of it
+    // from moving a key before the one it followed
+    let mut moved: Vec<f64> = track.times.iter().map(|&t| warp.output_time(t)).collect();
+    for i in 1..moved.len() {
+        moved[i] = moved[i].max(moved[i - 1]);
+    }
     let f32r = |x: f64| x as f32 as f64;
     if track.interpolation == Interpolation::Step {
         let mut times: Vec<f64> = Vec::with_capacity(track.len());
@@ -118,36 +161,52 @@ pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid
     } else {
         0.0
     };
-    // (output time, original key index if it is an original key)
-    let mut when: Vec<(f64, Option<usize>)> = moved
-        .iter()
-        .enumerate()
-        .map(|(i, &t)| (t, Some(i)))
-        .collect();
-    when.extend(
-        grid.iter()
-            .filter(|&&g| g > first && g < last)
-            .filter(|&&g| !crate::emit::near(&moved, g, 0.25 * step))
-            .map(|&g| (g, None)),
-    );
-    when.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut times: Vec<f64> = Vec::with_capacity(when.len());
-    let mut values: Vec<f64> = Vec::with_capacity(when.len() * track.width);
-    for (tau, key) in when {
+    let tol = 0.25 * step;
+    let capacity = moved.len() + grid.len();
+    let mut times: Vec<f64> = Vec::with_capacity(capacity);
+    let mut values: Vec<f64> = Vec::with_capacity(capacity * track.width);
+    let mut player = Player::new(track, rotation);
+    let mut scratch: Vec<f64> = Vec::with_capacity(track.width);
+    // (output time, original key index if it is an original key), in order:
+    // a merge of the moved keys and the kept grid times, keys first on ties
+    let mut next_key = 0;
+    let mut push = |tau: f64, key: Option<usize>, times: &mut Vec<f64>, values: &mut Vec<f64>| {
         let t = f32r(tau);
-        let value = match key {
-            Some(i) => track.key_value(i).to_vec(),
-            None => play(track, rotation, warp.original_time(tau)),
-        };
         if times.last() == Some(&t) {
             if key.is_none() {
-                continue;
+                return;
             }
             values.truncate(values.len() - track.width);
             times.pop();
         }
         times.push(t);
-        values.extend(value);
+        match key {
+            Some(i) => values.extend_from_slice(track.key_value(i)),
+            None => {
+                scratch.clear();
+                player.play(warp.original_time(tau), &mut scratch);
+                values.extend_from_slice(&scratch);
+            }
+        }
+    };
+    for &g in grid {
+        if !(g > first && g < last) {
+            continue;
+        }
+        while next_key < moved.len() && moved[next_key] <= g {
+            push(moved[next_key], Some(next_key), &mut times, &mut values);
+            next_key += 1;
+        }
+        // the moved keys on either side of g
+        let after = moved.get(next_key).is_some_and(|&m| m - g < tol);
+        let before = next_key > 0 && g - moved[next_key - 1] < tol;
+        if !after && !before {
+            push(g, None, &mut times, &mut values);
+        }
+    }
+    while next_key < moved.len() {
+        push(moved[next_key], Some(next_key), &mut times, &mut values);
+        next_key += 1;
     }
     Track {
         times,
@@ -166,14 +225,16 @@ mod tests {
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let a = [0.0, 0.0, 0.0, 1.0];
         let b = [0.0, 0.0, h, h]; // 90° about z
-        let m = slerp(&a, &b, 0.5);
+        let mut m = Vec::new();
+        slerp(&a, &b, 0.5, &mut m);
         let e = (std::f64::consts::PI / 8.0).sin();
         assert!(
             (m[2] - e).abs() < 1e-15 && (m[3] - (std::f64::consts::PI / 8.0).cos()).abs() < 1e-15
         );
         // shortest arc: -b is the same rotation
         let nb = [0.0, 0.0, -h, -h];
-        let m2 = slerp(&a, &nb, 0.5);
+        let mut m2 = Vec::new();
+        slerp(&a, &nb, 0.5, &mut m2);
         assert!((m2[2] - e).abs() < 1e-15);
     }
 }
