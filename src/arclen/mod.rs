@@ -15,9 +15,11 @@
 //!   the method's own rule on [u_j, u] (the exact antiderivative for
 //!   closed-form segments, linear interpolation for the chord tables);
 //! - t(s): binary search on the cumulative lengths, then the
-//!   [`InverseMethod`] inside the step: safeguarded Newton on
-//!   s − s(u) with |P′(u)| as derivative (Eberly, "Moving Along a Curve
-//!   with Specified Speed", 2008), or linear interpolation.
+//!   [`InverseMethod`] inside the step: safeguarded Newton (in Halley's
+//!   cubically convergent form) on s − s(u) with |P′(u)| as derivative
+//!   (Eberly, "Moving Along a Curve with Specified Speed", 2008), started
+//!   from the cubic Hermite interpolant of u(s) over the step, or linear
+//!   interpolation.
 //!
 //! The integrand is the analytic |P′(u)| = √(A u⁴ + B u³ + C u² + D u + E)
 //! (Parent, "Computer Animation", 3rd ed., §3.2); straight and quadratic
@@ -312,6 +314,7 @@ impl ArcLengthMap {
             inverse::interpolate(a, b, s_a, s_b, s)
         } else {
             let tol = INVERSE_TOLERANCE_REL * s;
+            let guess = inverse::start(a, b, s_a, s_b, sp.at(a), sp.at(b), s);
             inverse::solve(
                 a,
                 b,
@@ -319,8 +322,9 @@ impl ArcLengthMap {
                 s_b,
                 s,
                 tol,
+                guess,
                 |u| self.step_length(i, k, u),
-                |u| sp.at(u),
+                |u| sp.at_with_slope(u),
             )
         };
         (i, u)

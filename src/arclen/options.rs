@@ -119,9 +119,11 @@ impl FromStr for Method {
 /// How u(s) is found inside a segment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum InverseMethod {
-    /// Newton–Raphson on s − LENGTH(0, u) with |P′(u)| as derivative,
-    /// bracketed by the table entries s_i ≤ s ≤ s_{i+1} and falling back to
-    /// bisection when a step leaves the bracket or |P′| is near zero.
+    /// Newton–Raphson on s − LENGTH(0, u) with |P′(u)| as derivative (in
+    /// Halley's form, which also uses d|P′|/du), started from the cubic
+    /// Hermite interpolant of u(s) between the table entries
+    /// s_i ≤ s ≤ s_{i+1} that bracket it, and falling back to bisection
+    /// when a step leaves the bracket or |P′| is near zero.
     #[default]
     Newton,
     /// Binary search in the table, then linear interpolation between entries.

@@ -114,6 +114,20 @@ impl Speed {
         }
     }
 
+    /// |P′(u)| and its derivative d|P′|/du = q′(u) / (2 |P′(u)|), q the
+    /// quartic under the root; the derivative is 0 where |P′| is 0.
+    pub fn at_with_slope(&self, u: f64) -> (f64, f64) {
+        let [a, b, c, d, e] = self.poly;
+        let sq = (((a * u + b) * u + c) * u + d) * u + e;
+        if sq > 0.0 {
+            let dsq = ((4.0 * a * u + 3.0 * b) * u + 2.0 * c) * u + d;
+            let f = sq.sqrt();
+            (f, 0.5 * dsq / f)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
     /// Power-form coefficients `[c0, c1, c2, c3]` of the segment.
     pub fn coeffs(&self) -> [DVec3; 4] {
         self.seg.coeffs
@@ -184,6 +198,15 @@ mod tests {
             let u = i as f64 / 16.0;
             let want = seg.deriv(u).length();
             assert!((s.at(u) - want).abs() <= 1e-14 * want.max(1.0));
+            // the slope against a central difference (error O(h²) ≈ 1e-10)
+            let h = 1e-5;
+            let fd = (seg.deriv(u + h).length() - seg.deriv(u - h).length()) / (2.0 * h);
+            let (f, slope) = s.at_with_slope(u);
+            assert_eq!(f, s.at(u));
+            assert!(
+                (slope - fd).abs() <= 1e-8 * want.max(1.0),
+                "{slope} vs {fd}"
+            );
         }
     }
 
