@@ -12,9 +12,10 @@
 //! `emit_cubic`, `speed_stats` (input and output), `keys_off` (LINEAR and
 //! CUBICSPLINE output), `ease_err` and `siblings` (the rotation warped).
 //!
-//! Before the criterion runs it prints the median ns per input key of each
-//! stage (median of [`TABLE_RUNS`]) at two key counts 4× apart, so that the
-//! ratio shows whether a stage scales linearly.
+//! Before the criterion runs it prints the ns per input key of each stage
+//! (the fastest of [`TABLE_RUNS`] runs: on a shared machine the fastest run
+//! is the one least disturbed by other work) at two key counts 4× apart,
+//! so that the ratio shows whether a stage scales linearly.
 //!
 //! Run: `cargo bench --bench stages` (criterion part: append a stage name
 //! to filter, e.g. `cargo bench --bench stages -- arclen`).
@@ -39,8 +40,8 @@ use std::time::{Duration, Instant};
 
 /// Input keys per channel of the criterion runs; the table adds `KEYS / 4`.
 const KEYS: usize = 8_000;
-/// Runs behind each median of the printed table.
-const TABLE_RUNS: usize = 5;
+/// Runs behind each figure of the printed table (the fastest is shown).
+const TABLE_RUNS: usize = 15;
 
 /// One channel's inputs and the intermediate results the later stages need.
 struct Case {
@@ -151,7 +152,7 @@ fn warp_of(c: &Case) -> TimeWarp<'_> {
     TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep).expect("the path moves")
 }
 
-fn median_ns_per_key(stage: &str, c: &Case) -> f64 {
+fn fastest_ns_per_key(stage: &str, c: &Case) -> f64 {
     let warp = warp_of(c);
     let mut runs: Vec<f64> = (0..TABLE_RUNS)
         .map(|_| {
@@ -160,13 +161,12 @@ fn median_ns_per_key(stage: &str, c: &Case) -> f64 {
             start.elapsed().as_secs_f64()
         })
         .collect();
-    runs.sort_by(f64::total_cmp);
-    runs[TABLE_RUNS / 2] * 1e9 / c.keys as f64
+    runs.iter().copied().fold(f64::INFINITY, f64::min) * 1e9 / c.keys as f64
 }
 
 fn print_table(small: &Case, large: &Case) {
     println!(
-        "reparam stages on one channel, default options, median of {TABLE_RUNS}, ns per input key:"
+        "reparam stages on one channel, default options, fastest of {TABLE_RUNS}, ns per input key:"
     );
     println!(
         "| stage | {} keys | {} keys | ratio (1 = linear) |",
@@ -175,8 +175,8 @@ fn print_table(small: &Case, large: &Case) {
     println!("|---|---:|---:|---:|");
     for stage in STAGES {
         let (a, b) = (
-            median_ns_per_key(stage, small),
-            median_ns_per_key(stage, large),
+            fastest_ns_per_key(stage, small),
+            fastest_ns_per_key(stage, large),
         );
         println!("| {stage} | {a:.0} | {b:.0} | {:.2} |", b / a);
     }

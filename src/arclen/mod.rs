@@ -54,7 +54,7 @@ pub use segment::MAX_PANELS_PER_SEGMENT;
 
 use crate::curve::{CubicPath, CubicSegment};
 use glam::DVec3;
-use segment::{measure_segment, Rule};
+use segment::{measure_segment, Rule, Scratch};
 use speed::Speed;
 
 /// Accepted |s(u(s)) − s| of the Newton inverse, relative to s
@@ -139,8 +139,9 @@ impl ArcLengthMap {
             rule,
             inverse: opts.inverse,
             offsets: Vec::with_capacity(n + 1),
-            node_u: Vec::new(),
-            node_s: Vec::new(),
+            // two steps per segment: what adaptive-gauss keeps on a smooth one
+            node_u: Vec::with_capacity(3 * n + 1),
+            node_s: Vec::with_capacity(3 * n + 1),
             seg_len: Vec::with_capacity(n),
             seg_end: Vec::with_capacity(n),
             total: 0.0,
@@ -148,6 +149,7 @@ impl ArcLengthMap {
             evals: 0,
         };
         let (mut us, mut lens) = (Vec::new(), Vec::new());
+        let mut scratch = Scratch::default();
         let mut running = Compensated::default();
         for seg in path.segments() {
             let finite = seg.coeffs.iter().all(|c| c.is_finite());
@@ -157,7 +159,7 @@ impl ArcLengthMap {
                 DVec3::ZERO
             });
             let sp = Speed::new(if finite { seg } else { &held }, opts.closed_forms);
-            let stats = measure_segment(&sp, rule, opts, &mut us, &mut lens);
+            let stats = measure_segment(&sp, rule, opts, &mut scratch, &mut us, &mut lens);
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
             map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));

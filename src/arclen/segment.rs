@@ -126,27 +126,48 @@ pub struct SegmentStats {
     pub evals: usize,
 }
 
+/// A panel of the adaptive methods awaiting its halving test.
+#[derive(Debug, Clone, Copy)]
+pub struct Panel {
+    a: f64,
+    b: f64,
+    ea: End,
+    eb: End,
+    value: f64,
+    depth: u32,
+}
+
+/// Working space of [`measure_segment`], reused from one segment to the
+/// next so that measuring a path allocates only its table.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    base: Vec<f64>,
+    cusps: Vec<f64>,
+    stack: Vec<Panel>,
+}
+
 /// Measures one segment: appends its table entries u_j (from 0 to 1
 /// inclusive) to `us` and the length of each step to `lens`.
 pub fn measure_segment(
     sp: &Speed,
     rule: Rule,
     opts: &ArcLengthOptions,
+    scratch: &mut Scratch,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
 ) -> SegmentStats {
     us.clear();
     lens.clear();
     let steps = opts.table_steps.get();
-    let mut base: Vec<f64> = (0..=steps)
-        .map(|j| {
-            if j == steps {
-                1.0
-            } else {
-                j as f64 / steps as f64
-            }
-        })
-        .collect();
+    let Scratch { base, cusps, stack } = scratch;
+    base.clear();
+    base.extend((0..=steps).map(|j| {
+        if j == steps {
+            1.0
+        } else {
+            j as f64 / steps as f64
+        }
+    }));
     if sp.is_closed() {
         let mut prev = sp.antiderivative(0.0);
         us.push(0.0);
@@ -162,13 +183,14 @@ pub fn measure_segment(
         };
     }
     let mut stats = SegmentStats::default();
-    let mut cusps = vec![0.0, 1.0];
-    insert_cusps(sp, &mut cusps, &mut stats.evals);
+    cusps.clear();
+    cusps.extend([0.0, 1.0]);
+    insert_cusps(sp, cusps, &mut stats.evals);
     for &c in &cusps[1..cusps.len() - 1] {
-        add_breakpoint(&mut base, c);
+        add_breakpoint(base, c);
     }
     if opts.method == Method::Table {
-        fixed_table(sp, &base, us, lens, &mut stats);
+        fixed_table(sp, base, us, lens, &mut stats);
         return stats;
     }
     // chord polygon: a lower bound of the length, to scale the tolerance
@@ -183,15 +205,15 @@ pub fn measure_segment(
     let target = opts.accuracy.get() * polygon;
     match opts.method {
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
-            uniform(sp, rule, &base, target, us, lens, &mut stats)
+            uniform(sp, rule, base, target, us, lens, &mut stats)
         }
         // a Gauss rule resolves a smooth cubic's speed over the whole
         // segment: halve from the segment itself
         Method::AdaptiveGauss if cusps.len() == 2 => {
-            adaptive(sp, rule, &cusps, target, us, lens, &mut stats)
+            adaptive(sp, rule, cusps, target, stack, us, lens, &mut stats)
         }
         // adaptive-simpson, adaptive-table (table returned above)
-        _ => adaptive(sp, rule, &base, target, us, lens, &mut stats),
+        _ => adaptive(sp, rule, base, target, stack, us, lens, &mut stats),
     }
     stats
 }
@@ -327,25 +349,19 @@ fn uniform(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn adaptive(
     sp: &Speed,
     rule: Rule,
     base: &[f64],
     target: f64,
+    stack: &mut Vec<Panel>,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
     stats: &mut SegmentStats,
 ) {
-    struct Panel {
-        a: f64,
-        b: f64,
-        ea: End,
-        eb: End,
-        value: f64,
-        depth: u32,
-    }
     let evals = &mut stats.evals;
-    let mut stack: Vec<Panel> = Vec::with_capacity(64);
+    stack.clear();
     us.push(0.0);
     let mut ea0 = rule.end(sp, 0.0, evals);
     for w in base.windows(2) {
@@ -453,7 +469,14 @@ mod tests {
         let opts = ArcLengthOptions::default();
         let rule = Rule::of(opts.method, super::super::gauss::cached(8));
         let (mut us, mut lens) = (Vec::new(), Vec::new());
-        measure_segment(&sp, rule, &opts, &mut us, &mut lens);
+        measure_segment(
+            &sp,
+            rule,
+            &opts,
+            &mut Scratch::default(),
+            &mut us,
+            &mut lens,
+        );
         assert!(us.iter().any(|&u| (u - c).abs() < 1e-12), "{us:?}");
         assert!(us.windows(2).all(|w| w[0] < w[1]));
         // a smooth segment gets none
