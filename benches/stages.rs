@@ -154,7 +154,7 @@ fn warp_of(c: &Case) -> TimeWarp<'_> {
 
 fn fastest_ns_per_key(stage: &str, c: &Case) -> f64 {
     let warp = warp_of(c);
-    let mut runs: Vec<f64> = (0..TABLE_RUNS)
+    let runs: Vec<f64> = (0..TABLE_RUNS)
         .map(|_| {
             let start = Instant::now();
             black_box(run(stage, black_box(c), &warp));
