@@ -275,3 +275,36 @@ fn non_finite_segments_are_rejected_or_held() {
     assert_eq!(map.time_at(1.0), 1.0);
     assert_eq!(map.length_at(1.5), 1.0);
 }
+
+#[test]
+fn query_order_does_not_change_answers() {
+    // the map remembers the segment of its last query as a search hint:
+    // a sweep, a reversed sweep and a fresh map per query must agree
+    // exactly, and so must a clone taken mid-sweep
+    let mut rng = Rng(15);
+    let path = random_path(&mut rng, 40);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let (t0, t1) = path.domain();
+    let ts: Vec<f64> = (0..=400)
+        .map(|k| t0 + (t1 - t0) * k as f64 / 400.0)
+        .collect();
+    let ss: Vec<f64> = (0..=400).map(|k| map.total() * k as f64 / 400.0).collect();
+    let forward: Vec<(f64, f64)> = ts
+        .iter()
+        .zip(&ss)
+        .map(|(&t, &s)| (map.length_at(t), map.time_at(s)))
+        .collect();
+    let backward: Vec<(f64, f64)> = ts
+        .iter()
+        .zip(&ss)
+        .rev()
+        .map(|(&t, &s)| (map.length_at(t), map.time_at(s)))
+        .collect();
+    for (k, ((&t, &s), &f)) in ts.iter().zip(&ss).zip(&forward).enumerate() {
+        let fresh = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+        assert_eq!(f, (fresh.length_at(t), fresh.time_at(s)), "query {k}");
+        assert_eq!(f, backward[ts.len() - 1 - k], "query {k} backwards");
+    }
+    let copy = map.clone();
+    assert_eq!(copy.time_at(ss[200]), forward[200].1);
+}

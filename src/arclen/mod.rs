@@ -38,6 +38,7 @@
 //! ```
 
 use std::cmp::Ordering::Greater;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 mod gauss;
 mod inverse;
@@ -68,7 +69,12 @@ pub const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
 /// non-decreasing in t and `time_at` returns the earliest time at which a
 /// distance is reached (so a hold, a stretch of zero length, maps to its
 /// start).
-#[derive(Debug, Clone)]
+///
+/// Each query first tries the segment the previous query of its kind
+/// landed in and the next one (a relaxed atomic, so the map stays `Sync`),
+/// so a sweep with increasing arguments finds its segments in O(1); any
+/// other query falls back to binary search, with the same result.
+#[derive(Debug)]
 pub struct ArcLengthMap {
     knots: Vec<f64>,
     speeds: Vec<Speed>,
@@ -85,6 +91,31 @@ pub struct ArcLengthMap {
     total: f64,
     bound: f64,
     evals: usize,
+    /// Segment of the last `locate` (a search hint only).
+    last_t: AtomicUsize,
+    /// Segment of the last `param_at` (a search hint only).
+    last_s: AtomicUsize,
+}
+
+impl Clone for ArcLengthMap {
+    fn clone(&self) -> Self {
+        ArcLengthMap {
+            knots: self.knots.clone(),
+            speeds: self.speeds.clone(),
+            rule: self.rule,
+            inverse: self.inverse,
+            offsets: self.offsets.clone(),
+            node_u: self.node_u.clone(),
+            node_s: self.node_s.clone(),
+            seg_len: self.seg_len.clone(),
+            seg_end: self.seg_end.clone(),
+            total: self.total,
+            bound: self.bound,
+            evals: self.evals,
+            last_t: AtomicUsize::new(self.last_t.load(Relaxed)),
+            last_s: AtomicUsize::new(self.last_s.load(Relaxed)),
+        }
+    }
 }
 
 /// Neumaier's compensated running sum (Neumaier 1974).
@@ -147,6 +178,8 @@ impl ArcLengthMap {
             total: 0.0,
             bound: 0.0,
             evals: 0,
+            last_t: AtomicUsize::new(0),
+            last_s: AtomicUsize::new(0),
         };
         let (mut us, mut lens) = (Vec::new(), Vec::new());
         let mut scratch = Scratch::default();
@@ -223,7 +256,18 @@ impl ArcLengthMap {
         if t >= t1 {
             return (n - 1, 1.0);
         }
-        let i = (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1);
+        // the last knot at or before t: segment c holds t when
+        // knots[c] ≤ t < knots[c + 1] (the last segment also holds t1)
+        let holds = |c: usize| self.knots[c] <= t && (c == n - 1 || self.knots[c + 1] > t);
+        let hint = self.last_t.load(Relaxed).min(n - 1);
+        let i = if holds(hint) {
+            hint
+        } else if hint + 1 < n && holds(hint + 1) {
+            hint + 1
+        } else {
+            (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1)
+        };
+        self.last_t.store(i, Relaxed);
         let u = (t - self.knots[i]) / (self.knots[i + 1] - self.knots[i]);
         (i, u.clamp(0.0, 1.0))
     }
@@ -300,7 +344,19 @@ impl ArcLengthMap {
             return (0, 0.0);
         }
         let s = s.min(self.total);
-        let i = self.seg_end.partition_point(|&e| e < s).min(n - 1);
+        // the first segment ending at or after s: segment c when
+        // seg_end[c − 1] < s ≤ seg_end[c] (the last segment also takes more)
+        let ends_at_or_after =
+            |c: usize| (c == 0 || self.seg_end[c - 1] < s) && (c == n - 1 || self.seg_end[c] >= s);
+        let hint = self.last_s.load(Relaxed).min(n - 1);
+        let i = if ends_at_or_after(hint) {
+            hint
+        } else if hint + 1 < n && ends_at_or_after(hint + 1) {
+            hint + 1
+        } else {
+            self.seg_end.partition_point(|&e| e < s).min(n - 1)
+        };
+        self.last_s.store(i, Relaxed);
         let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
         // first entry after the segment start with s_j ≥ s, as a step index
         let k = lo + self.node_s[lo + 1..hi].partition_point(|&x| x < s);
