@@ -262,9 +262,9 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 ///
 /// The result is the maximum over the points of the minimum over all
 /// intervals, found without measuring every interval: a first sweep walks
-/// along the path with the points (consecutive keys lie along it) and
-/// gives each point the distance to the nearest interval around the
-/// previous point's, an upper bound of its true distance. Then the points
+/// along the played keys with the points (consecutive keys lie along the
+/// path) and gives each point the distance to the two intervals at the
+/// played key nearest to it, an upper bound of its true distance. Then the points
 /// are taken in decreasing order of that bound and measured against every
 /// interval (skipping intervals whose bounding box is no nearer than the
 /// bound) until the bound of the next point cannot raise the maximum
@@ -314,41 +314,53 @@ pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
 /// [`BoxTree`] for the rest.
 const EXHAUSTIVE_CHECKS: usize = 8;
 
-/// Intervals ahead of the current one that [`walk_nearest`] looks at
-/// before it stops.
+/// Keys ahead of the current one that [`walk_nearest`] looks at before
+/// it stops.
 const WALK_AHEAD: usize = 4;
 
-/// An upper bound of the distance from `q` to the played path: the
-/// distance to the nearest interval found by walking from interval `hint`
-/// (one back, then forward while one of the next [`WALK_AHEAD`] intervals
-/// is nearer), and that interval. Intervals whose box is no nearer than
-/// the best so far are not measured.
+/// An upper bound of the distance from `q` to the played path, and the
+/// key near which it was found: walking from key `hint` (one back, then
+/// forward while one of the next [`WALK_AHEAD`] keys is nearer) to the
+/// nearest key, a point of the path, then the exact distance to the two
+/// intervals that meet there (where their boxes are nearer than the key).
 fn walk_nearest(pieces: &[(Piece, f64)], boxes: &[Aabb], q: DVec3, hint: usize) -> (f64, usize) {
     let n = pieces.len();
-    let mut h = hint.min(n - 1);
-    let mut best = piece_distance(&pieces[h].0, q);
-    let try_piece = |j: usize, best: f64| {
-        (box_distance(&boxes[j], q) < best)
-            .then(|| piece_distance(&pieces[j].0, q))
-            .filter(|&d| d < best)
+    // key k starts interval k; key n ends interval n − 1
+    let key = |k: usize| {
+        if k < n {
+            pieces[k].0.eval(0.0)
+        } else {
+            pieces[n - 1].0.eval(1.0)
+        }
     };
+    let dist = |k: usize| (key(k) - q).length();
+    let mut h = hint.min(n);
+    let mut best = dist(h);
     if h > 0 {
-        if let Some(d) = try_piece(h - 1, best) {
+        let d = dist(h - 1);
+        if d < best {
             (h, best) = (h - 1, d);
         }
     }
     loop {
         let mut next = None;
-        for j in h + 1..(h + 1 + WALK_AHEAD).min(n) {
-            if let Some(d) = try_piece(j, next.map_or(best, |(_, d)| d)) {
-                next = Some((j, d));
+        for k in h + 1..(h + 1 + WALK_AHEAD).min(n + 1) {
+            let d = dist(k);
+            if d < next.map_or(best, |(_, d)| d) {
+                next = Some((k, d));
             }
         }
         match next {
-            Some((j, d)) => (h, best) = (j, d),
-            None => return (best, h),
+            Some((k, d)) => (h, best) = (k, d),
+            None => break,
         }
     }
+    for j in [h.wrapping_sub(1), h] {
+        if j < n && box_distance(&boxes[j], q) < best {
+            best = best.min(piece_distance(&pieces[j].0, q));
+        }
+    }
+    (best, h)
 }
 
 /// The box of one interval: a chord by its end points, a Hermite piece by
