@@ -196,3 +196,29 @@ fn gauss_point_counts_all_converge() {
         }
     }
 }
+
+#[test]
+fn cusps_are_listed_for_numeric_and_closed_form_segments() {
+    let c = 0.437;
+    let semicubical = CubicSegment::new(
+        DVec3::new(c * c, -c * c * c, 0.0),
+        DVec3::new(-2.0 * c, 3.0 * c * c, 0.0),
+        DVec3::new(1.0, -3.0 * c, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    );
+    let smooth = CubicSegment::new(DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z);
+    // P′ = 2u − 1 along x: turns back at u = ½ (a closed-form quadratic)
+    let turn = CubicSegment::new(DVec3::ZERO, -DVec3::X, DVec3::X, DVec3::ZERO);
+    for method in Method::ALL {
+        for closed_forms in [true, false] {
+            let map = ArcLengthMap::new(
+                &path(vec![semicubical, smooth, turn]),
+                &opts(method, 1e-6, closed_forms),
+            );
+            let cusps = map.cusps();
+            assert_eq!(cusps.len(), 2, "{method}: {cusps:?}");
+            assert!(cusps[0].0 == 0 && (cusps[0].1 - c).abs() < 1e-12, "{cusps:?}");
+            assert!(cusps[1].0 == 2 && (cusps[1].1 - 0.5).abs() < 1e-12, "{cusps:?}");
+        }
+    }
+}

@@ -91,6 +91,8 @@ pub struct ArcLengthMap {
     total: f64,
     bound: f64,
     evals: usize,
+    /// Interior cusps as (segment, u), in path order.
+    cusps: Vec<(usize, f64)>,
     /// Segment of the last `locate` (a search hint only).
     last_t: AtomicUsize,
     /// Segment of the last `param_at` (a search hint only).
@@ -112,6 +114,7 @@ impl Clone for ArcLengthMap {
             total: self.total,
             bound: self.bound,
             evals: self.evals,
+            cusps: self.cusps.clone(),
             last_t: AtomicUsize::new(self.last_t.load(Relaxed)),
             last_s: AtomicUsize::new(self.last_s.load(Relaxed)),
         }
@@ -178,6 +181,7 @@ impl ArcLengthMap {
             total: 0.0,
             bound: 0.0,
             evals: 0,
+            cusps: Vec::new(),
             last_t: AtomicUsize::new(0),
             last_s: AtomicUsize::new(0),
         };
@@ -193,6 +197,9 @@ impl ArcLengthMap {
             });
             let sp = Speed::new(if finite { seg } else { &held }, opts.closed_forms);
             let stats = measure_segment(&sp, rule, opts, &mut scratch, &mut us, &mut lens);
+            let i = map.speeds.len();
+            map.cusps
+                .extend(scratch.interior_cusps().iter().map(|&u| (i, u)));
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
             map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));
@@ -237,6 +244,19 @@ impl ArcLengthMap {
     /// the map; queries are not counted.
     pub fn evaluations(&self) -> usize {
         self.evals
+    }
+
+    /// The cusps inside segments, where the path stops (P′ = 0) and may
+    /// turn back, as (segment, local parameter u ∈ (0, 1)) in path order.
+    ///
+    /// They are found while measuring, for every method and closed form,
+    /// as the common roots of the three components of P′ (quadratics in u,
+    /// solved in closed form) at which |P′| is at most 1e-6 of the
+    /// segment's speed scale |c1| + 2|c2| + 3|c3|; on a segment measured
+    /// numerically each is also a table entry. Cusps at a knot (u = 0 or
+    /// 1) are not listed.
+    pub fn cusps(&self) -> &[(usize, f64)] {
+        &self.cusps
     }
 
     /// Number of table entries over the whole path (memory is 16 bytes each).

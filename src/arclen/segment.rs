@@ -146,6 +146,17 @@ pub struct Scratch {
     stack: Vec<Panel>,
 }
 
+impl Scratch {
+    /// The interior cusps (u in (0, 1), ascending) of the segment last
+    /// given to [`measure_segment`].
+    pub fn interior_cusps(&self) -> &[f64] {
+        match self.cusps.len() {
+            0..=2 => &[],
+            n => &self.cusps[1..n - 1],
+        }
+    }
+}
+
 /// Measures one segment: appends its table entries u_j (from 0 to 1
 /// inclusive) to `us` and the length of each step to `lens`.
 pub fn measure_segment(
@@ -168,6 +179,13 @@ pub fn measure_segment(
             j as f64 / steps as f64
         }
     }));
+    // cusps are found for closed forms too (for `Scratch::interior_cusps`),
+    // but cost them nothing: their lengths need no evaluation
+    let mut stats = SegmentStats::default();
+    let mut cusp_evals = 0;
+    cusps.clear();
+    cusps.extend([0.0, 1.0]);
+    insert_cusps(sp, cusps, &mut cusp_evals);
     if sp.is_closed() {
         let mut prev = sp.antiderivative(0.0);
         us.push(0.0);
@@ -182,10 +200,7 @@ pub fn measure_segment(
             evals: 0,
         };
     }
-    let mut stats = SegmentStats::default();
-    cusps.clear();
-    cusps.extend([0.0, 1.0]);
-    insert_cusps(sp, cusps, &mut stats.evals);
+    stats.evals += cusp_evals;
     for &c in &cusps[1..cusps.len() - 1] {
         add_breakpoint(base, c);
     }
