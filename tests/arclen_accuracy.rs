@@ -217,8 +217,14 @@ fn cusps_are_listed_for_numeric_and_closed_form_segments() {
             );
             let cusps = map.cusps();
             assert_eq!(cusps.len(), 2, "{method}: {cusps:?}");
-            assert!(cusps[0].0 == 0 && (cusps[0].1 - c).abs() < 1e-12, "{cusps:?}");
-            assert!(cusps[1].0 == 2 && (cusps[1].1 - 0.5).abs() < 1e-12, "{cusps:?}");
+            assert!(
+                cusps[0].0 == 0 && (cusps[0].1 - c).abs() < 1e-12,
+                "{cusps:?}"
+            );
+            assert!(
+                cusps[1].0 == 2 && (cusps[1].1 - 0.5).abs() < 1e-12,
+                "{cusps:?}"
+            );
         }
     }
 }

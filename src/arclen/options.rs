@@ -163,8 +163,9 @@ impl FromStr for InverseMethod {
 /// segment's length (dimensionless).
 ///
 /// The absolute target of a segment is `accuracy × L̂`, where L̂ is the
-/// length of its chord polygon over [`TableSteps`] steps; a chord polygon
-/// is never longer than the curve, so the target never exceeds
+/// length of its chord polygon over [`TableSteps`] steps (over four equal
+/// steps where `adaptive-gauss` measures a cusp-free segment whole); a
+/// chord polygon is never longer than the curve, so the target never exceeds
 /// `accuracy × length`. Summed over segments the whole path meets the same
 /// relative accuracy. Valid range [`Accuracy::MIN`]..=[`Accuracy::MAX`].
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]

@@ -26,7 +26,8 @@
 //!   is twice the summed chord-halving differences, since a chord's error
 //!   is about 4/3 of that difference for a smooth arc.
 //!
-//! T = accuracy × (chord polygon length over the steps). Closed-form
+//! T = accuracy × (chord polygon length over the steps; over four equal
+//! steps where `adaptive-gauss` starts from the whole segment). Closed-form
 //! segments get the steps with exact step lengths.
 //!
 //! A cusp inside a segment (P′(u*) = 0, where |P′| has a kink that no
@@ -209,14 +210,17 @@ pub fn measure_segment(
         return stats;
     }
     // chord polygon: a lower bound of the length, to scale the tolerance
+    // (over quarters where adaptive-gauss halves the whole segment)
+    let whole = opts.method == Method::AdaptiveGauss && cusps.len() == 2;
+    let corners: &[f64] = if whole { &QUARTERS } else { base };
     let mut polygon = 0.0;
     let mut prev = sp.point(0.0);
-    for &u in &base[1..] {
+    for &u in &corners[1..] {
         let p = sp.point(u);
         polygon += (p - prev).length();
         prev = p;
     }
-    stats.evals += base.len();
+    stats.evals += corners.len();
     let target = opts.accuracy.get() * polygon;
     match opts.method {
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
@@ -224,7 +228,7 @@ pub fn measure_segment(
         }
         // a Gauss rule resolves a smooth cubic's speed over the whole
         // segment: halve from the segment itself
-        Method::AdaptiveGauss if cusps.len() == 2 => {
+        Method::AdaptiveGauss if whole => {
             adaptive(sp, rule, cusps, target, stack, us, lens, &mut stats)
         }
         // adaptive-simpson, adaptive-table (table returned above)
@@ -232,6 +236,10 @@ pub fn measure_segment(
     }
     stats
 }
+
+/// The points of the chord polygon that scales the tolerance of
+/// `adaptive-gauss` on a segment it measures whole.
+const QUARTERS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 
 /// A speed at most this fraction (dimensionless) of the segment's speed
 /// scale |c1| + 2|c2| + 3|c3| marks a cusp.
