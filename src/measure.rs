@@ -152,34 +152,33 @@ impl Piece {
 /// The played intervals of a width-3 LINEAR or CUBICSPLINE track, with their
 /// durations; `None` for other tracks or fewer than two keys.
 fn pieces(track: &Track) -> Option<Vec<(Piece, f64)>> {
-    if track.width != 3 || track.len() < 2 {
+    Some(piece_iter(track)?.collect())
+}
+
+/// The played intervals of [`pieces`], one at a time (no allocation).
+fn piece_iter(track: &Track) -> Option<impl Iterator<Item = (Piece, f64)> + '_> {
+    if track.width != 3 || track.len() < 2 || track.interpolation == Interpolation::Step {
         return None;
     }
     let p = |i: usize| DVec3::from_slice(track.key_value(i));
-    let out: Vec<(Piece, f64)> = (0..track.len() - 1)
-        .map(|i| {
-            let dt = track.times[i + 1] - track.times[i];
-            let piece = match track.interpolation {
-                Interpolation::CubicSpline => {
-                    let m0 = DVec3::from_slice(track.out_tangent(i).unwrap_or(&[0.0; 3])) * dt;
-                    let m1 = DVec3::from_slice(track.in_tangent(i + 1).unwrap_or(&[0.0; 3])) * dt;
-                    Piece::Hermite([p(i), m0, p(i + 1), m1])
-                }
-                _ => Piece::Line(p(i), p(i + 1)),
-            };
-            (piece, dt)
-        })
-        .collect();
-    match track.interpolation {
-        Interpolation::Step => None,
-        _ => Some(out),
-    }
+    Some((0..track.len() - 1).map(move |i| {
+        let dt = track.times[i + 1] - track.times[i];
+        let piece = match track.interpolation {
+            Interpolation::CubicSpline => {
+                let m0 = DVec3::from_slice(track.out_tangent(i).unwrap_or(&[0.0; 3])) * dt;
+                let m1 = DVec3::from_slice(track.in_tangent(i + 1).unwrap_or(&[0.0; 3])) * dt;
+                Piece::Hermite([p(i), m0, p(i + 1), m1])
+            }
+            _ => Piece::Line(p(i), p(i + 1)),
+        };
+        (piece, dt)
+    }))
 }
 
 /// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
 /// width 3, at least two keys, positive duration); `None` otherwise.
 pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
-    let pieces = pieces(track)?;
+    let pieces = piece_iter(track)?;
     let (t0, t1) = track.time_range()?;
     let duration = t1 - t0;
     if duration <= 0.0 || !duration.is_finite() {
@@ -191,7 +190,7 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     let mut max_speed: f64 = 0.0;
     let mut hold_time = 0.0;
     let (mut moving_min, mut moving_max) = (f64::INFINITY, 0.0f64);
-    for &(piece, dt) in &pieces {
+    for (piece, dt) in pieces {
         if dt <= 0.0 {
             continue;
         }
@@ -199,25 +198,33 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         if hold {
             hold_time += dt;
         }
-        length += piece.length_to(1.0);
-        speed_sq_time += piece.speed_sq_integral() / dt;
-        let samples = match piece {
-            Piece::Line(..) => 1,
-            Piece::Hermite(_) => CUBIC_SAMPLES_PER_INTERVAL,
-        };
-        for k in 0..=samples {
-            let u = if samples == 1 {
-                0.0
-            } else {
-                k as f64 / samples as f64
-            };
-            let v = piece.deriv(u).length() / dt;
-            min_speed = min_speed.min(v);
-            max_speed = max_speed.max(v);
-            if !hold {
-                moving_min = moving_min.min(v);
-                moving_max = moving_max.max(v);
+        // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
+        let (len, sq, slow, fast) = match piece {
+            Piece::Line(a, b) => {
+                let d2 = (b - a).length_squared();
+                let d = d2.sqrt();
+                (d, d2, d, d)
             }
+            Piece::Hermite(_) => {
+                let (mut slow, mut fast) = (f64::INFINITY, 0.0f64);
+                for k in 0..=CUBIC_SAMPLES_PER_INTERVAL {
+                    let v = piece
+                        .deriv(k as f64 / CUBIC_SAMPLES_PER_INTERVAL as f64)
+                        .length();
+                    slow = slow.min(v);
+                    fast = fast.max(v);
+                }
+                (piece.length_to(1.0), piece.speed_sq_integral(), slow, fast)
+            }
+        };
+        length += len;
+        speed_sq_time += sq / dt;
+        let (slow, fast) = (slow / dt, fast / dt);
+        min_speed = min_speed.min(slow);
+        max_speed = max_speed.max(fast);
+        if !hold {
+            moving_min = moving_min.min(slow);
+            moving_max = moving_max.max(fast);
         }
     }
     let moving_time = duration - hold_time;
@@ -272,7 +279,7 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 /// the intervals (`BoxTree`) answers them in about O(log n) boxes each.
 pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     let pieces = pieces(track)?;
-    let length = played_length(track, &pieces)?;
+    let length = played_length(track, pieces.iter().copied())?;
     if length <= 0.0 {
         return None;
     }
@@ -382,14 +389,14 @@ fn box_distance(b: &Aabb, q: DVec3) -> f64 {
 
 /// The played length (scene units) of `pieces`, the intervals of `track`,
 /// where [`speed_stats`] would give one: the same sum as its `length`.
-fn played_length(track: &Track, pieces: &[(Piece, f64)]) -> Option<f64> {
+fn played_length(track: &Track, pieces: impl IntoIterator<Item = (Piece, f64)>) -> Option<f64> {
     let (t0, t1) = track.time_range()?;
     let duration = t1 - t0;
     if duration <= 0.0 || !duration.is_finite() {
         return None;
     }
     let mut length = 0.0;
-    for &(piece, dt) in pieces {
+    for (piece, dt) in pieces {
         if dt > 0.0 {
             length += piece.length_to(1.0);
         }
@@ -598,8 +605,7 @@ pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
 /// of E per part. s(t) is exact on LINEAR intervals and 16-point
 /// Gauss–Legendre on CUBICSPLINE ones.
 pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
-    let pieces = pieces(track)?;
-    let length = played_length(track, &pieces)?;
+    let length = played_length(track, piece_iter(track)?)?;
     if length <= 0.0 {
         return None;
     }
@@ -607,7 +613,7 @@ pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
     let duration = t1 - t0;
     let mut travelled = 0.0;
     let mut worst: f64 = 0.0;
-    for (i, &(piece, dt)) in pieces.iter().enumerate() {
+    for (i, (piece, dt)) in piece_iter(track)?.enumerate() {
         let whole = piece.length_to(1.0);
         let start = track.times[i];
         // the gap at local parameter u of this interval
