@@ -184,13 +184,19 @@ fn print_table(small: &Case, large: &Case) {
 }
 
 fn benches(c: &mut Criterion) {
-    let large = case(KEYS);
-    print_table(&case(KEYS / 4), &large);
+    // `cargo test --all-targets` runs this once per stage without `--bench`:
+    // a small case and no table keep that quick
+    let benchmarking = std::env::args().any(|a| a == "--bench");
+    let keys = if benchmarking { KEYS } else { KEYS / 16 };
+    let large = case(keys);
+    if benchmarking {
+        print_table(&case(KEYS / 4), &large);
+    }
     let warp = warp_of(&large);
     let mut group = c.benchmark_group("stage");
-    group.throughput(Throughput::Elements(KEYS as u64));
+    group.throughput(Throughput::Elements(keys as u64));
     for stage in STAGES {
-        group.bench_with_input(BenchmarkId::new(stage, KEYS), &large, |b, case| {
+        group.bench_with_input(BenchmarkId::new(stage, keys), &large, |b, case| {
             b.iter(|| run(stage, black_box(case), &warp))
         });
     }
