@@ -12,14 +12,16 @@
 //! - `ease_err = max_t |s(t)/L − E(t)|`.
 //!
 //! Integrals over CUBICSPLINE intervals use 16-point Gauss–Legendre (the
-//! speed is the square root of a quartic, smooth on each interval); extrema
-//! are taken over [`CUBIC_SAMPLES_PER_INTERVAL`] evenly spaced samples.
+//! speed is the square root of a quartic, smooth on each interval); the
+//! slowest and fastest speed of an interval are exact (at its ends or where
+//! the quartic's derivative vanishes).
 
 use crate::golden::golden_min;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
-/// Speed samples per CUBICSPLINE key interval for min/max/speed_dev.
+/// Samples per CUBICSPLINE key interval of the nearest-point search of
+/// [`keys_off`], and the most parts [`ease_err`] splits an interval into.
 pub const CUBIC_SAMPLES_PER_INTERVAL: usize = 64;
 
 /// Played-speed statistics of one translation track.
@@ -205,15 +207,8 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
                 let d = d2.sqrt();
                 (d, d2, d, d)
             }
-            Piece::Hermite(_) => {
-                let (mut slow, mut fast) = (f64::INFINITY, 0.0f64);
-                for k in 0..=CUBIC_SAMPLES_PER_INTERVAL {
-                    let v = piece
-                        .deriv(k as f64 / CUBIC_SAMPLES_PER_INTERVAL as f64)
-                        .length();
-                    slow = slow.min(v);
-                    fast = fast.max(v);
-                }
+            Piece::Hermite(h) => {
+                let (slow, fast) = hermite_speed_range(h);
                 (piece.length_to(1.0), piece.speed_sq_integral(), slow, fast)
             }
         };
@@ -257,6 +252,86 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         hold_time,
         moving_speed_dev,
     })
+}
+
+/// Slowest and fastest |P′(u)| over u ∈ [0, 1] of the Hermite piece
+/// `[p0, m0, p1, m1]` (scene units per unit u), exactly: |P′|² is a quartic
+/// q, so the extremes lie at the ends or at roots of the cubic q′; the
+/// roots of the quadratic q″ split [0, 1] into stretches where q′ is
+/// monotone, and each stretch whose ends differ in sign holds one root,
+/// found by bisection. The speeds are then taken from P′ itself at those
+/// points (not from the expanded q).
+fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64) {
+    // P′(u) = b0 + b1 u + b2 u²
+    let b0 = m0;
+    let b1 = 2.0 * (3.0 * (p1 - p0) - 2.0 * m0 - m1);
+    let b2 = 3.0 * (2.0 * (p0 - p1) + m0 + m1);
+    let q = [
+        b0.dot(b0),
+        2.0 * b0.dot(b1),
+        b1.dot(b1) + 2.0 * b0.dot(b2),
+        2.0 * b1.dot(b2),
+        b2.dot(b2),
+    ];
+    let dq = |u: f64| ((4.0 * q[4] * u + 3.0 * q[3]) * u + 2.0 * q[2]) * u + q[1];
+    let mut stops = [0.0; 4];
+    let mut n = 0;
+    stops[n] = 0.0;
+    n += 1;
+    // q″(u) = 12 q4 u² + 6 q3 u + 2 q2
+    let mut inner = quadratic_roots(12.0 * q[4], 6.0 * q[3], 2.0 * q[2]);
+    inner.sort_by(f64::total_cmp);
+    for r in inner {
+        if r > 0.0 && r < 1.0 {
+            stops[n] = r;
+            n += 1;
+        }
+    }
+    stops[n] = 1.0;
+    n += 1;
+    let speed = |u: f64| (b0 + (b1 + b2 * u) * u).length();
+    let (mut slow, mut fast) = (speed(0.0).min(speed(1.0)), speed(0.0).max(speed(1.0)));
+    for w in stops[..n].windows(2) {
+        let (mut lo, mut hi) = (w[0], w[1]);
+        let (flo, fhi) = (dq(lo), dq(hi));
+        if !(flo < 0.0 && fhi > 0.0 || flo > 0.0 && fhi < 0.0) {
+            continue;
+        }
+        let rising = fhi > 0.0;
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (dq(mid) > 0.0) == rising {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let v = speed(0.5 * (lo + hi));
+        slow = slow.min(v);
+        fast = fast.max(v);
+    }
+    (slow, fast)
+}
+
+/// Real roots of a x² + b x + c, in no particular order, NaN where there
+/// are none (a double root twice), by the cancellation-free
+/// q = −½ (b + sign(b) √(b² − 4ac)) form.
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
+    if a == 0.0 {
+        return [if b != 0.0 { -c / b } else { f64::NAN }, f64::NAN];
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return [f64::NAN, f64::NAN];
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        return [0.0, f64::NAN];
+    }
+    [q / a, c / q]
 }
 
 /// The farthest distance of any of `points` from the path `track` plays, as
@@ -806,6 +881,34 @@ mod tests {
             assert!(
                 (got - brute).abs() <= 1e-7,
                 "{n} keys, cubic {cubic}: {got} vs dense {brute}"
+            );
+        }
+    }
+
+    #[test]
+    fn hermite_speed_range_matches_dense_sampling() {
+        let track = folded(60, true);
+        for (piece, _) in pieces(&track).unwrap() {
+            let Piece::Hermite(h) = piece else {
+                unreachable!("a CUBICSPLINE track")
+            };
+            let (mut slow, mut fast) = (f64::INFINITY, 0.0f64);
+            for k in 0..=20_000 {
+                let v = piece.deriv(k as f64 / 20_000.0).length();
+                slow = slow.min(v);
+                fast = fast.max(v);
+            }
+            let (lo, hi) = hermite_speed_range(h);
+            // the exact extremes bound the samples, and are within the
+            // samples' spacing (5e-5 of the interval) of them
+            let tol = 1e-6 * fast;
+            assert!(
+                lo <= slow + 1e-12 * fast && lo >= slow - tol,
+                "{lo} vs {slow}"
+            );
+            assert!(
+                hi >= fast - 1e-12 * fast && hi <= fast + tol,
+                "{hi} vs {fast}"
             );
         }
     }
