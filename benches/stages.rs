@@ -9,7 +9,8 @@
 //! `arclen` ([`ArcLengthMap::new`], adaptive Gauss 1e-9), `inverse`
 //! (one [`ArcLengthMap::time_at`] per output key at increasing distances,
 //! as emission asks), `warp` ([`TimeWarp::new`]), `emit_linear` and
-//! `emit_cubic`, `speed_stats` (input and output), `keys_off` (LINEAR and
+//! `emit_cubic`, `speed_stats` (input and LINEAR output),
+//! `speed_stats_cubic` (CUBICSPLINE output), `keys_off` (LINEAR and
 //! CUBICSPLINE output), `ease_err` and `siblings` (the rotation warped).
 //!
 //! Before the criterion runs it prints the ns per input key of each stage
@@ -108,7 +109,7 @@ fn fit_path(times: &[f64], points: &[DVec3]) -> CubicPath {
 }
 
 /// The stages by name; each runs once on `c` and returns something to keep.
-const STAGES: [&str; 11] = [
+const STAGES: [&str; 12] = [
     "fit",
     "arclen",
     "inverse",
@@ -116,6 +117,7 @@ const STAGES: [&str; 11] = [
     "emit_linear",
     "emit_cubic",
     "speed_stats",
+    "speed_stats_cubic",
     "keys_off_linear",
     "keys_off_cubic",
     "ease_err",
@@ -138,6 +140,7 @@ fn run(stage: &str, c: &Case, warp: &TimeWarp<'_>) -> f64 {
             speed_stats(&c.translation).map_or(0.0, |s| s.speed_dev)
                 + speed_stats(&c.linear).map_or(0.0, |s| s.speed_dev)
         }
+        "speed_stats_cubic" => speed_stats(&c.cubic).map_or(0.0, |s| s.speed_dev),
         "keys_off_linear" => keys_off(&c.linear, &c.points).unwrap_or(0.0),
         "keys_off_cubic" => keys_off(&c.cubic, &c.points).unwrap_or(0.0),
         "ease_err" => ease_err(&c.linear, |t| c.ease.distance(t)).unwrap_or(0.0),
