@@ -134,6 +134,8 @@ impl Piece {
     }
 
     /// ∫₀¹ |P′|² du by 16-point Gauss–Legendre (exact: a degree-4 polynomial).
+    /// (The tests' reference for the exact integral of `hermite_speed_range`.)
+    #[cfg(test)]
     fn speed_sq_integral(&self) -> f64 {
         match *self {
             Piece::Line(a, b) => (b - a).length_squared(),
@@ -208,8 +210,8 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
                 (d, d2, d, d)
             }
             Piece::Hermite(h) => {
-                let (slow, fast) = hermite_speed_range(h);
-                (piece.length_to(1.0), piece.speed_sq_integral(), slow, fast)
+                let (slow, fast, sq) = hermite_speed_range(h);
+                (piece.length_to(1.0), sq, slow, fast)
             }
         };
         length += len;
@@ -260,8 +262,9 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 /// roots of the quadratic q″ split [0, 1] into stretches where q′ is
 /// monotone, and each stretch whose ends differ in sign holds one root,
 /// found by bisection. The speeds are then taken from P′ itself at those
-/// points (not from the expanded q).
-fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64) {
+/// points (not from the expanded q). Also returns ∫₀¹ q du, exactly from
+/// q's coefficients.
+fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64, f64) {
     // P′(u) = b0 + b1 u + b2 u²
     let b0 = m0;
     let b1 = 2.0 * (3.0 * (p1 - p0) - 2.0 * m0 - m1);
@@ -298,7 +301,9 @@ fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64) {
             continue;
         }
         let rising = fhi > 0.0;
-        for _ in 0..64 {
+        // the speed is stationary at the root: 2⁻³² of the stretch in u
+        // puts it within about 2⁻⁶⁴ (relative) of its extreme
+        for _ in 0..32 {
             let mid = 0.5 * (lo + hi);
             if mid <= lo || mid >= hi {
                 break;
@@ -313,7 +318,8 @@ fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64) {
         slow = slow.min(v);
         fast = fast.max(v);
     }
-    (slow, fast)
+    let integral = q[0] + q[1] / 2.0 + q[2] / 3.0 + q[3] / 4.0 + q[4] / 5.0;
+    (slow, fast, integral)
 }
 
 /// Real roots of a x² + b x + c, in no particular order, NaN where there
@@ -898,7 +904,9 @@ mod tests {
                 slow = slow.min(v);
                 fast = fast.max(v);
             }
-            let (lo, hi) = hermite_speed_range(h);
+            let (lo, hi, sq) = hermite_speed_range(h);
+            let want = piece.speed_sq_integral();
+            assert!((sq - want).abs() <= 1e-13 * want, "{sq} vs {want}");
             // the exact extremes bound the samples, and are within the
             // samples' spacing (5e-5 of the interval) of them
             let tol = 1e-6 * fast;
