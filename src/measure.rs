@@ -12,14 +12,16 @@
 //! - `ease_err = max_t |s(t)/L − E(t)|`.
 //!
 //! Integrals over CUBICSPLINE intervals use 16-point Gauss–Legendre (the
-//! speed is the square root of a quartic, smooth on each interval); extrema
-//! are taken over [`CUBIC_SAMPLES_PER_INTERVAL`] evenly spaced samples.
+//! speed is the square root of a quartic, smooth on each interval); the
+//! slowest and fastest speed of an interval are exact (at its ends or where
+//! the quartic's derivative vanishes).
 
 use crate::golden::golden_min;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
-/// Speed samples per CUBICSPLINE key interval for min/max/speed_dev.
+/// Samples per CUBICSPLINE key interval of the nearest-point search of
+/// [`keys_off`], and the most parts [`ease_err`] splits an interval into.
 pub const CUBIC_SAMPLES_PER_INTERVAL: usize = 64;
 
 /// Played-speed statistics of one translation track.
@@ -132,6 +134,8 @@ impl Piece {
     }
 
     /// ∫₀¹ |P′|² du by 16-point Gauss–Legendre (exact: a degree-4 polynomial).
+    /// (The tests' reference for the exact integral of `hermite_speed_range`.)
+    #[cfg(test)]
     fn speed_sq_integral(&self) -> f64 {
         match *self {
             Piece::Line(a, b) => (b - a).length_squared(),
@@ -152,34 +156,33 @@ impl Piece {
 /// The played intervals of a width-3 LINEAR or CUBICSPLINE track, with their
 /// durations; `None` for other tracks or fewer than two keys.
 fn pieces(track: &Track) -> Option<Vec<(Piece, f64)>> {
-    if track.width != 3 || track.len() < 2 {
+    Some(piece_iter(track)?.collect())
+}
+
+/// The played intervals of [`pieces`], one at a time (no allocation).
+fn piece_iter(track: &Track) -> Option<impl Iterator<Item = (Piece, f64)> + '_> {
+    if track.width != 3 || track.len() < 2 || track.interpolation == Interpolation::Step {
         return None;
     }
     let p = |i: usize| DVec3::from_slice(track.key_value(i));
-    let out: Vec<(Piece, f64)> = (0..track.len() - 1)
-        .map(|i| {
-            let dt = track.times[i + 1] - track.times[i];
-            let piece = match track.interpolation {
-                Interpolation::CubicSpline => {
-                    let m0 = DVec3::from_slice(track.out_tangent(i).unwrap_or(&[0.0; 3])) * dt;
-                    let m1 = DVec3::from_slice(track.in_tangent(i + 1).unwrap_or(&[0.0; 3])) * dt;
-                    Piece::Hermite([p(i), m0, p(i + 1), m1])
-                }
-                _ => Piece::Line(p(i), p(i + 1)),
-            };
-            (piece, dt)
-        })
-        .collect();
-    match track.interpolation {
-        Interpolation::Step => None,
-        _ => Some(out),
-    }
+    Some((0..track.len() - 1).map(move |i| {
+        let dt = track.times[i + 1] - track.times[i];
+        let piece = match track.interpolation {
+            Interpolation::CubicSpline => {
+                let m0 = DVec3::from_slice(track.out_tangent(i).unwrap_or(&[0.0; 3])) * dt;
+                let m1 = DVec3::from_slice(track.in_tangent(i + 1).unwrap_or(&[0.0; 3])) * dt;
+                Piece::Hermite([p(i), m0, p(i + 1), m1])
+            }
+            _ => Piece::Line(p(i), p(i + 1)),
+        };
+        (piece, dt)
+    }))
 }
 
 /// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
 /// width 3, at least two keys, positive duration); `None` otherwise.
 pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
-    let pieces = pieces(track)?;
+    let pieces = piece_iter(track)?;
     let (t0, t1) = track.time_range()?;
     let duration = t1 - t0;
     if duration <= 0.0 || !duration.is_finite() {
@@ -191,7 +194,7 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     let mut max_speed: f64 = 0.0;
     let mut hold_time = 0.0;
     let (mut moving_min, mut moving_max) = (f64::INFINITY, 0.0f64);
-    for &(piece, dt) in &pieces {
+    for (piece, dt) in pieces {
         if dt <= 0.0 {
             continue;
         }
@@ -199,25 +202,26 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         if hold {
             hold_time += dt;
         }
-        length += piece.length_to(1.0);
-        speed_sq_time += piece.speed_sq_integral() / dt;
-        let samples = match piece {
-            Piece::Line(..) => 1,
-            Piece::Hermite(_) => CUBIC_SAMPLES_PER_INTERVAL,
-        };
-        for k in 0..=samples {
-            let u = if samples == 1 {
-                0.0
-            } else {
-                k as f64 / samples as f64
-            };
-            let v = piece.deriv(u).length() / dt;
-            min_speed = min_speed.min(v);
-            max_speed = max_speed.max(v);
-            if !hold {
-                moving_min = moving_min.min(v);
-                moving_max = moving_max.max(v);
+        // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
+        let (len, sq, slow, fast) = match piece {
+            Piece::Line(a, b) => {
+                let d2 = (b - a).length_squared();
+                let d = d2.sqrt();
+                (d, d2, d, d)
             }
+            Piece::Hermite(h) => {
+                let (slow, fast, sq) = hermite_speed_range(h);
+                (piece.length_to(1.0), sq, slow, fast)
+            }
+        };
+        length += len;
+        speed_sq_time += sq / dt;
+        let (slow, fast) = (slow / dt, fast / dt);
+        min_speed = min_speed.min(slow);
+        max_speed = max_speed.max(fast);
+        if !hold {
+            moving_min = moving_min.min(slow);
+            moving_max = moving_max.max(fast);
         }
     }
     let moving_time = duration - hold_time;
@@ -252,6 +256,90 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     })
 }
 
+/// Slowest and fastest |P′(u)| over u ∈ [0, 1] of the Hermite piece
+/// `[p0, m0, p1, m1]` (scene units per unit u), exactly: |P′|² is a quartic
+/// q, so the extremes lie at the ends or at roots of the cubic q′; the
+/// roots of the quadratic q″ split [0, 1] into stretches where q′ is
+/// monotone, and each stretch whose ends differ in sign holds one root,
+/// found by bisection. The speeds are then taken from P′ itself at those
+/// points (not from the expanded q). Also returns ∫₀¹ q du, exactly from
+/// q's coefficients.
+fn hermite_speed_range([p0, m0, p1, m1]: [DVec3; 4]) -> (f64, f64, f64) {
+    // P′(u) = b0 + b1 u + b2 u²
+    let b0 = m0;
+    let b1 = 2.0 * (3.0 * (p1 - p0) - 2.0 * m0 - m1);
+    let b2 = 3.0 * (2.0 * (p0 - p1) + m0 + m1);
+    let q = [
+        b0.dot(b0),
+        2.0 * b0.dot(b1),
+        b1.dot(b1) + 2.0 * b0.dot(b2),
+        2.0 * b1.dot(b2),
+        b2.dot(b2),
+    ];
+    let dq = |u: f64| ((4.0 * q[4] * u + 3.0 * q[3]) * u + 2.0 * q[2]) * u + q[1];
+    let mut stops = [0.0; 4];
+    let mut n = 0;
+    stops[n] = 0.0;
+    n += 1;
+    // q″(u) = 12 q4 u² + 6 q3 u + 2 q2
+    let mut inner = quadratic_roots(12.0 * q[4], 6.0 * q[3], 2.0 * q[2]);
+    inner.sort_by(f64::total_cmp);
+    for r in inner {
+        if r > 0.0 && r < 1.0 {
+            stops[n] = r;
+            n += 1;
+        }
+    }
+    stops[n] = 1.0;
+    n += 1;
+    let speed = |u: f64| (b0 + (b1 + b2 * u) * u).length();
+    let (mut slow, mut fast) = (speed(0.0).min(speed(1.0)), speed(0.0).max(speed(1.0)));
+    for w in stops[..n].windows(2) {
+        let (mut lo, mut hi) = (w[0], w[1]);
+        let (flo, fhi) = (dq(lo), dq(hi));
+        if !(flo < 0.0 && fhi > 0.0 || flo > 0.0 && fhi < 0.0) {
+            continue;
+        }
+        let rising = fhi > 0.0;
+        // the speed is stationary at the root: 2⁻³² of the stretch in u
+        // puts it within about 2⁻⁶⁴ (relative) of its extreme
+        for _ in 0..32 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (dq(mid) > 0.0) == rising {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let v = speed(0.5 * (lo + hi));
+        slow = slow.min(v);
+        fast = fast.max(v);
+    }
+    let integral = q[0] + q[1] / 2.0 + q[2] / 3.0 + q[3] / 4.0 + q[4] / 5.0;
+    (slow, fast, integral)
+}
+
+/// Real roots of a x² + b x + c, in no particular order, NaN where there
+/// are none (a double root twice), by the cancellation-free
+/// q = −½ (b + sign(b) √(b² − 4ac)) form.
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
+    if a == 0.0 {
+        return [if b != 0.0 { -c / b } else { f64::NAN }, f64::NAN];
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return [f64::NAN, f64::NAN];
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        return [0.0, f64::NAN];
+    }
+    [q / a, c / q]
+}
+
 /// The farthest distance of any of `points` from the path `track` plays, as
 /// a fraction of its played length (DESIGN.md `keys_off`); `None` where
 /// [`speed_stats`] is `None` or the length is 0.
@@ -259,89 +347,260 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
 /// LINEAR: exact point–segment distances. CUBICSPLINE: the nearest of
 /// [`CUBIC_SAMPLES_PER_INTERVAL`] samples per interval, refined by
 /// golden-section search on the distance within the neighbouring samples.
+///
+/// The result is the maximum over the points of the minimum over all
+/// intervals, found without measuring every interval: a first sweep walks
+/// along the played keys with the points (consecutive keys lie along the
+/// path) and gives each point the distance to the two intervals at the
+/// played key nearest to it, an upper bound of its true distance. Then the points
+/// are taken in decreasing order of that bound and measured against every
+/// interval (skipping intervals whose bounding box is no nearer than the
+/// bound) until the bound of the next point cannot raise the maximum
+/// found. Where many points need that, a bounding-volume hierarchy over
+/// the intervals (`BoxTree`) answers them in about O(log n) boxes each.
 pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
     let pieces = pieces(track)?;
-    let length = speed_stats(track)?.length;
+    let length = played_length(track, pieces.iter().copied())?;
     if length <= 0.0 {
         return None;
     }
-    let tree = BoxTree::new(&pieces);
-    let mut worst: f64 = 0.0;
+    let boxes: Vec<Aabb> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
+    let mut bounds: Vec<(f64, usize)> = Vec::with_capacity(points.len());
     let mut hint = 0;
-    for &q in points {
-        let (d, at) = tree.nearest(&pieces, q, hint);
-        worst = worst.max(d);
+    for (k, &q) in points.iter().enumerate() {
+        let (d, at) = walk_nearest(&pieces, &boxes, q, hint);
+        bounds.push((d, k));
         hint = at;
+    }
+    bounds.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    let mut worst: f64 = 0.0;
+    let mut tree: Option<BoxTree> = None;
+    let mut stack = Vec::new();
+    for (checked, &(bound, k)) in bounds.iter().enumerate() {
+        if bound <= worst {
+            break; // no later point can be farther than `worst`
+        }
+        let q = points[k];
+        let d = if checked < EXHAUSTIVE_CHECKS {
+            let mut best = bound;
+            for (piece, b) in pieces.iter().zip(&boxes) {
+                if box_distance(b, q) < best {
+                    best = best.min(piece_distance(&piece.0, q));
+                }
+            }
+            best
+        } else {
+            let tree = tree.get_or_insert_with(|| BoxTree::new(&boxes));
+            tree.nearest(&pieces, q, bound, &mut stack)
+        };
+        worst = worst.max(d);
     }
     Some(worst / length)
 }
 
-/// Pieces per leaf box and leaf boxes per group in [`BoxTree`].
-const BOX_FANOUT: usize = 32;
+/// Points [`keys_off`] measures against every interval before it builds a
+/// [`BoxTree`] for the rest.
+const EXHAUSTIVE_CHECKS: usize = 8;
 
-/// Axis-aligned bounding boxes over runs of consecutive pieces, two levels
-/// deep, so that a nearest-distance query skips every run whose box is
-/// farther than the best distance found so far: exact, and about
-/// O(√n) boxes per query instead of n pieces on paths that do not fold
-/// back on themselves.
+/// Keys ahead of the current one that [`walk_nearest`] looks at before
+/// it stops.
+const WALK_AHEAD: usize = 4;
+
+/// An upper bound of the distance from `q` to the played path, and the
+/// key near which it was found: walking from key `hint` (one back, then
+/// forward while one of the next [`WALK_AHEAD`] keys is nearer) to the
+/// nearest key, a point of the path, then the exact distance to the two
+/// intervals that meet there (where their boxes are nearer than the key).
+fn walk_nearest(pieces: &[(Piece, f64)], boxes: &[Aabb], q: DVec3, hint: usize) -> (f64, usize) {
+    let n = pieces.len();
+    // key k starts interval k; key n ends interval n − 1
+    let key = |k: usize| {
+        if k < n {
+            pieces[k].0.eval(0.0)
+        } else {
+            pieces[n - 1].0.eval(1.0)
+        }
+    };
+    let dist = |k: usize| (key(k) - q).length();
+    let mut h = hint.min(n);
+    let mut best = dist(h);
+    if h > 0 {
+        let d = dist(h - 1);
+        if d < best {
+            (h, best) = (h - 1, d);
+        }
+    }
+    loop {
+        let mut next = None;
+        for k in h + 1..(h + 1 + WALK_AHEAD).min(n + 1) {
+            let d = dist(k);
+            if d < next.map_or(best, |(_, d)| d) {
+                next = Some((k, d));
+            }
+        }
+        match next {
+            Some((k, d)) => (h, best) = (k, d),
+            None => break,
+        }
+    }
+    for j in [h.wrapping_sub(1), h] {
+        if j < n && box_distance(&boxes[j], q) < best {
+            best = best.min(piece_distance(&pieces[j].0, q));
+        }
+    }
+    (best, h)
+}
+
+/// The box of one interval: a chord by its end points, a Hermite piece by
+/// the hull of its Bézier control points (which holds the curve).
+fn piece_box(p: &Piece) -> Aabb {
+    match *p {
+        Piece::Line(a, b) => (a.min(b), a.max(b)),
+        Piece::Hermite([p0, m0, p1, m1]) => {
+            let (c1, c2) = (p0 + m0 / 3.0, p1 - m1 / 3.0);
+            (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
+        }
+    }
+}
+
+/// Distance from `q` to the box `b` (0 inside).
+fn box_distance(b: &Aabb, q: DVec3) -> f64 {
+    (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
+}
+
+/// The played length (scene units) of `pieces`, the intervals of `track`,
+/// where [`speed_stats`] would give one: the same sum as its `length`.
+fn played_length(track: &Track, pieces: impl IntoIterator<Item = (Piece, f64)>) -> Option<f64> {
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
+    if duration <= 0.0 || !duration.is_finite() {
+        return None;
+    }
+    let mut length = 0.0;
+    for (piece, dt) in pieces {
+        if dt > 0.0 {
+            length += piece.length_to(1.0);
+        }
+    }
+    Some(length)
+}
+
+/// An axis-aligned box (min corner, max corner).
+type Aabb = (DVec3, DVec3);
+
+/// Pieces per leaf of [`BoxTree`].
+const LEAF_PIECES: usize = 4;
+
+/// One node of [`BoxTree`]: its box, and either the leaf's range in
+/// `order` (`count > 0`) or, for an inner node, the index of its second
+/// child (the first child follows the node itself).
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    bounds: Aabb,
+    start: u32,
+    count: u32,
+    second: u32,
+}
+
+/// A bounding-volume hierarchy over the played intervals: each interval is
+/// boxed (a chord by its end points, a Hermite piece by the hull of its
+/// Bézier control points), and the boxes are split recursively at the
+/// median of their centres along the widest axis (a top-down BVH; Ericson,
+/// "Real-Time Collision Detection", §6.2). Splitting in space rather than
+/// along the path keeps every level's boxes small even where the path
+/// folds back through the same region many times, so a nearest-interval
+/// query visits O(log n) nodes.
 struct BoxTree {
-    leaves: Vec<(DVec3, DVec3)>,
-    groups: Vec<(DVec3, DVec3)>,
+    nodes: Vec<Node>,
+    /// Piece indices, grouped by leaf.
+    order: Vec<u32>,
 }
 
 impl BoxTree {
-    fn new(pieces: &[(Piece, f64)]) -> Self {
-        // a Hermite piece lies in the hull of its Bézier control points
-        let piece_box = |p: &Piece| match *p {
-            Piece::Line(a, b) => (a.min(b), a.max(b)),
-            Piece::Hermite([p0, m0, p1, m1]) => {
-                let (c1, c2) = (p0 + m0 / 3.0, p1 - m1 / 3.0);
-                (p0.min(p1).min(c1).min(c2), p0.max(p1).max(c1).max(c2))
-            }
-        };
-        let merge = |bs: &[(DVec3, DVec3)]| {
-            bs.iter()
-                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), b| {
-                    (lo.min(b.0), hi.max(b.1))
-                })
-        };
-        let boxes: Vec<(DVec3, DVec3)> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
-        let leaves: Vec<(DVec3, DVec3)> = boxes.chunks(BOX_FANOUT).map(merge).collect();
-        let groups = leaves.chunks(BOX_FANOUT).map(merge).collect();
-        BoxTree { leaves, groups }
+    fn new(boxes: &[Aabb]) -> Self {
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF_PIECES + 1);
+        Self::build(boxes, &mut order, 0, &mut nodes);
+        BoxTree { nodes, order }
     }
 
-    /// Distance from `q` to the box `(lo, hi)` (0 inside).
-    fn box_distance(b: &(DVec3, DVec3), q: DVec3) -> f64 {
-        (b.0 - q).max(q - b.1).max(DVec3::ZERO).length()
-    }
-
-    /// The exact distance from `q` to the nearest piece, and that piece.
-    /// Pieces near `hint` (the previous answer: consecutive keys lie along
-    /// the path) are tried first, so the bound prunes from the start.
-    fn nearest(&self, pieces: &[(Piece, f64)], q: DVec3, hint: usize) -> (f64, usize) {
-        let mut best = (f64::INFINITY, 0);
-        let consider = |i: usize, best: &mut (f64, usize)| {
-            let d = piece_distance(&pieces[i].0, q);
-            if d < best.0 {
-                *best = (d, i);
-            }
-        };
-        for i in hint.saturating_sub(4)..(hint + 5).min(pieces.len()) {
-            consider(i, &mut best);
+    /// Appends the subtree over `items` (which start at `offset` in the
+    /// whole order) to `nodes`, depth first.
+    fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) {
+        let bounds = items
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
+                (lo.min(boxes[i as usize].0), hi.max(boxes[i as usize].1))
+            });
+        let at = nodes.len();
+        nodes.push(Node {
+            bounds,
+            start: offset as u32,
+            count: items.len() as u32,
+            second: 0,
+        });
+        if items.len() <= LEAF_PIECES {
+            return;
         }
-        for (g, gb) in self.groups.iter().enumerate() {
-            if Self::box_distance(gb, q) >= best.0 {
+        let centre = |i: u32| boxes[i as usize].0 + boxes[i as usize].1;
+        let (lo, hi) = items
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
+                (lo.min(centre(i)), hi.max(centre(i)))
+            });
+        let extent = hi - lo;
+        let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            0
+        } else if extent.y >= extent.z {
+            1
+        } else {
+            2
+        };
+        let mid = items.len() / 2;
+        items.select_nth_unstable_by(mid, |&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
+        let (left, right) = items.split_at_mut(mid);
+        nodes[at].count = 0;
+        Self::build(boxes, left, offset, nodes);
+        nodes[at].second = nodes.len() as u32;
+        Self::build(boxes, right, offset + mid, nodes);
+    }
+
+    /// The exact distance from `q` to the nearest piece, or `bound` if no
+    /// piece is nearer: the tree is searched depth first, nearer child
+    /// first, skipping boxes no nearer than the best so far. `stack` is
+    /// scratch space.
+    fn nearest(
+        &self,
+        pieces: &[(Piece, f64)],
+        q: DVec3,
+        bound: f64,
+        stack: &mut Vec<(f64, u32)>,
+    ) -> f64 {
+        let mut best = bound;
+        stack.clear();
+        stack.push((box_distance(&self.nodes[0].bounds, q), 0));
+        while let Some((d, n)) = stack.pop() {
+            if d >= best {
                 continue;
             }
-            let leaves = g * BOX_FANOUT..((g + 1) * BOX_FANOUT).min(self.leaves.len());
-            for l in leaves {
-                if Self::box_distance(&self.leaves[l], q) >= best.0 {
-                    continue;
+            let node = &self.nodes[n as usize];
+            if node.count > 0 {
+                let (a, b) = (node.start as usize, (node.start + node.count) as usize);
+                for &i in &self.order[a..b] {
+                    best = best.min(piece_distance(&pieces[i as usize].0, q));
                 }
-                for i in l * BOX_FANOUT..((l + 1) * BOX_FANOUT).min(pieces.len()) {
-                    consider(i, &mut best);
-                }
+                continue;
+            }
+            let (first, second) = (n + 1, node.second);
+            let df = box_distance(&self.nodes[first as usize].bounds, q);
+            let ds = box_distance(&self.nodes[second as usize].bounds, q);
+            // the nearer child is popped first
+            if df <= ds {
+                stack.push((ds, second));
+                stack.push((df, first));
+            } else {
+                stack.push((df, first));
+                stack.push((ds, second));
             }
         }
         best
@@ -364,48 +623,109 @@ fn piece_distance(piece: &Piece, q: DVec3) -> f64 {
     }
 }
 
+/// Distance from `q` to a Hermite piece: the squared distance
+/// |P(u) − q|² is a polynomial of degree 6 in u, expanded once from the
+/// power form of P − q; its nearest of [`CUBIC_SAMPLES_PER_INTERVAL`] + 1
+/// samples is refined by golden-section search between the neighbouring
+/// samples (all on that scalar polynomial), and the distance is then taken
+/// from the points themselves, not from the expanded polynomial.
 fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
+    let [p0, m0, p1, m1] = match *piece {
+        Piece::Hermite(h) => h,
+        Piece::Line(a, b) => [a, b - a, b, b - a],
+    };
+    // P(u) − q = a0 + a1 u + a2 u² + a3 u³
+    let a0 = p0 - q;
+    let a1 = m0;
+    let a2 = 3.0 * (p1 - p0) - 2.0 * m0 - m1;
+    let a3 = 2.0 * (p0 - p1) + m0 + m1;
+    let f = [
+        a0.dot(a0),
+        2.0 * a0.dot(a1),
+        a1.dot(a1) + 2.0 * a0.dot(a2),
+        2.0 * (a0.dot(a3) + a1.dot(a2)),
+        a2.dot(a2) + 2.0 * a1.dot(a3),
+        2.0 * a2.dot(a3),
+        a3.dot(a3),
+    ];
+    let squared = |u: f64| f.iter().rev().fold(0.0, |acc, &c| acc * u + c);
     let m = CUBIC_SAMPLES_PER_INTERVAL;
-    let dist = |u: f64| (piece.eval(u) - q).length();
-    let (mut k_best, mut d_best) = (0, f64::INFINITY);
+    let (mut k_best, mut f_best) = (0, f64::INFINITY);
     for k in 0..=m {
-        let d = dist(k as f64 / m as f64);
-        if d < d_best {
-            (k_best, d_best) = (k, d);
+        let v = squared(k as f64 / m as f64);
+        if v < f_best {
+            (k_best, f_best) = (k, v);
         }
     }
     let u = golden_min(
-        dist,
+        squared,
         k_best.saturating_sub(1) as f64 / m as f64,
         (k_best + 1).min(m) as f64 / m as f64,
         60,
     );
-    d_best.min(dist(u))
+    let dist = |u: f64| (piece.eval(u) - q).length();
+    dist(k_best as f64 / m as f64).min(dist(u))
 }
 
+/// Longest stretch of the normalized duration (dimensionless) that
+/// [`ease_err`] models by one parabola; longer key intervals are split
+/// into at most [`CUBIC_SAMPLES_PER_INTERVAL`] equal parts.
+pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
+
 /// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`
-/// normalized to [0, 1] (DESIGN.md `ease_err`). Sampled at every key and
-/// at [`CUBIC_SAMPLES_PER_INTERVAL`] points inside each interval (LINEAR
-/// too, because `E` is curved between keys). `None` where [`speed_stats`]
-/// is `None` or the length is 0.
+/// normalized to [0, 1] (DESIGN.md `ease_err`). `None` where
+/// [`speed_stats`] is `None` or the length is 0.
+///
+/// The gap g(t) = s(t)/L − E(t) is evaluated at every key and at the
+/// middle of every key interval, or of each of its equal parts when the
+/// interval is longer than [`EASE_ERR_MAX_STEP`] (at most
+/// [`CUBIC_SAMPLES_PER_INTERVAL`] parts); where the parabola through a
+/// part's three values has its extremum inside the part, g is evaluated
+/// there too. A smooth g differs from that parabola by O(h³) over a part
+/// of width h, so the maximum is found to that order at 2–3 evaluations
+/// of E per part. s(t) is exact on LINEAR intervals and 16-point
+/// Gauss–Legendre on CUBICSPLINE ones.
 pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
-    let pieces = pieces(track)?;
-    let stats = speed_stats(track)?;
-    if stats.length <= 0.0 {
+    let length = played_length(track, piece_iter(track)?)?;
+    if length <= 0.0 {
         return None;
     }
-    let t0 = track.times[0];
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
     let mut travelled = 0.0;
     let mut worst: f64 = 0.0;
-    for (i, &(piece, dt)) in pieces.iter().enumerate() {
-        let m = CUBIC_SAMPLES_PER_INTERVAL;
-        for k in 0..=m {
-            let u = k as f64 / m as f64;
-            let t = (track.times[i] + u * dt - t0) / stats.duration;
-            let s = (travelled + piece.length_to(u)) / stats.length;
-            worst = worst.max((s - ease(t)).abs());
+    for (i, (piece, dt)) in piece_iter(track)?.enumerate() {
+        let whole = piece.length_to(1.0);
+        let start = track.times[i];
+        // the gap at local parameter u of this interval
+        let gap = |u: f64| {
+            let along = match piece {
+                Piece::Line(..) => whole * u,
+                Piece::Hermite(_) => piece.length_to(u),
+            };
+            let t = (start + u * dt - t0) / duration;
+            (travelled + along) / length - ease(t)
+        };
+        let w = dt / duration;
+        let parts = ((w / EASE_ERR_MAX_STEP).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL);
+        let mut ga = gap(0.0);
+        worst = worst.max(ga.abs());
+        for k in 0..parts {
+            let (a, b) = (k as f64 / parts as f64, (k + 1) as f64 / parts as f64);
+            let m = 0.5 * (a + b);
+            let (gm, gb) = (gap(m), gap(b));
+            worst = worst.max(gm.abs()).max(gb.abs());
+            // vertex of the parabola through (a, ga), (m, gm), (b, gb)
+            let curvature = ga - 2.0 * gm + gb;
+            if curvature != 0.0 {
+                let x = m + 0.25 * (b - a) * (ga - gb) / curvature;
+                if x > a && x < b {
+                    worst = worst.max(gap(x).abs());
+                }
+            }
+            ga = gb;
         }
-        travelled += piece.length_to(1.0);
+        travelled += whole;
     }
     Some(worst)
 }
@@ -456,6 +776,149 @@ mod tests {
         assert!(s.speed_dev < 1e-13);
         assert!(s.cv < 1e-6);
         assert!(ease_err(&t, |x| x).unwrap() < 1e-13);
+    }
+
+    /// A track that folds back on itself many times (a pseudo-random walk
+    /// in a small box), LINEAR or CUBICSPLINE with random tangents.
+    fn folded(n: usize, cubic: bool) -> Track {
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut p = [0.0f64; 3];
+        let mut values = Vec::new();
+        for _ in 0..n {
+            for c in &mut p {
+                *c = (*c + next()).clamp(-2.0, 2.0);
+            }
+            let m: Vec<f64> = (0..3).map(|_| 3.0 * next()).collect();
+            if cubic {
+                values.extend(&m);
+                values.extend(p);
+                values.extend(&m);
+            } else {
+                values.extend(p);
+            }
+        }
+        Track {
+            times: (0..n).map(|i| i as f64 * 0.1).collect(),
+            width: 3,
+            interpolation: if cubic {
+                Interpolation::CubicSpline
+            } else {
+                Interpolation::Linear
+            },
+            values,
+        }
+    }
+
+    #[test]
+    fn keys_off_tree_search_equals_measuring_every_interval() {
+        for cubic in [false, true] {
+            let track = folded(if cubic { 120 } else { 600 }, cubic);
+            let pieces = pieces(&track).unwrap();
+            let length = speed_stats(&track).unwrap().length;
+            // points on, near and off the path, in an order unrelated to it
+            let mut probe = folded(90, false).points().unwrap();
+            probe.extend(track.points().unwrap().iter().rev().step_by(7));
+            probe.push(DVec3::new(9.0, -7.0, 3.0));
+            let brute = probe
+                .iter()
+                .map(|&q| {
+                    pieces
+                        .iter()
+                        .map(|(p, _)| piece_distance(p, q))
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            assert_eq!(
+                keys_off(&track, &probe),
+                Some(brute / length),
+                "cubic {cubic}"
+            );
+        }
+    }
+
+    #[test]
+    fn hermite_distance_matches_dense_sampling() {
+        let track = folded(40, true);
+        let pieces = pieces(&track).unwrap();
+        let probe = folded(40, false).points().unwrap();
+        for ((piece, _), &q) in pieces.iter().zip(&probe) {
+            let dense = (0..=20_000)
+                .map(|k| (piece.eval(k as f64 / 20_000.0) - q).length())
+                .fold(f64::INFINITY, f64::min);
+            let got = nearest_on_piece(piece, q);
+            // dense sampling is an upper bound, 1e-4 of the piece apart
+            assert!(
+                got <= dense + 1e-12 && got >= dense - 1e-6,
+                "{got} vs {dense}"
+            );
+        }
+    }
+
+    #[test]
+    fn ease_err_finds_the_maximum_between_samples() {
+        // smoothstep against tracks whose keys move at other speeds:
+        // few long intervals (split into parts) and many short ones
+        let ease = |t: f64| t * t * (3.0 - 2.0 * t);
+        for (n, cubic) in [(5, false), (400, false), (5, true), (60, true)] {
+            let track = folded(n, cubic);
+            let pieces = pieces(&track).unwrap();
+            let length = speed_stats(&track).unwrap().length;
+            let duration = track.times[n - 1] - track.times[0];
+            let mut brute: f64 = 0.0;
+            let mut travelled = 0.0;
+            for (i, (piece, dt)) in pieces.iter().enumerate() {
+                for k in 0..=4000 {
+                    let u = k as f64 / 4000.0;
+                    let t = (track.times[i] + u * dt - track.times[0]) / duration;
+                    let s = (travelled + piece.length_to(u)) / length;
+                    brute = brute.max((s - ease(t)).abs());
+                }
+                travelled += piece.length_to(1.0);
+            }
+            let got = ease_err(&track, ease).unwrap();
+            // both are below the true maximum: the dense sampling (1/4000
+            // of an interval apart) by up to about 1e-8 on these pieces
+            assert!(
+                (got - brute).abs() <= 1e-7,
+                "{n} keys, cubic {cubic}: {got} vs dense {brute}"
+            );
+        }
+    }
+
+    #[test]
+    fn hermite_speed_range_matches_dense_sampling() {
+        let track = folded(60, true);
+        for (piece, _) in pieces(&track).unwrap() {
+            let Piece::Hermite(h) = piece else {
+                unreachable!("a CUBICSPLINE track")
+            };
+            let (mut slow, mut fast) = (f64::INFINITY, 0.0f64);
+            for k in 0..=20_000 {
+                let v = piece.deriv(k as f64 / 20_000.0).length();
+                slow = slow.min(v);
+                fast = fast.max(v);
+            }
+            let (lo, hi, sq) = hermite_speed_range(h);
+            let want = piece.speed_sq_integral();
+            assert!((sq - want).abs() <= 1e-13 * want, "{sq} vs {want}");
+            // the exact extremes bound the samples, and are within the
+            // samples' spacing (5e-5 of the interval) of them
+            let tol = 1e-6 * fast;
+            assert!(
+                lo <= slow + 1e-12 * fast && lo >= slow - tol,
+                "{lo} vs {slow}"
+            );
+            assert!(
+                hi >= fast - 1e-12 * fast && hi <= fast + tol,
+                "{hi} vs {fast}"
+            );
+        }
     }
 
     #[test]

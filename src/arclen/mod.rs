@@ -4,8 +4,10 @@
 //! The one public entry point is [`ArcLengthMap::new`]. It measures every
 //! segment with the chosen [`Method`] to the requested [`Accuracy`]
 //! (relative to each segment's length) and keeps, per segment, a table of
-//! parameter values u_j and cumulative lengths s_j: at least
-//! [`TableSteps`] equal steps (default 10), refined by the method. Queries
+//! parameter values u_j and cumulative lengths s_j: [`TableSteps`] equal
+//! steps (default 10) refined by the method, or for the default
+//! `adaptive-gauss` on a segment without a cusp the halves that its
+//! halving keeps (two or more). Queries
 //! then take O(log n) table search plus one rule evaluation, and allocate
 //! nothing:
 //!
@@ -13,9 +15,11 @@
 //!   the method's own rule on [u_j, u] (the exact antiderivative for
 //!   closed-form segments, linear interpolation for the chord tables);
 //! - t(s): binary search on the cumulative lengths, then the
-//!   [`InverseMethod`] inside the step: safeguarded Newton on
-//!   s − s(u) with |P′(u)| as derivative (Eberly, "Moving Along a Curve
-//!   with Specified Speed", 2008), or linear interpolation.
+//!   [`InverseMethod`] inside the step: safeguarded Newton (in Halley's
+//!   cubically convergent form) on s − s(u) with |P′(u)| as derivative
+//!   (Eberly, "Moving Along a Curve with Specified Speed", 2008), started
+//!   from the cubic Hermite interpolant of u(s) over the step, or linear
+//!   interpolation.
 //!
 //! The integrand is the analytic |P′(u)| = √(A u⁴ + B u³ + C u² + D u + E)
 //! (Parent, "Computer Animation", 3rd ed., §3.2); straight and quadratic
@@ -34,6 +38,7 @@
 //! ```
 
 use std::cmp::Ordering::Greater;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 mod gauss;
 mod inverse;
@@ -50,7 +55,7 @@ pub use segment::MAX_PANELS_PER_SEGMENT;
 
 use crate::curve::{CubicPath, CubicSegment};
 use glam::DVec3;
-use segment::{measure_segment, Rule};
+use segment::{measure_segment, Rule, Scratch};
 use speed::Speed;
 
 /// Accepted |s(u(s)) − s| of the Newton inverse, relative to s
@@ -64,7 +69,12 @@ pub const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
 /// non-decreasing in t and `time_at` returns the earliest time at which a
 /// distance is reached (so a hold, a stretch of zero length, maps to its
 /// start).
-#[derive(Debug, Clone)]
+///
+/// Each query first tries the segment the previous query of its kind
+/// landed in and the next one (a relaxed atomic, so the map stays `Sync`),
+/// so a sweep with increasing arguments finds its segments in O(1); any
+/// other query falls back to binary search, with the same result.
+#[derive(Debug)]
 pub struct ArcLengthMap {
     knots: Vec<f64>,
     speeds: Vec<Speed>,
@@ -81,6 +91,34 @@ pub struct ArcLengthMap {
     total: f64,
     bound: f64,
     evals: usize,
+    /// Interior cusps as (segment, u), in path order.
+    cusps: Vec<(usize, f64)>,
+    /// Segment of the last `locate` (a search hint only).
+    last_t: AtomicUsize,
+    /// Segment of the last `param_at` (a search hint only).
+    last_s: AtomicUsize,
+}
+
+impl Clone for ArcLengthMap {
+    fn clone(&self) -> Self {
+        ArcLengthMap {
+            knots: self.knots.clone(),
+            speeds: self.speeds.clone(),
+            rule: self.rule,
+            inverse: self.inverse,
+            offsets: self.offsets.clone(),
+            node_u: self.node_u.clone(),
+            node_s: self.node_s.clone(),
+            seg_len: self.seg_len.clone(),
+            seg_end: self.seg_end.clone(),
+            total: self.total,
+            bound: self.bound,
+            evals: self.evals,
+            cusps: self.cusps.clone(),
+            last_t: AtomicUsize::new(self.last_t.load(Relaxed)),
+            last_s: AtomicUsize::new(self.last_s.load(Relaxed)),
+        }
+    }
 }
 
 /// Neumaier's compensated running sum (Neumaier 1974).
@@ -135,15 +173,20 @@ impl ArcLengthMap {
             rule,
             inverse: opts.inverse,
             offsets: Vec::with_capacity(n + 1),
-            node_u: Vec::new(),
-            node_s: Vec::new(),
+            // two steps per segment: what adaptive-gauss keeps on a smooth one
+            node_u: Vec::with_capacity(3 * n + 1),
+            node_s: Vec::with_capacity(3 * n + 1),
             seg_len: Vec::with_capacity(n),
             seg_end: Vec::with_capacity(n),
             total: 0.0,
             bound: 0.0,
             evals: 0,
+            cusps: Vec::new(),
+            last_t: AtomicUsize::new(0),
+            last_s: AtomicUsize::new(0),
         };
         let (mut us, mut lens) = (Vec::new(), Vec::new());
+        let mut scratch = Scratch::default();
         let mut running = Compensated::default();
         for seg in path.segments() {
             let finite = seg.coeffs.iter().all(|c| c.is_finite());
@@ -153,7 +196,10 @@ impl ArcLengthMap {
                 DVec3::ZERO
             });
             let sp = Speed::new(if finite { seg } else { &held }, opts.closed_forms);
-            let stats = measure_segment(&sp, rule, opts, &mut us, &mut lens);
+            let stats = measure_segment(&sp, rule, opts, &mut scratch, &mut us, &mut lens);
+            let i = map.speeds.len();
+            map.cusps
+                .extend(scratch.interior_cusps().iter().map(|&u| (i, u)));
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
             map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));
@@ -200,6 +246,19 @@ impl ArcLengthMap {
         self.evals
     }
 
+    /// The cusps inside segments, where the path stops (P′ = 0) and may
+    /// turn back, as (segment, local parameter u ∈ (0, 1)) in path order.
+    ///
+    /// They are found while measuring, for every method and closed form,
+    /// as the common roots of the three components of P′ (quadratics in u,
+    /// solved in closed form) at which |P′| is at most 1e-6 of the
+    /// segment's speed scale |c1| + 2|c2| + 3|c3|; on a segment measured
+    /// numerically each is also a table entry. Cusps at a knot (u = 0 or
+    /// 1) are not listed.
+    pub fn cusps(&self) -> &[(usize, f64)] {
+        &self.cusps
+    }
+
     /// Number of table entries over the whole path (memory is 16 bytes each).
     pub fn table_len(&self) -> usize {
         self.node_u.len()
@@ -217,7 +276,18 @@ impl ArcLengthMap {
         if t >= t1 {
             return (n - 1, 1.0);
         }
-        let i = (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1);
+        // the last knot at or before t: segment c holds t when
+        // knots[c] ≤ t < knots[c + 1] (the last segment also holds t1)
+        let holds = |c: usize| self.knots[c] <= t && (c == n - 1 || self.knots[c + 1] > t);
+        let hint = self.last_t.load(Relaxed).min(n - 1);
+        let i = if holds(hint) {
+            hint
+        } else if hint + 1 < n && holds(hint + 1) {
+            hint + 1
+        } else {
+            (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1)
+        };
+        self.last_t.store(i, Relaxed);
         let u = (t - self.knots[i]) / (self.knots[i + 1] - self.knots[i]);
         (i, u.clamp(0.0, 1.0))
     }
@@ -294,7 +364,19 @@ impl ArcLengthMap {
             return (0, 0.0);
         }
         let s = s.min(self.total);
-        let i = self.seg_end.partition_point(|&e| e < s).min(n - 1);
+        // the first segment ending at or after s: segment c when
+        // seg_end[c − 1] < s ≤ seg_end[c] (the last segment also takes more)
+        let ends_at_or_after =
+            |c: usize| (c == 0 || self.seg_end[c - 1] < s) && (c == n - 1 || self.seg_end[c] >= s);
+        let hint = self.last_s.load(Relaxed).min(n - 1);
+        let i = if ends_at_or_after(hint) {
+            hint
+        } else if hint + 1 < n && ends_at_or_after(hint + 1) {
+            hint + 1
+        } else {
+            self.seg_end.partition_point(|&e| e < s).min(n - 1)
+        };
+        self.last_s.store(i, Relaxed);
         let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
         // first entry after the segment start with s_j ≥ s, as a step index
         let k = lo + self.node_s[lo + 1..hi].partition_point(|&x| x < s);
@@ -310,6 +392,7 @@ impl ArcLengthMap {
             inverse::interpolate(a, b, s_a, s_b, s)
         } else {
             let tol = INVERSE_TOLERANCE_REL * s;
+            let guess = inverse::start(a, b, s_a, s_b, sp.at(a), sp.at(b), s);
             inverse::solve(
                 a,
                 b,
@@ -317,8 +400,9 @@ impl ArcLengthMap {
                 s_b,
                 s,
                 tol,
+                guess,
                 |u| self.step_length(i, k, u),
-                |u| sp.at(u),
+                |u| sp.at_with_slope(u),
             )
         };
         (i, u)

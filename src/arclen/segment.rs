@@ -1,7 +1,12 @@
 //! Measuring one segment: the breakpoint table (u_j, length of each step)
 //! that the map stores, built by the chosen quadrature or chord table.
 //!
-//! Every method starts from `table_steps` equal parameter steps. Then:
+//! Every method but `adaptive-gauss` starts from `table_steps` equal
+//! parameter steps; `adaptive-gauss` starts from the whole segment when
+//! the segment has no interior cusp (a Gauss–Legendre rule of the default
+//! 8 points resolves the speed of a smooth cubic over [0, 1] to about the
+//! 1e-9 default or better, so a table floor would only multiply its cost;
+//! the halving below adds the entries it needs). Then:
 //! - uniform methods (`gauss`, `simpson`, `trapezoid`) split every step
 //!   into m equal panels, m = 1, 2, 4, …, until two successive totals
 //!   differ by at most the absolute target T (the composite-rule
@@ -21,7 +26,8 @@
 //!   is twice the summed chord-halving differences, since a chord's error
 //!   is about 4/3 of that difference for a smooth arc.
 //!
-//! T = accuracy × (chord polygon length over the steps). Closed-form
+//! T = accuracy × (chord polygon length over the steps; over four equal
+//! steps where `adaptive-gauss` starts from the whole segment). Closed-form
 //! segments get the steps with exact step lengths.
 //!
 //! A cusp inside a segment (P′(u*) = 0, where |P′| has a kink that no
@@ -121,27 +127,66 @@ pub struct SegmentStats {
     pub evals: usize,
 }
 
+/// A panel of the adaptive methods awaiting its halving test.
+#[derive(Debug, Clone, Copy)]
+pub struct Panel {
+    a: f64,
+    b: f64,
+    ea: End,
+    eb: End,
+    value: f64,
+    depth: u32,
+}
+
+/// Working space of [`measure_segment`], reused from one segment to the
+/// next so that measuring a path allocates only its table.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    base: Vec<f64>,
+    cusps: Vec<f64>,
+    stack: Vec<Panel>,
+}
+
+impl Scratch {
+    /// The interior cusps (u in (0, 1), ascending) of the segment last
+    /// given to [`measure_segment`].
+    pub fn interior_cusps(&self) -> &[f64] {
+        match self.cusps.len() {
+            0..=2 => &[],
+            n => &self.cusps[1..n - 1],
+        }
+    }
+}
+
 /// Measures one segment: appends its table entries u_j (from 0 to 1
 /// inclusive) to `us` and the length of each step to `lens`.
 pub fn measure_segment(
     sp: &Speed,
     rule: Rule,
     opts: &ArcLengthOptions,
+    scratch: &mut Scratch,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
 ) -> SegmentStats {
     us.clear();
     lens.clear();
     let steps = opts.table_steps.get();
-    let mut base: Vec<f64> = (0..=steps)
-        .map(|j| {
-            if j == steps {
-                1.0
-            } else {
-                j as f64 / steps as f64
-            }
-        })
-        .collect();
+    let Scratch { base, cusps, stack } = scratch;
+    base.clear();
+    base.extend((0..=steps).map(|j| {
+        if j == steps {
+            1.0
+        } else {
+            j as f64 / steps as f64
+        }
+    }));
+    // cusps are found for closed forms too (for `Scratch::interior_cusps`),
+    // but cost them nothing: their lengths need no evaluation
+    let mut stats = SegmentStats::default();
+    let mut cusp_evals = 0;
+    cusps.clear();
+    cusps.extend([0.0, 1.0]);
+    insert_cusps(sp, cusps, &mut cusp_evals);
     if sp.is_closed() {
         let mut prev = sp.antiderivative(0.0);
         us.push(0.0);
@@ -156,31 +201,45 @@ pub fn measure_segment(
             evals: 0,
         };
     }
-    let mut stats = SegmentStats::default();
-    insert_cusps(sp, &mut base, &mut stats.evals);
+    stats.evals += cusp_evals;
+    for &c in &cusps[1..cusps.len() - 1] {
+        add_breakpoint(base, c);
+    }
     if opts.method == Method::Table {
-        fixed_table(sp, &base, us, lens, &mut stats);
+        fixed_table(sp, base, us, lens, &mut stats);
         return stats;
     }
     // chord polygon: a lower bound of the length, to scale the tolerance
+    // (over quarters where adaptive-gauss halves the whole segment)
+    let whole = opts.method == Method::AdaptiveGauss && cusps.len() == 2;
+    let corners: &[f64] = if whole { &QUARTERS } else { base };
     let mut polygon = 0.0;
     let mut prev = sp.point(0.0);
-    for &u in &base[1..] {
+    for &u in &corners[1..] {
         let p = sp.point(u);
         polygon += (p - prev).length();
         prev = p;
     }
-    stats.evals += base.len();
+    stats.evals += corners.len();
     let target = opts.accuracy.get() * polygon;
     match opts.method {
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
-            uniform(sp, rule, &base, target, us, lens, &mut stats)
+            uniform(sp, rule, base, target, us, lens, &mut stats)
         }
-        // adaptive-gauss, adaptive-simpson, adaptive-table (table returned above)
-        _ => adaptive(sp, rule, &base, target, us, lens, &mut stats),
+        // a Gauss rule resolves a smooth cubic's speed over the whole
+        // segment: halve from the segment itself
+        Method::AdaptiveGauss if whole => {
+            adaptive(sp, rule, cusps, target, stack, us, lens, &mut stats)
+        }
+        // adaptive-simpson, adaptive-table (table returned above)
+        _ => adaptive(sp, rule, base, target, stack, us, lens, &mut stats),
     }
     stats
 }
+
+/// The points of the chord polygon that scales the tolerance of
+/// `adaptive-gauss` on a segment it measures whole.
+const QUARTERS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 
 /// A speed at most this fraction (dimensionless) of the segment's speed
 /// scale |c1| + 2|c2| + 3|c3| marks a cusp.
@@ -208,12 +267,18 @@ fn insert_cusps(sp: &Speed, base: &mut Vec<f64>, evals: &mut usize) {
             if sp.at(r) > CUSP_SPEED_REL * scale {
                 continue;
             }
-            let j = base.partition_point(|&u| u < r);
-            let near = |i: usize| base.get(i).is_some_and(|&u| (u - r).abs() < CUSP_MIN_GAP);
-            if !near(j) && (j == 0 || !near(j - 1)) {
-                base.insert(j, r);
-            }
+            add_breakpoint(base, r);
         }
+    }
+}
+
+/// Inserts `r` into the ascending breakpoints `base` unless one is within
+/// [`CUSP_MIN_GAP`] of it.
+fn add_breakpoint(base: &mut Vec<f64>, r: f64) {
+    let j = base.partition_point(|&u| u < r);
+    let near = |i: usize| base.get(i).is_some_and(|&u| (u - r).abs() < CUSP_MIN_GAP);
+    if !near(j) && (j == 0 || !near(j - 1)) {
+        base.insert(j, r);
     }
 }
 
@@ -307,25 +372,19 @@ fn uniform(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn adaptive(
     sp: &Speed,
     rule: Rule,
     base: &[f64],
     target: f64,
+    stack: &mut Vec<Panel>,
     us: &mut Vec<f64>,
     lens: &mut Vec<f64>,
     stats: &mut SegmentStats,
 ) {
-    struct Panel {
-        a: f64,
-        b: f64,
-        ea: End,
-        eb: End,
-        value: f64,
-        depth: u32,
-    }
     let evals = &mut stats.evals;
-    let mut stack: Vec<Panel> = Vec::with_capacity(64);
+    stack.clear();
     us.push(0.0);
     let mut ea0 = rule.end(sp, 0.0, evals);
     for w in base.windows(2) {
@@ -433,7 +492,14 @@ mod tests {
         let opts = ArcLengthOptions::default();
         let rule = Rule::of(opts.method, super::super::gauss::cached(8));
         let (mut us, mut lens) = (Vec::new(), Vec::new());
-        measure_segment(&sp, rule, &opts, &mut us, &mut lens);
+        measure_segment(
+            &sp,
+            rule,
+            &opts,
+            &mut Scratch::default(),
+            &mut us,
+            &mut lens,
+        );
         assert!(us.iter().any(|&u| (u - c).abs() < 1e-12), "{us:?}");
         assert!(us.windows(2).all(|w| w[0] < w[1]));
         // a smooth segment gets none
