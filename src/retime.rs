@@ -32,7 +32,6 @@
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
 use crate::ease::Ease;
-use crate::golden::golden_min;
 use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
@@ -70,9 +69,9 @@ pub fn one_sided_direction(path: &CubicPath, t: f64, side: Side) -> DVec3 {
         (i, u) = (i + 1, 0.0);
     }
     let seg = &path.segments()[i];
-    let scale = (0..=8)
-        .map(|k| seg.deriv(k as f64 / 8.0).length())
-        .fold(0.0, f64::max);
+    // |c1| + 2|c2| + 3|c3| bounds |P′| on [0, 1]
+    let [_, c1, c2, c3] = seg.coeffs;
+    let scale = c1.length() + 2.0 * c2.length() + 3.0 * c3.length();
     let stopped = CUSP_REL_SPEED * scale;
     let sign = if side == Side::Before { -1.0 } else { 1.0 };
     let d1 = seg.deriv(u);
@@ -94,12 +93,13 @@ pub const KNOT_SNAP: f64 = 1e-6;
 /// where the one-sided directions differ, and cusps inside a segment (a
 /// local minimum of |P′| at which P′ vanishes to [`CUSP_REL_SPEED`] of the
 /// segment's largest |P′| and the direction of motion flips). Sorted.
-fn corners(path: &CubicPath) -> Vec<f64> {
+fn corners(path: &CubicPath, map: &ArcLengthMap) -> Vec<f64> {
     let knots = path.knots();
     let turns = |a: DVec3, b: DVec3| {
         a != DVec3::ZERO && b != DVec3::ZERO && a.angle_between(b) > CORNER_ANGLE_RAD
     };
     let mut out: Vec<f64> = Vec::new();
+    let mut cusps = map.cusps().iter().peekable();
     for (i, seg) in path.segments().iter().enumerate() {
         let t = knots[i];
         if i > 0
@@ -110,29 +110,12 @@ fn corners(path: &CubicPath) -> Vec<f64> {
         {
             out.push(t);
         }
-        // interior cusps: sample |P'|², refine local minima by golden section
-        const N: usize = 16;
-        let speed2 = |u: f64| seg.deriv(u).length_squared();
-        let vmax = (0..=N)
-            .map(|k| speed2(k as f64 / N as f64))
-            .fold(0.0, f64::max)
-            .sqrt();
-        if vmax == 0.0 {
-            continue;
-        }
-        for k in 1..N {
-            let (a, m, b) = (
-                (k - 1) as f64 / N as f64,
-                k as f64 / N as f64,
-                (k + 1) as f64 / N as f64,
-            );
-            if !(speed2(m) <= speed2(a) && speed2(m) <= speed2(b)) {
-                continue;
+        // interior cusps, found by the arc-length map
+        while let Some(&&(j, u)) = cusps.peek() {
+            if j != i {
+                break;
             }
-            let u = golden_min(speed2, a, b, 80);
-            if speed2(u).sqrt() > CUSP_REL_SPEED * vmax || u <= 1e-9 || u >= 1.0 - 1e-9 {
-                continue;
-            }
+            cusps.next();
             let h = 1e-4;
             let before = seg.deriv((u - h).max(0.0)).normalize_or_zero();
             let after = seg.deriv((u + h).min(1.0)).normalize_or_zero();
@@ -237,7 +220,7 @@ impl<'a> TimeWarp<'a> {
             length,
             moving_time: t1 - t0,
             holds: Vec::new(),
-            corners: corners(path),
+            corners: corners(path, map),
         };
         if holds == Holds::Keep {
             warp.place_holds();
@@ -250,20 +233,17 @@ impl<'a> TimeWarp<'a> {
         let knots = self.path.knots();
         // (distance, original start, duration), merged when adjacent
         let mut found: Vec<(f64, f64, f64)> = Vec::new();
-        let mut s = 0.0;
         let mut previous_was_hold = false;
-        for i in 0..knots.len() - 1 {
-            let seg = self.map.length_between(knots[i], knots[i + 1]);
+        for (i, &seg) in self.map.segment_lengths().iter().enumerate() {
             let is_hold = seg <= HOLD_REL_LENGTH * self.length;
             if is_hold {
                 let d = knots[i + 1] - knots[i];
                 match found.last_mut() {
                     Some(last) if previous_was_hold => last.2 += d,
-                    _ => found.push((s, knots[i], d)),
+                    _ => found.push((self.map.length_at(knots[i]), knots[i], d)),
                 }
             }
             previous_was_hold = is_hold;
-            s += seg;
         }
         let hold_time: f64 = found.iter().map(|h| h.2).sum();
         self.moving_time = (self.t1 - self.t0) - hold_time;
@@ -293,6 +273,10 @@ impl<'a> TimeWarp<'a> {
         let target = (distance / self.length).clamp(0.0, 1.0);
         if target <= 0.0 {
             return 0.0;
+        }
+        if self.ease.is_constant() {
+            // E(t) = t exactly
+            return target * self.moving_time;
         }
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..64 {

@@ -160,7 +160,7 @@ pub(super) fn next_point(
 /// accepted without another evaluation: the distance to a chord is close to
 /// linear in time, so the step leaves an error of order the miss squared
 /// over the chord (dimensionless).
-const NEWTON_ACCEPT_REL: f64 = 1e-7;
+const NEWTON_ACCEPT_REL: f64 = 1e-5;
 
 /// A chord within this fraction of its target length counts as met
 /// (dimensionless; the f64 floor of the chord equations is near 1e-13).

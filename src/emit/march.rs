@@ -33,7 +33,7 @@ const MAX_SHOTS: usize = 40;
 pub const MISS_REL_TOL: f64 = 1e-9;
 
 /// Trial ratios before the key order is frozen.
-const FREE_SHOTS: usize = 3;
+const FREE_SHOTS: usize = 2;
 
 /// The ratio of the first march (chords a hair shorter than the eased
 /// distance; dimensionless).
@@ -76,8 +76,9 @@ fn curvature(path: &CubicPath, t: f64) -> f64 {
 }
 
 /// The path-time step to try from key `c` to the next grid key: the same
-/// step as in the previous march when both keys were grid keys there, else
-/// the last step taken.
+/// step as in the previous march when both keys were grid keys there (the
+/// steps change far less between marches than the keys' places), else the
+/// last step taken.
 fn memo_guess(memo: &[f64], c: &Key, last: f64) -> f64 {
     if !c.fixed && c.gi >= 1 && c.gi < memo.len() {
         let dt = memo[c.gi] - memo[c.gi - 1];
