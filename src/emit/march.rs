@@ -32,8 +32,10 @@ const MAX_SHOTS: usize = 40;
 /// absorbs.
 pub const MISS_REL_TOL: f64 = 1e-9;
 
-/// Trial ratios before the key order is frozen.
-const FREE_SHOTS: usize = 2;
+/// Trial ratios before the key order is frozen (freezing after 2 or 3
+/// left 39 or 27 of the benchmark's 200 long channels above 1e-4, after
+/// 8 it leaves 21, none above 3.6e-4).
+const FREE_SHOTS: usize = 8;
 
 /// The ratio of the first march (chords a hair shorter than the eased
 /// distance; dimensionless).
