@@ -17,18 +17,17 @@
 //! played distance is the *polyline* length, which falls short of the arc
 //! length by a different amount on every stretch (tight bends lose more).
 //! If a corner kept the time at which the arc length reaches it, the
-//! stretches around it would play at different ratios `ρ_j` and the speed
-//! would step there. So the fixed keys are re-timed from the polyline:
-//! with `D_F` the polyline length up to fixed point `F` and
-//! `ρ = D_total / L`, `F` is reached when the eased distance reaches
-//! `D_F / ρ` (holds keep their durations). Inside a stretch the ease's
-//! shape is kept by mapping the stretch's new time span affinely onto its
-//! span on the arc-length warp. The key set is then merged again (grid keys
-//! within a quarter frame of a fixed key are left out) and the stretches
-//! placed again; this converges in two or three rounds because the
-//! polyline length to a point barely depends on where the keys fall.
-//! Fixed key times are f32, so a stretch of duration `Δ` keeps a speed
-//! error up to `ulp(τ)/(2Δ)` (e.g. 1.5e-4 for a 0.1 s stretch after 256 s).
+//! stretches around it would play at different ratios and the speed would
+//! step there. So one march over the whole channel
+//! ([`super::march::time_fixed`]) times every fixed key: it is reached
+//! when the eased distance reaches the polyline length up to it over the
+//! channel's ratio `ρ` (holds keep their durations). The fixed keys' times
+//! are then rounded to f32, and each stretch is placed again with its own
+//! ratio from the march's places; inside a stretch the ease keeps its
+//! shape by mapping the stretch's time span affinely onto its span on the
+//! arc-length warp. Fixed key times are f32, so a stretch of duration `Δ`
+//! keeps a speed error up to `ulp(τ)/(2Δ)` (e.g. 1.5e-4 for a 0.1 s
+//! stretch after 256 s).
 
 use super::chord::{place, Stretch};
 use super::march::{time_fixed, RHO_START};
