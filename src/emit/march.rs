@@ -264,13 +264,17 @@ fn shoot_frozen(
         (t, p) = (fixed[1].t, fixed[1].p);
         fixed[1].tau = tau;
     }
-    // path time of the next fixed key after each item
+    // path time of the next fixed key and output time of the next grid key
+    // after each item
     let mut next_fixed = vec![fixed[fixed.len() - 1].t; seq.len()];
-    let mut upcoming = fixed[fixed.len() - 1].t;
+    let mut next_grid = vec![f64::INFINITY; seq.len()];
+    let (mut upcoming, mut upcoming_grid) = (fixed[fixed.len() - 1].t, f64::INFINITY);
     for (n, item) in seq.iter().enumerate().rev() {
         next_fixed[n] = upcoming;
-        if let Item::Fixed(j) = item {
-            upcoming = fixed[*j].t;
+        next_grid[n] = upcoming_grid;
+        match item {
+            Item::Fixed(j) => upcoming = fixed[*j].t,
+            Item::Grid(i) => upcoming_grid = grid[*i],
         }
     }
     let mut dt_guess = 0.0;
@@ -308,7 +312,15 @@ fn shoot_frozen(
                     continue;
                 }
                 let sf = sigma + (f.p - p).length() / rho;
-                let mf = warp.moving_clock_at(sf).max(m);
+                let mut mf = warp.moving_clock_at(sf).max(m);
+                // the frozen order must still hold: a fixed key pushed past
+                // the next grid key (a ratio far from the one the order
+                // came from) goes midway instead
+                let hi = next_grid[n];
+                let landed = tau + (mf - m);
+                if f.kind != Kind::End && (landed >= hi || landed.is_nan()) {
+                    mf = m + 0.5 * (hi - tau).max(0.0);
+                }
                 fixed[j].tau = tau + (mf - m);
                 fixed[j].label = sf;
                 miss = sf - warp.length();
