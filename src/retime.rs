@@ -311,6 +311,11 @@ impl<'a> TimeWarp<'a> {
         self.length
     }
 
+    /// Path times of the corners (see [`CORNER_ANGLE_RAD`]), sorted.
+    pub fn corners(&self) -> &[f64] {
+        &self.corners
+    }
+
     /// The holds as placed on the output timeline (empty with `Holds::Drop`).
     pub fn holds(&self) -> &[Hold] {
         &self.holds

@@ -134,7 +134,7 @@ pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid
     for i in 1..moved.len() {
         moved[i] = moved[i].max(moved[i - 1]);
     }
-    let f32r = |x: f64| x as f32 as f64;
+    let f32r = crate::emit::f32_round;
     if track.interpolation == Interpolation::Step {
         let mut times: Vec<f64> = Vec::with_capacity(track.len());
         let mut values: Vec<f64> = Vec::with_capacity(track.values.len());

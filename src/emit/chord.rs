@@ -217,13 +217,7 @@ fn march(
         } else if c_prev > 0.0 && dt_prev > 0.0 {
             dt_prev * c / c_prev
         } else {
-            let (_, v) = cur.eval(t_k);
-            let s = v.length();
-            if s > 0.0 {
-                c / s
-            } else {
-                0.0
-            }
+            0.0 // next_point starts from the local speed
         };
         let Some((t, p)) = next_point(cur, t_k, p_k, c, dt_guess, st.t_b) else {
             return f64::INFINITY;

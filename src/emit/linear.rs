@@ -64,9 +64,6 @@ pub(super) struct Fixed {
     pub base: f64,
     /// Output time of the key (f32-exact), seconds.
     pub tau: f64,
-    /// Seconds of holds completed before this key (this hold included for
-    /// a hold end).
-    pub held_before: f64,
     /// Duration of the hold that ends here (hold ends only), seconds.
     pub hold: f64,
     /// Eased distance at which the march reaches the key (polyline length
@@ -77,30 +74,33 @@ pub(super) struct Fixed {
 /// The fixed points of `warp`'s path: ends, corners and hold ends, sorted.
 fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
     let (t0, t1) = warp.domain();
-    let at = |kind, t: f64, base: f64, held_before, hold| Fixed {
+    let at = |kind, t: f64, base: f64, hold| Fixed {
         kind,
         t,
         p: f32_round3(path.position(t)),
         base,
         tau: f32_round(base),
-        held_before,
         hold,
         label: f64::NAN,
     };
-    let mut out = vec![at(Kind::End, t0, t0, 0.0, 0.0)];
+    let mut out = vec![at(Kind::End, t0, t0, 0.0)];
     let holds = warp.holds();
-    let mut held = 0.0;
     let mut h = 0;
-    let corners: Vec<(f64, f64)> = warp
-        .breakpoints(false)
-        .into_iter()
-        .filter(|&(tau, t)| {
-            !holds.iter().any(|hd| {
-                (tau == hd.start && t == hd.original_start)
-                    || (tau == hd.start + hd.duration && t == hd.original_start + hd.duration)
-            })
+    // (output time, path time) of the corners inside the domain; one that
+    // lands on a hold's end, or on the corner before it, is that key
+    let mut corners: Vec<(f64, f64)> = warp
+        .corners()
+        .iter()
+        .map(|&t| (warp.output_time(t), t))
+        .filter(|&(tau, _)| {
+            tau > t0
+                && tau < t1
+                && !holds
+                    .iter()
+                    .any(|hd| tau == hd.start || tau == hd.start + hd.duration)
         })
         .collect();
+    corners.dedup_by(|x, y| x.0 == y.0);
     let mut c = 0;
     loop {
         let next_hold = holds.get(h).map(|hd| hd.start);
@@ -109,16 +109,14 @@ fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
             (Some(hs), nc) if nc.is_none_or(|x| hs <= x) => {
                 let hd = holds[h];
                 if hd.start > t0 {
-                    out.push(at(Kind::HoldStart, hd.original_start, hd.start, held, 0.0));
+                    out.push(at(Kind::HoldStart, hd.original_start, hd.start, 0.0));
                 }
-                held += hd.duration;
                 let end = hd.start + hd.duration;
                 if end < t1 {
                     out.push(at(
                         Kind::HoldEnd,
                         hd.original_start + hd.duration,
                         end,
-                        held,
                         hd.duration,
                     ));
                 }
@@ -126,13 +124,13 @@ fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
             }
             (_, Some(_)) => {
                 let (tau, t) = corners[c];
-                out.push(at(Kind::Corner, t, tau, held, 0.0));
+                out.push(at(Kind::Corner, t, tau, 0.0));
                 c += 1;
             }
             _ => break,
         }
     }
-    out.push(at(Kind::End, t1, t1, held, 0.0));
+    out.push(at(Kind::End, t1, t1, 0.0));
     out.retain(|f| f.base >= t0 && f.base <= t1);
     make_increasing(&mut out, t1);
     out

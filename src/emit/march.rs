@@ -180,7 +180,6 @@ fn shoot(
                                     p: f32_round3(path.position(apex)),
                                     base: warp.output_time(apex),
                                     tau: f64::NAN,
-                                    held_before: fixed[j - 1].held_before,
                                     hold: 0.0,
                                     label: f64::NAN,
                                 },
