@@ -61,15 +61,16 @@ impl<'a> Cursor<'a> {
         self.segs[i].eval(u)
     }
 
-    /// Position and velocity (scene units per second) at time `t`.
-    pub(super) fn eval(&mut self, t: f64) -> (DVec3, DVec3) {
+    /// Position, velocity (scene units per second) and acceleration (per
+    /// second squared) at time `t`.
+    pub(super) fn eval(&mut self, t: f64) -> (DVec3, DVec3, DVec3) {
         let (i, u, h) = self.seek(t);
-        let v = if h > 0.0 {
-            self.segs[i].deriv(u) / h
+        let seg = &self.segs[i];
+        if h > 0.0 {
+            (seg.eval(u), seg.deriv(u) / h, seg.deriv2(u) / (h * h))
         } else {
-            DVec3::ZERO
-        };
-        (self.segs[i].eval(u), v)
+            (seg.eval(u), DVec3::ZERO, DVec3::ZERO)
+        }
     }
 }
 
@@ -98,7 +99,7 @@ pub(super) fn next_point(
     let guess = if dt_guess > 0.0 && dt_guess.is_finite() {
         dt_guess
     } else {
-        let (_, v) = cur.eval(t_k);
+        let (_, v, _) = cur.eval(t_k);
         let s = v.length();
         if s > 0.0 {
             c / s
@@ -110,7 +111,7 @@ pub(super) fn next_point(
     let mut reach = (t_k + 4.0 * guess).min(t_end);
     let mut t = (t_k + guess).min(t_end);
     for _ in 0..MAX_STEP_ITERATIONS {
-        let (p, v) = cur.eval(t);
+        let (p, v, a) = cur.eval(t);
         let d = p - p_k;
         let dist = d.length();
         let g = dist - c;
@@ -129,9 +130,18 @@ pub(super) fn next_point(
         let newton = t - g / gp;
         let upper = hi.unwrap_or(reach);
         if gp > 0.0 && newton > lo && newton < upper {
-            // a Newton step this small leaves an error of order its square
-            if g.abs() <= NEWTON_ACCEPT_REL * c {
-                return Some((newton, cur.position(newton)));
+            if g.abs() <= STEP_ACCEPT_REL * c {
+                // one Halley step (g'' from the acceleration) leaves an
+                // error of order (g/c)³ of the chord; the point there by
+                // Taylor, whose cubic term is as small
+                let gpp = (v.length_squared() + d.dot(a) - gp * gp) / dist;
+                let halley = -2.0 * g * gp / (2.0 * gp * gp - g * gpp);
+                let dt = if halley.is_finite() && t + halley > lo && t + halley < upper {
+                    halley
+                } else {
+                    newton - t
+                };
+                return Some((t + dt, p + v * dt + a * (0.5 * dt * dt)));
             }
             t = newton;
             continue;
@@ -156,11 +166,10 @@ pub(super) fn next_point(
     Some((t, cur.position(t)))
 }
 
-/// A Newton step taken from a miss below this fraction of the chord is
-/// accepted without another evaluation: the distance to a chord is close to
-/// linear in time, so the step leaves an error of order the miss squared
-/// over the chord (dimensionless).
-const NEWTON_ACCEPT_REL: f64 = 1e-5;
+/// A Halley step taken from a miss below this fraction of the chord is
+/// accepted without another evaluation: it leaves an error of order the
+/// cube of that fraction, about 1e-12 of the chord (dimensionless).
+const STEP_ACCEPT_REL: f64 = 1e-3;
 
 /// A chord within this fraction of its target length counts as met
 /// (dimensionless; the f64 floor of the chord equations is near 1e-13).

@@ -31,7 +31,7 @@
 
 use super::chord::{place, Stretch};
 use super::march::{time_fixed, RHO_START};
-use super::{f32_round, f32_round3, grid_step, merge_keys, Timing};
+use super::{f32_round, f32_round3, grid_step, merge_keys, near, Timing};
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
@@ -40,6 +40,12 @@ use glam::DVec3;
 /// Two consecutive chords turning by more than this angle mark a sharp
 /// turn in LINEAR emission (radians; 0.5 rad ≈ 29°).
 pub const SHARP_TURN_RAD: f64 = 0.5;
+
+/// A grid key the march kept is still left out when the closing of the
+/// march (see `march`) brings it within this many grid steps of a fixed
+/// key (dimensionless): a chord that short would make the f32 rounding of
+/// its end points a large fraction of it.
+pub const MIN_GAP_STEPS: f64 = 0.05;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Kind {
@@ -279,7 +285,15 @@ pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing)
     make_increasing(&mut fixed, t1);
     // the march's key set: the grid keys it kept and the fixed keys
     // (output time, path time in the march) of every key
-    let mut keys: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
+    // (a grid key the closing of the march brought within MIN_GAP_STEPS
+    // of a fixed key is left out)
+    let taus: Vec<f64> = fixed.iter().map(|f| f.tau).collect();
+    let min_gap = MIN_GAP_STEPS * grid_step(warp, timing);
+    let mut keys: Vec<(f64, f64)> = kept
+        .iter()
+        .map(|&i| (inner[i], path_times[i]))
+        .filter(|&(tau, _)| !near(&taus, tau, min_gap))
+        .collect();
     keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
     keys.sort_by(|a, b| a.0.total_cmp(&b.0));
     keys.dedup_by(|a, b| a.0 == b.0);

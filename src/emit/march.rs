@@ -5,12 +5,18 @@
 //! first key: each grid key lands on the path at chord `ρ·Δσ` from the key
 //! before it (`Δσ` the eased distance over the interval, on the moving
 //! clock), and when the next fixed point comes before the next grid key
-//! (or within a quarter frame after it) it is reached by its own chord:
+//! (or within [`FIXED_GAP_STEPS`] of a step after it; grid keys that close
+//! after it are left out too) it is reached by its own chord:
 //! its output time is where the eased distance reaches `σ + chord/ρ`. A
 //! hold then lasts its own duration. The miss at the far end, `σ_end − L`
 //! (the eased distance at which the last key would be reached, less the
 //! path length), falls as `ρ` grows; `ρ` is found by the secant method on
-//! it. The first march also finds the sharp turns: where two consecutive
+//! it (its slope kept within a factor 4 of the expected `−L/ρ`, since the
+//! miss jumps a little where the key order changes), with a hysteresis on
+//! those order decisions ([`STICKY_GAP_STEPS`]) and, after a few marches,
+//! the order frozen. What the best march still misses is spread over the
+//! whole channel by scaling the distance labels. The first march also
+//! finds the sharp turns: where two consecutive
 //! chords turn by more than [`SHARP_TURN_RAD`] a fixed point is put at the
 //! largest curvature between the neighbouring keys, and the march steps
 //! back one key.
@@ -23,6 +29,24 @@ use crate::golden::golden_min;
 use crate::retime::TimeWarp;
 use glam::DVec3;
 
+/// Grid keys closer than this many grid steps to a fixed key are left out
+/// in the first march (dimensionless; a short chord makes the f32 rounding
+/// of its end points a larger fraction of it: 0.25 left 19 of the
+/// benchmark's 200 long channels above 1e-4, 0.35 left 9).
+pub const FIXED_GAP_STEPS: f64 = 0.35;
+
+/// The bounds that replace [`FIXED_GAP_STEPS`] in later marches for a
+/// fixed key whose neighbouring grid key was kept (lower) or left out
+/// (upper) in the march before (grid steps): a hysteresis, so the key order
+/// does not flip back and forth between marches of nearly equal ratios and
+/// the miss stays continuous where the secant works.
+pub const STICKY_GAP_STEPS: (f64, f64) = (0.3, 0.45);
+
+/// The march's miss also counts as closed within this fraction of the
+/// distance of the last stretch, which is placed again with its own ratio
+/// and so takes up the miss (dimensionless: its speed error).
+pub const MISS_ABSORB_REL: f64 = 1e-6;
+
 /// Largest number of trial ratios.
 const MAX_SHOTS: usize = 40;
 
@@ -32,9 +56,7 @@ const MAX_SHOTS: usize = 40;
 /// absorbs.
 pub const MISS_REL_TOL: f64 = 1e-9;
 
-/// Trial ratios before the key order is frozen (freezing after 2 or 3
-/// left 39 or 27 of the benchmark's 200 long channels above 1e-4, after
-/// 8 it leaves 21, none above 3.6e-4).
+/// Trial ratios before the key order is frozen.
 const FREE_SHOTS: usize = 8;
 
 /// The ratio of the first march (chords a hair shorter than the eased
@@ -50,6 +72,11 @@ pub(super) enum Item {
     Fixed(usize),
 }
 
+/// What the last march did next to one fixed key: whether it left out the
+/// grid key just before it and the grid keys just after it (`None`: not
+/// reached yet).
+type Sticky = [Option<bool>; 2];
+
 #[derive(Debug, Clone, Copy)]
 struct Key {
     /// Output time, seconds.
@@ -64,6 +91,8 @@ struct Key {
     /// Index of the next grid time.
     gi: usize,
     fixed: bool,
+    /// Path time of this grid key in the previous march (NaN if none).
+    old: f64,
 }
 
 /// Curvature |P′ × P″| / |P′|³ of `path` at `t` (1 / scene units).
@@ -79,11 +108,12 @@ fn curvature(path: &CubicPath, t: f64) -> f64 {
 
 /// The path-time step to try from key `c` to the next grid key: the same
 /// step as in the previous march when both keys were grid keys there (the
-/// steps change far less between marches than the keys' places), else the
+/// steps change far less between marches than the keys' places, so this
+/// is the step from `c`'s old place, `c.old`, to the next key's), else the
 /// last step taken.
 fn memo_guess(memo: &[f64], c: &Key, last: f64) -> f64 {
-    if !c.fixed && c.gi >= 1 && c.gi < memo.len() {
-        let dt = memo[c.gi] - memo[c.gi - 1];
+    if !c.fixed && c.gi < memo.len() {
+        let dt = memo[c.gi] - c.old;
         if dt > 0.0 {
             return dt;
         }
@@ -101,11 +131,21 @@ fn shoot(
     fixed: &mut Vec<Fixed>,
     rho: f64,
     detect: bool,
-    (seq, memo): (&mut Vec<Item>, &mut [f64]),
+    (seq, memo, sticky): (&mut Vec<Item>, &mut [f64], &mut Vec<Sticky>),
 ) -> f64 {
     seq.clear();
+    sticky.resize(fixed.len(), [None; 2]);
+    let (g_lo, g_mid, g_hi) = (
+        STICKY_GAP_STEPS.0 * step,
+        FIXED_GAP_STEPS * step,
+        STICKY_GAP_STEPS.1 * step,
+    );
+    let gap_of = |was: Option<bool>| match was {
+        None => g_mid,
+        Some(true) => g_hi,
+        Some(false) => g_lo,
+    };
     let (t0, _) = warp.domain();
-    let quarter = 0.25 * step;
     let mut cur = Cursor::new(path);
     let mut c = Key {
         tau: t0,
@@ -115,6 +155,7 @@ fn shoot(
         p: fixed[0].p,
         gi: 0,
         fixed: true,
+        old: f64::NAN,
     };
     fixed[0].tau = t0;
     fixed[0].label = 0.0;
@@ -132,11 +173,20 @@ fn shoot(
     let mut dt_guess = 0.0;
     loop {
         let f = fixed[j];
-        let gap = if c.fixed { quarter } else { 0.0 };
-        while c.gi < grid.len() && grid[c.gi] <= c.tau + gap {
+        if c.fixed {
+            let gap = gap_of(sticky[j - 1][1]);
+            let mut skipped = false;
+            while c.gi < grid.len() && grid[c.gi] <= c.tau + gap {
+                skipped |= grid[c.gi] > c.tau;
+                c.gi += 1;
+            }
+            sticky[j - 1][1] = Some(skipped);
+        }
+        while c.gi < grid.len() && grid[c.gi] <= c.tau {
             c.gi += 1;
         }
         let mut found = None;
+        let mut replaced = false;
         if let Some(&tg) = grid.get(c.gi) {
             let mg = c.m + (tg - c.tau);
             let sg = warp.distance_on_clock(mg);
@@ -147,8 +197,13 @@ fn shoot(
                 // takes the grid key's place
                 // (judged by path time, at the last step's pace: the path
                 // may loop back near the fixed point long before it)
-                let rest = (f.t - t) / (t - c.t) * (tg - c.tau);
-                if f.kind == Kind::End || rest >= quarter || rest.is_nan() {
+                let mut rest = (f.t - t) / (t - c.t) * (tg - c.tau);
+                if rest < step {
+                    // near: where the fixed key would land if it came next
+                    let sf = sg + (f.p - p).length() / rho;
+                    rest = warp.moving_clock_at(sf) - mg;
+                }
+                if f.kind == Kind::End || rest >= gap_of(sticky[j][0]) || rest.is_nan() {
                     found = Some(Key {
                         tau: tg,
                         m: mg,
@@ -157,7 +212,10 @@ fn shoot(
                         p,
                         gi: c.gi + 1,
                         fixed: false,
+                        old: memo[c.gi],
                     });
+                } else {
+                    replaced = true;
                 }
             }
         }
@@ -172,6 +230,7 @@ fn shoot(
                     {
                         let apex = golden_min(|t| -curvature(path, t), pv.t, k.t, 60);
                         if apex > pv.t && apex < k.t && apex < f.t {
+                            sticky.insert(j, [None; 2]);
                             fixed.insert(
                                 j,
                                 Fixed {
@@ -204,6 +263,7 @@ fn shoot(
             continue;
         }
         // the fixed point comes next
+        sticky[j][0] = Some(replaced);
         let sf = c.sigma + (f.p - c.p).length() / rho;
         fixed[j].label = sf;
         seq.push(Item::Fixed(j));
@@ -224,6 +284,7 @@ fn shoot(
             p: f.p,
             gi: c.gi,
             fixed: true,
+            old: f64::NAN,
         };
         j += 1;
         if f.kind == Kind::HoldStart && fixed[j].kind == Kind::HoldEnd {
@@ -253,8 +314,9 @@ fn shoot_frozen(
     fixed: &mut [Fixed],
     rho: f64,
     (seq, memo): (&[Item], &mut [f64]),
-) -> f64 {
+) -> (f64, usize) {
     let (t0, _) = warp.domain();
+    let mut guards = 0;
     let mut cur = Cursor::new(path);
     let (mut tau, mut m, mut sigma) = (t0, 0.0, 0.0);
     let (mut t, mut p) = (fixed[0].t, fixed[0].p);
@@ -279,6 +341,8 @@ fn shoot_frozen(
     let mut dt_guess = 0.0;
     let mut miss = 0.0;
     let mut last_grid: Option<usize> = None;
+    // path time of the last grid key in the previous march
+    let mut last_old = f64::NAN;
     for (n, item) in seq.iter().enumerate() {
         match *item {
             Item::Grid(i) => {
@@ -288,9 +352,10 @@ fn shoot_frozen(
                 let chord = rho * (sg - sigma);
                 let end = next_fixed[n];
                 let guess = match last_grid {
-                    Some(g) if memo[i] > memo[g] => memo[i] - memo[g],
+                    Some(_) if memo[i] > last_old => memo[i] - last_old,
                     _ => dt_guess,
                 };
+                last_old = memo[i];
                 let (tn, pn) = next_point(&mut cur, t, p, chord, guess, end)
                     .unwrap_or_else(|| (end, cur.position(end)));
                 if tn > t {
@@ -319,6 +384,7 @@ fn shoot_frozen(
                 let landed = tau + (mf - m);
                 if f.kind != Kind::End && (landed >= hi || landed.is_nan()) {
                     mf = m + 0.5 * (hi - tau).max(0.0);
+                    guards += 1;
                 }
                 fixed[j].tau = tau + (mf - m);
                 fixed[j].label = sf;
@@ -327,7 +393,40 @@ fn shoot_frozen(
             }
         }
     }
-    miss
+    (miss, guards)
+}
+
+/// Times the fixed keys again from their distance labels scaled so that
+/// the last one is reached exactly at the path length: what the best march
+/// still missed is spread over the whole channel (every stretch's ratio
+/// changes by the same factor) instead of landing on the last stretch.
+fn close(warp: &TimeWarp<'_>, fixed: &mut [Fixed]) {
+    let n = fixed.len();
+    let end = fixed[n - 1].label;
+    if !(end.is_finite() && end > 0.0) || fixed.iter().any(|f| !f.label.is_finite()) {
+        return;
+    }
+    let scale = warp.length() / end;
+    let clock = |label: f64| warp.moving_clock_at(label * scale);
+    for j in 1..n {
+        let (a, b) = (fixed[j - 1], fixed[j]);
+        fixed[j].tau = if b.kind == Kind::HoldEnd && (j == 1 || a.kind == Kind::HoldStart) {
+            a.tau + b.hold
+        } else {
+            a.tau + (clock(b.label) - clock(a.label)).max(0.0)
+        };
+    }
+}
+
+/// The distance the last stretch covers (scene units over ρ), or 0 when it
+/// is a hold: the last stretch is placed again with its own ratio, so a
+/// miss `δ` of the march costs it a speed error of about `δ` over this.
+fn absorb(fixed: &[Fixed], length: f64) -> f64 {
+    let n = fixed.len();
+    if n < 2 || fixed[n - 2].kind == Kind::HoldStart {
+        return 0.0;
+    }
+    (length - fixed[n - 2].label).max(0.0)
 }
 
 /// Sets the exact output time and distance label of every fixed key
@@ -350,6 +449,7 @@ pub(super) fn time_fixed(
     let tol = (MISS_REL_TOL * length).max(1e3 * f64::EPSILON * scale);
     let mut seq = Vec::with_capacity(grid.len() + fixed.len());
     let mut memo = vec![f64::NAN; grid.len()];
+    let mut sticky = Vec::new();
     let (mut x0, mut f0) = (
         RHO_START,
         shoot(
@@ -359,7 +459,7 @@ pub(super) fn time_fixed(
             fixed,
             RHO_START,
             true,
-            (&mut seq, &mut memo),
+            (&mut seq, &mut memo, &mut sticky),
         ),
     );
     // (ratio, signed miss, fixed keys, key order) of the best march
@@ -368,7 +468,9 @@ pub(super) fn time_fixed(
     let mut x1 = x0 + f0 * x0 / length;
     let mut frozen: Option<Vec<Item>> = None;
     for shot in 0..MAX_SHOTS {
-        if best.1.abs() <= tol || !(x1.is_finite() && x1 > 0.0) {
+        if best.1.abs() <= tol.max(MISS_ABSORB_REL * absorb(&best.2, length))
+            || !(x1.is_finite() && x1 > 0.0)
+        {
             break;
         }
         if frozen.is_none() && shot >= FREE_SHOTS {
@@ -379,29 +481,44 @@ pub(super) fn time_fixed(
             (x0, f0) = (best.0, best.1);
             x1 = x0 + f0 * x0 / length;
         }
-        let f1 = match &frozen {
+        let (f1, guards) = match &frozen {
             Some(order) => shoot_frozen(path, warp, grid, fixed, x1, (order, &mut memo)),
-            None => shoot(
-                path,
-                warp,
-                (grid, step),
-                fixed,
-                x1,
-                false,
-                (&mut seq, &mut memo),
+            None => (
+                shoot(
+                    path,
+                    warp,
+                    (grid, step),
+                    fixed,
+                    x1,
+                    false,
+                    (&mut seq, &mut memo, &mut sticky),
+                ),
+                0,
             ),
         };
-        if f1.abs() < best.1.abs() {
+        // a march whose frozen order had to be forced is not consistent
+        // at the forced keys: never the best
+        if guards == 0 && f1.abs() < best.1.abs() {
             let order = frozen.clone().unwrap_or_else(|| seq.clone());
             best = (x1, f1, fixed.clone(), order, memo.clone());
         }
         if f1 == f0 {
             break;
         }
-        let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+        // the secant's slope unless it strays from the expected -L/ρ (the
+        // miss jumps where the key order flips, which would send it far)
+        let expected = -length / x1;
+        let secant = (f1 - f0) / (x1 - x0);
+        let slope = if frozen.is_some() || (secant / expected > 0.25 && secant / expected < 4.0) {
+            secant
+        } else {
+            expected
+        };
+        let x2 = x1 - f1 / slope;
         (x0, f0, x1) = (x1, f1, x2);
     }
     *fixed = best.2;
+    close(warp, fixed);
     let kept = best
         .3
         .iter()

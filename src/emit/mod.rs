@@ -10,7 +10,8 @@
 //! begin and end and where the path turns a corner; with CUBICSPLINE output
 //! also where the path passes each input key (the fitted curve is only C1
 //! or G1 there, and one Hermite across such a key cannot keep the speed).
-//! Grid keys closer than a quarter frame to those are left out. Times are
+//! Grid keys closer than a quarter frame to those are left out (LINEAR:
+//! about a third of a frame, see `march`). Times are
 //! rounded to f32 *before* anything else is computed from them, so the
 //! speeds below hold for the times a player reads.
 //!
@@ -47,8 +48,8 @@ mod march;
 
 pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
 pub use cubic::{CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES, CUBIC_SPEED_TOL};
-pub use linear::SHARP_TURN_RAD;
-pub use march::MISS_REL_TOL;
+pub use linear::{MIN_GAP_STEPS, SHARP_TURN_RAD};
+pub use march::{FIXED_GAP_STEPS, MISS_ABSORB_REL, MISS_REL_TOL, STICKY_GAP_STEPS};
 
 use crate::curve::CubicPath;
 use crate::retime::TimeWarp;
