@@ -177,7 +177,7 @@ pub const CHORD_REL_TOL: f64 = 1e-14;
 
 /// A stretch counts as closed when its last chord is within this fraction
 /// of its target (dimensionless; f32 positions alone leave about 1e-6).
-pub const CLOSE_REL_TOL: f64 = 1e-10;
+pub const CLOSE_REL_TOL: f64 = 1e-8;
 
 /// Largest number of Newton/bisection steps for one key.
 const MAX_STEP_ITERATIONS: usize = 100;

@@ -51,10 +51,13 @@ pub const MISS_ABSORB_REL: f64 = 1e-6;
 const MAX_SHOTS: usize = 40;
 
 /// The march's miss counts as closed within this fraction of the path
-/// length (dimensionless): the fixed keys' times are then right to about
-/// this fraction of the duration, far below what each stretch's own ratio
-/// absorbs.
-pub const MISS_REL_TOL: f64 = 1e-9;
+/// length (dimensionless). The miss left is spread over the channel by
+/// scaling the distance labels, which moves the fixed keys by up to this
+/// fraction of the duration against the grid; the stretches' polyline
+/// lengths change far less than the 1e-4 speed target from that (on the
+/// benchmark's 200 long channels 1e-6 and 1e-9 leave the same worst
+/// channel, 4.4e-4, with 3.9 and 5.3 marches after the first).
+pub const MISS_REL_TOL: f64 = 1e-6;
 
 /// Trial ratios before the key order is frozen.
 const FREE_SHOTS: usize = 8;
