@@ -37,6 +37,15 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// A cursor on `path`, first at the segment of time `t`.
+    pub(super) fn at(path: &'a CubicPath, t: f64) -> Self {
+        Cursor {
+            knots: path.knots(),
+            segs: path.segments(),
+            i: path.locate(t).0,
+        }
+    }
+
     fn seek(&mut self, t: f64) -> (usize, f64, f64) {
         let last = self.segs.len() - 1;
         while self.i < last && t >= self.knots[self.i + 1] {
@@ -242,18 +251,29 @@ fn march(
     rho * st.dsig[m - 1] - (st.p_b - points[m - 1]).length()
 }
 
+/// The keys of a placed stretch, ends included.
+pub(super) struct Placed {
+    /// Path times, seconds.
+    pub times: Vec<f64>,
+    /// Positions on the path (not rounded).
+    pub points: Vec<DVec3>,
+}
+
 /// Places the keys of `st` (see the module docs), starting from the ratio
 /// `rho0` and the path times `start` (one per key, or empty): each key is
 /// sought near where it was found before, so every march follows the same
 /// branch where a chord could also reach across a tight bend. Where no ratio closes the stretch (a bend within one chord can
 /// make the miss jump) the best march found is kept.
-pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]) -> Vec<DVec3> {
+pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]) -> Placed {
     let m = st.dsig.len();
     let total: f64 = st.dsig.iter().sum();
-    let mut cur = Cursor::new(path);
+    let mut cur = Cursor::at(path, st.t_a);
     let (mut times, mut points) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
     if m == 1 {
-        return vec![st.p_a, st.p_b];
+        return Placed {
+            times: vec![st.t_a, st.t_b],
+            points: vec![st.p_a, st.p_b],
+        };
     }
     let scale = st.p_a.abs().max_element().max(st.p_b.abs().max_element());
     let last_target = |rho: f64| rho * st.dsig[m - 1];
@@ -322,7 +342,7 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
         }
         rho = next;
     }
-    let (_, _, _, points) = best.unwrap_or_else(|| {
+    let (_, _, times, points) = best.unwrap_or_else(|| {
         // never closed: fall back to keys at equal path-time steps
         let n = m + 1;
         let ts: Vec<f64> = (0..n)
@@ -331,5 +351,45 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
         let ps = ts.iter().map(|&t| cur.position(t)).collect();
         (1.0, 0.0, ts, ps)
     });
-    points
+    Placed { times, points }
+}
+
+/// The keys of `st` marched from its start with the ratio `rho` (no
+/// shooting), the far end moved to where the last chord, `rho` times its
+/// target, reaches the curve near `t_b`: for a far end that may move (a
+/// sharp-turn apex), so the stretch plays at exactly that ratio. `None`
+/// when the march reaches `t_b` too early or the end would move by more
+/// than a tenth of the last interval's path time. `start`: path times to
+/// start each key from (as for [`place`]).
+pub(super) fn march_to(
+    path: &CubicPath,
+    st: &Stretch<'_>,
+    rho: f64,
+    start: &[f64],
+) -> Option<Placed> {
+    let m = st.dsig.len();
+    let mut cur = Cursor::at(path, st.t_a);
+    let (mut times, mut points) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
+    if !march(&mut cur, st, rho, start, &mut times, &mut points).is_finite() {
+        return None;
+    }
+    let (tl, pl) = (times[m - 1], points[m - 1]);
+    let reach = 0.1 * (st.t_b - tl);
+    let (t, p) = next_point(
+        &mut cur,
+        tl,
+        pl,
+        rho * st.dsig[m - 1],
+        st.t_b - tl,
+        st.t_b + reach,
+    )?;
+    // (next_point gives up at the f64 floor of the time: the distance may
+    // peak below the chord at a hairpin)
+    let c = rho * st.dsig[m - 1];
+    if (t - st.t_b).abs() > reach || ((p - pl).length() - c).abs() > 1e-9 * c {
+        return None;
+    }
+    times[m] = t;
+    points[m] = p;
+    Some(Placed { times, points })
 }

@@ -237,7 +237,7 @@ fn shoot(
                             fixed.insert(
                                 j,
                                 Fixed {
-                                    kind: Kind::Corner,
+                                    kind: Kind::Apex,
                                     t: apex,
                                     p: f32_round3(path.position(apex)),
                                     base: warp.output_time(apex),
@@ -403,14 +403,19 @@ fn shoot_frozen(
 /// the last one is reached exactly at the path length: what the best march
 /// still missed is spread over the whole channel (every stretch's ratio
 /// changes by the same factor) instead of landing on the last stretch.
-fn close(warp: &TimeWarp<'_>, fixed: &mut [Fixed]) {
+/// The labels are scaled too; returns the factor by which that changes
+/// the ratio.
+fn close(warp: &TimeWarp<'_>, fixed: &mut [Fixed]) -> f64 {
     let n = fixed.len();
     let end = fixed[n - 1].label;
     if !(end.is_finite() && end > 0.0) || fixed.iter().any(|f| !f.label.is_finite()) {
-        return;
+        return 1.0;
     }
     let scale = warp.length() / end;
-    let clock = |label: f64| warp.moving_clock_at(label * scale);
+    for f in fixed.iter_mut() {
+        f.label *= scale;
+    }
+    let clock = |label: f64| warp.moving_clock_at(label);
     for j in 1..n {
         let (a, b) = (fixed[j - 1], fixed[j]);
         fixed[j].tau = if b.kind == Kind::HoldEnd && (j == 1 || a.kind == Kind::HoldStart) {
@@ -419,6 +424,7 @@ fn close(warp: &TimeWarp<'_>, fixed: &mut [Fixed]) {
             a.tau + (clock(b.label) - clock(a.label)).max(0.0)
         };
     }
+    1.0 / scale
 }
 
 /// The distance the last stretch covers (scene units over ρ), or 0 when it
@@ -434,7 +440,7 @@ fn absorb(fixed: &[Fixed], length: f64) -> f64 {
 
 /// Sets the exact output time and distance label of every fixed key
 /// (`fixed[..].tau`, `.label`) and adds the sharp-turn apexes; returns the
-/// ratio `ρ` found, the indices of the grid times the march keeps and the
+/// ratio `ρ` found (as the closing leaves it), the indices of the grid times the march keeps and the
 /// path time of each kept grid key (NaN for the others).
 /// `grid`: the inner grid times (f32, increasing); `step`: the grid
 /// spacing, seconds.
@@ -521,7 +527,7 @@ pub(super) fn time_fixed(
         (x0, f0, x1) = (x1, f1, x2);
     }
     *fixed = best.2;
-    close(warp, fixed);
+    let rho = best.0 * close(warp, fixed);
     let kept = best
         .3
         .iter()
@@ -530,5 +536,5 @@ pub(super) fn time_fixed(
             Item::Fixed(_) => None,
         })
         .collect();
-    (best.0, kept, best.4)
+    (rho, kept, best.4)
 }
