@@ -30,7 +30,7 @@
 //! [`Holds::Drop`] path length alone decides and holds take no time.
 
 use crate::arclen::ArcLengthMap;
-use crate::curve::{CubicPath, Curve};
+use crate::curve::{CubicPath, CubicSegment, Curve};
 use crate::ease::Ease;
 use glam::DVec3;
 
@@ -68,7 +68,11 @@ pub fn one_sided_direction(path: &CubicPath, t: f64, side: Side) -> DVec3 {
     if side == Side::After && u >= 1.0 - KNOT_SNAP && i + 1 < n {
         (i, u) = (i + 1, 0.0);
     }
-    let seg = &path.segments()[i];
+    segment_direction(&path.segments()[i], u, side)
+}
+
+/// [`one_sided_direction`] at local parameter `u` of one segment.
+fn segment_direction(seg: &CubicSegment, u: f64, side: Side) -> DVec3 {
     // |c1| + 2|c2| + 3|c3| bounds |P′| on [0, 1]
     let [_, c1, c2, c3] = seg.coeffs;
     let scale = c1.length() + 2.0 * c2.length() + 3.0 * c3.length();
@@ -102,10 +106,12 @@ fn corners(path: &CubicPath, map: &ArcLengthMap) -> Vec<f64> {
     let mut cusps = map.cusps().iter().peekable();
     for (i, seg) in path.segments().iter().enumerate() {
         let t = knots[i];
+        // (the one-sided directions at knot i, from the two segments
+        // directly: what one_sided_direction finds there)
         if i > 0
             && turns(
-                one_sided_direction(path, t, Side::Before),
-                one_sided_direction(path, t, Side::After),
+                segment_direction(&path.segments()[i - 1], 1.0, Side::Before),
+                segment_direction(seg, 0.0, Side::After),
             )
         {
             out.push(t);
