@@ -121,6 +121,43 @@ fn sharp_reversal_linear_stays_even() {
 #[allow(dead_code)]
 mod asset;
 
+/// Emits LINEAR keys at 30 fps for node `node` of the benchmark
+/// generator (seed 1, `keys` keys) and checks the played speed and the
+/// kept ends; returns (speed_dev, keys_off).
+fn play_generated(node: usize, keys: usize) -> (f64, f64) {
+    let k = asset::node_keys(1, node, keys);
+    let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
+    let pts: Vec<DVec3> = k
+        .translations
+        .iter()
+        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+        .collect();
+    let keys = Keys {
+        times: &times,
+        points: &pts,
+        tangents: None,
+    };
+    let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse("constant")
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let stats = speed_stats(&out).unwrap();
+    let off = keys_off(&out, &pts).unwrap();
+    eprintln!(
+        "node {node}: keys {} -> {}, speed_dev {:.3e}, keys_off {off:.3e}",
+        times.len(),
+        out.len(),
+        stats.speed_dev
+    );
+    assert_eq!(out.times[0], times[0]);
+    assert_eq!(*out.times.last().unwrap(), *times.last().unwrap());
+    (stats.speed_dev, off)
+}
+
 /// Regression: long wandering channels (the benchmark generator's, 4,000
 /// keys, ~130 s, sharp turns every few seconds) used to stall the chord
 /// solver and step the speed at corners moved by more than a frame
@@ -129,38 +166,23 @@ mod asset;
 #[test]
 fn long_wandering_channels_play_at_one_speed() {
     for node in 0..6 {
-        let k = asset::node_keys(1, node, 4000);
-        let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
-        let pts: Vec<DVec3> = k
-            .translations
-            .iter()
-            .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
-            .collect();
-        let keys = Keys {
-            times: &times,
-            points: &pts,
-            tangents: None,
-        };
-        let path = fit(&keys, &SplineKind::Centripetal).unwrap();
-        let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-        let ease = gltf_pace::ease::parse("constant")
-            .unwrap()
-            .build(None, false)
-            .unwrap();
-        let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-        let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
-        let stats = speed_stats(&out).unwrap();
-        let off = keys_off(&out, &pts).unwrap();
-        eprintln!(
-            "node {node}: keys {} -> {}, speed_dev {:.3e}, keys_off {off:.3e}",
-            times.len(),
-            out.len(),
-            stats.speed_dev
-        );
-        assert!(stats.speed_dev <= 1e-4, "node {node}: {}", stats.speed_dev);
+        let (dev, off) = play_generated(node, 4000);
+        assert!(dev <= 1e-4, "node {node}: {dev}");
         assert!(off <= 1e-4, "node {node}: keys_off {off}");
-        assert_eq!(out.times[0], times[0]);
-        assert_eq!(*out.times.last().unwrap(), *times.last().unwrap());
+    }
+}
+
+/// Late in a long clip an f32 time step is 3e-5 s, so a stretch of one
+/// short interval next to a sharp-turn apex could not absorb the rounding
+/// of its ends' times (these five 10,000-key, 333 s channels of the
+/// benchmark played at 1.6e-4 … 4.4e-4 that way). The apex now moves
+/// along the curve by that hair instead.
+#[test]
+fn apexes_late_in_a_long_clip_absorb_time_rounding() {
+    for node in [92, 122, 152, 171, 195] {
+        let (dev, off) = play_generated(node, 10_000);
+        assert!(dev <= 1e-4, "node {node}: {dev}");
+        assert!(off <= 1e-4, "node {node}: keys_off {off}");
     }
 }
 
