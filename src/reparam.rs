@@ -99,7 +99,7 @@ impl Selector {
 }
 
 /// Everything `reparam` needs to know; `Options::default()` equals the
-/// command-line defaults.
+/// command-line defaults (without `-v` or `--report`).
 #[derive(Debug, Clone)]
 pub struct Options {
     /// The spline family.
@@ -122,6 +122,24 @@ pub struct Options {
     pub nodes: Vec<Selector>,
     /// Only these animations (any of them); empty: all.
     pub animations: Vec<Selector>,
+    /// Which measures of the output the report carries. No flag sets it:
+    /// the command line asks for [`Measures::All`] when it prints or
+    /// writes them (`-v`, `--report`, `--dry-run`), else for
+    /// [`Measures::Speed`] (the default), which is all its one-line
+    /// summary shows.
+    pub measures: Measures,
+}
+
+/// Which measures of the output ([`crate::measure`]) `reparam` computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Measures {
+    /// speed_dev before and after, moving speed_dev and hold time only
+    /// (`keys_off` and `ease_err` stay `None`).
+    #[default]
+    Speed,
+    /// Also `keys_off` and `ease_err`: about 15 % of the CPU time on long
+    /// channels (the benchmark's 10,000-key ones).
+    All,
 }
 
 impl Default for Options {
@@ -137,6 +155,7 @@ impl Default for Options {
             holds: Holds::default(),
             nodes: Vec::new(),
             animations: Vec::new(),
+            measures: Measures::default(),
         }
     }
 }
@@ -476,11 +495,13 @@ fn retime_channel(
     rep.speed_dev_after = after.map(|s| s.speed_dev);
     rep.moving_speed_dev_after = after.map(|s| s.moving_speed_dev);
     rep.hold_time = after.map(|s| s.hold_time);
-    if kind.is_interpolating() {
-        rep.keys_off = keys_off(&out, &points);
-    }
-    if warp.holds().is_empty() {
-        rep.ease_err = ease_err(&out, |t| ease.distance(t));
+    if opts.measures == Measures::All {
+        if kind.is_interpolating() {
+            rep.keys_off = keys_off(&out, &points);
+        }
+        if warp.holds().is_empty() {
+            rep.ease_err = ease_err(&out, |t| ease.distance(t));
+        }
     }
     let mut staged = vec![asset.stage_sampler_keys(ch.animation, ch.sampler, &out)?];
     drop(out);

@@ -11,7 +11,7 @@ use gltf_pace::ease::{catalogue, parse};
 use gltf_pace::emit::Timing;
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::measure::{keys_off, speed_stats};
-use gltf_pace::reparam::{reparam, Options};
+use gltf_pace::reparam::{reparam, Measures, Options};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
 
@@ -238,6 +238,7 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
         let opts = Options {
             ease,
             timing: Timing::Fps(60.0),
+            measures: Measures::All,
             ..Options::default()
         };
         let report = reparam(&mut asset, &opts).unwrap();
@@ -256,6 +257,7 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
                 let opts = Options {
                     ease: parse(spec).unwrap(),
                     timing: Timing::Fps(fps),
+                    measures: Measures::All,
                     ..Options::default()
                 };
                 reparam(&mut asset, &opts).unwrap().channels[0]

@@ -6,7 +6,9 @@ use gltf_pace::arclen::{ArcLengthOptions, InverseMethod, Method};
 use gltf_pace::curve::SplineKind;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
-use gltf_pace::reparam::{reparam, ChannelReport, Options, Selector, Siblings, SplineChoice};
+use gltf_pace::reparam::{
+    reparam, ChannelReport, Measures, Options, Selector, Siblings, SplineChoice,
+};
 use gltf_pace::retime::Holds;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -162,6 +164,12 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             .map_err(|e| format!("--holds: {e}"))?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
+        // keys_off and ease_err only where they are shown
+        measures: if args.verbose || args.report.is_some() || args.dry_run {
+            Measures::All
+        } else {
+            Measures::Speed
+        },
     })
 }
 
