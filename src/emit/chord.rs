@@ -135,7 +135,8 @@ pub(super) fn next_point(
         } else {
             hi = Some(t);
         }
-        let gp = if dist > 0.0 { d.dot(v) / dist } else { 0.0 };
+        let inv_dist = if dist > 0.0 { 1.0 / dist } else { 0.0 };
+        let gp = d.dot(v) * inv_dist;
         let newton = t - g / gp;
         let upper = hi.unwrap_or(reach);
         if gp > 0.0 && newton > lo && newton < upper {
@@ -143,7 +144,7 @@ pub(super) fn next_point(
                 // one Halley step (g'' from the acceleration) leaves an
                 // error of order (g/c)³ of the chord; the point there by
                 // Taylor, whose cubic term is as small
-                let gpp = (v.length_squared() + d.dot(a) - gp * gp) / dist;
+                let gpp = (v.length_squared() + d.dot(a) - gp * gp) * inv_dist;
                 let halley = -2.0 * g * gp / (2.0 * gp * gp - g * gpp);
                 let dt = if halley.is_finite() && t + halley > lo && t + halley < upper {
                     halley

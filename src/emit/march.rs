@@ -23,7 +23,7 @@
 
 use super::chord::{next_point, Cursor};
 use super::f32_round3;
-use super::linear::{Fixed, Kind, SHARP_TURN_RAD};
+use super::linear::{Fixed, Kind};
 use crate::curve::{CubicPath, Curve};
 use crate::golden::golden_min;
 use crate::retime::TimeWarp;
@@ -46,6 +46,15 @@ pub const STICKY_GAP_STEPS: (f64, f64) = (0.3, 0.45);
 /// distance of the last stretch, which is placed again with its own ratio
 /// and so takes up the miss (dimensionless: its speed error).
 pub const MISS_ABSORB_REL: f64 = 1e-6;
+
+/// cos([`SHARP_TURN_RAD`]): two chords turn by more than that angle when
+/// their dot product is below this times their lengths' product.
+const COS_SHARP_TURN: f64 = 0.877_582_561_890_372_8;
+
+/// Golden-section steps for a sharp turn's apex: they shrink the search
+/// interval (two key intervals) by 0.618⁴⁰ ≈ 4e-9 of it; the apex is only
+/// wanted near the largest curvature, not at it to the last digit.
+const APEX_ITERATIONS: usize = 40;
 
 /// Largest number of trial ratios.
 const MAX_SHOTS: usize = 40;
@@ -228,10 +237,10 @@ fn shoot(
                     let (a, b) = (c.p - pv.p, k.p - c.p);
                     if a != DVec3::ZERO
                         && b != DVec3::ZERO
-                        && a.angle_between(b) > SHARP_TURN_RAD
+                        && a.dot(b) < COS_SHARP_TURN * (a.length() * b.length())
                         && k.t > pv.t
                     {
-                        let apex = golden_min(|t| -curvature(path, t), pv.t, k.t, 60);
+                        let apex = golden_min(|t| -curvature(path, t), pv.t, k.t, APEX_ITERATIONS);
                         if apex > pv.t && apex < k.t && apex < f.t {
                             sticky.insert(j, [None; 2]);
                             fixed.insert(
@@ -537,4 +546,15 @@ pub(super) fn time_fixed(
         })
         .collect();
     (rho, kept, best.4)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::emit::SHARP_TURN_RAD;
+
+    #[test]
+    fn cos_sharp_turn_is_the_cosine_of_the_angle() {
+        assert!((COS_SHARP_TURN - SHARP_TURN_RAD.cos()).abs() <= f64::EPSILON);
+    }
 }
