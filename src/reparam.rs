@@ -30,11 +30,11 @@
 use crate::arclen::{ArcLengthMap, ArcLengthOptions};
 use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::{Ease, EaseError, EaseSpec};
-use crate::emit::{emit, Emit, Timing};
+use crate::emit::{emit_keys, Emit, Timing};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, IoError, StagedKeys};
 use crate::measure::{ease_err, keys_off, speed_stats};
 use crate::retime::{moving_clock_keys, Holds, TimeWarp};
-use crate::siblings::warp_sibling;
+use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -485,7 +485,7 @@ fn retime_channel(
         accessor: ch.output_accessor,
         reason: e.to_string(),
     })?;
-    let out = emit(&path, &warp, opts.timing, opts.emit);
+    let (out, path_times) = emit_keys(&path, &warp, opts.timing, opts.emit);
     let times = out.times.clone();
     rep.status = "retimed";
     rep.ease = Some(ease.name());
@@ -503,6 +503,15 @@ fn retime_channel(
             rep.ease_err = ease_err(&out, |t| ease.distance(t));
         }
     }
+    // the siblings follow the translation's keys where they sit off the
+    // warp (LINEAR), as long as those move forward along the path
+    let clock = match &path_times {
+        Some(pt) if pt.windows(2).all(|w| w[1] >= w[0]) => Clock::Keys {
+            output: &times,
+            path: pt,
+        },
+        _ => Clock::Warp(&warp),
+    };
     let mut staged = vec![asset.stage_sampler_keys(ch.animation, ch.sampler, &out)?];
     drop(out);
     for sib in &siblings {
@@ -514,7 +523,7 @@ fn retime_channel(
             continue;
         }
         let target = sib.target.expect("filtered on a core target");
-        let track = warp_sibling(&sib.track, target, &warp, &times);
+        let track = warp_sibling(&sib.track, target, &clock, &times);
         staged.push(asset.stage_sampler_keys(sib.animation, sib.sampler, &track)?);
         rep.siblings.push(sib_place);
     }

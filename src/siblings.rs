@@ -1,14 +1,15 @@
 //! Re-timing a node's other channels (rotation, scale, weights) with the
-//! translation's [`TimeWarp`], so that the node has the orientation, scale
-//! and weights it had when it passes each point of its path.
+//! translation's [`Clock`] (its [`TimeWarp`], or the path times of its
+//! LINEAR keys), so that the node has the orientation, scale and weights
+//! it had when it passes each point of its path.
 //!
 //! Output time τ shows what the input showed at original time `w(τ)`
-//! ([`TimeWarp::original_time`]). The warp is the identity outside the
+//! ([`Clock::original_time`]). The clock is the identity outside the
 //! translation's time range.
 //!
 //! - STEP channels keep their values; each key moves to the output time at
 //!   which its original time is reached (`w⁻¹(t_i)`,
-//!   [`TimeWarp::output_time`]), so every change happens at the same point
+//!   [`Clock::output_time`]), so every change happens at the same point
 //!   of the path.
 //! - LINEAR and CUBICSPLINE channels become LINEAR, sampled as a glTF
 //!   player plays the input (linear, spherical linear for rotations with the
@@ -19,6 +20,66 @@
 
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, TargetPath, Track};
+
+/// The map between output time and original (path) time that the
+/// siblings follow: the translation's own.
+#[derive(Debug, Clone, Copy)]
+pub enum Clock<'a> {
+    /// The time warp itself: right where the translation's keys follow it
+    /// exactly (CUBICSPLINE output).
+    Warp(&'a TimeWarp<'a>),
+    /// The translation's keys: output times and the path time at which
+    /// each key sits on the curve, both non-decreasing, joined linearly.
+    /// LINEAR keys are chord-equalized, so they sit up to a few frames of
+    /// path time away from the warp on long channels; following them keeps
+    /// the node's orientation at each key the one it had at that point.
+    Keys {
+        /// Output times of the keys, seconds.
+        output: &'a [f64],
+        /// Path time of each key, seconds.
+        path: &'a [f64],
+    },
+}
+
+impl Clock<'_> {
+    /// Original time shown at output time `tau`.
+    pub fn original_time(&self, tau: f64) -> f64 {
+        match self {
+            Clock::Warp(w) => w.original_time(tau),
+            Clock::Keys { output, path } => interpolate(output, path, tau),
+        }
+    }
+
+    /// Output time at which original time `t` is reached (identity outside
+    /// the translation's range).
+    pub fn output_time(&self, t: f64) -> f64 {
+        match self {
+            Clock::Warp(w) => w.output_time(t),
+            Clock::Keys { output, path } => interpolate(path, output, t),
+        }
+    }
+}
+
+/// `y` at `x` on the polyline through `(xs[i], ys[i])` (`xs`
+/// non-decreasing; the first of equal `xs` wins); the identity outside
+/// `[xs[0], xs[n-1]]`.
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len().min(ys.len());
+    if n == 0 || x < xs[0] || x > xs[n - 1] {
+        return x;
+    }
+    let i = xs[..n].partition_point(|&v| v < x);
+    if i == 0 {
+        return ys[0];
+    }
+    let (x0, x1) = (xs[i - 1], xs[i.min(n - 1)]);
+    let (y0, y1) = (ys[i - 1], ys[i.min(n - 1)]);
+    if x1 > x0 {
+        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
+    } else {
+        y1
+    }
+}
 
 /// Plays `track` as a glTF player does, finding the key interval by
 /// walking from the previous one, so a sweep over m times that never
@@ -118,7 +179,7 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
     normalize(&mut out[start..]);
 }
 
-/// Re-times `track` (a channel of `target` on the same node) by `warp`;
+/// Re-times `track` (a channel of `target` on the same node) by `clock`;
 /// `grid` are the translation's new key times. See the module docs.
 ///
 /// One pass each: the original keys are moved in order (the warp is
@@ -126,11 +187,11 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
 /// quarter grid step of a moved key is left out), and the track is played
 /// at the warped grid times, which never decrease, by walking through its
 /// key intervals.
-pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid: &[f64]) -> Track {
+pub fn warp_sibling(track: &Track, target: TargetPath, clock: &Clock<'_>, grid: &[f64]) -> Track {
     let rotation = target == TargetPath::Rotation;
     // the warp is monotone; a running maximum keeps any rounding of it
     // from moving a key before the one it followed
-    let mut moved: Vec<f64> = track.times.iter().map(|&t| warp.output_time(t)).collect();
+    let mut moved: Vec<f64> = track.times.iter().map(|&t| clock.output_time(t)).collect();
     for i in 1..moved.len() {
         moved[i] = moved[i].max(moved[i - 1]);
     }
@@ -184,7 +245,7 @@ pub fn warp_sibling(track: &Track, target: TargetPath, warp: &TimeWarp<'_>, grid
             Some(i) => values.extend_from_slice(track.key_value(i)),
             None => {
                 scratch.clear();
-                player.play(warp.original_time(tau), &mut scratch);
+                player.play(clock.original_time(tau), &mut scratch);
                 values.extend_from_slice(&scratch);
             }
         }

@@ -26,29 +26,45 @@ fn helix_point(t: f64) -> DVec3 {
     DVec3::new(3.0 * a.cos(), 0.5 * t, 3.0 * a.sin())
 }
 
-/// Writes a .gltf (data: URI buffer) with a camera node whose LINEAR
-/// translation is keyed unevenly on a helix, and a rotation channel that
-/// shares its time accessor.
-fn write_helix(dir: &Path) -> PathBuf {
-    let n = HELIX_TIMES.len();
+/// Writes `name` (a .gltf with a data: URI buffer) with a camera node
+/// whose LINEAR translation and rotation channels share one time accessor.
+/// With `tangents` the translation is CUBICSPLINE (in = out tangent, per
+/// second).
+fn write_camera(
+    dir: &Path,
+    name: &str,
+    (times, points, tangents): (&[f64], &[DVec3], Option<&[DVec3]>),
+    quats: &[[f64; 4]],
+) -> PathBuf {
+    let n = times.len();
     let mut bytes: Vec<u8> = Vec::new();
-    for &t in &HELIX_TIMES {
+    for &t in times {
         bytes.extend((t as f32).to_le_bytes());
     }
-    // uneven spacing in distance too: warp the curve parameter
-    for &t in &HELIX_TIMES {
-        let p = helix_point(t * t / 4.0 * 1.2 + 0.2 * t);
-        for c in [p.x, p.y, p.z] {
-            bytes.extend((c as f32).to_le_bytes());
+    for (i, p) in points.iter().enumerate() {
+        let elements = match tangents {
+            Some(m) => vec![m[i], *p, m[i]],
+            None => vec![*p],
+        };
+        for e in elements {
+            for c in [e.x, e.y, e.z] {
+                bytes.extend((c as f32).to_le_bytes());
+            }
         }
     }
-    for (i, _) in HELIX_TIMES.iter().enumerate() {
-        let half = 0.1 * i as f64;
-        for c in [0.0, half.sin(), 0.0, half.cos()] {
-            bytes.extend((c as f32).to_le_bytes());
+    for q in quats {
+        for c in q {
+            bytes.extend((*c as f32).to_le_bytes());
         }
     }
-    let (lt, lp, lr) = (4 * n, 12 * n, 16 * n);
+    let per_key = if tangents.is_some() { 3 } else { 1 };
+    let (lt, lp, lr) = (4 * n, 12 * n * per_key, 16 * n);
+    let (t0, t1) = (times[0] as f32, times[n - 1] as f32);
+    let interpolation = if tangents.is_some() {
+        "CUBICSPLINE"
+    } else {
+        "LINEAR"
+    };
     let doc = serde_json::json!({
         "asset": {"version": "2.0"},
         "scene": 0,
@@ -62,21 +78,39 @@ fn write_helix(dir: &Path) -> PathBuf {
             {"buffer": 0, "byteOffset": lt + lp, "byteLength": lr}
         ],
         "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": n, "type": "SCALAR", "min": [0.0], "max": [4.0]},
-            {"bufferView": 1, "componentType": 5126, "count": n, "type": "VEC3"},
+            {"bufferView": 0, "componentType": 5126, "count": n, "type": "SCALAR", "min": [t0], "max": [t1]},
+            {"bufferView": 1, "componentType": 5126, "count": n * per_key, "type": "VEC3"},
             {"bufferView": 2, "componentType": 5126, "count": n, "type": "VEC4"}
         ],
         "animations": [{"name": "Fly", "samplers": [
-            {"input": 0, "output": 1, "interpolation": "LINEAR"},
+            {"input": 0, "output": 1, "interpolation": interpolation},
             {"input": 0, "output": 2, "interpolation": "LINEAR"}
         ], "channels": [
             {"sampler": 0, "target": {"node": 0, "path": "translation"}},
             {"sampler": 1, "target": {"node": 0, "path": "rotation"}}
         ]}]
     });
-    let path = dir.join("helix.gltf");
+    let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     path
+}
+
+/// Writes a .gltf (data: URI buffer) with a camera node whose LINEAR
+/// translation is keyed unevenly on a helix, and a rotation channel that
+/// shares its time accessor.
+fn write_helix(dir: &Path) -> PathBuf {
+    // uneven spacing in distance too: warp the curve parameter
+    let points: Vec<DVec3> = HELIX_TIMES
+        .iter()
+        .map(|&t| helix_point(t * t / 4.0 * 1.2 + 0.2 * t))
+        .collect();
+    let quats: Vec<[f64; 4]> = (0..HELIX_TIMES.len())
+        .map(|i| {
+            let half = 0.1 * i as f64;
+            [0.0, half.sin(), 0.0, half.cos()]
+        })
+        .collect();
+    write_camera(dir, "helix.gltf", (&HELIX_TIMES, &points, None), &quats)
 }
 
 fn translation(path: &Path) -> Track {
@@ -369,6 +403,117 @@ fn siblings_are_warped_with_unit_quaternions_and_original_keys_kept() {
             .len()
     };
     assert_eq!(count(&out), count(&fixture("camera_path.gltf")) + 1);
+    assert_valid(&[out]);
+}
+
+/// A camera whose heading is a function of where it is: a CUBICSPLINE
+/// path that climbs at exactly `C` per second (its Hermite z is linear in
+/// time) while a LINEAR rotation turns it about z at `BETA` rad per
+/// second, so at any point of its path the right heading is `BETA·z/C`.
+/// The path bends unevenly, so its chord-equalized LINEAR keys sit up to
+/// a few frames of path time away from the arc-length warp; the re-timed
+/// rotation must still give each translation key the heading of its
+/// point.
+#[test]
+fn siblings_follow_the_linear_keys_where_they_sit() {
+    const BETA: f64 = 0.5;
+    const C: f64 = 0.2;
+    let n = 300;
+    let (mut times, mut points, mut tangents, mut quats) = (vec![], vec![], vec![], vec![]);
+    let mut t: f64 = 0.0;
+    for i in 0..n {
+        // uneven in time, and the planar part at an uneven pace
+        t += 0.1 * (1.0 + 0.6 * (0.37 * i as f64).sin());
+        let (u, du) = (0.3 * t + 0.2 * t.sin(), 0.3 + 0.2 * t.cos());
+        let (x, y) = (
+            3.0 * u.cos() + 0.8 * (3.0 * u).cos(),
+            3.0 * u.sin() - 0.8 * (3.0 * u).sin(),
+        );
+        let (dx, dy) = (
+            -3.0 * u.sin() - 2.4 * (3.0 * u).sin(),
+            3.0 * u.cos() - 2.4 * (3.0 * u).cos(),
+        );
+        times.push(t);
+        points.push(DVec3::new(x, y, C * t));
+        tangents.push(DVec3::new(dx * du, dy * du, C));
+        let half = 0.5 * BETA * t;
+        quats.push([0.0, 0.0, half.sin(), half.cos()]);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_camera(
+        dir.path(),
+        "turning.gltf",
+        (&times, &points, Some(&tangents)),
+        &quats,
+    );
+    let out = dir.path().join("turning.glb");
+    let o = run(&[input.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let chans = Asset::load(&out).unwrap().channels().unwrap();
+    let track = |path| {
+        chans
+            .iter()
+            .find(|c| c.target == Some(path))
+            .unwrap()
+            .track
+            .clone()
+    };
+    let (tr, rot) = (track(TargetPath::Translation), track(TargetPath::Rotation));
+    assert_eq!(tr.interpolation, Interpolation::Linear);
+    // (a) where the rotation has a key at a translation key's time (it
+    // leaves out grid times within a quarter frame of an original key), it
+    // holds the heading of that key's point
+    let heading_of = |q: &[f64]| [q[2], q[3]];
+    let mut worst_heading: f64 = 0.0;
+    let mut shared = 0;
+    for k in 0..tr.len() {
+        let Some(j) = rot.times.iter().position(|&x| x == tr.times[k]) else {
+            continue;
+        };
+        shared += 1;
+        let half = 0.5 * BETA * tr.key_value(k)[2] / C;
+        let q = heading_of(rot.key_value(j));
+        // the angle between two rotations about z, from the sine of half
+        // of it (precise near 0, unlike the cosine)
+        let e = 2.0
+            * (q[0] * half.cos() - q[1] * half.sin())
+                .abs()
+                .min(1.0)
+                .asin();
+        worst_heading = worst_heading.max(e);
+    }
+    // (b) each original rotation key (kept exactly) comes when the played
+    // translation reaches the point of its time: z = C·t there
+    let z_at = |tau: f64| {
+        let j = tr
+            .times
+            .partition_point(|&x| x <= tau)
+            .clamp(1, tr.len() - 1);
+        let (a, b) = (tr.key_value(j - 1)[2], tr.key_value(j)[2]);
+        let f = ((tau - tr.times[j - 1]) / (tr.times[j] - tr.times[j - 1])).clamp(0.0, 1.0);
+        a + (b - a) * f
+    };
+    let mut worst_time: f64 = 0.0;
+    for (i, q) in quats.iter().enumerate() {
+        let j = (0..rot.len())
+            .find(|&j| {
+                rot.key_value(j)
+                    .iter()
+                    .zip(q)
+                    .all(|(a, b)| *a == *b as f32 as f64)
+            })
+            .expect("every original rotation key is kept");
+        // the translation's path time there, against the key's own time
+        let err = (z_at(rot.times[j]) / C - times[i] as f32 as f64).abs();
+        worst_time = worst_time.max(err);
+    }
+    eprintln!(
+        "siblings: heading error at {shared} shared keys {worst_heading:.3e} rad, \
+         original keys off their point by {worst_time:.3e} s of path time"
+    );
+    assert!(shared > tr.len() / 3, "only {shared} shared key times");
+    assert!(worst_heading < 1e-5, "heading off by {worst_heading} rad");
+    assert!(worst_time < 1e-4, "an original key is {worst_time} s off");
     assert_valid(&[out]);
 }
 

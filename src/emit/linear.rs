@@ -202,9 +202,11 @@ fn layout(
     keys: &[(f64, f64)],
     fixed: &mut [Fixed],
     rho: f64,
-) -> (Vec<f64>, Vec<DVec3>) {
+) -> (Vec<f64>, Vec<DVec3>, Vec<f64>) {
     let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
     let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
+    // the path time of each key as placed
+    let mut on_path = guess.clone();
     let at: Vec<usize> = fixed
         .iter()
         .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
@@ -218,8 +220,13 @@ fn layout(
             continue;
         }
         if a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd {
-            // a hold: every key stands at its point
+            // a hold: every key stands at its point, while the path time
+            // runs through the hold's original span
             points[ka..=kb].fill(a.p);
+            for k in ka..=kb {
+                let u = ((times[k] - a.tau) / (b.tau - a.tau)).clamp(0.0, 1.0);
+                on_path[k] = a.t + (b.t - a.t) * u;
+            }
             continue;
         }
         // target distances: the stretch's time span mapped onto its span on
@@ -250,6 +257,7 @@ fn layout(
                     warp.original_time(a.base + (times[k] - a.tau) * scale)
                 };
                 points[k] = f32_round3(path.position(t));
+                on_path[k] = t;
             }
             continue;
         }
@@ -292,11 +300,12 @@ fn layout(
         let m = placed.points.len() - 1;
         for (k, &p) in placed.points.iter().enumerate() {
             points[ka + k] = if k == 0 { p } else { f32_round3(p) };
+            on_path[ka + k] = placed.times[k];
         }
         fixed[j + 1].t = placed.times[m];
         fixed[j + 1].p = points[kb];
     }
-    (times, points)
+    (times, points, on_path)
 }
 
 /// The path time near `t` at distance `c` from `q` (Newton on
@@ -322,8 +331,13 @@ fn at_distance(path: &CubicPath, q: DVec3, c: f64, t: f64, reach: f64) -> Option
     None
 }
 
-/// Emits LINEAR keys for `path` under `warp` (see the module docs).
-pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
+/// Emits LINEAR keys for `path` under `warp` (see the module docs), and
+/// the path time at which each key sits.
+pub(super) fn emit_linear(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    timing: Timing,
+) -> (Track, Vec<f64>) {
     let (_, t1) = warp.domain();
     let mut fixed = initial_fixed(path, warp);
     let grid = merge_keys(warp, timing, &[]);
@@ -354,11 +368,12 @@ pub(super) fn emit_linear(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing)
     keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
     keys.sort_by(|a, b| a.0.total_cmp(&b.0));
     keys.dedup_by(|a, b| a.0 == b.0);
-    let (times, points) = layout(path, warp, &keys, &mut fixed, rho);
-    Track {
+    let (times, points, on_path) = layout(path, warp, &keys, &mut fixed, rho);
+    let track = Track {
         times,
         width: 3,
         interpolation: Interpolation::Linear,
         values: points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
-    }
+    };
+    (track, on_path)
 }

@@ -166,8 +166,23 @@ pub(crate) fn near(sorted: &[f64], x: f64, tol: f64) -> bool {
 /// on the grid of `timing` plus the warp's breakpoints (see the module
 /// docs), f32-exact and strictly increasing as f32.
 pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Track {
+    emit_keys(path, warp, timing, mode).0
+}
+
+/// [`emit`], with the path time at which each LINEAR key sits on the curve
+/// (chord-equalized keys sit a little off the warp's original time for
+/// their output time; `None` for CUBICSPLINE, whose keys follow the warp).
+pub fn emit_keys(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    timing: Timing,
+    mode: Emit,
+) -> (Track, Option<Vec<f64>>) {
     match mode {
-        Emit::Linear => linear::emit_linear(path, warp, timing),
-        Emit::Cubic => cubic::emit_cubic(path, warp, timing),
+        Emit::Linear => {
+            let (track, path_times) = linear::emit_linear(path, warp, timing);
+            (track, Some(path_times))
+        }
+        Emit::Cubic => (cubic::emit_cubic(path, warp, timing), None),
     }
 }
