@@ -46,6 +46,8 @@ impl<'a> Cursor<'a> {
         }
     }
 
+    /// The segment of time `t`, the local parameter there and one over the
+    /// segment's duration (0 for a segment of zero duration).
     fn seek(&mut self, t: f64) -> (usize, f64, f64) {
         let last = self.segs.len() - 1;
         while self.i < last && t >= self.knots[self.i + 1] {
@@ -56,12 +58,12 @@ impl<'a> Cursor<'a> {
         }
         let i = self.i;
         let h = self.knots[i + 1] - self.knots[i];
-        let u = if h > 0.0 {
-            ((t - self.knots[i]) / h).clamp(0.0, 1.0)
+        if h > 0.0 {
+            let inv_h = 1.0 / h;
+            (i, ((t - self.knots[i]) * inv_h).clamp(0.0, 1.0), inv_h)
         } else {
-            0.0
-        };
-        (i, u, h)
+            (i, 0.0, 0.0)
+        }
     }
 
     /// Position at time `t` (clamped to the domain).
@@ -73,13 +75,13 @@ impl<'a> Cursor<'a> {
     /// Position, velocity (scene units per second) and acceleration (per
     /// second squared) at time `t`.
     pub(super) fn eval(&mut self, t: f64) -> (DVec3, DVec3, DVec3) {
-        let (i, u, h) = self.seek(t);
+        let (i, u, inv_h) = self.seek(t);
         let seg = &self.segs[i];
-        if h > 0.0 {
-            (seg.eval(u), seg.deriv(u) / h, seg.deriv2(u) / (h * h))
-        } else {
-            (seg.eval(u), DVec3::ZERO, DVec3::ZERO)
-        }
+        (
+            seg.eval(u),
+            seg.deriv(u) * inv_h,
+            seg.deriv2(u) * (inv_h * inv_h),
+        )
     }
 }
 
