@@ -139,21 +139,22 @@ pub(super) fn next_point(
         }
         let inv_dist = if dist > 0.0 { 1.0 / dist } else { 0.0 };
         let gp = d.dot(v) * inv_dist;
-        let newton = t - g / gp;
         let upper = hi.unwrap_or(reach);
+        if gp > 0.0 && g.abs() <= STEP_ACCEPT_REL * c {
+            // one Halley step (g'' from the acceleration) leaves an error
+            // of order (g/c)³ of the chord; the point there by Taylor, whose
+            // cubic term is as small
+            let gpp = (v.length_squared() + d.dot(a) - gp * gp) * inv_dist;
+            let dt = -2.0 * g * gp / (2.0 * gp * gp - g * gpp);
+            if dt.is_finite() && t + dt > lo && t + dt < upper {
+                return Some((t + dt, p + v * dt + a * (0.5 * dt * dt)));
+            }
+        }
+        let newton = t - g / gp;
         if gp > 0.0 && newton > lo && newton < upper {
             if g.abs() <= STEP_ACCEPT_REL * c {
-                // one Halley step (g'' from the acceleration) leaves an
-                // error of order (g/c)³ of the chord; the point there by
-                // Taylor, whose cubic term is as small
-                let gpp = (v.length_squared() + d.dot(a) - gp * gp) * inv_dist;
-                let halley = -2.0 * g * gp / (2.0 * gp * gp - g * gpp);
-                let dt = if halley.is_finite() && t + halley > lo && t + halley < upper {
-                    halley
-                } else {
-                    newton - t
-                };
-                return Some((t + dt, p + v * dt + a * (0.5 * dt * dt)));
+                let dt = newton - t;
+                return Some((newton, p + v * dt + a * (0.5 * dt * dt)));
             }
             t = newton;
             continue;
