@@ -93,7 +93,10 @@ impl<'a> Cursor<'a> {
 /// the search reaches at most four guesses ahead, then twice as far each
 /// time, so it finds the first crossing and does not jump over a loop of
 /// the path that comes back near `p_k`. Stops when `g` is within
-/// [`CHORD_REL_TOL`] of `c` or the step is at the f64 floor of `t`.
+/// [`CHORD_REL_TOL`] of `c` or the step is at the f64 floor of `t`, or
+/// with one Halley step (Newton's with the second derivative, cubically
+/// convergent; the point there by Taylor) once `g` is within
+/// `STEP_ACCEPT_REL` of `c`.
 pub(super) fn next_point(
     cur: &mut Cursor<'_>,
     t_k: f64,

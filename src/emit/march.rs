@@ -13,8 +13,9 @@
 //! path length), falls as `ρ` grows; `ρ` is found by the secant method on
 //! it (its slope kept within a factor 4 of the expected `−L/ρ`, since the
 //! miss jumps a little where the key order changes), with a hysteresis on
-//! those order decisions ([`STICKY_GAP_STEPS`]) and, after a few marches,
-//! the order frozen. What the best march still misses is spread over the
+//! those order decisions ([`STICKY_GAP_STEPS`]) and, after eight marches,
+//! the order frozen (a shooting method: Stoer & Bulirsch, *Introduction to
+//! Numerical Analysis*, §7.3). What the best march still misses is spread over the
 //! whole channel by scaling the distance labels. The first march also
 //! finds the sharp turns: where two consecutive
 //! chords turn by more than [`SHARP_TURN_RAD`] a fixed point is put at the
