@@ -202,11 +202,12 @@ fn layout(
     keys: &[(f64, f64)],
     fixed: &mut [Fixed],
     rho: f64,
-) -> (Vec<f64>, Vec<DVec3>, Vec<f64>) {
+) -> Laid {
     let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
     let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
     // the path time of each key as placed
     let mut on_path = guess.clone();
+    let mut pace = vec![1.0; fixed.len() - 1];
     let at: Vec<usize> = fixed
         .iter()
         .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
@@ -219,7 +220,7 @@ fn layout(
         if kb <= ka {
             continue;
         }
-        if a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd {
+        if is_hold(&a, &b) {
             // a hold: every key stands at its point, while the path time
             // runs through the hold's original span
             points[ka..=kb].fill(a.p);
@@ -304,8 +305,133 @@ fn layout(
         }
         fixed[j + 1].t = placed.times[m];
         fixed[j + 1].p = points[kb];
+        let polyline: f64 = placed
+            .points
+            .windows(2)
+            .map(|w| (w[1] - w[0]).length())
+            .sum();
+        let target = rho * (warp.distance(b.tau) - warp.distance(a.tau));
+        if target > 0.0 && polyline.is_finite() {
+            pace[j] = polyline / target;
+        }
     }
-    (times, points, on_path)
+    Laid {
+        times,
+        points,
+        on_path,
+        pace,
+    }
+}
+
+/// What [`layout`] placed.
+struct Laid {
+    /// Output times of the keys, seconds.
+    times: Vec<f64>,
+    /// Their positions (f32).
+    points: Vec<DVec3>,
+    /// The path time at which each key sits, seconds.
+    on_path: Vec<f64>,
+    /// Per stretch, its polyline length over `ρ` times the eased distance
+    /// over its output times: its speed over the channel's (1 for holds).
+    pace: Vec<f64>,
+}
+
+impl Laid {
+    /// The largest speed error of a stretch (dimensionless).
+    fn worst(&self) -> f64 {
+        self.pace
+            .iter()
+            .map(|q| (q - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The key set of a layout: the grid keys the march kept (output time,
+/// path time in the march) and the fixed keys, sorted; a grid key within
+/// `min_gap` seconds of a fixed key is left out.
+fn key_set(kept: &[(f64, f64)], fixed: &[Fixed], min_gap: f64) -> Vec<(f64, f64)> {
+    let taus: Vec<f64> = fixed.iter().map(|f| f.tau).collect();
+    let mut keys: Vec<(f64, f64)> = kept
+        .iter()
+        .copied()
+        .filter(|&(tau, _)| !near(&taus, tau, min_gap))
+        .collect();
+    keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
+    keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+    keys.dedup_by(|a, b| a.0 == b.0);
+    keys
+}
+
+/// A stretch whose speed is off by more than this fraction is repaired by
+/// moving the fixed key at one of its ends (dimensionless).
+pub const REPAIR_REL: f64 = 2e-5;
+
+/// Mends the rare stretch whose march found its polyline on another
+/// branch (a chord that can reach across a tight curl) than its own
+/// placement does: every stretch whose speed is off by more than
+/// [`REPAIR_REL`] (`pace`, from a first layout) gets the duration it needs
+/// at the channel's speed, `Δ·pace`, by moving the fixed key at one of its
+/// ends; the longer of its neighbouring stretches takes that time from its
+/// own (a hold moves whole; a neighbour shorter than the stretch would be
+/// hurt more, so then nothing moves). Returns whether any key moved.
+fn repair(fixed: &mut [Fixed], pace: &[f64], min_gap: f64) -> bool {
+    let mut moved = false;
+    for j in 0..pace.len() {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        if (pace[j] - 1.0).abs() <= REPAIR_REL || is_hold(&a, &b) {
+            continue;
+        }
+        let need = (b.tau - a.tau) * (pace[j] - 1.0);
+        // the end: b (with the hold it starts) and the stretch after
+        let last = if b.kind == Kind::HoldStart {
+            j + 2
+        } else {
+            j + 1
+        };
+        let next = if b.kind != Kind::End && last + 1 < fixed.len() {
+            fixed[last + 1].tau - fixed[last].tau
+        } else {
+            0.0
+        };
+        // the start: a (with the hold it ends) and the stretch before
+        let first = if a.kind == Kind::HoldEnd {
+            j.saturating_sub(1)
+        } else {
+            j
+        };
+        let prev = if first > 0 && !is_hold(&fixed[first - 1], &fixed[first]) {
+            fixed[first].tau - fixed[first - 1].tau
+        } else {
+            0.0
+        };
+        let span = b.tau - a.tau;
+        let (group, shift) = if next > span && next >= prev {
+            (j + 1..=last, need)
+        } else if prev > span {
+            (first..=j, -need)
+        } else {
+            continue;
+        };
+        let (lo, hi) = (group.start() - 1, group.end() + 1);
+        let shift = f32_round(fixed[*group.start()].tau + shift) - fixed[*group.start()].tau;
+        if shift == 0.0
+            || fixed[*group.start()].tau + shift <= fixed[lo].tau + min_gap
+            || fixed[*group.end()].tau + shift >= fixed[hi].tau - min_gap
+        {
+            continue;
+        }
+        for f in &mut fixed[group] {
+            f.tau = f32_round(f.tau + shift);
+        }
+        moved = true;
+    }
+    moved
+}
+
+/// True when the stretch from `a` to `b` is a hold (the object stands
+/// still at `a`'s point).
+fn is_hold(a: &Fixed, b: &Fixed) -> bool {
+    a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd
 }
 
 /// The path time near `t` at distance `c` from `q` (Newton on
@@ -354,26 +480,86 @@ pub(super) fn emit_linear(
         fixed[j].tau = f32_round(tau);
     }
     make_increasing(&mut fixed, t1);
-    // the march's key set: the grid keys it kept and the fixed keys
-    // (output time, path time in the march) of every key
-    // (a grid key the closing of the march brought within MIN_GAP_STEPS
-    // of a fixed key is left out)
-    let taus: Vec<f64> = fixed.iter().map(|f| f.tau).collect();
+    // the march's key set: the grid keys it kept and the fixed keys (a
+    // grid key the closing of the march brought within MIN_GAP_STEPS of a
+    // fixed key is left out)
+    let kept: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
     let min_gap = MIN_GAP_STEPS * grid_step(warp, timing);
-    let mut keys: Vec<(f64, f64)> = kept
-        .iter()
-        .map(|&i| (inner[i], path_times[i]))
-        .filter(|&(tau, _)| !near(&taus, tau, min_gap))
-        .collect();
-    keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
-    keys.sort_by(|a, b| a.0.total_cmp(&b.0));
-    keys.dedup_by(|a, b| a.0 == b.0);
-    let (times, points, on_path) = layout(path, warp, &keys, &mut fixed, rho);
+    let before = fixed.clone();
+    let mut laid = layout(
+        path,
+        warp,
+        &key_set(&kept, &fixed, min_gap),
+        &mut fixed,
+        rho,
+    );
+    let mut again = before;
+    if laid.worst() > REPAIR_REL && repair(&mut again, &laid.pace, min_gap) {
+        let second = layout(
+            path,
+            warp,
+            &key_set(&kept, &again, min_gap),
+            &mut again,
+            rho,
+        );
+        if second.worst() < laid.worst() {
+            laid = second;
+        }
+    }
     let track = Track {
-        times,
+        times: laid.times,
         width: 3,
         interpolation: Interpolation::Linear,
-        values: points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+        values: laid.points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
     };
-    (track, on_path)
+    (track, laid.on_path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(kind: Kind, tau: f64) -> Fixed {
+        Fixed {
+            kind,
+            t: tau,
+            p: DVec3::ZERO,
+            base: tau,
+            tau,
+            hold: 0.0,
+            label: 0.0,
+        }
+    }
+
+    #[test]
+    fn repair_moves_the_end_into_the_longer_neighbour() {
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 1.0),
+            key(Kind::Corner, 10.0),
+            key(Kind::End, 20.0),
+        ];
+        // the middle stretch (9 s) covers 1e-3 more than its time allows:
+        // it needs 9 ms more, which the 10 s stretch after it gives
+        assert!(repair(&mut fixed, &[1.0, 1.001, 1.0], 0.01));
+        assert_eq!(fixed[1].tau, 1.0);
+        assert!((fixed[2].tau - 10.009).abs() < 1e-6, "{}", fixed[2].tau);
+        assert_eq!(fixed[3].tau, 20.0);
+        // a stretch longer than both neighbours is left alone
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 5.0),
+            key(Kind::Corner, 15.0),
+            key(Kind::End, 20.0),
+        ];
+        assert!(!repair(&mut fixed, &[1.0, 1.001, 1.0], 0.01));
+        // the last stretch cannot move its end: its start moves instead
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 10.0),
+            key(Kind::End, 12.0),
+        ];
+        assert!(repair(&mut fixed, &[1.0, 0.999], 0.01));
+        assert!((fixed[1].tau - 10.002).abs() < 1e-6, "{}", fixed[1].tau);
+    }
 }
