@@ -134,6 +134,35 @@ fn memo_guess(memo: &[f64], c: &Key, last: f64) -> f64 {
     last
 }
 
+/// Starts a march at output time `t0`: the first key, and the end of a
+/// hold at the very start; returns the output time reached and the index
+/// of the next fixed key.
+fn start(fixed: &mut [Fixed], t0: f64) -> (f64, usize) {
+    fixed[0].tau = t0;
+    fixed[0].label = 0.0;
+    if fixed.len() > 2 && fixed[1].kind == Kind::HoldEnd {
+        fixed[1].tau = t0 + fixed[1].hold;
+        fixed[1].label = 0.0;
+        return (fixed[1].tau, 2);
+    }
+    (t0, 1)
+}
+
+/// Where the march reaches fixed key `f` by its own chord from the point
+/// `from`, at eased distance `sigma` and moving clock `m`: the distance
+/// label `sigma + |f − from|/ρ` and the moving clock there (not before
+/// `m`).
+fn reach(
+    warp: &TimeWarp<'_>,
+    (sigma, m): (f64, f64),
+    from: DVec3,
+    f: &Fixed,
+    rho: f64,
+) -> (f64, f64) {
+    let label = sigma + (f.p - from).length() / rho;
+    (label, warp.moving_clock_at(label).max(m))
+}
+
 /// One march for ratio `rho` (see the module docs): sets every fixed key's
 /// exact output time in `fixed[..].tau` and returns the miss in scene
 /// units. With `detect`, sharp-turn apexes are added to `fixed`.
@@ -170,18 +199,9 @@ fn shoot(
         fixed: true,
         old: f64::NAN,
     };
-    fixed[0].tau = t0;
-    fixed[0].label = 0.0;
-    let mut j = 1;
-    if fixed.len() > 2 && fixed[1].kind == Kind::HoldEnd {
-        // a hold at the very start
-        c.tau = t0 + fixed[1].hold;
-        c.t = fixed[1].t;
-        c.p = fixed[1].p;
-        fixed[1].tau = c.tau;
-        fixed[1].label = 0.0;
-        j = 2;
-    }
+    let mut j;
+    (c.tau, j) = start(fixed, t0);
+    (c.t, c.p) = (fixed[j - 1].t, fixed[j - 1].p);
     let mut prev: Option<Key> = None;
     let mut dt_guess = 0.0;
     loop {
@@ -213,8 +233,7 @@ fn shoot(
                 let mut rest = (f.t - t) / (t - c.t) * (tg - c.tau);
                 if rest < step {
                     // near: where the fixed key would land if it came next
-                    let sf = sg + (f.p - p).length() / rho;
-                    rest = warp.moving_clock_at(sf) - mg;
+                    rest = reach(warp, (sg, mg), p, &f, rho).1 - mg;
                 }
                 if f.kind == Kind::End || rest >= gap_of(sticky[j][0]) || rest.is_nan() {
                     found = Some(Key {
@@ -277,16 +296,15 @@ fn shoot(
         }
         // the fixed point comes next
         sticky[j][0] = Some(replaced);
-        let sf = c.sigma + (f.p - c.p).length() / rho;
+        let (sf, mf) = reach(warp, (c.sigma, c.m), c.p, &f, rho);
         fixed[j].label = sf;
         seq.push(Item::Fixed(j));
+        let tau = c.tau + (mf - c.m);
         if f.kind == Kind::End {
             let last = fixed.len() - 1;
-            fixed[last].tau = c.tau + (warp.moving_clock_at(sf) - c.m).max(0.0);
+            fixed[last].tau = tau;
             return sf - warp.length();
         }
-        let mf = warp.moving_clock_at(sf).max(c.m);
-        let tau = c.tau + (mf - c.m);
         fixed[j].tau = tau;
         prev = Some(c);
         c = Key {
@@ -331,13 +349,9 @@ fn shoot_frozen(
     let (t0, _) = warp.domain();
     let mut guards = 0;
     let mut cur = Cursor::new(path);
-    let (mut tau, mut m, mut sigma) = (t0, 0.0, 0.0);
-    let (mut t, mut p) = (fixed[0].t, fixed[0].p);
-    if fixed.len() > 2 && fixed[1].kind == Kind::HoldEnd {
-        tau = t0 + fixed[1].hold;
-        (t, p) = (fixed[1].t, fixed[1].p);
-        fixed[1].tau = tau;
-    }
+    let (mut tau, first) = start(fixed, t0);
+    let (mut m, mut sigma) = (0.0, 0.0);
+    let (mut t, mut p) = (fixed[first - 1].t, fixed[first - 1].p);
     // path time of the next fixed key and output time of the next grid key
     // after each item
     let mut next_fixed = vec![fixed[fixed.len() - 1].t; seq.len()];
@@ -388,8 +402,7 @@ fn shoot_frozen(
                     fixed[j].label = sigma;
                     continue;
                 }
-                let sf = sigma + (f.p - p).length() / rho;
-                let mut mf = warp.moving_clock_at(sf).max(m);
+                let (sf, mut mf) = reach(warp, (sigma, m), p, &f, rho);
                 // the frozen order must still hold: a fixed key pushed past
                 // the next grid key (a ratio far from the one the order
                 // came from) goes midway instead
