@@ -70,7 +70,17 @@ fn channel_report(c: &Channel) -> ChannelReport {
 }
 
 fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
-    let (channels, warnings) = asset.channels_with_warnings()?;
+    // one channel decoded at a time, so memory holds one track, not all
+    // (as Asset::channels_with_warnings does, channel by channel)
+    let mut channels: Vec<(usize, ChannelReport)> = Vec::new();
+    let mut warnings = Vec::new();
+    for info in asset.channel_infos()? {
+        match asset.decode_channel(&info) {
+            Ok(c) => channels.push((c.animation, channel_report(&c))),
+            Err(e) if info.target.is_none() => warnings.push(info.left_out(&e)),
+            Err(e) => return Err(e.into()),
+        }
+    }
     let names = asset
         .document()
         .get("animations")
@@ -81,17 +91,20 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
                 .collect::<Vec<_>>()
         })
         .unwrap_or_default();
+    let mut per_animation: Vec<Vec<ChannelReport>> = names.iter().map(|_| Vec::new()).collect();
+    for (a, r) in channels {
+        if let Some(list) = per_animation.get_mut(a) {
+            list.push(r);
+        }
+    }
     let animations = names
         .into_iter()
+        .zip(per_animation)
         .enumerate()
-        .map(|(index, name)| AnimationReport {
+        .map(|(index, (name, channels))| AnimationReport {
             index,
             name,
-            channels: channels
-                .iter()
-                .filter(|c| c.animation == index)
-                .map(channel_report)
-                .collect(),
+            channels,
         })
         .collect();
     Ok(Report {
