@@ -43,11 +43,13 @@
 
 mod chord;
 mod cubic;
+mod layout;
 mod linear;
 mod march;
 
 pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
 pub use cubic::{CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES, CUBIC_SPEED_TOL};
+pub use layout::REPAIR_REL;
 pub use linear::{MIN_GAP_STEPS, SHARP_TURN_RAD};
 pub use march::{FIXED_GAP_STEPS, MISS_ABSORB_REL, MISS_REL_TOL, STICKY_GAP_STEPS};
 

@@ -1,0 +1,366 @@
+//! LINEAR layout: every key placed at its output time once the march has
+//! timed the fixed keys (see `linear` for the whole scheme).
+//!
+//! Each moving stretch between two fixed keys is chord-equalized by
+//! [`super::chord::place`] with its own ratio; holds stand still. A
+//! stretch absorbs the f32 rounding of its ends' times with that ratio,
+//! which costs it up to `ulp(τ)/(2Δ)` for a duration `Δ`; next to a
+//! sharp-turn apex the apex moves instead (see `layout`). A stretch whose
+//! speed is still off by more than [`REPAIR_REL`] is repaired from its
+//! longer neighbour (see `repair`) and everything is placed again.
+
+use super::chord::{march_to, place, Stretch};
+use super::linear::{Fixed, Kind};
+use super::march::RHO_START;
+use super::{f32_round, f32_round3, near};
+use crate::curve::{CubicPath, Curve};
+use crate::retime::TimeWarp;
+use glam::DVec3;
+
+/// Places every key (the entry point; see the module docs): the grid keys
+/// the march kept (`kept`: output time, path time in the march; one within
+/// `min_gap` seconds of a fixed key is left out) and the fixed keys, from
+/// the march's ratio `rho`; a second layout after [`repair`] is kept when
+/// its worst stretch is better.
+pub(super) fn lay_out(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (kept, min_gap): (&[(f64, f64)], f64),
+    mut fixed: Vec<Fixed>,
+    rho: f64,
+) -> Laid {
+    let mut again = fixed.clone();
+    let laid = layout(path, warp, &key_set(kept, &fixed, min_gap), &mut fixed, rho);
+    if laid.worst() > REPAIR_REL && repair(&mut again, &laid.pace, min_gap) {
+        let second = layout(path, warp, &key_set(kept, &again, min_gap), &mut again, rho);
+        if second.worst() < laid.worst() {
+            return second;
+        }
+    }
+    laid
+}
+
+/// Places every key at the given output times (`keys`: output time and
+/// the path time the march found there, the fixed keys among them): holds
+/// stand still, each moving stretch between two fixed keys is
+/// chord-equalized from the march's ratio `rho`.
+///
+/// A stretch absorbs the f32 rounding of its ends' times with its own
+/// ratio, which costs it up to `ulp(τ)/(2Δ)` for a duration `Δ`. A
+/// sharp-turn apex is a point emission chose, so it may move along the
+/// curve by that hair instead: of the two stretches that meet at an apex,
+/// the shorter is made exact (`ρ` times the eased distance over its
+/// rounded times) and the longer takes up the rest. The earlier one is
+/// marched at exactly that ratio with the apex where its last chord lands
+/// ([`march_to`]); a later one that is a single interval puts the apex at
+/// its chord from the far end. On the benchmark's 200 long channels this
+/// took the channels above 1e-4 from 10 to 5 (worst 4.4e-4 to 2.2e-4).
+fn layout(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    keys: &[(f64, f64)],
+    fixed: &mut [Fixed],
+    rho: f64,
+) -> Laid {
+    let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
+    let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
+    // the path time of each key as placed
+    let mut on_path = guess.clone();
+    let mut pace = vec![1.0; fixed.len() - 1];
+    let at: Vec<usize> = fixed
+        .iter()
+        .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
+        .collect();
+    let n = times.len();
+    let mut points = vec![DVec3::ZERO; n];
+    for j in 0..fixed.len() - 1 {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        let (ka, kb) = (at[j], at[j + 1]);
+        if kb <= ka {
+            continue;
+        }
+        if is_hold(&a, &b) {
+            // a hold: every key stands at its point, while the path time
+            // runs through the hold's original span
+            points[ka..=kb].fill(a.p);
+            for k in ka..=kb {
+                let u = ((times[k] - a.tau) / (b.tau - a.tau)).clamp(0.0, 1.0);
+                on_path[k] = a.t + (b.t - a.t) * u;
+            }
+            continue;
+        }
+        // target distances: the stretch's time span mapped onto its span on
+        // the arc-length warp, so the ease keeps its shape
+        let scale = (b.base - a.base) / (b.tau - a.tau);
+        let sigma: Vec<f64> = (ka..=kb)
+            .map(|k| {
+                let phi = if k == ka {
+                    a.base
+                } else if k == kb {
+                    b.base
+                } else {
+                    a.base + (times[k] - a.tau) * scale
+                };
+                warp.distance(phi)
+            })
+            .collect();
+        let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
+        let total: f64 = dsig.iter().sum();
+        if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
+            // the ease backs up (or never moves) here: keys at equal arcs
+            for k in ka..=kb {
+                let t = if k == ka {
+                    a.t
+                } else if k == kb {
+                    b.t
+                } else {
+                    warp.original_time(a.base + (times[k] - a.tau) * scale)
+                };
+                points[k] = f32_round3(path.position(t));
+                on_path[k] = t;
+            }
+            continue;
+        }
+        // an apex end: which of its two stretches is made exact
+        let longer_next = j + 2 < fixed.len()
+            && fixed[j + 2].tau - b.tau > b.tau - a.tau
+            && fixed[j + 2].kind != Kind::HoldEnd;
+        let next_single = j + 2 < fixed.len() && at[j + 2] == kb + 1 && !longer_next;
+        if b.kind == Kind::Apex && next_single {
+            let c = fixed[j + 2];
+            let want = rho * (warp.distance(c.tau) - warp.distance(b.tau));
+            if let Some(t) = at_distance(path, c.p, want, b.t, 0.1 * (c.t - b.t)) {
+                fixed[j + 1].t = t;
+                fixed[j + 1].p = f32_round3(path.position(t));
+            }
+        }
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        let st = Stretch {
+            t_a: a.t,
+            t_b: b.t,
+            p_a: a.p,
+            p_b: b.p,
+            dsig: &dsig,
+        };
+        let apex = (b.kind == Kind::Apex && longer_next)
+            .then(|| {
+                let want = rho * (warp.distance(b.tau) - warp.distance(a.tau));
+                march_to(path, &st, want / total, &guess[ka..=kb])
+            })
+            .flatten();
+        // (the next stretch starts from where an apex went)
+        let placed = apex.unwrap_or_else(|| {
+            // the march's ratio, rescaled from its distance labels to the
+            // arc lengths of the warp
+            let rho0 = Some(rho * (b.label - a.label) / total)
+                .filter(|r| r.is_finite() && *r > 0.0)
+                .unwrap_or(RHO_START);
+            place(path, &st, rho0, &guess[ka..=kb])
+        });
+        let m = placed.points.len() - 1;
+        for (k, &p) in placed.points.iter().enumerate() {
+            points[ka + k] = if k == 0 { p } else { f32_round3(p) };
+            on_path[ka + k] = placed.times[k];
+        }
+        fixed[j + 1].t = placed.times[m];
+        fixed[j + 1].p = points[kb];
+        let polyline: f64 = placed
+            .points
+            .windows(2)
+            .map(|w| (w[1] - w[0]).length())
+            .sum();
+        let target = rho * (warp.distance(b.tau) - warp.distance(a.tau));
+        if target > 0.0 && polyline.is_finite() {
+            pace[j] = polyline / target;
+        }
+    }
+    Laid {
+        times,
+        points,
+        on_path,
+        pace,
+    }
+}
+
+/// What [`layout`] placed.
+pub(super) struct Laid {
+    /// Output times of the keys, seconds.
+    pub times: Vec<f64>,
+    /// Their positions (f32).
+    pub points: Vec<DVec3>,
+    /// The path time at which each key sits, seconds.
+    pub on_path: Vec<f64>,
+    /// Per stretch, its polyline length over `ρ` times the eased distance
+    /// over its output times: its speed over the channel's (1 for holds).
+    pace: Vec<f64>,
+}
+
+impl Laid {
+    /// The largest speed error of a stretch (dimensionless).
+    fn worst(&self) -> f64 {
+        self.pace
+            .iter()
+            .map(|q| (q - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The key set of a layout: the grid keys the march kept (output time,
+/// path time in the march) and the fixed keys, sorted; a grid key within
+/// `min_gap` seconds of a fixed key is left out.
+fn key_set(kept: &[(f64, f64)], fixed: &[Fixed], min_gap: f64) -> Vec<(f64, f64)> {
+    let taus: Vec<f64> = fixed.iter().map(|f| f.tau).collect();
+    let mut keys: Vec<(f64, f64)> = kept
+        .iter()
+        .copied()
+        .filter(|&(tau, _)| !near(&taus, tau, min_gap))
+        .collect();
+    keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
+    keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+    keys.dedup_by(|a, b| a.0 == b.0);
+    keys
+}
+
+/// A stretch whose speed is off by more than this fraction is repaired by
+/// moving the fixed key at one of its ends (dimensionless).
+pub const REPAIR_REL: f64 = 2e-5;
+
+/// Mends the rare stretch whose march found its polyline on another
+/// branch (a chord that can reach across a tight curl) than its own
+/// placement does: every stretch whose speed is off by more than
+/// [`REPAIR_REL`] (`pace`, from a first layout) gets the duration it needs
+/// at the channel's speed, `Δ·pace`, by moving the fixed key at one of its
+/// ends; the longer of its neighbouring stretches takes that time from its
+/// own (a hold moves whole; a neighbour shorter than the stretch would be
+/// hurt more, so then nothing moves). Returns whether any key moved.
+fn repair(fixed: &mut [Fixed], pace: &[f64], min_gap: f64) -> bool {
+    let mut moved = false;
+    for j in 0..pace.len() {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        if (pace[j] - 1.0).abs() <= REPAIR_REL || is_hold(&a, &b) {
+            continue;
+        }
+        let need = (b.tau - a.tau) * (pace[j] - 1.0);
+        // the end: b (with the hold it starts) and the stretch after
+        let last = if b.kind == Kind::HoldStart {
+            j + 2
+        } else {
+            j + 1
+        };
+        let next = if b.kind != Kind::End && last + 1 < fixed.len() {
+            fixed[last + 1].tau - fixed[last].tau
+        } else {
+            0.0
+        };
+        // the start: a (with the hold it ends) and the stretch before
+        let first = if a.kind == Kind::HoldEnd {
+            j.saturating_sub(1)
+        } else {
+            j
+        };
+        let prev = if first > 0 && !is_hold(&fixed[first - 1], &fixed[first]) {
+            fixed[first].tau - fixed[first - 1].tau
+        } else {
+            0.0
+        };
+        let span = b.tau - a.tau;
+        let (group, shift) = if next > span && next >= prev {
+            (j + 1..=last, need)
+        } else if prev > span {
+            (first..=j, -need)
+        } else {
+            continue;
+        };
+        let (lo, hi) = (group.start() - 1, group.end() + 1);
+        let shift = f32_round(fixed[*group.start()].tau + shift) - fixed[*group.start()].tau;
+        if shift == 0.0
+            || fixed[*group.start()].tau + shift <= fixed[lo].tau + min_gap
+            || fixed[*group.end()].tau + shift >= fixed[hi].tau - min_gap
+        {
+            continue;
+        }
+        for f in &mut fixed[group] {
+            f.tau = f32_round(f.tau + shift);
+        }
+        moved = true;
+    }
+    moved
+}
+
+/// True when the stretch from `a` to `b` is a hold (the object stands
+/// still at `a`'s point).
+fn is_hold(a: &Fixed, b: &Fixed) -> bool {
+    a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd
+}
+
+/// The path time near `t` at distance `c` from `q` (Newton on
+/// `|P(t) − q| − c`), when it lies within `reach` seconds of `t`.
+fn at_distance(path: &CubicPath, q: DVec3, c: f64, t: f64, reach: f64) -> Option<f64> {
+    let mut x = t;
+    for _ in 0..12 {
+        let d = path.position(x) - q;
+        let dist = d.length();
+        let g = dist - c;
+        if g.abs() <= 1e-12 * c {
+            return ((x - t).abs() <= reach).then_some(x);
+        }
+        let gp = d.dot(path.velocity(x)) / dist;
+        if !(gp.abs() > 0.0 && gp.is_finite()) {
+            return None;
+        }
+        x -= g / gp;
+        if (x - t).abs() > reach {
+            return None;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(kind: Kind, tau: f64) -> Fixed {
+        Fixed {
+            kind,
+            t: tau,
+            p: DVec3::ZERO,
+            base: tau,
+            tau,
+            hold: 0.0,
+            label: 0.0,
+        }
+    }
+
+    #[test]
+    fn repair_moves_the_end_into_the_longer_neighbour() {
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 1.0),
+            key(Kind::Corner, 10.0),
+            key(Kind::End, 20.0),
+        ];
+        // the middle stretch (9 s) covers 1e-3 more than its time allows:
+        // it needs 9 ms more, which the 10 s stretch after it gives
+        assert!(repair(&mut fixed, &[1.0, 1.001, 1.0], 0.01));
+        assert_eq!(fixed[1].tau, 1.0);
+        assert!((fixed[2].tau - 10.009).abs() < 1e-6, "{}", fixed[2].tau);
+        assert_eq!(fixed[3].tau, 20.0);
+        // a stretch longer than both neighbours is left alone
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 5.0),
+            key(Kind::Corner, 15.0),
+            key(Kind::End, 20.0),
+        ];
+        assert!(!repair(&mut fixed, &[1.0, 1.001, 1.0], 0.01));
+        // the last stretch cannot move its end: its start moves instead
+        let mut fixed = vec![
+            key(Kind::End, 0.0),
+            key(Kind::Corner, 10.0),
+            key(Kind::End, 12.0),
+        ];
+        assert!(repair(&mut fixed, &[1.0, 0.999], 0.01));
+        assert!((fixed[1].tau - 10.002).abs() < 1e-6, "{}", fixed[1].tau);
+    }
+}
