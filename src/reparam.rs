@@ -369,11 +369,11 @@ fn selected(ch: &ChannelInfo, opts: &Options) -> bool {
 fn base_report(ch: &Channel) -> ChannelReport {
     let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
     ChannelReport {
-        animation: ch.animation,
-        animation_name: ch.animation_name.clone(),
-        channel: ch.channel,
-        node: ch.node,
-        node_name: ch.node_name.clone(),
+        animation: ch.info.animation,
+        animation_name: ch.info.animation_name.clone(),
+        channel: ch.info.channel,
+        node: ch.info.node,
+        node_name: ch.info.node_name.clone(),
         status: "skipped",
         notes: Vec::new(),
         spline: None,
@@ -396,9 +396,9 @@ fn base_report(ch: &Channel) -> ChannelReport {
 
 /// True when another channel of the same animation uses `ch`'s sampler:
 /// editing it would re-time that channel too.
-fn shares_sampler(animation: usize, sampler: usize, channel: usize, all: &[ChannelInfo]) -> bool {
+fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
     all.iter()
-        .any(|o| o.animation == animation && o.sampler == sampler && o.channel != channel)
+        .any(|o| o.animation == c.animation && o.sampler == c.sampler && o.channel != c.channel)
 }
 
 /// Decodes one translation channel and its siblings, re-times them and
@@ -421,7 +421,7 @@ fn retime_channel(
         Vec::new()
     };
     let mut rep = base_report(ch);
-    let place = format!("animations[{}].channels[{}]", ch.animation, ch.channel);
+    let place = ch.info.place();
     let kind = match (&opts.spline, ch.track.interpolation) {
         (SplineChoice::Kind(k), _) => k.clone(),
         (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
@@ -436,7 +436,7 @@ fn retime_channel(
         rep.notes.push("a single key: left as it is".into());
         return Ok((rep, Vec::new()));
     }
-    if shares_sampler(ch.animation, ch.sampler, ch.channel, all) {
+    if shares_sampler(&ch.info, all) {
         rep.notes
             .push("its sampler also drives another channel; left as it is".into());
         return Ok((rep, Vec::new()));
@@ -512,19 +512,19 @@ fn retime_channel(
         },
         _ => Clock::Warp(&warp),
     };
-    let mut staged = vec![asset.stage_sampler_keys(ch.animation, ch.sampler, &out)?];
+    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];
     drop(out);
     for sib in &siblings {
-        let sib_place = format!("animations[{}].channels[{}]", sib.animation, sib.channel);
-        if shares_sampler(sib.animation, sib.sampler, sib.channel, all) {
+        let sib_place = sib.info.place();
+        if shares_sampler(&sib.info, all) {
             rep.notes.push(format!(
                 "{sib_place}: its sampler also drives another channel; left as it is"
             ));
             continue;
         }
-        let target = sib.target.expect("filtered on a core target");
+        let target = sib.info.target.expect("filtered on a core target");
         let track = warp_sibling(&sib.track, target, &clock, &times);
-        staged.push(asset.stage_sampler_keys(sib.animation, sib.sampler, &track)?);
+        staged.push(asset.stage_sampler_keys(sib.info.animation, sib.info.sampler, &track)?);
         rep.siblings.push(sib_place);
     }
     Ok((rep, staged))

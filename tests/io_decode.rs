@@ -305,11 +305,11 @@ fn pointer_and_unknown_paths_do_not_break_the_others() {
     let (ch, warnings) = a.channels_with_warnings().expect("channels");
     assert_eq!(ch.len(), 2);
     assert_eq!(
-        (ch[0].path.as_str(), ch[0].target, ch[0].node),
+        (ch[0].info.path.as_str(), ch[0].info.target, ch[0].info.node),
         ("pointer", None, None)
     );
     assert_eq!(ch[0].track.width, 3);
-    assert_eq!(ch[1].path, "translation");
+    assert_eq!(ch[1].info.path, "translation");
     assert_eq!(warnings.len(), 1);
     assert!(
         warnings[0].contains("animations[0].channels[2]") && warnings[0].contains("fancy"),

@@ -42,7 +42,7 @@ fn shared_input_accessor_is_never_edited_in_place() {
     let before = a.channels().expect("channels");
     let rotation = before
         .iter()
-        .find(|c| c.target == Some(TargetPath::Rotation))
+        .find(|c| c.info.target == Some(TargetPath::Rotation))
         .expect("rotation")
         .clone();
     let translation = &before[0];
@@ -56,7 +56,7 @@ fn shared_input_accessor_is_never_edited_in_place() {
     let n0 = accessor_count(&a);
 
     let track = line_track(31, 4.0);
-    a.set_sampler_keys(0, translation.sampler, &track)
+    a.set_sampler_keys(0, translation.info.sampler, &track)
         .expect("set keys");
     assert!(a.is_edited());
     assert_eq!(accessor_count(&a), n0 + 2, "one new input, one new output");
@@ -311,7 +311,7 @@ fn an_unknown_extension_that_may_hold_an_index_stops_pruning() {
     let mut a = Asset::from_slice(&bytes, Some(&fixture("")), "indexed.gltf").expect("load");
     let n0 = accessor_count(&a);
     let translation = a.channels().expect("channels")[0].clone();
-    a.set_sampler_keys(0, translation.sampler, &line_track(31, 4.0))
+    a.set_sampler_keys(0, translation.info.sampler, &line_track(31, 4.0))
         .expect("set keys");
     let report = a.prune_unused();
     assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);

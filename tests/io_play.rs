@@ -87,7 +87,7 @@ fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {
             .channels()
             .expect("channels")
             .into_iter()
-            .find(|c| c.path == "translation")
+            .find(|c| c.info.path == "translation")
             .expect("translation");
         let three = &original[0];
         assert_eq!(

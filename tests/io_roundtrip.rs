@@ -56,10 +56,10 @@ fn assert_same_asset(a: &Asset, b: &Asset) {
         b.channels().expect("channels b"),
     );
     assert_eq!(ca, cb);
-    for c in ca.iter().filter(|c| c.path == "translation") {
+    for c in ca.iter().filter(|c| c.info.path == "translation") {
         let d = cb
             .iter()
-            .find(|d| d.channel == c.channel && d.animation == c.animation)
+            .find(|d| d.info.channel == c.info.channel && d.info.animation == c.info.animation)
             .expect("same channel");
         assert_eq!(speed_stats(&c.track), speed_stats(&d.track));
     }

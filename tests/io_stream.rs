@@ -84,14 +84,14 @@ fn edit(a: &mut Asset) {
     let channels = a.channels().expect("channels");
     let mut done = Vec::new();
     for c in &channels {
-        if done.contains(&(c.animation, c.sampler)) {
+        if done.contains(&(c.info.animation, c.info.sampler)) {
             continue;
         }
-        done.push((c.animation, c.sampler));
+        done.push((c.info.animation, c.info.sampler));
         a.set_sampler_keys(
-            c.animation,
-            c.sampler,
-            &rewritten(&c.track, c.path == "rotation"),
+            c.info.animation,
+            c.info.sampler,
+            &rewritten(&c.track, c.info.path == "rotation"),
         )
         .expect("set keys");
     }
@@ -261,9 +261,9 @@ fn edits_past_the_memory_budget_spill_and_read_back_exactly() {
     let mut expected = Vec::new();
     let mut new_bytes = 0;
     for c in &channels {
-        let t = rewritten(&c.track, c.path == "rotation");
+        let t = rewritten(&c.track, c.info.path == "rotation");
         new_bytes += 4 * (t.times.len() + t.values.len());
-        a.set_sampler_keys(c.animation, c.sampler, &t)
+        a.set_sampler_keys(c.info.animation, c.info.sampler, &t)
             .expect("set keys");
         expected.push(Track {
             times: t.times.iter().map(|&x| x as f32 as f64).collect(),

@@ -119,7 +119,7 @@ fn translation(path: &Path) -> Track {
         .channels()
         .unwrap()
         .into_iter()
-        .find(|c| c.target == Some(TargetPath::Translation))
+        .find(|c| c.info.target == Some(TargetPath::Translation))
         .expect("a translation channel")
         .track
 }
@@ -366,15 +366,15 @@ fn siblings_are_warped_with_unit_quaternions_and_original_keys_kept() {
     let after = Asset::load(&out).unwrap().channels().unwrap();
     let rot_in = before
         .iter()
-        .find(|c| c.target == Some(TargetPath::Rotation))
+        .find(|c| c.info.target == Some(TargetPath::Rotation))
         .unwrap();
     let rot_out = after
         .iter()
-        .find(|c| c.target == Some(TargetPath::Rotation))
+        .find(|c| c.info.target == Some(TargetPath::Rotation))
         .unwrap();
     let tr_out = after
         .iter()
-        .find(|c| c.target == Some(TargetPath::Translation))
+        .find(|c| c.info.target == Some(TargetPath::Translation))
         .unwrap();
     assert_ne!(rot_out.input_accessor, rot_in.input_accessor);
     assert_eq!(rot_out.track.times[0], rot_in.track.times[0]);
@@ -453,7 +453,7 @@ fn siblings_follow_the_linear_keys_where_they_sit() {
     let track = |path| {
         chans
             .iter()
-            .find(|c| c.target == Some(path))
+            .find(|c| c.info.target == Some(path))
             .unwrap()
             .track
             .clone()

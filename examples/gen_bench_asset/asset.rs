@@ -238,13 +238,13 @@ mod tests {
         assert_eq!(chans.len(), 2 * channels);
         for pair in chans.chunks(2) {
             let (t, r) = (&pair[0], &pair[1]);
-            assert_eq!(t.target, Some(TargetPath::Translation));
-            assert_eq!(r.target, Some(TargetPath::Rotation));
+            assert_eq!(t.info.target, Some(TargetPath::Translation));
+            assert_eq!(r.info.target, Some(TargetPath::Rotation));
             assert_eq!(
                 t.input_accessor, r.input_accessor,
                 "the time accessor is shared"
             );
-            assert_ne!(t.sampler, r.sampler);
+            assert_ne!(t.info.sampler, r.info.sampler);
             assert_eq!(t.track.interpolation, Interpolation::Linear);
             assert_eq!(t.track.len(), keys);
             assert!(t.track.times.windows(2).all(|w| w[1] > w[0]));

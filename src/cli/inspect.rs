@@ -52,15 +52,15 @@ struct ChannelReport {
 
 fn channel_report(c: &Channel) -> ChannelReport {
     let (time_start, time_end) = c.track.time_range().unwrap_or((0.0, 0.0));
-    let speed = (c.path == "translation")
+    let speed = (c.info.path == "translation")
         .then(|| speed_stats(&c.track))
         .flatten();
     ChannelReport {
-        channel: c.channel,
-        sampler: c.sampler,
-        node: c.node,
-        node_name: c.node_name.clone(),
-        path: c.path.clone(),
+        channel: c.info.channel,
+        sampler: c.info.sampler,
+        node: c.info.node,
+        node_name: c.info.node_name.clone(),
+        path: c.info.path.clone(),
         interpolation: c.track.interpolation.as_gltf(),
         keys: c.track.len(),
         time_start,
@@ -76,7 +76,7 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
     let mut warnings = Vec::new();
     for info in asset.channel_infos()? {
         match asset.decode_channel(&info) {
-            Ok(c) => channels.push((c.animation, channel_report(&c))),
+            Ok(c) => channels.push((c.info.animation, channel_report(&c))),
             Err(e) if info.target.is_none() => warnings.push(info.left_out(&e)),
             Err(e) => return Err(e.into()),
         }

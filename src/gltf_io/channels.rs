@@ -8,22 +8,8 @@ use serde_json::Value;
 /// One `animations[a].channels[c]` entry with its sampler's keys.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Channel {
-    /// Index of the animation.
-    pub animation: usize,
-    /// `animations[a].name`.
-    pub animation_name: Option<String>,
-    /// Index of the channel within its animation.
-    pub channel: usize,
-    /// Index of the sampler within its animation.
-    pub sampler: usize,
-    /// `target.node`; `None` for e.g. KHR_animation_pointer targets.
-    pub node: Option<usize>,
-    /// `nodes[node].name`.
-    pub node_name: Option<String>,
-    /// The raw `target.path` (`"translation"`, `"pointer"`, ...).
-    pub path: String,
-    /// The path when it is one of the four core node properties.
-    pub target: Option<TargetPath>,
+    /// Where the channel is and what it targets.
+    pub info: ChannelInfo,
     /// `sampler.input` accessor index.
     pub input_accessor: usize,
     /// `sampler.output` accessor index.
@@ -169,14 +155,7 @@ impl Asset {
         let (input_accessor, output_accessor, track) =
             self.decode_sampler(&samplers[info.sampler], &sp, info.target)?;
         Ok(Channel {
-            animation: info.animation,
-            animation_name: info.animation_name.clone(),
-            channel: info.channel,
-            sampler: info.sampler,
-            node: info.node,
-            node_name: info.node_name.clone(),
-            path: info.path.clone(),
-            target: info.target,
+            info: info.clone(),
             input_accessor,
             output_accessor,
             track,

@@ -45,8 +45,8 @@
 //! let asset = Asset::load(std::path::Path::new("fixtures/camera_path.gltf"))?;
 //! let channels = asset.channels()?;
 //! let dolly = &channels[0];
-//! assert_eq!(dolly.target, Some(TargetPath::Translation));
-//! assert_eq!(dolly.node_name.as_deref(), Some("Camera"));
+//! assert_eq!(dolly.info.target, Some(TargetPath::Translation));
+//! assert_eq!(dolly.info.node_name.as_deref(), Some("Camera"));
 //! assert_eq!(dolly.track.len(), 12);
 //!
 //! let dir = tempfile::tempdir()?;
