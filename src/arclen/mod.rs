@@ -279,15 +279,9 @@ impl ArcLengthMap {
         // the last knot at or before t: segment c holds t when
         // knots[c] ≤ t < knots[c + 1] (the last segment also holds t1)
         let holds = |c: usize| self.knots[c] <= t && (c == n - 1 || self.knots[c + 1] > t);
-        let hint = self.last_t.load(Relaxed).min(n - 1);
-        let i = if holds(hint) {
-            hint
-        } else if hint + 1 < n && holds(hint + 1) {
-            hint + 1
-        } else {
+        let i = hinted(&self.last_t, n, holds, || {
             (self.knots.partition_point(|&k| k <= t) - 1).min(n - 1)
-        };
-        self.last_t.store(i, Relaxed);
+        });
         let u = (t - self.knots[i]) / (self.knots[i + 1] - self.knots[i]);
         (i, u.clamp(0.0, 1.0))
     }
@@ -368,15 +362,9 @@ impl ArcLengthMap {
         // seg_end[c − 1] < s ≤ seg_end[c] (the last segment also takes more)
         let ends_at_or_after =
             |c: usize| (c == 0 || self.seg_end[c - 1] < s) && (c == n - 1 || self.seg_end[c] >= s);
-        let hint = self.last_s.load(Relaxed).min(n - 1);
-        let i = if ends_at_or_after(hint) {
-            hint
-        } else if hint + 1 < n && ends_at_or_after(hint + 1) {
-            hint + 1
-        } else {
+        let i = hinted(&self.last_s, n, ends_at_or_after, || {
             self.seg_end.partition_point(|&e| e < s).min(n - 1)
-        };
-        self.last_s.store(i, Relaxed);
+        });
         let (lo, hi) = (self.offsets[i], self.offsets[i + 1]);
         // first entry after the segment start with s_j ≥ s, as a step index
         let k = lo + self.node_s[lo + 1..hi].partition_point(|&x| x < s);
@@ -454,4 +442,25 @@ fn nearest(xs: &[f64], x: f64) -> usize {
     } else {
         j
     }
+}
+
+/// The segment index that `fits` (one of `n`), tried first at the one
+/// `cache` holds and the next (queries mostly move forward), else by
+/// `search`; the answer is cached for the next query.
+fn hinted(
+    cache: &AtomicUsize,
+    n: usize,
+    fits: impl Fn(usize) -> bool,
+    search: impl FnOnce() -> usize,
+) -> usize {
+    let hint = cache.load(Relaxed).min(n - 1);
+    let i = if fits(hint) {
+        hint
+    } else if hint + 1 < n && fits(hint + 1) {
+        hint + 1
+    } else {
+        search()
+    };
+    cache.store(i, Relaxed);
+    i
 }
