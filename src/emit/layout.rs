@@ -92,16 +92,17 @@ fn layout(
         // target distances: the stretch's time span mapped onto its span on
         // the arc-length warp, so the ease keeps its shape
         let scale = (b.base - a.base) / (b.tau - a.tau);
+        // (the key's time on the arc-length warp)
+        let phi = |k: usize| a.base + (times[k] - a.tau) * scale;
         let sigma: Vec<f64> = (ka..=kb)
             .map(|k| {
-                let phi = if k == ka {
+                warp.distance(if k == ka {
                     a.base
                 } else if k == kb {
                     b.base
                 } else {
-                    a.base + (times[k] - a.tau) * scale
-                };
-                warp.distance(phi)
+                    phi(k)
+                })
             })
             .collect();
         let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
@@ -114,7 +115,7 @@ fn layout(
                 } else if k == kb {
                     b.t
                 } else {
-                    warp.original_time(a.base + (times[k] - a.tau) * scale)
+                    warp.original_time(phi(k))
                 };
                 points[k] = f32_round3(path.position(t));
                 on_path[k] = t;
@@ -135,6 +136,9 @@ fn layout(
             }
         }
         let (a, b) = (fixed[j], fixed[j + 1]);
+        // `ρ` times the eased distance over the stretch's output times:
+        // the polyline it should cover
+        let target = rho * (warp.distance(b.tau) - warp.distance(a.tau));
         let st = Stretch {
             t_a: a.t,
             t_b: b.t,
@@ -143,10 +147,7 @@ fn layout(
             dsig: &dsig,
         };
         let apex = (b.kind == Kind::Apex && longer_next)
-            .then(|| {
-                let want = rho * (warp.distance(b.tau) - warp.distance(a.tau));
-                march_to(path, &st, want / total, &guess[ka..=kb])
-            })
+            .then(|| march_to(path, &st, target / total, &guess[ka..=kb]))
             .flatten();
         // (the next stretch starts from where an apex went)
         let placed = apex.unwrap_or_else(|| {
@@ -169,7 +170,6 @@ fn layout(
             .windows(2)
             .map(|w| (w[1] - w[0]).length())
             .sum();
-        let target = rho * (warp.distance(b.tau) - warp.distance(a.tau));
         if target > 0.0 && polyline.is_finite() {
             pace[j] = polyline / target;
         }
