@@ -150,12 +150,13 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
     );
     let keys = input_track.points().unwrap();
     let mut outputs = Vec::new();
-    // LINEAR is chord-equalized to float precision; its keys_off is the
-    // sagitta of a 30 fps chord on this deliberately sparse, sharply
-    // bending path. CUBICSPLINE keys sit on every input key (keys_off 0)
-    // and are refined where one Hermite cannot follow the re-timed curve.
+    // LINEAR is chord-equalized to float precision; on this deliberately
+    // sparse, sharply bending path a 30 fps chord would cut an input key
+    // by its sagitta, so those keys become keys of the output too.
+    // CUBICSPLINE keys sit on every input key (keys_off 0) and are refined
+    // where one Hermite cannot follow the re-timed curve.
     for (emit, ext, bound, off_bound) in
-        [("linear", "glb", 1e-4, 2e-4), ("cubic", "gltf", 3e-4, 1e-4)]
+        [("linear", "glb", 1e-4, 1e-4), ("cubic", "gltf", 3e-4, 1e-4)]
     {
         let out = dir.path().join(format!("out_{emit}.{ext}"));
         let o = run(&[
@@ -180,10 +181,27 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
         assert_eq!(tr.times[0], 0.0);
         assert_eq!(*tr.times.last().unwrap(), 4.0);
         if emit == "linear" {
-            // keys at exact multiples of 1/30 s (as f32) plus the end
+            // keys at exact multiples of 1/30 s (as f32) plus the end, and
+            // at input keys' points; a grid time within 0.35 of a frame of
+            // such a key is left out
+            let pts = tr.points().unwrap();
+            let grid: Vec<f64> = (0..120).map(|k| (k as f64 / 30.0) as f32 as f64).collect();
+            let mut extra = Vec::new();
             for (k, &t) in tr.times.iter().enumerate().take(tr.len() - 1) {
-                assert_eq!(t, (k as f64 / 30.0) as f32 as f64);
+                if !grid.contains(&t) {
+                    let at_key = keys.iter().any(|q| (*q - pts[k]).length() <= 1e-6);
+                    assert!(
+                        at_key,
+                        "key {k} at {t} s is neither on the grid nor an input key"
+                    );
+                    extra.push(t);
+                }
             }
+            for &g in &grid {
+                let near = extra.iter().any(|&e| (e - g).abs() <= 0.35 / 30.0);
+                assert!(near || tr.times.contains(&g), "grid time {g} s missing");
+            }
+            assert!(!extra.is_empty() && extra.len() <= keys.len());
         }
         assert_eq!(
             tr.interpolation,
@@ -223,7 +241,19 @@ fn three_js_plays_the_output_at_constant_speed() {
     for (file, tracks) in outs.iter().zip(&played) {
         let t = &tracks[0];
         let p = |i: usize| DVec3::new(t.values[3 * i], t.values[3 * i + 1], t.values[3 * i + 2]);
+        // LINEAR keys at input keys sit off that sampling: an interval
+        // that straddles one (by more than the f32 rounding of grid key
+        // times, 1e-6 s) measures a secant across a turn, not a speed
+        let written = translation(file);
+        let straddles = |i: usize| {
+            written.interpolation == Interpolation::Linear
+                && written
+                    .times
+                    .iter()
+                    .any(|&k| k > t.times[i] + 1e-6 && k < t.times[i + 1] - 1e-6)
+        };
         let speeds: Vec<f64> = (0..t.times.len() - 1)
+            .filter(|&i| !straddles(i))
             .map(|i| (p(i + 1) - p(i)).length() / (t.times[i + 1] - t.times[i]))
             .collect();
         let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;

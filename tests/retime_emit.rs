@@ -3,7 +3,7 @@
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
-use gltf_pace::emit::{emit, Emit, Timing};
+use gltf_pace::emit::{emit, Emit, Timing, KNOT_SPACING_STEPS};
 use gltf_pace::measure::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
 
@@ -109,8 +109,11 @@ fn sharp_reversal_linear_stays_even() {
             );
             // the natural spline loops at the reversal: its apex becomes a
             // fixed key, and LINEAR stays even for both
+            // and its keys are on the path: a knot the polyline would cut
+            // across becomes a key
             if m.mode == Emit::Linear {
                 assert!(m.stats.speed_dev <= 1e-4, "{kind:?}: {}", m.stats.speed_dev);
+                assert!(m.keys_off <= 1e-4, "{kind:?}: keys_off {}", m.keys_off);
             }
             assert!(m.stats.speed_dev.is_finite() && m.keys_off.is_finite());
         }
@@ -220,6 +223,22 @@ mod props {
             prop_assert_eq!(*out.times.last().unwrap(), *times.last().unwrap() as f32 as f64);
             prop_assert!(out.times.windows(2).all(|w| (w[1] as f32) > (w[0] as f32)));
             prop_assert!(out.values.iter().all(|v| v.is_finite()));
+            // the keys are on the played path: every key with CUBICSPLINE;
+            // with LINEAR every key at least half a frame of output time
+            // from its neighbours (denser keys are resampled)
+            let spacing = KNOT_SPACING_STEPS / 30.0;
+            let out_t = |i: usize| warp.output_time(times[i]);
+            let on: Vec<DVec3> = (0..pts.len())
+                .filter(|&i| {
+                    mode == Emit::Cubic
+                        || i == 0
+                        || i + 1 == pts.len()
+                        || (out_t(i) - out_t(i - 1) >= spacing && out_t(i + 1) - out_t(i) >= spacing)
+                })
+                .map(|i| pts[i])
+                .collect();
+            let off = keys_off(&out, &on).unwrap();
+            prop_assert!(off <= 1e-4, "{:?}: keys_off {} over {} keys", mode, off, on.len());
         }
     }
 }

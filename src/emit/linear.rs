@@ -4,10 +4,14 @@
 //! # Fixed keys and stretches
 //!
 //! Some keys sit at fixed points of the path: the ends, corners (where the
-//! direction jumps), the two ends of every hold, and the apex of every
+//! direction jumps), the two ends of every hold, the apex of every
 //! sharp turn (two consecutive chords turning by more than
 //! [`SHARP_TURN_RAD`]: the path bends within about one chord, and only a
-//! key at the apex keeps the played path on it). Between two fixed keys
+//! key at the apex keeps the played path on it), and every input key the
+//! polyline would otherwise miss by more than [`KNOT_OFF_REL`] of the
+//! length (a chord cuts across a tight turn by its sagitta, curvature ×
+//! chord² / 8), if it is at least [`KNOT_SPACING_STEPS`] from its
+//! neighbours. Between two fixed keys
 //! lies a *stretch*: its inner keys are at the output grid times and are
 //! placed by [`super::chord::place`] so that every chord is `ρ_j·Δσ_k`.
 //!
@@ -30,7 +34,7 @@
 //! stretch after 256 s), except next to a sharp-turn apex, which moves
 //! along the curve by a hair to absorb it (see the `layout` module).
 
-use super::layout::lay_out;
+use super::layout::{lay_out, Laid};
 use super::march::time_fixed;
 use super::{f32_round, f32_round3, grid_step, merge_keys, Timing};
 use crate::curve::{CubicPath, Curve};
@@ -48,6 +52,29 @@ pub const SHARP_TURN_RAD: f64 = 0.5;
 /// its end points a large fraction of it.
 pub const MIN_GAP_STEPS: f64 = 0.05;
 
+/// An input key (a knot of the curve) whose point the LINEAR polyline
+/// would miss by more than this fraction of the path length becomes a
+/// fixed key (dimensionless; half the `keys_off` target of 1e-4). On a
+/// tight turn a grid chord cuts the corner by its sagitta, curvature ×
+/// chord² / 8; densely keyed paths stay well below this and get no extra
+/// keys (the benchmark's 10,000-key channels miss by at most 3.4e-5).
+pub const KNOT_OFF_REL: f64 = 5e-5;
+
+/// Only knots at least this many grid steps of output time from both
+/// neighbouring knots are kept on the path (dimensionless; half a frame,
+/// the shortest interval the grid itself leaves at the end). Where the
+/// input is keyed more densely than that, the output resamples it: fixed
+/// keys a fraction of a frame apart leave intervals whose f32 end points
+/// cost more speed than the sagitta costs the path (three knots within
+/// one frame on one of the benchmark generator's 4,000-key channels took
+/// it from 2.8e-5 to 2.5e-4).
+pub const KNOT_SPACING_STEPS: f64 = 0.5;
+
+/// Largest number of times the keys are placed again with more knots
+/// fixed (a knot fixed moves its neighbours' chords a little, which can
+/// push another knot over the line).
+pub const KNOT_ROUNDS: usize = 3;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Kind {
     /// First or last key of the channel.
@@ -61,6 +88,9 @@ pub(super) enum Kind {
     HoldStart,
     /// The object starts again (a hold ends); `hold` is its duration.
     HoldEnd,
+    /// The curve's point at an input key that the polyline would otherwise
+    /// miss by more than [`KNOT_OFF_REL`] of the length.
+    Knot,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -182,18 +212,141 @@ fn next_f32(x: f32) -> f32 {
 }
 
 /// Emits LINEAR keys for `path` under `warp` (see the module docs), and
-/// the path time at which each key sits.
+/// the path time at which each key sits. Curve points at input keys (the
+/// knots) keyed more sparsely than [`KNOT_SPACING_STEPS`] that the
+/// polyline misses by more than [`KNOT_OFF_REL`] of the length become
+/// fixed keys, and the keys are placed again (up to
+/// [`KNOT_ROUNDS`] times): the played path passes through its keys.
 pub(super) fn emit_linear(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
     timing: Timing,
 ) -> (Track, Vec<f64>) {
-    let (_, t1) = warp.domain();
-    let mut fixed = initial_fixed(path, warp);
+    let base = initial_fixed(path, warp);
     let grid = merge_keys(warp, timing, &[]);
+    let step = grid_step(warp, timing);
+    let tol = KNOT_OFF_REL * warp.length();
+    let mut knots: Vec<f64> = Vec::new();
+    let mut laid = place_keys(
+        path,
+        warp,
+        (&grid, step),
+        with_knots(path, warp, &base, &knots),
+    );
+    for _ in 0..KNOT_ROUNDS {
+        let far = knots_off_path(path, (warp, step), &laid, tol);
+        if far.is_empty() {
+            break;
+        }
+        knots.extend(far);
+        knots.sort_by(f64::total_cmp);
+        knots.dedup();
+        laid = place_keys(
+            path,
+            warp,
+            (&grid, step),
+            with_knots(path, warp, &base, &knots),
+        );
+    }
+    let track = Track {
+        times: laid.times,
+        width: 3,
+        interpolation: Interpolation::Linear,
+        values: laid.points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
+    };
+    (track, laid.on_path)
+}
+
+/// The fixed keys `base` with a [`Kind::Knot`] at each path time of
+/// `knots` that is not already a fixed key or inside a hold, sorted and
+/// strictly increasing as f32.
+fn with_knots(path: &CubicPath, warp: &TimeWarp<'_>, base: &[Fixed], knots: &[f64]) -> Vec<Fixed> {
+    let mut out = base.to_vec();
+    if knots.is_empty() {
+        return out;
+    }
+    for &t in knots {
+        let j = out.partition_point(|f| f.t < t);
+        let inside = j == 0
+            || j >= out.len()
+            || out[j].t == t
+            || out[j - 1].kind == Kind::HoldStart
+            || out[j].kind == Kind::HoldEnd;
+        if !inside {
+            let tau = warp.output_time(t);
+            out.insert(
+                j,
+                Fixed {
+                    kind: Kind::Knot,
+                    t,
+                    p: f32_round3(path.position(t)),
+                    base: tau,
+                    tau: f32_round(tau),
+                    hold: 0.0,
+                    label: f64::NAN,
+                },
+            );
+        }
+    }
+    let (_, t1) = warp.domain();
+    make_increasing(&mut out, t1);
+    out
+}
+
+/// Path times of the curve's inner knots that are at least
+/// [`KNOT_SPACING_STEPS`] grid steps (`step`, seconds) of output time from
+/// both neighbouring knots and whose point is farther than `tol` (scene
+/// units) from the interval of `laid` that plays through it.
+fn knots_off_path(
+    path: &CubicPath,
+    (warp, step): (&TimeWarp<'_>, f64),
+    laid: &Laid,
+    tol: f64,
+) -> Vec<f64> {
+    let (on, pts) = (&laid.on_path, &laid.points);
+    let knots = path.knots();
+    let spacing = KNOT_SPACING_STEPS * step;
+    (1..knots.len().saturating_sub(1))
+        .filter(|&i| {
+            let t = knots[i];
+            let k = on.partition_point(|&x| x <= t);
+            k > 0
+                && k < on.len()
+                && distance_to_segment(path.position(t), pts[k - 1], pts[k]) > tol
+                && {
+                    let tau = warp.output_time(t);
+                    tau - warp.output_time(knots[i - 1]) >= spacing
+                        && warp.output_time(knots[i + 1]) - tau >= spacing
+                }
+        })
+        .map(|i| knots[i])
+        .collect()
+}
+
+/// Distance from `q` to the segment from `a` to `b` (scene units).
+fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let d = b - a;
+    let len2 = d.length_squared();
+    let u = if len2 > 0.0 {
+        ((q - a).dot(d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q - (a + d * u)).length()
+}
+
+/// Times the fixed keys by the march, rounds their times to f32 and lays
+/// out every key (`grid`: the output grid with both ends; `step`: its
+/// spacing, seconds).
+fn place_keys(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (grid, step): (&[f64], f64),
+    mut fixed: Vec<Fixed>,
+) -> Laid {
+    let (_, t1) = warp.domain();
     let inner = &grid[1..grid.len() - 1];
-    let (rho, kept, path_times) =
-        time_fixed(path, warp, inner, grid_step(warp, timing), &mut fixed);
+    let (rho, kept, path_times) = time_fixed(path, warp, inner, step, &mut fixed);
     // key times are f32: round the fixed keys' times, a hold keeping its
     // duration
     for j in 1..fixed.len() - 1 {
@@ -208,13 +361,5 @@ pub(super) fn emit_linear(
     // grid key the closing of the march brought within MIN_GAP_STEPS of a
     // fixed key is left out)
     let kept: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
-    let min_gap = MIN_GAP_STEPS * grid_step(warp, timing);
-    let laid = lay_out(path, warp, (&kept, min_gap), fixed, rho);
-    let track = Track {
-        times: laid.times,
-        width: 3,
-        interpolation: Interpolation::Linear,
-        values: laid.points.iter().flat_map(|p| [p.x, p.y, p.z]).collect(),
-    };
-    (track, laid.on_path)
+    lay_out(path, warp, (&kept, MIN_GAP_STEPS * step), fixed, rho)
 }

@@ -9,7 +9,9 @@
 //! with `--samples N` at `N` evenly spaced times. Keys are added where holds
 //! begin and end and where the path turns a corner; with CUBICSPLINE output
 //! also where the path passes each input key (the fitted curve is only C1
-//! or G1 there, and one Hermite across such a key cannot keep the speed).
+//! or G1 there, and one Hermite across such a key cannot keep the speed),
+//! with LINEAR output where a chord would cut across an input key (see
+//! `linear`).
 //! Grid keys closer than a quarter frame to those are left out (LINEAR:
 //! about a third of a frame, see `march`). Times are
 //! rounded to f32 *before* anything else is computed from them, so the
@@ -50,7 +52,7 @@ mod march;
 pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
 pub use cubic::{CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES, CUBIC_SPEED_TOL};
 pub use layout::REPAIR_REL;
-pub use linear::{MIN_GAP_STEPS, SHARP_TURN_RAD};
+pub use linear::{KNOT_OFF_REL, KNOT_ROUNDS, KNOT_SPACING_STEPS, MIN_GAP_STEPS, SHARP_TURN_RAD};
 pub use march::{FIXED_GAP_STEPS, MISS_ABSORB_REL, MISS_REL_TOL, STICKY_GAP_STEPS};
 
 use crate::curve::CubicPath;
