@@ -35,8 +35,8 @@
 //! along the curve by a hair to absorb it (see the `layout` module).
 
 use super::layout::{lay_out, Laid};
-use super::march::time_fixed;
-use super::{f32_round, f32_round3, grid_step, merge_keys, Timing};
+use super::march::{time_fixed, FIXED_GAP_STEPS};
+use super::{f32_round, f32_round3, grid_step, merge_keys, near, Timing};
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
@@ -60,15 +60,24 @@ pub const MIN_GAP_STEPS: f64 = 0.05;
 /// keys (the benchmark's 10,000-key channels miss by at most 3.4e-5).
 pub const KNOT_OFF_REL: f64 = 5e-5;
 
-/// Only knots at least this many grid steps of output time from both
-/// neighbouring knots are kept on the path (dimensionless; half a frame,
-/// the shortest interval the grid itself leaves at the end). Where the
-/// input is keyed more densely than that, the output resamples it: fixed
-/// keys a fraction of a frame apart leave intervals whose f32 end points
-/// cost more speed than the sagitta costs the path (three knots within
-/// one frame on one of the benchmark generator's 4,000-key channels took
-/// it from 2.8e-5 to 2.5e-4).
+/// A knot is kept on the path only if it is at least this many grid steps
+/// of output time from every fixed key and every knot kept before it
+/// (farthest first; dimensionless: half a frame, the shortest interval the
+/// grid itself leaves at the end). Where the input is keyed more densely
+/// than that, the output resamples it: fixed keys a fraction of a frame
+/// apart leave intervals whose f32 end points cost more speed than the
+/// sagitta costs the path (three knots within one frame on one of the
+/// benchmark generator's 4,000-key channels took it from 2.8e-5 to
+/// 2.5e-4).
 pub const KNOT_SPACING_STEPS: f64 = 0.5;
+
+/// The speed error a kept knot may cost (dimensionless; half the 1e-4
+/// LINEAR speed target): fixed keys bring intervals as short as
+/// [`FIXED_GAP_STEPS`] of a frame, whose f32 end points cost up to
+/// `2·ulp(|p|)/chord`, so a knot where that exceeds this is not kept, and
+/// a round that leaves some interval's speed error above this and above
+/// what it was before is dropped.
+pub const KNOT_SPEED_GUARD: f64 = 5e-5;
 
 /// Largest number of times the keys are placed again with more knots
 /// fixed (a knot fixed moves its neighbours' chords a little, which can
@@ -226,27 +235,27 @@ pub(super) fn emit_linear(
     let grid = merge_keys(warp, timing, &[]);
     let step = grid_step(warp, timing);
     let tol = KNOT_OFF_REL * warp.length();
+    let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
+    let (mut laid, mut err) = place_keys(path, warp, (&grid, step), base.clone());
+    let mut off = knots_off_path(path, (warp, step), (&laid, &taus(&base)), tol);
     let mut knots: Vec<f64> = Vec::new();
-    let mut laid = place_keys(
-        path,
-        warp,
-        (&grid, step),
-        with_knots(path, warp, &base, &knots),
-    );
     for _ in 0..KNOT_ROUNDS {
-        let far = knots_off_path(path, (warp, step), &laid, tol);
-        if far.is_empty() {
+        if off.far.is_empty() {
             break;
         }
-        knots.extend(far);
+        knots.extend_from_slice(&off.far);
         knots.sort_by(f64::total_cmp);
         knots.dedup();
-        laid = place_keys(
-            path,
-            warp,
-            (&grid, step),
-            with_knots(path, warp, &base, &knots),
-        );
+        let fixed = with_knots(path, warp, &base, &knots);
+        let (next, next_err) = place_keys(path, warp, (&grid, step), fixed.clone());
+        let next_off = knots_off_path(path, (warp, step), (&next, &taus(&fixed)), tol);
+        // a round is kept only if it brings the knots closer without
+        // making an interval's speed worse than before and than
+        // KNOT_SPEED_GUARD
+        if next_off.worst >= off.worst || next_err > err.max(KNOT_SPEED_GUARD) {
+            break;
+        }
+        (laid, off, err) = (next, next_off, next_err);
     }
     let track = Track {
         times: laid.times,
@@ -293,34 +302,63 @@ fn with_knots(path: &CubicPath, warp: &TimeWarp<'_>, base: &[Fixed], knots: &[f6
     out
 }
 
-/// Path times of the curve's inner knots that are at least
-/// [`KNOT_SPACING_STEPS`] grid steps (`step`, seconds) of output time from
-/// both neighbouring knots and whose point is farther than `tol` (scene
-/// units) from the interval of `laid` that plays through it.
+/// How far the curve's inner knots are from the intervals of a layout
+/// that play through them.
+struct KnotsOff {
+    /// Path times of the knots to fix: farther than the tolerance, taken
+    /// farthest first, each at least [`KNOT_SPACING_STEPS`] grid steps of
+    /// output time from every fixed key and every knot taken before it,
+    /// and only where the f32 rounding of an interval as short as the
+    /// march leaves next to a fixed key ([`FIXED_GAP_STEPS`] of a frame)
+    /// costs at most [`KNOT_SPEED_GUARD`] of speed.
+    far: Vec<f64>,
+    /// The largest distance of any inner knot, scene units.
+    worst: f64,
+}
+
+/// [`KnotsOff`] of `laid` for a tolerance `tol` (scene units), with the
+/// fixed keys at the sorted output times `fixed` (on the arc-length warp);
+/// `step`: the grid spacing, seconds.
 fn knots_off_path(
     path: &CubicPath,
     (warp, step): (&TimeWarp<'_>, f64),
-    laid: &Laid,
+    (laid, fixed): (&Laid, &[f64]),
     tol: f64,
-) -> Vec<f64> {
+) -> KnotsOff {
     let (on, pts) = (&laid.on_path, &laid.points);
     let knots = path.knots();
-    let spacing = KNOT_SPACING_STEPS * step;
-    (1..knots.len().saturating_sub(1))
-        .filter(|&i| {
-            let t = knots[i];
+    // (distance, path time) of the inner knots
+    let mut measured: Vec<(f64, f64)> = knots[1..knots.len().saturating_sub(1)]
+        .iter()
+        .filter_map(|&t| {
             let k = on.partition_point(|&x| x <= t);
-            k > 0
-                && k < on.len()
-                && distance_to_segment(path.position(t), pts[k - 1], pts[k]) > tol
-                && {
-                    let tau = warp.output_time(t);
-                    tau - warp.output_time(knots[i - 1]) >= spacing
-                        && warp.output_time(knots[i + 1]) - tau >= spacing
-                }
+            (k > 0 && k < on.len())
+                .then(|| (distance_to_segment(path.position(t), pts[k - 1], pts[k]), t))
         })
-        .map(|i| knots[i])
-        .collect()
+        .collect();
+    let worst = measured.iter().fold(0.0f64, |a, m| a.max(m.0));
+    measured.retain(|m| m.0 > tol);
+    measured.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let spacing = KNOT_SPACING_STEPS * step;
+    let mut taken: Vec<f64> = Vec::new();
+    let mut far = Vec::new();
+    for (_, t) in measured {
+        let tau = warp.output_time(t);
+        // the intervals next to a fixed key can be as short as
+        // FIXED_GAP_STEPS of a frame; the f32 rounding of their two ends
+        // must not cost more speed than the guard
+        let p = path.position(t);
+        let ulp = f64::from(next_f32(p.abs().max_element() as f32)) - p.abs().max_element();
+        let chord = FIXED_GAP_STEPS * step * warp.speed(tau);
+        if 2.0 * ulp > KNOT_SPEED_GUARD * chord {
+            continue;
+        }
+        if !near(fixed, tau, spacing) && taken.iter().all(|&x| (x - tau).abs() >= spacing) {
+            taken.push(tau);
+            far.push(t);
+        }
+    }
+    KnotsOff { far, worst }
 }
 
 /// Distance from `q` to the segment from `a` to `b` (scene units).
@@ -343,7 +381,7 @@ fn place_keys(
     warp: &TimeWarp<'_>,
     (grid, step): (&[f64], f64),
     mut fixed: Vec<Fixed>,
-) -> Laid {
+) -> (Laid, f64) {
     let (_, t1) = warp.domain();
     let inner = &grid[1..grid.len() - 1];
     let (rho, kept, path_times) = time_fixed(path, warp, inner, step, &mut fixed);
@@ -361,5 +399,23 @@ fn place_keys(
     // grid key the closing of the march brought within MIN_GAP_STEPS of a
     // fixed key is left out)
     let kept: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
-    lay_out(path, warp, (&kept, MIN_GAP_STEPS * step), fixed, rho)
+    let laid = lay_out(path, warp, (&kept, MIN_GAP_STEPS * step), fixed, rho);
+    let err = interval_speed_error(warp, &laid, rho);
+    (laid, err)
+}
+
+/// The largest speed error of one interval of `laid` against the eased
+/// distance over its output times at ratio `rho` (dimensionless; holds
+/// left out). A stretch's own ratio and time mapping differ from these by
+/// a few 1e-5 at most, so this is a bound to compare layouts by, not the
+/// played speed_dev.
+fn interval_speed_error(warp: &TimeWarp<'_>, laid: &Laid, rho: f64) -> f64 {
+    let sigma: Vec<f64> = laid.times.iter().map(|&t| warp.distance(t)).collect();
+    (1..laid.times.len())
+        .filter_map(|k| {
+            let ds = sigma[k] - sigma[k - 1];
+            (ds > 0.0)
+                .then(|| ((laid.points[k] - laid.points[k - 1]).length() / (rho * ds) - 1.0).abs())
+        })
+        .fold(0.0, f64::max)
 }
