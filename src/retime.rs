@@ -344,6 +344,12 @@ impl<'a> TimeWarp<'a> {
         Ok((tau - self.t0 - held).clamp(0.0, self.moving_time))
     }
 
+    /// True when the ease is constant speed (E(t) = t), so the target
+    /// distance is linear in the moving clock.
+    pub fn is_constant_speed(&self) -> bool {
+        self.ease.is_constant()
+    }
+
     /// Target distance along the path at output time `tau`, scene units.
     pub fn distance(&self, tau: f64) -> f64 {
         match self.clock(tau) {

@@ -8,7 +8,7 @@ use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
 use gltf_pace::ease::{catalogue, parse};
-use gltf_pace::emit::Timing;
+use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::measure::{keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, Measures, Options};
@@ -274,13 +274,12 @@ fn three_js_plays_the_output_at_constant_speed() {
 fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
     let dir = tempfile::tempdir().unwrap();
     let input = write_helix(dir.path());
+    // the circ eases included: their speed is unbounded at an end (or the
+    // middle), where the ease refinement grades the keys
     let mut specs: Vec<String> = catalogue()
         .into_iter()
         .map(|(name, _)| name)
         .filter(|n| !n.contains([':', '(', '@', ' ', '=']) && n != "smooth-keys")
-        // circ eases have unbounded speed at an end (E′ = ∞): no key rate
-        // follows a square root there; measured separately below
-        .filter(|n| !n.contains("circ"))
         .collect();
     specs.extend(
         [
@@ -293,51 +292,36 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
         .map(String::from),
     );
     let mut checked = 0;
+    let mut worst = (0.0f64, String::new());
     for spec in &specs {
         let ease = parse(spec).unwrap();
         if ease.build(None, false).is_err() {
             continue; // backs up: refused without --allow-backtrack
         }
-        let mut asset = Asset::load(&input).unwrap();
-        let opts = Options {
-            ease,
-            timing: Timing::Fps(60.0),
-            measures: Measures::All,
-            ..Options::default()
-        };
-        let report = reparam(&mut asset, &opts).unwrap();
-        let ch = &report.channels[0];
-        let err = ch.ease_err.expect("ease_err measured");
-        assert!(err <= 1e-3, "{spec}: ease_err {err}");
-        checked += 1;
+        for emit in [Emit::Linear, Emit::Cubic] {
+            let mut asset = Asset::load(&input).unwrap();
+            let opts = Options {
+                ease: ease.clone(),
+                emit,
+                timing: Timing::Fps(60.0),
+                measures: Measures::All,
+                ..Options::default()
+            };
+            let report = reparam(&mut asset, &opts).unwrap();
+            let ch = &report.channels[0];
+            let err = ch.ease_err.expect("ease_err measured");
+            if spec.contains("circ") {
+                eprintln!("{spec} {emit:?}: ease_err {err:.3e}, {} keys", ch.keys_out);
+            }
+            assert!(err <= 1e-3, "{spec} {emit:?}: ease_err {err}");
+            if err > worst.0 {
+                worst = (err, format!("{spec} {emit:?}"));
+            }
+            checked += 1;
+        }
     }
-    assert!(checked >= 20, "only {checked} eases checked");
-    // the circ family: bounded, and the error shrinks with the key rate
-    for spec in ["ease-in-circ", "ease-out-circ", "ease-in-out-circ"] {
-        let errs: Vec<f64> = [60.0, 240.0]
-            .iter()
-            .map(|&fps| {
-                let mut asset = Asset::load(&input).unwrap();
-                let opts = Options {
-                    ease: parse(spec).unwrap(),
-                    timing: Timing::Fps(fps),
-                    measures: Measures::All,
-                    ..Options::default()
-                };
-                reparam(&mut asset, &opts).unwrap().channels[0]
-                    .ease_err
-                    .unwrap()
-            })
-            .collect();
-        eprintln!(
-            "{spec}: ease_err {:.3e} at 60 fps, {:.3e} at 240 fps",
-            errs[0], errs[1]
-        );
-        assert!(
-            errs[0] <= 3e-2 && errs[1] < 0.6 * errs[0],
-            "{spec}: {errs:?}"
-        );
-    }
+    eprintln!("worst ease_err {:.3e} ({})", worst.0, worst.1);
+    assert!(checked >= 50, "only {checked} eases checked");
 }
 
 #[test]

@@ -1,14 +1,15 @@
 //! CUBICSPLINE emission (see the parent module's docs).
 
-use super::{f32_round, merge_keys, Timing};
+use super::{f32_round, grid_step, merge_keys, refine_for_ease, Timing};
 use crate::curve::{CubicPath, CubicSegment, Curve};
 use crate::retime::{one_sided_direction, Side, TimeWarp};
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
 /// CUBICSPLINE keys for `path` under `warp`: the grid of `timing` merged
-/// with the warp's breakpoints and every input key's output time, then
-/// refined (see [`refine`]).
+/// with the warp's breakpoints and every input key's output time, with
+/// keys where the ease bends too fast for the key rate (with `--fps`, see
+/// [`super::EASE_REFINE_TOL`]), then refined for speed (see [`refine`]).
 pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
     // (key time as f32, exact output time, original time) of breakpoints:
     // at those keys the original time comes from the exact breakpoint
@@ -20,7 +21,16 @@ pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) 
         .map(|(tau, t)| (f32_round(tau), tau, t))
         .collect();
     let exact_taus: Vec<f64> = breaks.iter().map(|b| b.1).collect();
-    let times = merge_keys(warp, timing, &exact_taus);
+    let mut times = merge_keys(warp, timing, &exact_taus);
+    if let Timing::Fps(_) = timing {
+        // keys where the ease bends too fast for the key rate
+        let inner = refine_for_ease(warp, &times, grid_step(warp, timing)).times;
+        let (first, last) = (times[0], times[times.len() - 1]);
+        times = std::iter::once(first)
+            .chain(inner)
+            .chain(std::iter::once(last))
+            .collect();
+    }
     let originals: Vec<f64> = times
         .iter()
         .map(|&tau| {
@@ -38,8 +48,11 @@ pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) 
 /// `[in-tangent, value, out-tangent]`, tangents per second, one-sided.
 fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3; 3] {
     let (t0, t1) = warp.domain();
-    let v_in = one_sided_speed(warp, tau, if tau > t0 { t0 } else { tau });
-    let v_out = one_sided_speed(warp, tau, if tau < t1 { t1 } else { tau });
+    // the outer tangent of an end key is never played: it mirrors the
+    // inner one (the ease's own speed there may be infinite, e.g.
+    // ease-out-circ at its start)
+    let v_in = one_sided_speed(warp, tau, if tau > t0 { t0 } else { t1 });
+    let v_out = one_sided_speed(warp, tau, if tau < t1 { t1 } else { t0 });
     [
         one_sided_direction(path, t, Side::Before) * v_in,
         path.position(t),

@@ -18,21 +18,22 @@ use crate::retime::TimeWarp;
 use glam::DVec3;
 
 /// Places every key (the entry point; see the module docs): the grid keys
-/// the march kept (`kept`: output time, path time in the march; one within
-/// `min_gap` seconds of a fixed key is left out) and the fixed keys, from
+/// the march kept (`kept`: output time, path time in the march, and the
+/// gap in seconds within which a fixed key leaves it out) and the fixed
+/// keys (`min_gap`: the repair's smallest gap between them, seconds), from
 /// the march's ratio `rho`; a second layout after [`repair`] is kept when
 /// its worst stretch is better.
 pub(super) fn lay_out(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
-    (kept, min_gap): (&[(f64, f64)], f64),
+    (kept, min_gap): (&[(f64, f64, f64)], f64),
     mut fixed: Vec<Fixed>,
     rho: f64,
 ) -> Laid {
     let mut again = fixed.clone();
-    let laid = layout(path, warp, &key_set(kept, &fixed, min_gap), &mut fixed, rho);
+    let laid = layout(path, warp, &key_set(kept, &fixed), &mut fixed, rho);
     if laid.worst() > REPAIR_REL && repair(&mut again, &laid.pace, min_gap) {
-        let second = layout(path, warp, &key_set(kept, &again, min_gap), &mut again, rho);
+        let second = layout(path, warp, &key_set(kept, &again), &mut again, rho);
         if second.worst() < laid.worst() {
             return second;
         }
@@ -206,14 +207,14 @@ impl Laid {
 }
 
 /// The key set of a layout: the grid keys the march kept (output time,
-/// path time in the march) and the fixed keys, sorted; a grid key within
-/// `min_gap` seconds of a fixed key is left out.
-fn key_set(kept: &[(f64, f64)], fixed: &[Fixed], min_gap: f64) -> Vec<(f64, f64)> {
+/// path time in the march, gap) and the fixed keys, sorted; a grid key
+/// within its gap (seconds) of a fixed key is left out.
+fn key_set(kept: &[(f64, f64, f64)], fixed: &[Fixed]) -> Vec<(f64, f64)> {
     let taus: Vec<f64> = fixed.iter().map(|f| f.tau).collect();
     let mut keys: Vec<(f64, f64)> = kept
         .iter()
-        .copied()
-        .filter(|&(tau, _)| !near(&taus, tau, min_gap))
+        .filter(|&&(tau, _, gap)| !near(&taus, tau, gap))
+        .map(|&(tau, t, _)| (tau, t))
         .collect();
     keys.extend(fixed.iter().map(|f| (f.tau, f.t)));
     keys.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -36,7 +36,7 @@
 
 use super::layout::{lay_out, Laid};
 use super::march::{time_fixed, FIXED_GAP_STEPS};
-use super::{f32_round, f32_round3, grid_step, merge_keys, near, Timing};
+use super::{f32_round, f32_round3, grid_step, merge_keys, near, refine_for_ease, Refined, Timing};
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
@@ -232,8 +232,17 @@ pub(super) fn emit_linear(
     timing: Timing,
 ) -> (Track, Vec<f64>) {
     let base = initial_fixed(path, warp);
-    let grid = merge_keys(warp, timing, &[]);
     let step = grid_step(warp, timing);
+    let grid = merge_keys(warp, timing, &[]);
+    // keys where the ease bends too fast for the key rate (with --fps;
+    // --samples asks for its count)
+    let grid = match timing {
+        Timing::Fps(_) => refine_for_ease(warp, &grid, step),
+        Timing::Samples(_) => Refined {
+            scale: vec![1.0; grid.len() - 2],
+            times: grid[1..grid.len() - 1].to_vec(),
+        },
+    };
     let tol = KNOT_OFF_REL * warp.length();
     let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
     let (mut laid, mut err) = place_keys(path, warp, (&grid, step), base.clone());
@@ -374,17 +383,18 @@ fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
 }
 
 /// Times the fixed keys by the march, rounds their times to f32 and lays
-/// out every key (`grid`: the output grid with both ends; `step`: its
-/// spacing, seconds).
+/// out every key (`grid`: the output grid's inner times; `step`: its
+/// spacing, seconds); returns the layout and its
+/// [`interval_speed_error`].
 fn place_keys(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
-    (grid, step): (&[f64], f64),
+    (grid, step): (&Refined, f64),
     mut fixed: Vec<Fixed>,
 ) -> (Laid, f64) {
     let (_, t1) = warp.domain();
-    let inner = &grid[1..grid.len() - 1];
-    let (rho, kept, path_times) = time_fixed(path, warp, inner, step, &mut fixed);
+    let inner = &grid.times;
+    let (rho, kept, path_times) = time_fixed(path, warp, (inner, &grid.scale, step), &mut fixed);
     // key times are f32: round the fixed keys' times, a hold keeping its
     // duration
     for j in 1..fixed.len() - 1 {
@@ -398,7 +408,16 @@ fn place_keys(
     // the march's key set: the grid keys it kept and the fixed keys (a
     // grid key the closing of the march brought within MIN_GAP_STEPS of a
     // fixed key is left out)
-    let kept: Vec<(f64, f64)> = kept.iter().map(|&i| (inner[i], path_times[i])).collect();
+    let kept: Vec<(f64, f64, f64)> = kept
+        .iter()
+        .map(|&i| {
+            (
+                inner[i],
+                path_times[i],
+                MIN_GAP_STEPS * step * grid.scale[i],
+            )
+        })
+        .collect();
     let laid = lay_out(path, warp, (&kept, MIN_GAP_STEPS * step), fixed, rho);
     let err = interval_speed_error(warp, &laid, rho);
     (laid, err)

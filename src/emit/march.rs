@@ -169,7 +169,7 @@ fn reach(
 fn shoot(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
-    (grid, step): (&[f64], f64),
+    (grid, scale, step): (&[f64], &[f64], f64),
     fixed: &mut Vec<Fixed>,
     rho: f64,
     detect: bool,
@@ -209,7 +209,7 @@ fn shoot(
         if c.fixed {
             let gap = gap_of(sticky[j - 1][1]);
             let mut skipped = false;
-            while c.gi < grid.len() && grid[c.gi] <= c.tau + gap {
+            while c.gi < grid.len() && grid[c.gi] <= c.tau + gap * scale[c.gi] {
                 skipped |= grid[c.gi] > c.tau;
                 c.gi += 1;
             }
@@ -231,11 +231,14 @@ fn shoot(
                 // (judged by path time, at the last step's pace: the path
                 // may loop back near the fixed point long before it)
                 let mut rest = (f.t - t) / (t - c.t) * (tg - c.tau);
-                if rest < step {
+                if rest < step * scale[c.gi] {
                     // near: where the fixed key would land if it came next
                     rest = reach(warp, (sg, mg), p, &f, rho).1 - mg;
                 }
-                if f.kind == Kind::End || rest >= gap_of(sticky[j][0]) || rest.is_nan() {
+                if f.kind == Kind::End
+                    || rest >= gap_of(sticky[j][0]) * scale[c.gi]
+                    || rest.is_nan()
+                {
                     found = Some(Key {
                         tau: tg,
                         m: mg,
@@ -465,20 +468,21 @@ fn absorb(fixed: &[Fixed], length: f64) -> f64 {
 /// (`fixed[..].tau`, `.label`) and adds the sharp-turn apexes; returns the
 /// ratio `ρ` found (as the closing leaves it), the indices of the grid times the march keeps and the
 /// path time of each kept grid key (NaN for the others).
-/// `grid`: the inner grid times (f32, increasing); `step`: the grid
-/// spacing, seconds.
+/// `grid`: the inner grid times (f32, increasing), with each one's local
+/// spacing over the grid step (`scale`: 1 except for keys the ease
+/// refinement added, whose gaps to fixed keys shrink with it); `step`: the
+/// grid spacing, seconds.
 pub(super) fn time_fixed(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
-    grid: &[f64],
-    step: f64,
+    (grid, spacing, step): (&[f64], &[f64], f64),
     fixed: &mut Vec<Fixed>,
 ) -> (f64, Vec<usize>, Vec<f64>) {
     let length = warp.length();
-    let scale = fixed
+    let size = fixed
         .iter()
         .fold(0.0f64, |a, f| a.max(f.p.abs().max_element()));
-    let tol = (MISS_REL_TOL * length).max(1e3 * f64::EPSILON * scale);
+    let tol = (MISS_REL_TOL * length).max(1e3 * f64::EPSILON * size);
     let mut seq = Vec::with_capacity(grid.len() + fixed.len());
     let mut memo = vec![f64::NAN; grid.len()];
     let mut sticky = Vec::new();
@@ -487,7 +491,7 @@ pub(super) fn time_fixed(
         shoot(
             path,
             warp,
-            (grid, step),
+            (grid, spacing, step),
             fixed,
             RHO_START,
             true,
@@ -519,7 +523,7 @@ pub(super) fn time_fixed(
                 shoot(
                     path,
                     warp,
-                    (grid, step),
+                    (grid, spacing, step),
                     fixed,
                     x1,
                     false,

@@ -153,6 +153,90 @@ pub(crate) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
     out
 }
 
+/// Largest distance, as a fraction of the path length, by which the
+/// eased distance may stray from its straight interpolation between two
+/// keys before the interval gets a key at its middle (dimensionless; a
+/// quarter of the 1e-3 `ease_err` target). A player interpolates the
+/// distance linearly between LINEAR keys, so this bounds the ease error
+/// of the played motion; smooth eases at 30 fps and more stay far below
+/// it (ease-in-out-sine: `E″·h²/8 ≈ 1e-5` at 60 fps over 4 s) and get no
+/// key, while an ease whose speed is unbounded at a point (the circ
+/// family: `E ≈ 1 − √(2(1 − t))` at its end) gets a graded run of keys
+/// there (adaptive bisection: de Boor, *A Practical Guide to Splines*,
+/// ch. III, on placing breaks where a function bends).
+pub const EASE_REFINE_TOL: f64 = 2.5e-4;
+
+/// Interior points per interval at which the ease refinement compares the
+/// eased distance with its interpolation.
+const EASE_CHECK_POINTS: usize = 7;
+
+/// Deepest bisection of one grid interval by the ease refinement (2⁻³⁰ of
+/// a frame is below f32 time resolution for any clip).
+const EASE_REFINE_DEPTH: usize = 30;
+
+/// The inner times of an output grid with keys added where the ease bends
+/// too fast for the key rate (see [`EASE_REFINE_TOL`]), and for each time
+/// its local spacing over the grid step: 1 for the grid's own keys, the
+/// half-width of the interval it split for an added key.
+pub(crate) struct Refined {
+    pub times: Vec<f64>,
+    pub scale: Vec<f64>,
+}
+
+/// Refines `grid` (f32 output times, both ends included; `step` its
+/// spacing, seconds) for `warp`'s ease: every interval whose eased
+/// distance strays from the straight line between its ends by more than
+/// [`EASE_REFINE_TOL`] of the length is split at its middle (rounded to
+/// f32), recursively. Returns the inner times (without the two ends).
+pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> Refined {
+    let n = grid.len();
+    let inner = &grid[1..n - 1];
+    let mut out = Refined {
+        times: Vec::with_capacity(inner.len()),
+        scale: Vec::with_capacity(inner.len()),
+    };
+    if warp.is_constant_speed() {
+        out.times.extend_from_slice(inner);
+        out.scale.resize(inner.len(), 1.0);
+        return out;
+    }
+    let tol = EASE_REFINE_TOL * warp.length();
+    let stray = |a: f64, b: f64| {
+        let (sa, sb) = (warp.distance(a), warp.distance(b));
+        (1..=EASE_CHECK_POINTS)
+            .map(|k| {
+                let u = k as f64 / (EASE_CHECK_POINTS + 1) as f64;
+                (sa + (sb - sa) * u - warp.distance(a + (b - a) * u)).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    fn split(
+        (a, b): (f64, f64),
+        depth: usize,
+        step: f64,
+        stray: &dyn Fn(f64, f64) -> f64,
+        tol: f64,
+        out: &mut Refined,
+    ) {
+        let mid = f32_round(0.5 * (a + b));
+        if depth >= EASE_REFINE_DEPTH || mid <= a || mid >= b || stray(a, b) <= tol {
+            return;
+        }
+        split((a, mid), depth + 1, step, stray, tol, out);
+        out.times.push(mid);
+        out.scale.push(0.5 * (b - a) / step);
+        split((mid, b), depth + 1, step, stray, tol, out);
+    }
+    for i in 0..n - 1 {
+        if i > 0 {
+            out.times.push(grid[i]);
+            out.scale.push(1.0);
+        }
+        split((grid[i], grid[i + 1]), 0, step, &stray, tol, &mut out);
+    }
+    out
+}
+
 /// The spacing of the output grid of `timing` over `warp`'s domain, seconds.
 pub(crate) fn grid_step(warp: &TimeWarp<'_>, timing: Timing) -> f64 {
     let (t0, t1) = warp.domain();
@@ -190,5 +274,112 @@ pub fn emit_keys(
             (track, Some(path_times))
         }
         Emit::Cubic => (cubic::emit_cubic(path, warp, timing), None),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arclen::{ArcLengthMap, ArcLengthOptions};
+    use crate::curve::{fit, Keys, SplineKind};
+    use crate::retime::Holds;
+
+    /// The inner grid at 60 fps of a 4 s straight line under `ease`,
+    /// refined, with the refined times' largest stray from the straight
+    /// interpolation (densely sampled, as a fraction of the length).
+    fn refined(ease: &str) -> (Vec<f64>, Refined, f64) {
+        let times = [0.0, 4.0];
+        let points = [DVec3::ZERO, DVec3::new(10.0, 0.0, 0.0)];
+        let keys = Keys {
+            times: &times,
+            points: &points,
+            tangents: None,
+        };
+        let path = fit(&keys, &SplineKind::Linear).unwrap();
+        let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+        let ease = crate::ease::parse(ease)
+            .unwrap()
+            .build(None, false)
+            .unwrap();
+        let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+        let timing = Timing::Fps(60.0);
+        let grid = merge_keys(&warp, timing, &[]);
+        let r = refine_for_ease(&warp, &grid, grid_step(&warp, timing));
+        let mut all = vec![grid[0]];
+        all.extend_from_slice(&r.times);
+        all.push(grid[grid.len() - 1]);
+        let stray = all
+            .windows(2)
+            .map(|w| {
+                let (sa, sb) = (warp.distance(w[0]), warp.distance(w[1]));
+                (1..64)
+                    .map(|k| {
+                        let u = k as f64 / 64.0;
+                        (sa + (sb - sa) * u - warp.distance(w[0] + (w[1] - w[0]) * u)).abs()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+            / warp.length();
+        (grid[1..grid.len() - 1].to_vec(), r, stray)
+    }
+
+    #[test]
+    fn constant_speed_keeps_the_grid() {
+        let (inner, r, stray) = refined("constant");
+        assert_eq!(r.times, inner);
+        assert!(r.scale.iter().all(|&s| s == 1.0));
+        assert!(stray < 1e-12, "{stray}");
+    }
+
+    #[test]
+    fn a_smooth_ease_at_60_fps_needs_no_key() {
+        let (inner, r, stray) = refined("ease-in-out-sine");
+        assert_eq!(r.times, inner);
+        // closed form: |E″| ≤ π²/2, so a chord over h = 1/240 of the clip
+        // strays at most π²h²/16
+        let bound = std::f64::consts::PI.powi(2) / (16.0 * 240.0 * 240.0);
+        assert!(stray <= bound * (1.0 + 1e-6), "{stray} > {bound}");
+        assert!(stray > 0.9 * bound, "{stray} far below {bound}");
+    }
+
+    #[test]
+    fn unbounded_ease_speed_gets_graded_keys_where_it_is_unbounded() {
+        for (ease, at) in [
+            ("ease-in-circ", 4.0),
+            ("ease-out-circ", 0.0),
+            ("ease-in-out-circ", 2.0),
+        ] {
+            let (inner, r, stray) = refined(ease);
+            let added: Vec<f64> = r
+                .times
+                .iter()
+                .copied()
+                .filter(|t| !inner.contains(t))
+                .collect();
+            eprintln!("{ease}: {} keys added, stray {stray:.3e}", added.len());
+            // every grid key kept, the added ones strictly increasing f32
+            assert!(inner.iter().all(|t| r.times.contains(t)));
+            assert!(r.times.windows(2).all(|w| w[1] > w[0]));
+            assert!(r.times.iter().all(|&t| f32_round(t) == t));
+            // graded towards the point of unbounded speed: near
+            // E ≈ 1 − √(2x) a chord of length h at x strays about
+            // √2·h²/(32·x^{3/2}), under the tolerance beyond x ≈ 5 frames
+            // for h one frame (1/240 of the clip)
+            assert!(!added.is_empty() && added.len() < 60, "{}", added.len());
+            assert!(
+                added.iter().all(|t| (t - at).abs() < 6.0 / 60.0),
+                "{added:?}"
+            );
+            let nearest = added
+                .iter()
+                .map(|t| (t - at).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-4, "{ease}: nearest added key {nearest} s away");
+            // the stray is what the 7-point check bounds, a little more
+            // between its points
+            assert!(stray <= 2.0 * EASE_REFINE_TOL, "{ease}: {stray}");
+            assert_eq!(r.times.len(), r.scale.len());
+        }
     }
 }
