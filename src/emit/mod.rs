@@ -185,7 +185,8 @@ pub(crate) struct Refined {
 
 /// Refines `grid` (f32 output times, both ends included; `step` its
 /// spacing, seconds) for `warp`'s ease: every interval whose eased
-/// distance strays from the straight line between its ends by more than
+/// distance strays from the straight line between its ends (and the ends
+/// of holds inside it, which are keys anyway) by more than
 /// [`EASE_REFINE_TOL`] of the length is split at its middle (rounded to
 /// f32), recursively. Returns the inner times (without the two ends).
 pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> Refined {
@@ -201,7 +202,15 @@ pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> R
         return out;
     }
     let tol = EASE_REFINE_TOL * warp.length();
-    let stray = |a: f64, b: f64| {
+    // the ends of holds are keys anyway, and the eased distance has a kink
+    // there (the motion stops): an interval is judged by its pieces
+    // between them
+    let holds: Vec<f64> = warp
+        .holds()
+        .iter()
+        .flat_map(|h| [h.start, h.start + h.duration])
+        .collect();
+    let piece = |a: f64, b: f64| {
         let (sa, sb) = (warp.distance(a), warp.distance(b));
         (1..=EASE_CHECK_POINTS)
             .map(|k| {
@@ -209,6 +218,15 @@ pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> R
                 (sa + (sb - sa) * u - warp.distance(a + (b - a) * u)).abs()
             })
             .fold(0.0, f64::max)
+    };
+    let stray = |a: f64, b: f64| {
+        let mut from = a;
+        let mut worst = 0.0f64;
+        for &h in holds.iter().filter(|&&h| h > a && h < b) {
+            worst = worst.max(piece(from, h));
+            from = h;
+        }
+        worst.max(piece(from, b))
     };
     fn split(
         (a, b): (f64, f64),
@@ -288,10 +306,14 @@ mod tests {
     /// refined, with the refined times' largest stray from the straight
     /// interpolation (densely sampled, as a fraction of the length).
     fn refined(ease: &str) -> (Vec<f64>, Refined, f64) {
-        let times = [0.0, 4.0];
-        let points = [DVec3::ZERO, DVec3::new(10.0, 0.0, 0.0)];
+        refined_path(ease, &[0.0, 4.0], &[0.0, 10.0])
+    }
+
+    /// [`refined`] for a path along x through `xs` at `times`.
+    fn refined_path(ease: &str, times: &[f64], xs: &[f64]) -> (Vec<f64>, Refined, f64) {
+        let points: Vec<DVec3> = xs.iter().map(|&x| DVec3::new(x, 0.0, 0.0)).collect();
         let keys = Keys {
-            times: &times,
+            times,
             points: &points,
             tangents: None,
         };
@@ -308,6 +330,11 @@ mod tests {
         let mut all = vec![grid[0]];
         all.extend_from_slice(&r.times);
         all.push(grid[grid.len() - 1]);
+        // (the pieces between the ends of holds, which are keys anyway)
+        for h in warp.holds() {
+            all.extend([h.start, h.start + h.duration]);
+        }
+        all.sort_by(f64::total_cmp);
         let stray = all
             .windows(2)
             .map(|w| {
@@ -341,6 +368,19 @@ mod tests {
         let bound = std::f64::consts::PI.powi(2) / (16.0 * 240.0 * 240.0);
         assert!(stray <= bound * (1.0 + 1e-6), "{stray} > {bound}");
         assert!(stray > 0.9 * bound, "{stray} far below {bound}");
+    }
+
+    #[test]
+    fn a_hold_adds_no_key_next_to_its_ends() {
+        // the motion stops for 0.1 s at x = 4.5: the eased distance has a
+        // kink at both ends of the hold, which are keys anyway
+        let (inner, r, stray) = refined_path(
+            "ease-in-out-sine",
+            &[0.0, 1.5, 1.6, 4.0],
+            &[0.0, 4.5, 4.5, 10.0],
+        );
+        assert_eq!(r.times, inner);
+        assert!(stray < 0.1 * EASE_REFINE_TOL, "{stray}");
     }
 
     #[test]
