@@ -95,9 +95,16 @@ fn layout(
         let scale = (b.base - a.base) / (b.tau - a.tau);
         // (the key's time on the arc-length warp)
         let phi = |k: usize| a.base + (times[k] - a.tau) * scale;
+        // (with an ease, the distances at the keys' own times, mapped
+        // affinely onto the stretch: where the ease's speed is unbounded,
+        // mapping the times instead would move a key by `√δ` of the
+        // length for a shift `δ` of the stretch's times; with constant
+        // speed the two agree)
         let sigma: Vec<f64> = (ka..=kb)
             .map(|k| {
-                warp.distance(if k == ka {
+                warp.distance(if !warp.is_constant_speed() {
+                    times[k]
+                } else if k == ka {
                     a.base
                 } else if k == kb {
                     b.base

@@ -29,7 +29,10 @@
 //! are then rounded to f32, and each stretch is placed again with its own
 //! ratio from the march's places; inside a stretch the ease keeps its
 //! shape by mapping the stretch's time span affinely onto its span on the
-//! arc-length warp. Fixed key times are f32, so a stretch of duration `Δ`
+//! arc-length warp (constant speed), or the eased distances at the keys'
+//! own times affinely onto the stretch (other eases: where an ease's speed
+//! is unbounded, a shift `δ` of the times would move a key by `√δ`).
+//! Fixed key times are f32, so a stretch of duration `Δ`
 //! keeps a speed error up to `ulp(τ)/(2Δ)` (e.g. 1.5e-4 for a 0.1 s
 //! stretch after 256 s), except next to a sharp-turn apex, which moves
 //! along the curve by a hair to absorb it (see the `layout` module).
@@ -80,8 +83,10 @@ pub const KNOT_SPACING_STEPS: f64 = 0.5;
 pub const KNOT_SPEED_GUARD: f64 = 5e-5;
 
 /// Largest number of times the keys are placed again with more knots
-/// fixed (a knot fixed moves its neighbours' chords a little, which can
-/// push another knot over the line).
+/// fixed (a knot fixed moves its neighbours' chords a little, or takes
+/// the place of the sharp-turn apex next to another knot, which can push
+/// that knot over the line); the layout whose farthest knot is nearest
+/// is kept.
 pub const KNOT_ROUNDS: usize = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -245,8 +250,10 @@ pub(super) fn emit_linear(
     };
     let tol = KNOT_OFF_REL * warp.length();
     let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
-    let (mut laid, mut err) = place_keys(path, warp, (&grid, step), base.clone());
-    let mut off = knots_off_path(path, (warp, step), (&laid, &taus(&base)), tol);
+    let (first, err) = place_keys(path, warp, (&grid, step), base.clone());
+    let mut off = knots_off_path(path, (warp, step), (&first, &taus(&base)), tol);
+    // the layout with the nearest knots so far, and its worst knot
+    let (mut laid, mut worst) = (first, off.worst);
     let mut knots: Vec<f64> = Vec::new();
     for _ in 0..KNOT_ROUNDS {
         if off.far.is_empty() {
@@ -257,14 +264,17 @@ pub(super) fn emit_linear(
         knots.dedup();
         let fixed = with_knots(path, warp, &base, &knots);
         let (next, next_err) = place_keys(path, warp, (&grid, step), fixed.clone());
-        let next_off = knots_off_path(path, (warp, step), (&next, &taus(&fixed)), tol);
-        // a round is kept only if it brings the knots closer without
-        // making an interval's speed worse than before and than
-        // KNOT_SPEED_GUARD
-        if next_off.worst >= off.worst || next_err > err.max(KNOT_SPEED_GUARD) {
+        // more fixed keys must not make an interval's speed worse than
+        // before and than KNOT_SPEED_GUARD
+        if next_err > err.max(KNOT_SPEED_GUARD) {
             break;
         }
-        (laid, off, err) = (next, next_off, next_err);
+        // a fixed knot can cost a neighbouring knot its sharp-turn apex:
+        // the next round fixes that one too, and the nearest layout wins
+        off = knots_off_path(path, (warp, step), (&next, &taus(&fixed)), tol);
+        if off.worst < worst {
+            (laid, worst) = (next, off.worst);
+        }
     }
     let track = Track {
         times: laid.times,

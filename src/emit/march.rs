@@ -163,6 +163,28 @@ fn reach(
     (label, warp.moving_clock_at(label).max(m))
 }
 
+/// The apex of a sharp turn at key `b` between keys `a` and `c` (points
+/// and path times): when the chords `a → b` and `b → c` turn by more than
+/// [`SHARP_TURN_RAD`], the path time of the largest curvature strictly
+/// between `a` and `c`.
+fn sharp_turn(
+    path: &CubicPath,
+    (pa, ta): (DVec3, f64),
+    (pb, _): (DVec3, f64),
+    (pc, tc): (DVec3, f64),
+) -> Option<f64> {
+    let (u, v) = (pb - pa, pc - pb);
+    if u == DVec3::ZERO
+        || v == DVec3::ZERO
+        || u.dot(v) >= COS_SHARP_TURN * (u.length() * v.length())
+        || tc <= ta
+    {
+        return None;
+    }
+    let apex = golden_min(|t| -curvature(path, t), ta, tc, APEX_ITERATIONS);
+    (apex > ta && apex < tc).then_some(apex)
+}
+
 /// One march for ratio `rho` (see the module docs): sets every fixed key's
 /// exact output time in `fixed[..].tau` and returns the miss in scene
 /// units. With `detect`, sharp-turn apexes are added to `fixed`.
@@ -235,9 +257,13 @@ fn shoot(
                     // near: where the fixed key would land if it came next
                     rest = reach(warp, (sg, mg), p, &f, rho).1 - mg;
                 }
+                // (only the grid key just before it: with keys the ease
+                // refinement added, more may come first)
+                let adjacent = grid.get(c.gi + 1).is_none_or(|&next| tg + rest < next);
                 if f.kind == Kind::End
                     || rest >= gap_of(sticky[j][0]) * scale[c.gi]
                     || rest.is_nan()
+                    || !adjacent
                 {
                     found = Some(Key {
                         tau: tg,
@@ -254,40 +280,37 @@ fn shoot(
                 }
             }
         }
-        if let Some(k) = found {
-            if detect && !c.fixed {
-                if let Some(pv) = prev.filter(|pv| !pv.fixed) {
-                    let (a, b) = (c.p - pv.p, k.p - c.p);
-                    if a != DVec3::ZERO
-                        && b != DVec3::ZERO
-                        && a.dot(b) < COS_SHARP_TURN * (a.length() * b.length())
-                        && k.t > pv.t
-                    {
-                        let apex = golden_min(|t| -curvature(path, t), pv.t, k.t, APEX_ITERATIONS);
-                        if apex > pv.t && apex < k.t && apex < f.t {
-                            sticky.insert(j, [None; 2]);
-                            fixed.insert(
-                                j,
-                                Fixed {
-                                    kind: Kind::Apex,
-                                    t: apex,
-                                    p: f32_round3(path.position(apex)),
-                                    base: warp.output_time(apex),
-                                    tau: f64::NAN,
-                                    hold: 0.0,
-                                    label: f64::NAN,
-                                },
-                            );
-                            if !c.fixed {
-                                seq.pop();
-                            }
-                            c = pv;
-                            prev = None;
-                            continue;
-                        }
-                    }
-                }
+        // the next key, if the march found one, or the fixed key
+        let next = found.map_or((f.p, f.t), |k| (k.p, k.t));
+        // a sharp turn at `c` on the way to the next key gets an apex
+        // (before a knot too: a knot is a smooth point, and a chord to it
+        // would cut the turn before it)
+        if detect && !c.fixed && (found.is_some() || f.kind == Kind::Knot) {
+            if let Some(apex) = prev
+                .filter(|pv| !pv.fixed)
+                .and_then(|pv| sharp_turn(path, (pv.p, pv.t), (c.p, c.t), next))
+                .filter(|&apex| apex < f.t)
+            {
+                sticky.insert(j, [None; 2]);
+                fixed.insert(
+                    j,
+                    Fixed {
+                        kind: Kind::Apex,
+                        t: apex,
+                        p: f32_round3(path.position(apex)),
+                        base: warp.output_time(apex),
+                        tau: f64::NAN,
+                        hold: 0.0,
+                        label: f64::NAN,
+                    },
+                );
+                seq.pop();
+                c = prev.unwrap_or(c);
+                prev = None;
+                continue;
             }
+        }
+        if let Some(k) = found {
             if k.t > c.t {
                 dt_guess = k.t - c.t;
             }
@@ -514,6 +537,11 @@ pub(super) fn time_fixed(
             // frame, which makes the miss jump: keep the best order
             frozen = Some(best.3.clone());
             *fixed = best.2.clone();
+            // (with the best march's step guesses too: a later march's
+            // guesses can lead a chord solve onto another branch of a
+            // tight curl, and the frozen march would not reproduce the
+            // best one's miss)
+            memo.copy_from_slice(&best.4);
             (x0, f0) = (best.0, best.1);
             x1 = x0 + f0 * x0 / length;
         }
@@ -538,14 +566,16 @@ pub(super) fn time_fixed(
             let order = frozen.clone().unwrap_or_else(|| seq.clone());
             best = (x1, f1, fixed.clone(), order, memo.clone());
         }
-        if f1 == f0 {
+        // (a frozen march closed by forcing its order cannot do better)
+        if f1 == f0 || (guards > 0 && f1.abs() <= tol) {
             break;
         }
         // the secant's slope unless it strays from the expected -L/ρ (the
-        // miss jumps where the key order flips, which would send it far)
+        // miss jumps where the key order flips, which would send it far;
+        // a frozen order can still need guards far from its own ratio)
         let expected = -length / x1;
         let secant = (f1 - f0) / (x1 - x0);
-        let slope = if frozen.is_some() || (secant / expected > 0.25 && secant / expected < 4.0) {
+        let slope = if secant / expected > 0.25 && secant / expected < 4.0 {
             secant
         } else {
             expected
