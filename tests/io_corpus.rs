@@ -1,8 +1,8 @@
-//! `inspect` and `convert` over every .gltf/.glb of the Khronos
+//! `inspect`, `convert` and `reparam` over every .gltf/.glb of the Khronos
 //! glTF-Validator test corpus (`<crate root>/../shared/corpus/
 //! khronos-validator`): no panic, exit 0 or 1 with a message naming the
 //! file, no output on failure; every input the stored report finds
-//! error-free converts to an output the validator finds error-free.
+//! error-free gives an output the validator finds error-free.
 
 mod common;
 
@@ -156,4 +156,79 @@ fn khronos_validator_corpus_inspect_and_convert() {
         failed
     );
     assert!(converted_valid > 100);
+}
+
+/// `reparam` (default options) over the same corpus: no panic; exit 0 with
+/// an output, or exit 1 with a message naming the file and no output;
+/// every error-free input that is re-timed gives an output the validator
+/// finds error-free.
+#[test]
+fn khronos_validator_corpus_reparam() {
+    let root = shared_dir().join("corpus/khronos-validator");
+    let mut files = Vec::new();
+    corpus_files(&root, &mut files);
+    let out_dir = tempfile::tempdir().expect("tempdir");
+    let mut outputs = Vec::new();
+    let (mut refused, mut retimed) = (0, 0);
+    for (i, file) in files.iter().enumerate() {
+        let name = file.display().to_string();
+        let out = out_dir.path().join(format!("re{i}.glb"));
+        let run = bin()
+            .arg("reparam")
+            .arg(file)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .expect("run reparam");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            !stderr.contains("panicked"),
+            "reparam panicked on {name}: {stderr}"
+        );
+        match run.status.code() {
+            Some(0) => {
+                assert!(out.is_file(), "{name}: exit 0 but no output");
+                let stdout = String::from_utf8_lossy(&run.stdout);
+                if !stdout.contains(": 0 of ") {
+                    retimed += 1;
+                }
+                if stored_errors(file) == Some(0) {
+                    outputs.push((file.clone(), out));
+                }
+            }
+            Some(1) => {
+                refused += 1;
+                assert!(
+                    stderr.contains("error:") && stderr.contains(&name),
+                    "{name}: {stderr}"
+                );
+                assert!(!out.exists(), "{name}: failed but wrote {}", out.display());
+            }
+            c => panic!("reparam {name}: exit {c:?}: {stderr}"),
+        }
+    }
+    let paths: Vec<PathBuf> = outputs.iter().map(|(_, o)| o.clone()).collect();
+    let bad: Vec<String> = outputs
+        .iter()
+        .zip(validate_many(&paths))
+        .filter(|(_, r)| r.num_errors > 0)
+        .map(|((input, _), r)| format!("{} -> {}: {:?}", input.display(), r.file, r.errors()))
+        .collect();
+    assert!(
+        bad.is_empty(),
+        "{} outputs with validator errors:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+    eprintln!(
+        "corpus: {} files, {} with channels re-timed, {} error-free outputs validated, {} refused",
+        files.len(),
+        retimed,
+        outputs.len(),
+        refused
+    );
+    // (the corpus tests the validator's edge cases: none of its
+    // translation channels has two distinct keys to re-time, so this
+    // checks that reparam refuses or passes through every one cleanly)
+    assert!(outputs.len() > 100);
 }
