@@ -194,34 +194,60 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     let mut max_speed: f64 = 0.0;
     let mut hold_time = 0.0;
     let (mut moving_min, mut moving_max) = (f64::INFINITY, 0.0f64);
-    for (piece, dt) in pieces {
-        if dt <= 0.0 {
-            continue;
-        }
-        let hold = piece.is_hold();
-        if hold {
-            hold_time += dt;
-        }
-        // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
-        let (len, sq, slow, fast) = match piece {
-            Piece::Line(a, b) => {
-                let d2 = (b - a).length_squared();
-                let d = d2.sqrt();
-                (d, d2, d, d)
+    if track.interpolation == Interpolation::Linear {
+        // the same sums over straight chords, read straight from the keys
+        // (this runs twice per channel on every re-timing)
+        let pts = track.values.chunks_exact(3);
+        for ((w, a), b) in track.times.windows(2).zip(pts.clone()).zip(pts.skip(1)) {
+            let dt = w[1] - w[0];
+            if dt <= 0.0 {
+                continue;
             }
-            Piece::Hermite(h) => {
-                let (slow, fast, sq) = hermite_speed_range(h);
-                (piece.length_to(1.0), sq, slow, fast)
+            let (a, b) = (DVec3::from_slice(a), DVec3::from_slice(b));
+            let d2 = (b - a).length_squared();
+            let d = d2.sqrt();
+            length += d;
+            speed_sq_time += d2 / dt;
+            let v = d / dt;
+            min_speed = min_speed.min(v);
+            max_speed = max_speed.max(v);
+            if a == b {
+                hold_time += dt;
+            } else {
+                moving_min = moving_min.min(v);
+                moving_max = moving_max.max(v);
             }
-        };
-        length += len;
-        speed_sq_time += sq / dt;
-        let (slow, fast) = (slow / dt, fast / dt);
-        min_speed = min_speed.min(slow);
-        max_speed = max_speed.max(fast);
-        if !hold {
-            moving_min = moving_min.min(slow);
-            moving_max = moving_max.max(fast);
+        }
+    } else {
+        for (piece, dt) in pieces {
+            if dt <= 0.0 {
+                continue;
+            }
+            let hold = piece.is_hold();
+            if hold {
+                hold_time += dt;
+            }
+            // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
+            let (len, sq, slow, fast) = match piece {
+                Piece::Line(a, b) => {
+                    let d2 = (b - a).length_squared();
+                    let d = d2.sqrt();
+                    (d, d2, d, d)
+                }
+                Piece::Hermite(h) => {
+                    let (slow, fast, sq) = hermite_speed_range(h);
+                    (piece.length_to(1.0), sq, slow, fast)
+                }
+            };
+            length += len;
+            speed_sq_time += sq / dt;
+            let (slow, fast) = (slow / dt, fast / dt);
+            min_speed = min_speed.min(slow);
+            max_speed = max_speed.max(fast);
+            if !hold {
+                moving_min = moving_min.min(slow);
+                moving_max = moving_max.max(fast);
+            }
         }
     }
     let moving_time = duration - hold_time;

@@ -345,18 +345,31 @@ fn knots_off_path(
     tol: f64,
 ) -> KnotsOff {
     let (on, pts) = (&laid.on_path, &laid.points);
-    let knots = path.knots();
-    // (distance, path time) of the inner knots
-    let mut measured: Vec<(f64, f64)> = knots[1..knots.len().saturating_sub(1)]
+    let (knots, segments) = (path.knots(), path.segments());
+    // (distance, path time) of the inner knots: knot i is where segment i
+    // starts; both it and the keys' path times increase, so one walk finds
+    // the interval that plays through each
+    let mut measured: Vec<(f64, f64)> = Vec::new();
+    let mut worst = 0.0f64;
+    let mut k = 0;
+    for (i, &t) in knots
         .iter()
-        .filter_map(|&t| {
-            let k = on.partition_point(|&x| x <= t);
-            (k > 0 && k < on.len())
-                .then(|| (distance_to_segment(path.position(t), pts[k - 1], pts[k]), t))
-        })
-        .collect();
-    let worst = measured.iter().fold(0.0f64, |a, m| a.max(m.0));
-    measured.retain(|m| m.0 > tol);
+        .enumerate()
+        .take(knots.len().saturating_sub(1))
+        .skip(1)
+    {
+        while k < on.len() && on[k] <= t {
+            k += 1;
+        }
+        if k == 0 || k >= on.len() {
+            continue;
+        }
+        let d = distance_to_segment(segments[i].coeffs[0], pts[k - 1], pts[k]);
+        worst = worst.max(d);
+        if d > tol {
+            measured.push((d, t));
+        }
+    }
     measured.sort_by(|a, b| b.0.total_cmp(&a.0));
     let spacing = KNOT_SPACING_STEPS * step;
     let mut taken: Vec<f64> = Vec::new();
