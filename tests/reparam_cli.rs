@@ -271,7 +271,7 @@ fn three_js_plays_the_output_at_constant_speed() {
 }
 
 #[test]
-fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
+fn every_monotone_ease_is_followed_within_1e3_at_60_fps_through_the_keys() {
     let dir = tempfile::tempdir().unwrap();
     let input = write_helix(dir.path());
     // the circ eases included: their speed is unbounded at an end (or the
@@ -293,6 +293,7 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
     );
     let mut checked = 0;
     let mut worst = (0.0f64, String::new());
+    let mut worst_off = (0.0f64, String::new());
     for spec in &specs {
         let ease = parse(spec).unwrap();
         if ease.build(None, false).is_err() {
@@ -310,6 +311,9 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
             let report = reparam(&mut asset, &opts).unwrap();
             let ch = &report.channels[0];
             let err = ch.ease_err.expect("ease_err measured");
+            // and the played path passes through the keys
+            let off = ch.keys_off.expect("keys_off measured");
+            assert!(off <= 1e-4, "{spec} {emit:?}: keys_off {off}");
             if spec.contains("circ") {
                 eprintln!("{spec} {emit:?}: ease_err {err:.3e}, {} keys", ch.keys_out);
             }
@@ -317,10 +321,14 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps() {
             if err > worst.0 {
                 worst = (err, format!("{spec} {emit:?}"));
             }
+            if off > worst_off.0 {
+                worst_off = (off, format!("{spec} {emit:?}"));
+            }
             checked += 1;
         }
     }
     eprintln!("worst ease_err {:.3e} ({})", worst.0, worst.1);
+    eprintln!("worst keys_off {:.3e} ({})", worst_off.0, worst_off.1);
     assert!(checked >= 50, "only {checked} eases checked");
 }
 

@@ -39,7 +39,7 @@
 
 use super::layout::{lay_out, Laid};
 use super::march::{time_fixed, FIXED_GAP_STEPS};
-use super::{f32_round, f32_round3, grid_step, merge_keys, near, refine_for_ease, Refined, Timing};
+use super::{f32_round, f32_round3, grid_step, merge_keys, refine_for_ease, Refined, Timing};
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
@@ -64,9 +64,9 @@ pub const MIN_GAP_STEPS: f64 = 0.05;
 pub const KNOT_OFF_REL: f64 = 5e-5;
 
 /// A knot is kept on the path only if it is at least this many grid steps
-/// of output time from every fixed key and every knot kept before it
-/// (farthest first; dimensionless: half a frame, the shortest interval the
-/// grid itself leaves at the end). Where the input is keyed more densely
+/// of output time from every knot kept before it (farthest first;
+/// dimensionless: half a frame, the shortest interval the grid itself
+/// leaves at the end), and [`MIN_GAP_STEPS`] from every fixed key. Where the input is keyed more densely
 /// than that, the output resamples it: fixed keys a fraction of a frame
 /// apart leave intervals whose f32 end points cost more speed than the
 /// sagitta costs the path (three knots within one frame on one of the
@@ -81,6 +81,14 @@ pub const KNOT_SPACING_STEPS: f64 = 0.5;
 /// a round that leaves some interval's speed error above this and above
 /// what it was before is dropped.
 pub const KNOT_SPEED_GUARD: f64 = 5e-5;
+
+/// [`KNOT_SPEED_GUARD`] for a round of fixing knots under an ease other
+/// than constant speed (dimensionless): there the target is the distance
+/// (`ease_err` within 1e-3), which an interval whose chord is off by this
+/// fraction moves by far less (ease-out-expo at 60 fps on the helix: the
+/// first layout's worst interval is 4.9e-5 off, fixing 7 knots makes it
+/// 7.5e-5 and takes keys_off from 1.5e-3 down).
+pub const KNOT_EASED_SPEED_GUARD: f64 = 1e-4;
 
 /// Largest number of times the keys are placed again with more knots
 /// fixed (a knot fixed moves its neighbours' chords a little, or takes
@@ -265,8 +273,14 @@ pub(super) fn emit_linear(
         let fixed = with_knots(path, warp, &base, &knots);
         let (next, next_err) = place_keys(path, warp, (&grid, step), fixed.clone());
         // more fixed keys must not make an interval's speed worse than
-        // before and than KNOT_SPEED_GUARD
-        if next_err > err.max(KNOT_SPEED_GUARD) {
+        // before and than KNOT_SPEED_GUARD (with an ease, whose target is
+        // the distance, not the speed, than KNOT_EASED_SPEED_GUARD)
+        let guard = if warp.is_constant_speed() {
+            KNOT_SPEED_GUARD
+        } else {
+            KNOT_EASED_SPEED_GUARD
+        };
+        if next_err > err.max(guard) {
             break;
         }
         // a fixed knot can cost a neighbouring knot its sharp-turn apex:
@@ -326,10 +340,11 @@ fn with_knots(path: &CubicPath, warp: &TimeWarp<'_>, base: &[Fixed], knots: &[f6
 struct KnotsOff {
     /// Path times of the knots to fix: farther than the tolerance, taken
     /// farthest first, each at least [`KNOT_SPACING_STEPS`] grid steps of
-    /// output time from every fixed key and every knot taken before it,
-    /// and only where the f32 rounding of an interval as short as the
-    /// march leaves next to a fixed key ([`FIXED_GAP_STEPS`] of a frame)
-    /// costs at most [`KNOT_SPEED_GUARD`] of speed.
+    /// output time from every knot taken before it and [`MIN_GAP_STEPS`]
+    /// from every fixed key, and only where the f32 rounding of an
+    /// interval as short as the march leaves next to a fixed key
+    /// ([`FIXED_GAP_STEPS`] of a frame, or the gap to it) costs at most
+    /// [`KNOT_SPEED_GUARD`] of speed.
     far: Vec<f64>,
     /// The largest distance of any inner knot, scene units.
     worst: f64,
@@ -376,16 +391,25 @@ fn knots_off_path(
     let mut far = Vec::new();
     for (_, t) in measured {
         let tau = warp.output_time(t);
+        // output time to the nearest fixed key
+        let i = fixed.partition_point(|&x| x < tau);
+        let gap = [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| fixed.get(j))
+            .map(|&x| (x - tau).abs())
+            .fold(f64::INFINITY, f64::min);
         // the intervals next to a fixed key can be as short as
-        // FIXED_GAP_STEPS of a frame; the f32 rounding of their two ends
-        // must not cost more speed than the guard
+        // FIXED_GAP_STEPS of a frame, or the gap to the next fixed key;
+        // the f32 rounding of their two ends must not cost more speed than
+        // the guard
         let p = path.position(t);
         let ulp = f64::from(next_f32(p.abs().max_element() as f32)) - p.abs().max_element();
-        let chord = FIXED_GAP_STEPS * step * warp.speed(tau);
-        if 2.0 * ulp > KNOT_SPEED_GUARD * chord {
+        let chord = (FIXED_GAP_STEPS * step).min(gap) * warp.speed(tau);
+        if 2.0 * ulp > KNOT_SPEED_GUARD * chord || gap < MIN_GAP_STEPS * step {
             continue;
         }
-        if !near(fixed, tau, spacing) && taken.iter().all(|&x| (x - tau).abs() >= spacing) {
+        if taken.iter().all(|&x| (x - tau).abs() >= spacing) {
             taken.push(tau);
             far.push(t);
         }
@@ -450,14 +474,24 @@ fn place_keys(
 /// distance over its output times at ratio `rho` (dimensionless; holds
 /// left out). A stretch's own ratio and time mapping differ from these by
 /// a few 1e-5 at most, so this is a bound to compare layouts by, not the
-/// played speed_dev.
+/// played speed_dev. With an ease other than constant speed the error is
+/// taken over the mean chord where the interval's own is shorter: there
+/// the distance is the target, and an interval where the ease barely
+/// moves (its chord a few f32 steps) moves the played distance by nothing.
 fn interval_speed_error(warp: &TimeWarp<'_>, laid: &Laid, rho: f64) -> f64 {
     let sigma: Vec<f64> = laid.times.iter().map(|&t| warp.distance(t)).collect();
+    let n = laid.times.len().max(2) - 1;
+    let floor = if warp.is_constant_speed() {
+        0.0
+    } else {
+        rho * warp.length() / n as f64
+    };
     (1..laid.times.len())
         .filter_map(|k| {
-            let ds = sigma[k] - sigma[k - 1];
-            (ds > 0.0)
-                .then(|| ((laid.points[k] - laid.points[k - 1]).length() / (rho * ds) - 1.0).abs())
+            let want = rho * (sigma[k] - sigma[k - 1]);
+            (want > 0.0).then(|| {
+                ((laid.points[k] - laid.points[k - 1]).length() - want).abs() / want.max(floor)
+            })
         })
         .fold(0.0, f64::max)
 }
