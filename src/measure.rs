@@ -635,18 +635,22 @@ impl BoxTree {
 
 fn piece_distance(piece: &Piece, q: DVec3) -> f64 {
     match *piece {
-        Piece::Line(a, b) => {
-            let ab = b - a;
-            let l2 = ab.length_squared();
-            let u = if l2 > 0.0 {
-                ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (a + ab * u - q).length()
-        }
+        Piece::Line(a, b) => distance_to_segment(q, a, b),
         Piece::Hermite(_) => nearest_on_piece(piece, q),
     }
+}
+
+/// Distance from `q` to the straight segment from `a` to `b` (scene
+/// units): to the nearest point, the projection clamped to the segment.
+pub(crate) fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let u = if l2 > 0.0 {
+        ((q - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * u - q).length()
 }
 
 /// Distance from `q` to a Hermite piece: the squared distance

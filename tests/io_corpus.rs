@@ -33,6 +33,63 @@ fn stored_errors(file: &Path) -> Option<u64> {
     v["issues"]["numErrors"].as_u64()
 }
 
+/// Checks how `what` (a subcommand) ended on `name`: no panic; exit 0
+/// (true), or exit 1 with an `error:` message naming the file (false).
+fn ended_cleanly(what: &str, name: &str, run: &std::process::Output) -> bool {
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !stderr.contains("panicked"),
+        "{what} panicked on {name}: {stderr}"
+    );
+    match run.status.code() {
+        Some(0) => true,
+        Some(1) => {
+            assert!(
+                stderr.contains("error:") && stderr.contains(name),
+                "{what} {name}: {stderr}"
+            );
+            false
+        }
+        c => panic!("{what} {name}: exit {c:?}: {stderr}"),
+    }
+}
+
+/// [`ended_cleanly`] for a subcommand writing `out`: written on success,
+/// not at all on failure.
+fn clean_exit(what: &str, name: &str, out: &Path, run: &std::process::Output) -> bool {
+    let ok = ended_cleanly(what, name, run);
+    if ok {
+        assert!(out.is_file(), "{what} {name}: exit 0 but no output");
+    } else {
+        assert!(
+            !out.exists(),
+            "{what} {name}: failed but wrote {}",
+            out.display()
+        );
+    }
+    ok
+}
+
+/// One line per output (input, output) the validator finds errors in.
+fn validation_failures(outputs: &[(PathBuf, PathBuf)]) -> Vec<String> {
+    let paths: Vec<PathBuf> = outputs.iter().map(|(_, o)| o.clone()).collect();
+    outputs
+        .iter()
+        .zip(validate_many(&paths))
+        .filter(|(_, r)| r.num_errors > 0)
+        .map(|((input, _), r)| format!("{} -> {}: {:?}", input.display(), r.file, r.errors()))
+        .collect()
+}
+
+fn assert_none(bad: &[String]) {
+    assert!(
+        bad.is_empty(),
+        "{} failures:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+}
+
 #[test]
 fn khronos_validator_corpus_inspect_and_convert() {
     let root = shared_dir().join("corpus/khronos-validator");
@@ -45,7 +102,6 @@ fn khronos_validator_corpus_inspect_and_convert() {
     );
     let out_dir = tempfile::tempdir().expect("tempdir");
     let mut outputs = Vec::new();
-    let mut converted_valid = 0;
     let mut failed = 0;
     let mut bad = Vec::new();
     for (i, file) in files.iter().enumerate() {
@@ -56,22 +112,10 @@ fn khronos_validator_corpus_inspect_and_convert() {
             .arg(file)
             .output()
             .expect("run inspect");
-        let stderr = String::from_utf8_lossy(&ins.stderr);
-        assert!(
-            !stderr.contains("panicked"),
-            "inspect panicked on {name}: {stderr}"
-        );
-        match ins.status.code() {
-            Some(0) => {
-                let v: serde_json::Value = serde_json::from_slice(&ins.stdout)
-                    .unwrap_or_else(|e| panic!("inspect --json on {name} is not JSON: {e}"));
-                assert_eq!(v["schema"], 1);
-            }
-            Some(1) => assert!(
-                stderr.contains("error:") && stderr.contains(&name),
-                "{name}: {stderr}"
-            ),
-            c => panic!("inspect {name}: exit {c:?}: {stderr}"),
+        if ended_cleanly("inspect", &name, &ins) {
+            let v: serde_json::Value = serde_json::from_slice(&ins.stdout)
+                .unwrap_or_else(|e| panic!("inspect --json on {name} is not JSON: {e}"));
+            assert_eq!(v["schema"], 1);
         }
 
         // Cycle through the three containers.
@@ -100,55 +144,25 @@ fn khronos_validator_corpus_inspect_and_convert() {
                 .output()
                 .expect("run convert");
         }
-        let stderr = String::from_utf8_lossy(&conv.stderr);
-        assert!(
-            !stderr.contains("panicked"),
-            "convert panicked on {name}: {stderr}"
-        );
-        match conv.status.code() {
-            Some(0) => {
-                assert!(out.is_file(), "{name}: exit 0 but no output");
-                if stored_errors(file) == Some(0) {
-                    outputs.push((file.clone(), out));
-                }
+        if clean_exit("convert", &name, &out, &conv) {
+            if stored_errors(file) == Some(0) {
+                outputs.push((file.clone(), out));
             }
-            Some(1) => {
-                failed += 1;
-                assert!(
-                    stderr.contains("error:") && stderr.contains(&name),
-                    "{name}: {stderr}"
-                );
-                assert!(!out.exists(), "{name}: failed but wrote {}", out.display());
-                // glTF-Validator does not fetch `http:` URIs and so finds
-                // no error; this tool must refuse every URI with a scheme.
-                let scheme_refused = stderr.contains("URIs with a scheme are not read");
-                if stored_errors(file) == Some(0) && !scheme_refused {
-                    bad.push(format!("{name} is valid but convert failed: {stderr}"));
-                }
-            }
-            c => panic!("convert {name}: exit {c:?}: {stderr}"),
-        }
-    }
-    let paths: Vec<PathBuf> = outputs.iter().map(|(_, o)| o.clone()).collect();
-    let reports = validate_many(&paths);
-    for ((input, _), r) in outputs.iter().zip(&reports) {
-        if r.num_errors == 0 {
-            converted_valid += 1;
         } else {
-            bad.push(format!(
-                "{} -> {}: {:?}",
-                input.display(),
-                r.file,
-                r.errors()
-            ));
+            failed += 1;
+            // glTF-Validator does not fetch `http:` URIs and so finds
+            // no error; this tool must refuse every URI with a scheme.
+            let stderr = String::from_utf8_lossy(&conv.stderr);
+            let scheme_refused = stderr.contains("URIs with a scheme are not read");
+            if stored_errors(file) == Some(0) && !scheme_refused {
+                bad.push(format!("{name} is valid but convert failed: {stderr}"));
+            }
         }
     }
-    assert!(
-        bad.is_empty(),
-        "{} outputs with validator errors:\n{}",
-        bad.len(),
-        bad.join("\n")
-    );
+    let invalid = validation_failures(&outputs);
+    let converted_valid = outputs.len() - invalid.len();
+    bad.extend(invalid);
+    assert_none(&bad);
     eprintln!(
         "corpus: {} files, {} valid inputs converted with 0 validator errors, {} refused",
         files.len(),
@@ -180,46 +194,18 @@ fn khronos_validator_corpus_reparam() {
             .arg(&out)
             .output()
             .expect("run reparam");
-        let stderr = String::from_utf8_lossy(&run.stderr);
-        assert!(
-            !stderr.contains("panicked"),
-            "reparam panicked on {name}: {stderr}"
-        );
-        match run.status.code() {
-            Some(0) => {
-                assert!(out.is_file(), "{name}: exit 0 but no output");
-                let stdout = String::from_utf8_lossy(&run.stdout);
-                if !stdout.contains(": 0 of ") {
-                    retimed += 1;
-                }
-                if stored_errors(file) == Some(0) {
-                    outputs.push((file.clone(), out));
-                }
+        if clean_exit("reparam", &name, &out, &run) {
+            if !String::from_utf8_lossy(&run.stdout).contains(": 0 of ") {
+                retimed += 1;
             }
-            Some(1) => {
-                refused += 1;
-                assert!(
-                    stderr.contains("error:") && stderr.contains(&name),
-                    "{name}: {stderr}"
-                );
-                assert!(!out.exists(), "{name}: failed but wrote {}", out.display());
+            if stored_errors(file) == Some(0) {
+                outputs.push((file.clone(), out));
             }
-            c => panic!("reparam {name}: exit {c:?}: {stderr}"),
+        } else {
+            refused += 1;
         }
     }
-    let paths: Vec<PathBuf> = outputs.iter().map(|(_, o)| o.clone()).collect();
-    let bad: Vec<String> = outputs
-        .iter()
-        .zip(validate_many(&paths))
-        .filter(|(_, r)| r.num_errors > 0)
-        .map(|((input, _), r)| format!("{} -> {}: {:?}", input.display(), r.file, r.errors()))
-        .collect();
-    assert!(
-        bad.is_empty(),
-        "{} outputs with validator errors:\n{}",
-        bad.len(),
-        bad.join("\n")
-    );
+    assert_none(&validation_failures(&outputs));
     eprintln!(
         "corpus: {} files, {} with channels re-timed, {} error-free outputs validated, {} refused",
         files.len(),

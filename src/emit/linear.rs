@@ -41,6 +41,7 @@ use super::layout::{lay_out, Laid};
 use super::march::{time_fixed, FIXED_GAP_STEPS};
 use super::{f32_round, f32_round3, grid_step, merge_keys, refine_for_ease, Refined, Timing};
 use crate::curve::{CubicPath, Curve};
+use crate::measure::distance_to_segment;
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
@@ -415,18 +416,6 @@ fn knots_off_path(
         }
     }
     KnotsOff { far, worst }
-}
-
-/// Distance from `q` to the segment from `a` to `b` (scene units).
-fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let d = b - a;
-    let len2 = d.length_squared();
-    let u = if len2 > 0.0 {
-        ((q - a).dot(d) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (q - (a + d * u)).length()
 }
 
 /// Times the fixed keys by the march, rounds their times to f32 and lays
