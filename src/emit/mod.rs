@@ -11,7 +11,8 @@
 //! also where the path passes each input key (the fitted curve is only C1
 //! or G1 there, and one Hermite across such a key cannot keep the speed),
 //! with LINEAR output where a chord would cut across an input key (see
-//! `linear`).
+//! `linear`), and with `--fps` where the ease bends too fast for the key
+//! rate ([`EASE_REFINE_TOL`]).
 //! Grid keys closer than a quarter frame to those are left out (LINEAR:
 //! about a third of a frame, see `march`). Times are
 //! rounded to f32 *before* anything else is computed from them, so the
