@@ -83,11 +83,15 @@ proptest! {
             if opts.inverse == InverseMethod::Newton || opts.method.is_table() {
                 let (i, u) = map.param_at(s);
                 let back = map.length_at_param(i, u);
-                prop_assert!((back - s).abs() <= 1e-12 * s, "s(u({})) = {}", s, back);
+                // (plus a few ulps of the total: a distance near the start
+                // of a segment carries the rounding of the sums before it
+                // and of the integrand, whatever its size)
+                let ulps = 64.0 * f64::EPSILON * map.total();
+                prop_assert!((back - s).abs() <= 1e-12 * s + ulps, "s(u({})) = {}", s, back);
                 // rounding u to seconds moves s by about |v| ulp(t)
                 let rounding = 8.0 * f64::EPSILON * (t.abs() + t1 - t0) * path.velocity(t).length();
                 let back = map.length_at(t);
-                prop_assert!((back - s).abs() <= 1e-12 * s + rounding, "s(t({})) = {}", s, back);
+                prop_assert!((back - s).abs() <= 1e-12 * s + ulps + rounding, "s(t({})) = {}", s, back);
             }
         }
     }

@@ -8,7 +8,7 @@ use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
 use gltf_pace::ease::{catalogue, parse};
-use gltf_pace::emit::{Emit, Timing};
+use gltf_pace::emit::{Emit, Timing, FIXED_GAP_STEPS, STICKY_GAP_STEPS};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::measure::{keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, Measures, Options};
@@ -182,7 +182,7 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
         assert_eq!(*tr.times.last().unwrap(), 4.0);
         if emit == "linear" {
             // keys at exact multiples of 1/30 s (as f32) plus the end, and
-            // at input keys' points; a grid time within 0.35 of a frame of
+            // at input keys' points; a grid time within the march's gap of
             // such a key is left out
             let pts = tr.points().unwrap();
             let grid: Vec<f64> = (0..120).map(|k| (k as f64 / 30.0) as f32 as f64).collect();
@@ -197,8 +197,10 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
                     extra.push(t);
                 }
             }
+            // (the march's gap, or its hysteresis's wider bound)
+            let gap = FIXED_GAP_STEPS.max(STICKY_GAP_STEPS.1) / 30.0;
             for &g in &grid {
-                let near = extra.iter().any(|&e| (e - g).abs() <= 0.35 / 30.0);
+                let near = extra.iter().any(|&e| (e - g).abs() <= gap);
                 assert!(near || tr.times.contains(&g), "grid time {g} s missing");
             }
             assert!(!extra.is_empty() && extra.len() <= keys.len());

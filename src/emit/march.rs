@@ -32,16 +32,20 @@ use glam::DVec3;
 
 /// Grid keys closer than this many grid steps to a fixed key are left out
 /// in the first march (dimensionless; a short chord makes the f32 rounding
-/// of its end points a larger fraction of it: 0.25 left 19 of the
-/// benchmark's 200 long channels above 1e-4, 0.35 left 9).
-pub const FIXED_GAP_STEPS: f64 = 0.35;
+/// of its end points a larger fraction of it). Half a frame, the shortest
+/// interval the grid itself leaves at the end: over 1,200 channels of the
+/// benchmark generator (seeds 1, 3, 5, 7, 11; 2,500 to 10,000 keys) 0.35
+/// left 43 channels above 1e-4 (worst 7.1e-4) and 0.5 leaves 16 (worst
+/// 4.2e-4); 0.6 left one seed-1 channel at 3.7e-3 (a longer chord next to
+/// a fixed key can reach across a curl).
+pub const FIXED_GAP_STEPS: f64 = 0.5;
 
 /// The bounds that replace [`FIXED_GAP_STEPS`] in later marches for a
 /// fixed key whose neighbouring grid key was kept (lower) or left out
 /// (upper) in the march before (grid steps): a hysteresis, so the key order
 /// does not flip back and forth between marches of nearly equal ratios and
 /// the miss stays continuous where the secant works.
-pub const STICKY_GAP_STEPS: (f64, f64) = (0.3, 0.45);
+pub const STICKY_GAP_STEPS: (f64, f64) = (0.45, 0.6);
 
 /// The march's miss also counts as closed within this fraction of the
 /// distance of the last stretch, which is placed again with its own ratio

@@ -14,7 +14,7 @@
 //! `linear`), and with `--fps` where the ease bends too fast for the key
 //! rate ([`EASE_REFINE_TOL`]).
 //! Grid keys closer than a quarter frame to those are left out (LINEAR:
-//! about a third of a frame, see `march`). Times are
+//! half a frame, see `march`). Times are
 //! rounded to f32 *before* anything else is computed from them, so the
 //! speeds below hold for the times a player reads.
 //!
