@@ -37,7 +37,10 @@ use glam::DVec3;
 /// benchmark generator (seeds 1, 3, 5, 7, 11; 2,500 to 10,000 keys) 0.35
 /// left 43 channels above 1e-4 (worst 7.1e-4) and 0.5 leaves 16 (worst
 /// 4.2e-4); 0.6 left one seed-1 channel at 3.7e-3 (a longer chord next to
-/// a fixed key can reach across a curl).
+/// a fixed key can reach across a curl). The price is intervals of up to
+/// 1.5 frames next to sharp-turn apexes, whose sagitta raises LINEAR
+/// `keys_off` where input keys cannot be fixed: 3 to 10 of the 200
+/// seed-1 channels of 2,500 keys above 1e-4.
 pub const FIXED_GAP_STEPS: f64 = 0.5;
 
 /// The bounds that replace [`FIXED_GAP_STEPS`] in later marches for a
