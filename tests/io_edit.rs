@@ -214,8 +214,16 @@ fn bad_tracks_are_refused_without_change() {
         "equal once rounded to f32"
     );
     let mut t = line_track(5, 1.0);
-    t.values[0] = 1e300;
-    assert!(a.set_sampler_keys(0, 0, &t).is_err(), "f32 overflow");
+    t.values[7] = 1e300;
+    let e = a.set_sampler_keys(0, 0, &t).expect_err("f32 overflow");
+    // the message names the file, the sampler and the new key
+    let msg = e.to_string();
+    assert!(
+        msg.contains("camera_path.gltf")
+            && msg.contains("animations[0].samplers[0]")
+            && msg.contains("new keys: value 7 (key 2)"),
+        "{msg}"
+    );
     assert!(
         a.set_sampler_keys(0, 9, &line_track(5, 1.0)).is_err(),
         "no such sampler"

@@ -228,7 +228,7 @@ impl Asset {
                 &file,
                 &sp,
                 format!(
-                    "track has {} keys and {} values; {} needs keys × {} × width {}",
+                    "new keys: {} times and {} values; {} needs keys × {} × width {}",
                     n,
                     track.values.len(),
                     track.interpolation.as_gltf(),
@@ -242,7 +242,7 @@ impl Asset {
             return Err(IoError::invalid(
                 &file,
                 &sp,
-                format!("time of key {k} is not finite in f32"),
+                format!("new keys: time of key {k} is not finite in f32"),
             ));
         }
         if let Some(k) = (1..n).find(|&k| times[k] as f32 <= times[k - 1] as f32) {
@@ -250,7 +250,7 @@ impl Asset {
                 &file,
                 &sp,
                 format!(
-                    "times at keys {} and {k} are not increasing once rounded to f32",
+                    "new keys: times at keys {} and {k} are not increasing once rounded to f32",
                     k - 1
                 ),
             ));
@@ -264,7 +264,10 @@ impl Asset {
             return Err(IoError::invalid(
                 &file,
                 &sp,
-                format!("value {k} is not finite in f32"),
+                format!(
+                    "new keys: value {k} (key {}) is not finite in f32",
+                    k / (per_key * track.width)
+                ),
             ));
         }
         // strictly increasing: the first and last are the min and max
