@@ -107,6 +107,16 @@ pub(crate) fn f32_round(x: f64) -> f64 {
     x as f32 as f64
 }
 
+/// The spacing of f32 values at `|x|` (scene units or seconds): how far an
+/// f32 coordinate or time can be from its exact value, twice over.
+pub(crate) fn f32_ulp(x: f64) -> f64 {
+    let a = x.abs() as f32;
+    if !a.is_finite() {
+        return f64::INFINITY;
+    }
+    f64::from(f32::from_bits(a.to_bits() + 1)) - f64::from(a)
+}
+
 pub(crate) fn f32_round3(p: DVec3) -> DVec3 {
     DVec3::new(f32_round(p.x), f32_round(p.y), f32_round(p.z))
 }
