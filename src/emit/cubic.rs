@@ -11,16 +11,20 @@ use glam::DVec3;
 /// keys where the ease bends too fast for the key rate (with `--fps`, see
 /// [`super::EASE_REFINE_TOL`]), then refined for speed (see [`refine`]).
 pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
-    // (key time as f32, exact output time, original time) of breakpoints:
-    // at those keys the original time comes from the exact breakpoint
-    // (rounding its time to f32 could land a hair inside a hold, or, at a
-    // cusp, move the original time a long way)
+    // (key time as f32, exact output time, original time) of the hold
+    // ends and corners: at those keys the original time comes from the
+    // exact breakpoint (rounding its time to f32 could land a hair inside
+    // a hold, or, at a cusp, move the original time a long way); a key at
+    // an input key sits where the warp is at its rounded time instead, a
+    // hair off the key, since a key off its own time by δ would play
+    // δ / Δτ off the speed over an interval Δτ, which the refinement
+    // below would only make worse by shortening Δτ
     let breaks: Vec<(f64, f64, f64)> = warp
-        .breakpoints(true)
+        .breakpoints(false)
         .into_iter()
         .map(|(tau, t)| (f32_round(tau), tau, t))
         .collect();
-    let exact_taus: Vec<f64> = breaks.iter().map(|b| b.1).collect();
+    let exact_taus: Vec<f64> = warp.breakpoints(true).iter().map(|b| b.0).collect();
     let mut times = merge_keys(warp, timing, &exact_taus);
     if let Timing::Fps(_) = timing {
         // keys where the ease bends too fast for the key rate
