@@ -105,20 +105,22 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             refined.push(keys[i]);
             let Some(next) = keys.get(i + 1) else { break };
             let (a, b) = (keys[i].0, next.0);
+            if b - a < 2.0 * CUBIC_MIN_INTERVAL_S {
+                continue;
+            }
+            let err = cubic_interval_error(warp, (a, &keys[i].1), (b, &next.1), mean);
+            if err <= CUBIC_SPEED_TOL {
+                continue;
+            }
             // f32 key values cap what a split can reach: a half of length
             // h plays the rounding of its ends over its chord, about
-            // 2·ulp(|p|)/(v·h) of the speed; below that a split only adds
+            // ulp(|p|)/(v·h) of the speed; below that a split only adds
             // noise (and keys)
             let size = keys[i].1[1]
                 .abs()
                 .max_element()
                 .max(next.1[1].abs().max_element());
-            let floor = f32_ulp(size) / (mean * 0.5 * (b - a));
-            if b - a < 2.0 * CUBIC_MIN_INTERVAL_S {
-                continue;
-            }
-            let err = cubic_interval_error(warp, (a, &keys[i].1), (b, &next.1), mean);
-            if err <= CUBIC_SPEED_TOL || floor >= err {
+            if f32_ulp(size) / (mean * 0.5 * (b - a)) >= err {
                 continue;
             }
             let mid = f32_round(0.5 * (a + b));

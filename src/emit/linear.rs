@@ -10,8 +10,9 @@
 //! key at the apex keeps the played path on it), and every input key the
 //! polyline would otherwise miss by more than [`KNOT_OFF_REL`] of the
 //! length (a chord cuts across a tight turn by its sagitta, curvature ×
-//! chord² / 8), if it is at least [`KNOT_SPACING_STEPS`] from its
-//! neighbours. Between two fixed keys
+//! chord² / 8), where the f32 rounding of the short intervals it brings
+//! allows (see [`KNOT_SPACING_STEPS`], [`KNOT_SPEED_GUARD`]). Between two
+//! fixed keys
 //! lies a *stretch*: its inner keys are at the output grid times and are
 //! placed by [`super::chord::place`] so that every chord is `ρ_j·Δσ_k`.
 //!
@@ -39,7 +40,9 @@
 
 use super::layout::{lay_out, Laid};
 use super::march::{time_fixed, FIXED_GAP_STEPS};
-use super::{f32_round, f32_round3, grid_step, merge_keys, refine_for_ease, Refined, Timing};
+use super::{
+    f32_round, f32_round3, f32_ulp, grid_step, merge_keys, refine_for_ease, Refined, Timing,
+};
 use crate::curve::{CubicPath, Curve};
 use crate::measure::distance_to_segment;
 use crate::retime::TimeWarp;
@@ -67,10 +70,10 @@ pub const KNOT_OFF_REL: f64 = 5e-5;
 /// A knot is kept on the path only if it is at least this many grid steps
 /// of output time from every knot kept before it (farthest first;
 /// dimensionless: half a frame, the shortest interval the grid itself
-/// leaves at the end), and [`MIN_GAP_STEPS`] from every fixed key. Where the input is keyed more densely
-/// than that, the output resamples it: fixed keys a fraction of a frame
-/// apart leave intervals whose f32 end points cost more speed than the
-/// sagitta costs the path (three knots within one frame on one of the
+/// leaves at the end), and [`MIN_GAP_STEPS`] from every fixed key. Where
+/// the input is keyed more densely than that, the output resamples it:
+/// fixed keys a fraction of a frame apart leave intervals whose f32 end
+/// points cost more speed than the sagitta costs the path (three knots within one frame on one of the
 /// benchmark generator's 4,000-key channels took it from 2.8e-5 to
 /// 2.5e-4).
 pub const KNOT_SPACING_STEPS: f64 = 0.5;
@@ -236,9 +239,8 @@ fn next_f32(x: f32) -> f32 {
 
 /// Emits LINEAR keys for `path` under `warp` (see the module docs), and
 /// the path time at which each key sits. Curve points at input keys (the
-/// knots) keyed more sparsely than [`KNOT_SPACING_STEPS`] that the
-/// polyline misses by more than [`KNOT_OFF_REL`] of the length become
-/// fixed keys, and the keys are placed again (up to
+/// knots) that the polyline misses by more than [`KNOT_OFF_REL`] of the
+/// length become fixed keys where f32 allows (see [`knots_off_path`]), and the keys are placed again (up to
 /// [`KNOT_ROUNDS`] times): the played path passes through its keys.
 pub(super) fn emit_linear(
     path: &CubicPath,
@@ -252,10 +254,7 @@ pub(super) fn emit_linear(
     // --samples asks for its count)
     let grid = match timing {
         Timing::Fps(_) => refine_for_ease(warp, &grid, step),
-        Timing::Samples(_) => Refined {
-            scale: vec![1.0; grid.len() - 2],
-            times: grid[1..grid.len() - 1].to_vec(),
-        },
+        Timing::Samples(_) => Refined::unrefined(&grid),
     };
     let tol = KNOT_OFF_REL * warp.length();
     let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
@@ -264,6 +263,14 @@ pub(super) fn emit_linear(
     // the layout with the nearest knots so far, and its worst knot
     let (mut laid, mut worst) = (first, off.worst);
     let mut knots: Vec<f64> = Vec::new();
+    // more fixed keys must not make an interval's speed worse than before
+    // and than KNOT_SPEED_GUARD (with an ease, whose target is the
+    // distance, not the speed, than KNOT_EASED_SPEED_GUARD)
+    let guard = if warp.is_constant_speed() {
+        KNOT_SPEED_GUARD
+    } else {
+        KNOT_EASED_SPEED_GUARD
+    };
     for _ in 0..KNOT_ROUNDS {
         if off.far.is_empty() {
             break;
@@ -273,14 +280,6 @@ pub(super) fn emit_linear(
         knots.dedup();
         let fixed = with_knots(path, warp, &base, &knots);
         let (next, next_err) = place_keys(path, warp, (&grid, step), fixed.clone());
-        // more fixed keys must not make an interval's speed worse than
-        // before and than KNOT_SPEED_GUARD (with an ease, whose target is
-        // the distance, not the speed, than KNOT_EASED_SPEED_GUARD)
-        let guard = if warp.is_constant_speed() {
-            KNOT_SPEED_GUARD
-        } else {
-            KNOT_EASED_SPEED_GUARD
-        };
         if next_err > err.max(guard) {
             break;
         }
@@ -404,8 +403,7 @@ fn knots_off_path(
         // FIXED_GAP_STEPS of a frame, or the gap to the next fixed key;
         // the f32 rounding of their two ends must not cost more speed than
         // the guard
-        let p = path.position(t);
-        let ulp = f64::from(next_f32(p.abs().max_element() as f32)) - p.abs().max_element();
+        let ulp = f32_ulp(path.position(t).abs().max_element());
         let chord = (FIXED_GAP_STEPS * step).min(gap) * warp.speed(tau);
         if 2.0 * ulp > KNOT_SPEED_GUARD * chord || gap < MIN_GAP_STEPS * step {
             continue;

@@ -255,8 +255,8 @@ fn shoot(
             let chord = rho * (sg - c.sigma);
             let guess = memo_guess(memo, &c, dt_guess);
             if let Some((t, p)) = next_point(&mut cur, c.t, c.p, chord, guess, f.t) {
-                // a fixed point within a quarter frame after the grid key
-                // takes the grid key's place
+                // a fixed point within FIXED_GAP_STEPS (or its sticky
+                // bounds) after the grid key takes the grid key's place
                 // (judged by path time, at the last step's pace: the path
                 // may loop back near the fixed point long before it)
                 let mut rest = (f.t - t) / (t - c.t) * (tg - c.tau);
@@ -540,8 +540,8 @@ pub(super) fn time_fixed(
             break;
         }
         if frozen.is_none() && shot >= FREE_SHOTS {
-            // the key order flips where a fixed key crosses a quarter
-            // frame, which makes the miss jump: keep the best order
+            // the key order flips where a fixed key crosses the gap
+            // line, which makes the miss jump: keep the best order
             frozen = Some(best.3.clone());
             *fixed = best.2.clone();
             // (with the best march's step guesses too: a later march's

@@ -191,8 +191,22 @@ const EASE_REFINE_DEPTH: usize = 30;
 /// its local spacing over the grid step: 1 for the grid's own keys, the
 /// half-width of the interval it split for an added key.
 pub(crate) struct Refined {
+    /// The inner output times (f32, increasing), seconds.
     pub times: Vec<f64>,
+    /// Each time's local spacing over the grid step (dimensionless).
     pub scale: Vec<f64>,
+}
+
+impl Refined {
+    /// The inner times of `grid` (both ends included) as they are, each
+    /// at the grid's own spacing.
+    pub(crate) fn unrefined(grid: &[f64]) -> Refined {
+        let inner = &grid[1..grid.len() - 1];
+        Refined {
+            times: inner.to_vec(),
+            scale: vec![1.0; inner.len()],
+        }
+    }
 }
 
 /// Refines `grid` (f32 output times, both ends included; `step` its
@@ -202,17 +216,14 @@ pub(crate) struct Refined {
 /// [`EASE_REFINE_TOL`] of the length is split at its middle (rounded to
 /// f32), recursively. Returns the inner times (without the two ends).
 pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> Refined {
-    let n = grid.len();
-    let inner = &grid[1..n - 1];
-    let mut out = Refined {
-        times: Vec::with_capacity(inner.len()),
-        scale: Vec::with_capacity(inner.len()),
-    };
     if warp.is_constant_speed() {
-        out.times.extend_from_slice(inner);
-        out.scale.resize(inner.len(), 1.0);
-        return out;
+        return Refined::unrefined(grid);
     }
+    let n = grid.len();
+    let mut out = Refined {
+        times: Vec::with_capacity(n),
+        scale: Vec::with_capacity(n),
+    };
     let tol = EASE_REFINE_TOL * warp.length();
     // the ends of holds are keys anyway, and the eased distance has a kink
     // there (the motion stops): an interval is judged by its pieces
