@@ -179,6 +179,59 @@ fn piece_iter(track: &Track) -> Option<impl Iterator<Item = (Piece, f64)> + '_> 
     }))
 }
 
+/// Running sums of [`speed_stats`] over the played intervals.
+struct SpeedSums {
+    /// Played length, scene units.
+    length: f64,
+    /// ∫ v² dt, scene units² per second.
+    speed_sq_time: f64,
+    /// Slowest and fastest speed, scene units per second.
+    min_speed: f64,
+    max_speed: f64,
+    /// Time spent standing still, seconds.
+    hold_time: f64,
+    /// Slowest and fastest speed outside holds, scene units per second.
+    moving_min: f64,
+    moving_max: f64,
+}
+
+impl Default for SpeedSums {
+    fn default() -> Self {
+        SpeedSums {
+            length: 0.0,
+            speed_sq_time: 0.0,
+            min_speed: f64::INFINITY,
+            max_speed: 0.0,
+            hold_time: 0.0,
+            moving_min: f64::INFINITY,
+            moving_max: 0.0,
+        }
+    }
+}
+
+impl SpeedSums {
+    /// Adds an interval of duration `dt` (seconds; none if not positive)
+    /// with its (length, ∫|P′|² du, slowest and fastest |P′| per unit u);
+    /// `hold`: it stands still.
+    fn add(&mut self, dt: f64, (len, sq, slow, fast): (f64, f64, f64, f64), hold: bool) {
+        if dt <= 0.0 {
+            return;
+        }
+        if hold {
+            self.hold_time += dt;
+        }
+        self.length += len;
+        self.speed_sq_time += sq / dt;
+        let (slow, fast) = (slow / dt, fast / dt);
+        self.min_speed = self.min_speed.min(slow);
+        self.max_speed = self.max_speed.max(fast);
+        if !hold {
+            self.moving_min = self.moving_min.min(slow);
+            self.moving_max = self.moving_max.max(fast);
+        }
+    }
+}
+
 /// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
 /// width 3, at least two keys, positive duration); `None` otherwise.
 pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
@@ -188,47 +241,21 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     if duration <= 0.0 || !duration.is_finite() {
         return None;
     }
-    let mut length = 0.0;
-    let mut speed_sq_time = 0.0; // ∫ v² dt
-    let mut min_speed = f64::INFINITY;
-    let mut max_speed: f64 = 0.0;
-    let mut hold_time = 0.0;
-    let (mut moving_min, mut moving_max) = (f64::INFINITY, 0.0f64);
+    let mut sums = SpeedSums::default();
     if track.interpolation == Interpolation::Linear {
-        // the same sums over straight chords, read straight from the keys
-        // (this runs twice per channel on every re-timing)
+        // straight chords, read straight from the keys (this runs twice
+        // per channel on every re-timing)
         let pts = track.values.chunks_exact(3);
         for ((w, a), b) in track.times.windows(2).zip(pts.clone()).zip(pts.skip(1)) {
-            let dt = w[1] - w[0];
-            if dt <= 0.0 {
-                continue;
-            }
             let (a, b) = (DVec3::from_slice(a), DVec3::from_slice(b));
             let d2 = (b - a).length_squared();
             let d = d2.sqrt();
-            length += d;
-            speed_sq_time += d2 / dt;
-            let v = d / dt;
-            min_speed = min_speed.min(v);
-            max_speed = max_speed.max(v);
-            if a == b {
-                hold_time += dt;
-            } else {
-                moving_min = moving_min.min(v);
-                moving_max = moving_max.max(v);
-            }
+            sums.add(w[1] - w[0], (d, d2, d, d), a == b);
         }
     } else {
         for (piece, dt) in pieces {
-            if dt <= 0.0 {
-                continue;
-            }
-            let hold = piece.is_hold();
-            if hold {
-                hold_time += dt;
-            }
             // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
-            let (len, sq, slow, fast) = match piece {
+            let measured = match piece {
                 Piece::Line(a, b) => {
                     let d2 = (b - a).length_squared();
                     let d = d2.sqrt();
@@ -239,17 +266,18 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
                     (piece.length_to(1.0), sq, slow, fast)
                 }
             };
-            length += len;
-            speed_sq_time += sq / dt;
-            let (slow, fast) = (slow / dt, fast / dt);
-            min_speed = min_speed.min(slow);
-            max_speed = max_speed.max(fast);
-            if !hold {
-                moving_min = moving_min.min(slow);
-                moving_max = moving_max.max(fast);
-            }
+            sums.add(dt, measured, piece.is_hold());
         }
     }
+    let SpeedSums {
+        length,
+        speed_sq_time,
+        min_speed,
+        max_speed,
+        hold_time,
+        moving_min,
+        moving_max,
+    } = sums;
     let moving_time = duration - hold_time;
     let moving_speed_dev = if length > 0.0 && moving_time > 0.0 {
         let m = length / moving_time;
