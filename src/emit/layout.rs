@@ -10,6 +10,7 @@
 //! longer neighbour (see `repair`) and everything is placed again.
 
 use super::chord::{march_to, place, Stretch};
+use super::lattice::round_chain;
 use super::linear::{Fixed, Kind};
 use super::march::RHO_START;
 use super::{f32_round, f32_round3, near};
@@ -167,10 +168,8 @@ fn layout(
             place(path, &st, rho0, &guess[ka..=kb])
         });
         let m = placed.points.len() - 1;
-        for (k, &p) in placed.points.iter().enumerate() {
-            points[ka + k] = if k == 0 { p } else { f32_round3(p) };
-            on_path[ka + k] = placed.times[k];
-        }
+        points[ka..=kb].copy_from_slice(&round_chain(&placed.points));
+        on_path[ka..=kb].copy_from_slice(&placed.times);
         fixed[j + 1].t = placed.times[m];
         fixed[j + 1].p = points[kb];
         let polyline: f64 = placed

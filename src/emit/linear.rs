@@ -41,7 +41,8 @@
 use super::layout::{lay_out, Laid};
 use super::march::{time_fixed, FIXED_GAP_STEPS};
 use super::{
-    f32_round, f32_round3, f32_ulp, grid_step, merge_keys, refine_for_ease, Refined, Timing,
+    f32_next, f32_round, f32_round3, f32_ulp, grid_step, merge_keys, refine_for_ease, Refined,
+    Timing,
 };
 use crate::curve::{CubicPath, Curve};
 use crate::measure::distance_to_segment;
@@ -208,7 +209,7 @@ fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
 fn make_increasing(fixed: &mut Vec<Fixed>, t1: f64) {
     for i in 1..fixed.len() {
         if fixed[i].tau <= fixed[i - 1].tau {
-            fixed[i].tau = f64::from(next_f32(fixed[i - 1].tau as f32));
+            fixed[i].tau = f64::from(f32_next(fixed[i - 1].tau as f32, true));
         }
     }
     let n = fixed.len();
@@ -220,21 +221,6 @@ fn make_increasing(fixed: &mut Vec<Fixed>, t1: f64) {
         fixed.retain(|f| f.tau < t1);
         fixed.push(last);
     }
-}
-
-fn next_f32(x: f32) -> f32 {
-    if x.is_nan() || x == f32::INFINITY {
-        return x;
-    }
-    let bits = x.to_bits();
-    let next = if x == 0.0 {
-        1
-    } else if x > 0.0 {
-        bits + 1
-    } else {
-        bits - 1
-    };
-    f32::from_bits(next)
 }
 
 /// Emits LINEAR keys for `path` under `warp` (see the module docs), and

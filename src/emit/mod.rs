@@ -46,6 +46,7 @@
 
 mod chord;
 mod cubic;
+mod lattice;
 mod layout;
 mod linear;
 mod march;
@@ -115,6 +116,21 @@ pub(crate) fn f32_ulp(x: f64) -> f64 {
         return f64::INFINITY;
     }
     f64::from(f32::from_bits(a.to_bits() + 1)) - f64::from(a)
+}
+
+/// The next f32 value after `x` toward +∞ (`up`) or −∞; NaN and the
+/// infinity it points to are kept.
+pub(crate) fn f32_next(x: f32, up: bool) -> f32 {
+    if x.is_nan() || x == if up { f32::INFINITY } else { f32::NEG_INFINITY } {
+        return x;
+    }
+    if x == 0.0 {
+        let tiny = f32::from_bits(1);
+        return if up { tiny } else { -tiny };
+    }
+    let bits = x.to_bits();
+    // (the bits of a positive f32 grow with it, of a negative one shrink)
+    f32::from_bits(if (x > 0.0) == up { bits + 1 } else { bits - 1 })
 }
 
 pub(crate) fn f32_round3(p: DVec3) -> DVec3 {
@@ -372,6 +388,31 @@ mod tests {
             .fold(0.0, f64::max)
             / warp.length();
         (grid[1..grid.len() - 1].to_vec(), r, stray)
+    }
+
+    #[test]
+    fn f32_next_steps_to_the_adjacent_f32() {
+        for x in [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            3.5e-3,
+            -250.75,
+            1e30,
+            f32::MIN_POSITIVE,
+        ] {
+            let (up, down) = (f32_next(x, true), f32_next(x, false));
+            assert!(up > x && down < x, "{x}");
+            assert_eq!(f32_next(up, false), if x == 0.0 { 0.0 } else { x });
+            assert_eq!(f32_next(down, true), if x == 0.0 { 0.0 } else { x });
+            // nothing lies between: the midpoint rounds to one of the two
+            let mid = (f64::from(x) + f64::from(up)) / 2.0;
+            assert!(mid as f32 == x || mid as f32 == up);
+        }
+        assert!(f32_next(f32::NAN, true).is_nan());
+        assert_eq!(f32_next(f32::INFINITY, true), f32::INFINITY);
+        assert_eq!(f32_next(f32::MAX, true), f32::INFINITY);
     }
 
     #[test]
