@@ -120,36 +120,50 @@ fn sharp_reversal_linear_stays_even() {
     }
 }
 
-/// LINEAR speed_dev at 30 fps, constant speed, of a centripetal
-/// Catmull-Rom through `pts` at `times`.
-fn linear_speed_dev(times: &[f64], pts: &[DVec3]) -> f64 {
+/// (LINEAR, CUBICSPLINE) speed_dev at 30 fps, constant speed, of a
+/// centripetal Catmull-Rom through `pts` at `times`, with every written
+/// value checked to be an f32 (so that what is measured is what plays).
+fn speed_devs(times: &[f64], pts: &[DVec3]) -> (f64, f64) {
     let keys = Keys {
         times,
         points: pts,
         tangents: None,
     };
     let path = fit(&keys, &SplineKind::Centripetal).unwrap();
-    let m = emit_both(&path, pts).remove(0);
-    assert_eq!(m.mode, Emit::Linear);
-    assert!(m.keys_off <= 1e-4, "keys_off {}", m.keys_off);
-    m.stats.speed_dev
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse("constant")
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let dev = |mode| {
+        let out = emit(&path, &warp, Timing::Fps(30.0), mode);
+        for &v in out.values.iter().chain(&out.times) {
+            assert_eq!(v, v as f32 as f64, "{mode:?}: {v} is not an f32");
+        }
+        assert!(keys_off(&out, pts).unwrap() <= 1e-4);
+        speed_stats(&out).unwrap().speed_dev
+    };
+    (dev(Emit::Linear), dev(Emit::Cubic))
 }
 
 #[test]
 fn slow_movers_play_below_the_f32_floor_of_nearest_rounding() {
     // a joint drifting 1.06 units in 100 s: chords of 3.5e-4 at coordinates
     // up to 1, where rounding each key to its nearest f32 played 1.6e-4
+    // (LINEAR) and 3.2e-4 (CUBICSPLINE)
     let times = [0.0, 50.0, 100.0];
     let pts = [
         DVec3::new(0.0, 0.0, 0.0),
         DVec3::new(0.5, 0.1, 0.0),
         DVec3::new(1.0, 0.0, 0.2),
     ];
-    let dev = linear_speed_dev(&times, &pts);
-    eprintln!("slow mover: speed_dev {dev:.3e}");
-    assert!(dev <= 5e-5, "{dev}");
+    let (linear, cubic) = speed_devs(&times, &pts);
+    eprintln!("slow mover: speed_dev {linear:.3e} (linear), {cubic:.3e} (cubic)");
+    assert!(linear <= 5e-5, "{linear}");
+    assert!(cubic <= 1e-4, "{cubic}");
     // the same S-curve 50 units long at coordinates near 5000 (f32 spacing
-    // 4.9e-4 over chords of 0.29: nearest rounding played 1.4e-3)
+    // 4.9e-4 over chords of 0.29: nearest rounding played 1.4e-3 and 3.0e-3)
     let times = [0.0, 0.7, 1.1, 2.5, 3.0, 4.2, 5.5, 6.0];
     let pts: Vec<DVec3> = [
         (0.0, 1.5, 0.0),
@@ -164,9 +178,10 @@ fn slow_movers_play_below_the_f32_floor_of_nearest_rounding() {
     .iter()
     .map(|&(x, y, z)| DVec3::new(3.0 * x + 5000.0, y + 200.0, 3.0 * z - 3000.0))
     .collect();
-    let dev = linear_speed_dev(&times, &pts);
-    eprintln!("far from the origin: speed_dev {dev:.3e}");
-    assert!(dev <= 4e-4, "{dev}");
+    let (linear, cubic) = speed_devs(&times, &pts);
+    eprintln!("far from the origin: speed_dev {linear:.3e} (linear), {cubic:.3e} (cubic)");
+    assert!(linear <= 4e-4, "{linear}");
+    assert!(cubic <= 1e-3, "{cubic}");
 }
 
 #[path = "../examples/gen_bench_asset/asset.rs"]

@@ -1,6 +1,7 @@
 //! CUBICSPLINE emission (see the parent module's docs).
 
-use super::{f32_round, f32_ulp, grid_step, merge_keys, refine_for_ease, Timing};
+use super::lattice::{round_between, round_chain};
+use super::{f32_round, f32_round3, grid_step, merge_keys, refine_for_ease, Timing};
 use crate::curve::{CubicPath, CubicSegment, Curve};
 use crate::retime::{one_sided_direction, Side, TimeWarp};
 use crate::track::{Interpolation, Track};
@@ -99,6 +100,15 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         .map(|(&tau, &t)| (tau, cubic_key(path, warp, tau, t)))
         .collect();
     for _ in 0..CUBIC_REFINE_PASSES {
+        // the errors are those of the keys as written: f32 values, rounded
+        // along the chain (see `lattice`)
+        let exact: Vec<DVec3> = keys.iter().map(|k| k.1[1]).collect();
+        let written = round_runs(&exact);
+        let as_written = |i: usize| {
+            let mut k = keys[i].1;
+            k[1] = written[i];
+            k
+        };
         let mut refined: Vec<(f64, [DVec3; 3])> = Vec::with_capacity(keys.len());
         let mut added = false;
         for i in 0..keys.len() {
@@ -108,24 +118,31 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             if b - a < 2.0 * CUBIC_MIN_INTERVAL_S {
                 continue;
             }
-            let err = cubic_interval_error(warp, (a, &keys[i].1), (b, &next.1), mean);
+            let (ka, kb) = (as_written(i), as_written(i + 1));
+            let err = cubic_interval_error(warp, (a, &ka), (b, &kb), mean);
             if err <= CUBIC_SPEED_TOL {
                 continue;
             }
-            // f32 key values cap what a split can reach: a half of length
-            // h plays the rounding of its ends over its chord, about
-            // ulp(|p|)/(v·h) of the speed; below that a split only adds
-            // noise (and keys)
-            let size = keys[i].1[1]
-                .abs()
-                .max_element()
-                .max(next.1[1].abs().max_element());
-            if f32_ulp(size) / (mean * 0.5 * (b - a)) >= err {
+            let mid = f32_round(0.5 * (a + b));
+            if !(mid > a && mid < b) {
                 continue;
             }
-            let mid = f32_round(0.5 * (a + b));
-            if mid > a && mid < b {
-                refined.push((mid, cubic_key(path, warp, mid, warp.original_time(mid))));
+            let km = cubic_key(path, warp, mid, warp.original_time(mid));
+            // f32 key values cap what a split can reach (a half of length
+            // h plays the rounding of its ends over its chord, about
+            // ulp(|p|)/(v·h) of the speed at worst): a split is made only
+            // where its halves, as they would be written, are better
+            let mut written_mid = km;
+            written_mid[1] = round_between(
+                km[1],
+                (ka[1], (km[1] - exact[i]).length_squared()),
+                (kb[1], (exact[i + 1] - km[1]).length_squared()),
+            );
+            let halves = cubic_interval_error(warp, (a, &ka), (mid, &written_mid), mean).max(
+                cubic_interval_error(warp, (mid, &written_mid), (b, &kb), mean),
+            );
+            if halves < err {
+                refined.push((mid, km));
                 added = true;
             }
         }
@@ -133,6 +150,11 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         if !added {
             break;
         }
+    }
+    // the keys as written (f32), so that what is measured is what plays
+    let exact: Vec<DVec3> = keys.iter().map(|k| k.1[1]).collect();
+    for (k, p) in keys.iter_mut().zip(round_runs(&exact)) {
+        k.1 = [f32_round3(k.1[0]), p, f32_round3(k.1[2])];
     }
     Track {
         times: keys.iter().map(|k| k.0).collect(),
@@ -144,6 +166,30 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             .flat_map(|v| [v.x, v.y, v.z])
             .collect(),
     }
+}
+
+/// The key values rounded to f32 so that consecutive keys keep their
+/// differences' lengths ([`round_chain`] over each run between keys that
+/// stand still: equal consecutive values stay equal).
+fn round_runs(points: &[DVec3]) -> Vec<DVec3> {
+    let mut out = Vec::with_capacity(points.len());
+    let mut start = 0;
+    while start < points.len() {
+        let mut end = start + 1;
+        while end < points.len() && points[end] != points[end - 1] {
+            end += 1;
+        }
+        // (a run from `start` to `end - 1`; its first point joins the
+        // run before when it stands still there)
+        let mut run = points[start..end].to_vec();
+        run[0] = match out.last() {
+            Some(&p) if start > 0 && points[start] == points[start - 1] => p,
+            _ => f32_round3(run[0]),
+        };
+        out.extend(round_chain(&run));
+        start = end;
+    }
+    out
 }
 
 /// CUBICSPLINE refinement threshold: played speed within this fraction of

@@ -78,6 +78,14 @@ pub(super) fn round_chain(exact: &[DVec3]) -> Vec<DVec3> {
     out
 }
 
+/// The f32 point near `x` for a key between the f32 points `from.0` and
+/// `to.0` whose squared distances from them should be `from.1` and `to.1`
+/// (squared scene units): the one whose larger relative miss is least, as
+/// for the last inner key of a chain.
+pub(super) fn round_between(x: DVec3, from: (DVec3, f64), to: (DVec3, f64)) -> DVec3 {
+    nearest_length(x, from, Some(to))
+}
+
 /// An f32 point near `x` whose squared distance from `from.0` is nearest
 /// `from.1` (squared scene units); with `to`, the one whose larger
 /// relative miss of that and of its squared distance to `to.0` against
