@@ -88,9 +88,12 @@ fn cubic_interval_error(
 /// interval whose played speed strays from the target by more than
 /// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
 /// to [`CUBIC_REFINE_PASSES`] rounds and down to intervals of
-/// [`CUBIC_MIN_INTERVAL_S`]. On smooth, densely keyed paths no key is
-/// added; keys are added only where one Hermite per frame cannot follow
-/// the re-timed curve (a tight bend inside a short input segment).
+/// [`CUBIC_MIN_INTERVAL_S`], where its two halves are better than it
+/// with the keys as written (f32 values rounded along the chain, see
+/// `lattice`). On smooth, densely keyed paths no key is added; keys are
+/// added only where one Hermite per frame cannot follow the re-timed curve
+/// (a tight bend inside a short input segment). The keys returned are the
+/// f32 values written.
 fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64]) -> Track {
     let (t0, t1) = warp.domain();
     let mean = (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE);

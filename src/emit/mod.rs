@@ -32,8 +32,10 @@
 //! ends and sharp-turn apexes are reached, from the polyline length up to
 //! them, so the speed does not step there. Each stretch between two such
 //! fixed keys is then placed again with the fixed keys' f32 times and its
-//! own ratio (`chord`), which absorbs their rounding. See `linear` for the
-//! details and the f32 limit on very short stretches late in long clips.
+//! own ratio (`chord`), which absorbs their rounding. The keys are then
+//! written in f32 so that the chords keep their lengths (`lattice`). See
+//! `linear` for the details and the f32 limit on very short stretches
+//! late in long clips.
 //!
 //! # CUBICSPLINE
 //!
@@ -42,7 +44,9 @@
 //! second as glTF requires), so the Hermite a player evaluates matches the
 //! re-timed curve's position and velocity at every key. In- and
 //! out-tangents differ only where the target speed is one-sided (the ends
-//! of a hold).
+//! of a hold). The values are written in f32 along the chain as for
+//! LINEAR, tangents to nearest, and the refinement judges the keys as
+//! written, so the measures see what a player plays.
 
 mod chord;
 mod cubic;
