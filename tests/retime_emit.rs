@@ -7,6 +7,24 @@ use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::measure::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
 
+/// The constant-speed ease.
+fn constant() -> gltf_pace::ease::Ease {
+    gltf_pace::ease::parse("constant")
+        .unwrap()
+        .build(None, false)
+        .unwrap()
+}
+
+/// A centripetal Catmull-Rom through `points` at `times`.
+fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
+    let keys = Keys {
+        times,
+        points,
+        tangents: None,
+    };
+    fit(&keys, &SplineKind::Centripetal).unwrap()
+}
+
 /// What one emission of `path` at 30 fps with the constant ease measures.
 struct Measured {
     mode: Emit,
@@ -20,10 +38,7 @@ struct Measured {
 
 fn emit_both(path: &CubicPath, points: &[DVec3]) -> Vec<Measured> {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse("constant")
-        .unwrap()
-        .build(None, false)
-        .unwrap();
+    let ease = constant();
     let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
     [Emit::Linear, Emit::Cubic]
         .into_iter()
@@ -124,17 +139,9 @@ fn sharp_reversal_linear_stays_even() {
 /// centripetal Catmull-Rom through `pts` at `times`, with every written
 /// value checked to be an f32 (so that what is measured is what plays).
 fn speed_devs(times: &[f64], pts: &[DVec3]) -> (f64, f64) {
-    let keys = Keys {
-        times,
-        points: pts,
-        tangents: None,
-    };
-    let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+    let path = centripetal(times, pts);
     let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse("constant")
-        .unwrap()
-        .build(None, false)
-        .unwrap();
+    let ease = constant();
     let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
     let dev = |mode| {
         let out = emit(&path, &warp, Timing::Fps(30.0), mode);
@@ -199,17 +206,9 @@ fn play_generated(node: usize, keys: usize) -> (f64, f64) {
         .iter()
         .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
         .collect();
-    let keys = Keys {
-        times: &times,
-        points: &pts,
-        tangents: None,
-    };
-    let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+    let path = centripetal(&times, &pts);
     let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse("constant")
-        .unwrap()
-        .build(None, false)
-        .unwrap();
+    let ease = constant();
     let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
     let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
     let stats = speed_stats(&out).unwrap();
@@ -329,7 +328,7 @@ mod props {
             let path = fit(&keys, &SplineKind::Centripetal).unwrap();
             let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
             prop_assume!(map.total() > 1e-9);
-            let ease = gltf_pace::ease::parse("constant").unwrap().build(None, false).unwrap();
+            let ease = constant();
             let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
             let mode = if cubic { Emit::Cubic } else { Emit::Linear };
             let out = emit(&path, &warp, Timing::Fps(30.0), mode);
