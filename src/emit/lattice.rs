@@ -1,5 +1,5 @@
-//! f32 rounding of a chain of LINEAR key positions that keeps the chords'
-//! lengths, not only the points.
+//! f32 rounding of a chain of key positions (LINEAR keys, and CUBICSPLINE
+//! key values) that keeps the chords' lengths, not only the points.
 //!
 //! A player moves along the chords between f32 key values, so what it
 //! plays is `|p_{k+1} − p_k| / Δτ_k`. Rounding every point to its nearest
@@ -137,10 +137,11 @@ const GOOD_REL: f64 = 1e-7;
 /// moves by `2(p − from)·δ` for a shift `δ` of a few f32 spacings; the
 /// second-order term, `|δ|²`, is far below the spacing of the lengths
 /// reachable). The coordinate whose f32 step moves the distance most
-/// takes its three values around `near`; for each, the next coordinate
-/// takes the two f32 values around the shift that would close the rest of
-/// the miss (at most [`REACH`] spacings of the largest coordinate away),
-/// and the finest coordinate likewise for what is left: where one
+/// takes the two f32 values around the shift that would close the miss
+/// alone (at most [`REACH`] spacings of the largest coordinate away); for
+/// each, the next coordinate takes the two around the shift that would
+/// close the rest, and the finest coordinate likewise for what is left
+/// (eight candidates, the first within [`GOOD_REL`] taken): where one
 /// coordinate dominates the chord's direction, the fine coordinates (in
 /// their own, possibly much finer, spacings) make up the length the
 /// coarse one cannot.
