@@ -345,3 +345,43 @@ mod props {
         }
     }
 }
+
+#[test]
+fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
+    // a helix of 200 unevenly timed keys (10 s): in the last 0.1 s of
+    // ease-in-circ at 60 fps the motion runs at 30 to 90 times its mean
+    // speed, over input keys 3 to 5 ms of output time apart
+    let mut times = vec![0.0];
+    for i in 1..200 {
+        let dt = 0.05 + 0.03 * (1.7 * i as f64).sin();
+        times.push(times[i - 1] + dt);
+    }
+    // (as a file holds them: f32; with the same keys unrounded the round
+    // that fixes the knots leaves an interval 3.8e-3 off, is refused, and
+    // keys_off stays 1.7e-4, a limit the README states)
+    let times: Vec<f64> = times.iter().map(|&t| t as f32 as f64).collect();
+    let pts: Vec<DVec3> = (0..200)
+        .map(|i| {
+            let a = i as f64 / 10.0;
+            DVec3::new(2.0 * a.cos(), 0.05 * i as f64, 2.0 * a.sin())
+                .as_vec3()
+                .as_dvec3()
+        })
+        .collect();
+    let path = centripetal(&times, &pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse("ease-in-circ")
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(60.0), Emit::Linear);
+    let off = keys_off(&out, &pts).unwrap();
+    let e = ease_err(&out, |t| 1.0 - (1.0 - t * t).max(0.0).sqrt()).unwrap();
+    eprintln!(
+        "ease-in-circ helix: {} keys, keys_off {off:.3e}, ease_err {e:.3e}",
+        out.len()
+    );
+    assert!(off <= 1e-4, "keys_off {off}");
+    assert!(e <= 2.5e-4, "ease_err {e}");
+}

@@ -71,7 +71,14 @@ pub const KNOT_OFF_REL: f64 = 5e-5;
 /// A knot is kept on the path only if it is at least this many grid steps
 /// of output time from every knot kept before it (farthest first;
 /// dimensionless: half a frame, the shortest interval the grid itself
-/// leaves at the end), and [`MIN_GAP_STEPS`] from every fixed key. Where
+/// leaves at the end), and [`MIN_GAP_STEPS`] from every fixed key; both
+/// in the local grid step (finer where the ease refinement added keys),
+/// and shorter in proportion where the ease moves faster than its mean
+/// speed, so that the spacing is half a mean frame's chord (ease-in-circ
+/// at 60 fps on a 200-key helix: its last 0.1 s moves at 30 to 90 times
+/// the mean speed over input keys 3 to 5 ms of output time apart; with
+/// [`KNOT_EASED_SPEED_GUARD`], keys_off went from 4.2e-4 to 5.8e-5).
+/// Where
 /// the input is keyed more densely than that, the output resamples it:
 /// fixed keys a fraction of a frame apart leave intervals whose f32 end
 /// points cost more speed than the sagitta costs the path (three knots within one frame on one of the
@@ -89,11 +96,15 @@ pub const KNOT_SPEED_GUARD: f64 = 5e-5;
 
 /// [`KNOT_SPEED_GUARD`] for a round of fixing knots under an ease other
 /// than constant speed (dimensionless): there the target is the distance
-/// (`ease_err` within 1e-3), which an interval whose chord is off by this
-/// fraction moves by far less (ease-out-expo at 60 fps on the helix: the
-/// first layout's worst interval is 4.9e-5 off, fixing 7 knots makes it
-/// 7.5e-5 and takes keys_off from 1.5e-3 down).
-pub const KNOT_EASED_SPEED_GUARD: f64 = 1e-4;
+/// (`ease_err` within 1e-3), and an interval whose chord is off by this
+/// fraction of the mean chord moves the played distance by that over the
+/// number of intervals, far less (ease-out-expo at 60 fps on the helix:
+/// the first layout's worst interval is 4.9e-5 off, fixing 7 knots makes
+/// it 7.5e-5 and takes keys_off from 1.5e-3 down). It was 1e-4, which
+/// refused the round that fixes the knots of a 200-key helix under
+/// ease-in-circ at 60 fps (its worst interval 2.2e-4 off) and left
+/// keys_off at 4.2e-4; now 5.8e-5.
+pub const KNOT_EASED_SPEED_GUARD: f64 = 1e-3;
 
 /// Largest number of times the keys are placed again with more knots
 /// fixed (a knot fixed moves its neighbours' chords a little, or takes
@@ -245,7 +256,7 @@ pub(super) fn emit_linear(
     let tol = KNOT_OFF_REL * warp.length();
     let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
     let (first, err) = place_keys(path, warp, (&grid, step), base.clone());
-    let mut off = knots_off_path(path, (warp, step), (&first, &taus(&base)), tol);
+    let mut off = knots_off_path(path, (warp, &grid, step), (&first, &taus(&base)), tol);
     // the layout with the nearest knots so far, and its worst knot
     let (mut laid, mut worst) = (first, off.worst);
     let mut knots: Vec<f64> = Vec::new();
@@ -271,7 +282,7 @@ pub(super) fn emit_linear(
         }
         // a fixed knot can cost a neighbouring knot its sharp-turn apex:
         // the next round fixes that one too, and the nearest layout wins
-        off = knots_off_path(path, (warp, step), (&next, &taus(&fixed)), tol);
+        off = knots_off_path(path, (warp, &grid, step), (&next, &taus(&fixed)), tol);
         if off.worst < worst {
             (laid, worst) = (next, off.worst);
         }
@@ -341,7 +352,7 @@ struct KnotsOff {
 /// `step`: the grid spacing, seconds.
 fn knots_off_path(
     path: &CubicPath,
-    (warp, step): (&TimeWarp<'_>, f64),
+    (warp, grid, step): (&TimeWarp<'_>, &Refined, f64),
     (laid, fixed): (&Laid, &[f64]),
     tol: f64,
 ) -> KnotsOff {
@@ -372,11 +383,23 @@ fn knots_off_path(
         }
     }
     measured.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let spacing = KNOT_SPACING_STEPS * step;
+    let mean_speed = warp.length() / warp.moving_time();
     let mut taken: Vec<f64> = Vec::new();
     let mut far = Vec::new();
     for (_, t) in measured {
         let tau = warp.output_time(t);
+        // the grid step where the knot is (finer where the ease
+        // refinement added keys), and the spacing between knots in
+        // proportion where the ease moves faster than its mean: there a
+        // frame's chord is longer, and half a mean frame's chord is what
+        // keeps the f32 rounding of an interval small
+        let at = grid
+            .times
+            .partition_point(|&x| x < tau)
+            .min(grid.scale.len().saturating_sub(1));
+        let local = step * grid.scale.get(at).copied().unwrap_or(1.0);
+        let pace = (mean_speed / warp.speed(tau)).min(1.0);
+        let spacing = KNOT_SPACING_STEPS * local * pace;
         // output time to the nearest fixed key
         let i = fixed.partition_point(|&x| x < tau);
         let gap = [i.checked_sub(1), Some(i)]
@@ -390,8 +413,8 @@ fn knots_off_path(
         // the f32 rounding of their two ends must not cost more speed than
         // the guard
         let ulp = f32_ulp(path.position(t).abs().max_element());
-        let chord = (FIXED_GAP_STEPS * step).min(gap) * warp.speed(tau);
-        if 2.0 * ulp > KNOT_SPEED_GUARD * chord || gap < MIN_GAP_STEPS * step {
+        let chord = (FIXED_GAP_STEPS * local).min(gap) * warp.speed(tau);
+        if 2.0 * ulp > KNOT_SPEED_GUARD * chord || gap < MIN_GAP_STEPS * local * pace {
             continue;
         }
         if taken.iter().all(|&x| (x - tau).abs() >= spacing) {

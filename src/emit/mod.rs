@@ -188,15 +188,22 @@ pub(crate) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
 /// Largest distance, as a fraction of the path length, by which the
 /// eased distance may stray from its straight interpolation between two
 /// keys before the interval gets a key at its middle (dimensionless; a
-/// quarter of the 1e-3 `ease_err` target). A player interpolates the
+/// sixteenth of the 1e-3 `ease_err` target). A player interpolates the
 /// distance linearly between LINEAR keys, so this bounds the ease error
-/// of the played motion; smooth eases at 30 fps and more stay far below
-/// it (ease-in-out-sine: `E″·h²/8 ≈ 1e-5` at 60 fps over 4 s) and get no
-/// key, while an ease whose speed is unbounded at a point (the circ
+/// of the played motion, with room for the LINEAR march, which leaves out
+/// a grid key next to a fixed key and so joins two intervals into one
+/// (four times the stray of one where the ease bends smoothly): at 2.5e-4
+/// one such joined interval at the end of ease-in-circ played 1.1e-3 off
+/// on one of the benchmark generator's 2,500-key channels, and 6 of its
+/// 200 channels were above 1e-3 under the circ eases at 60 fps (now 1, at
+/// 2.2e-3, a stretch ratio off in the middle of ease-in-out-circ). Smooth
+/// eases at 30 fps and more stay far below it (ease-in-out-sine:
+/// `E″·h²/8 ≈ 1e-5` at 60 fps over 4 s) and get no key, while an ease
+/// whose speed is unbounded at a point (the circ
 /// family: `E ≈ 1 − √(2(1 − t))` at its end) gets a graded run of keys
 /// there (adaptive bisection: de Boor, *A Practical Guide to Splines*,
 /// ch. III, on placing breaks where a function bends).
-pub const EASE_REFINE_TOL: f64 = 2.5e-4;
+pub const EASE_REFINE_TOL: f64 = 6.25e-5;
 
 /// Interior points per interval at which the ease refinement compares the
 /// eased distance with its interpolation.
@@ -448,7 +455,8 @@ mod tests {
             &[0.0, 4.5, 4.5, 10.0],
         );
         assert_eq!(r.times, inner);
-        assert!(stray < 0.1 * EASE_REFINE_TOL, "{stray}");
+        // (the smooth ease's own stray, π²h²/16 = 1.1e-5)
+        assert!(stray < 0.25 * EASE_REFINE_TOL, "{stray}");
     }
 
     #[test]
@@ -472,11 +480,11 @@ mod tests {
             assert!(r.times.iter().all(|&t| f32_round(t) == t));
             // graded towards the point of unbounded speed: near
             // E ≈ 1 − √(2x) a chord of length h at x strays about
-            // √2·h²/(32·x^{3/2}), under the tolerance beyond x ≈ 5 frames
-            // for h one frame (1/240 of the clip)
-            assert!(!added.is_empty() && added.len() < 60, "{}", added.len());
+            // √2·h²/(32·x^{3/2}), under the tolerance beyond x ≈ 13
+            // frames for h one frame (1/240 of the clip)
+            assert!(!added.is_empty() && added.len() < 120, "{}", added.len());
             assert!(
-                added.iter().all(|t| (t - at).abs() < 6.0 / 60.0),
+                added.iter().all(|t| (t - at).abs() < 14.0 / 60.0),
                 "{added:?}"
             );
             let nearest = added
