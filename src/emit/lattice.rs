@@ -299,4 +299,35 @@ mod tests {
         let two = [DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.1, 2.1, 3.1)];
         assert_eq!(round_chain(&two), vec![two[0], f32_round3(two[1])]);
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+        /// Any chain, anywhere, at any scale: its ends kept, and every
+        /// point an f32 within reach of its place.
+        #[test]
+        fn chains_stay_near_their_places(
+            origin in proptest::array::uniform3(-2000.0f64..2000.0),
+            scale in 1e-4f64..10.0,
+            steps in proptest::collection::vec(proptest::array::uniform3(-1.0f64..1.0), 1..60),
+        ) {
+            let mut exact = vec![f32_round3(DVec3::from(origin))];
+            for s in &steps {
+                let last = exact[exact.len() - 1];
+                exact.push(last + DVec3::from(*s) * scale);
+            }
+            let chain = round_chain(&exact);
+            proptest::prop_assert_eq!(chain.len(), exact.len());
+            proptest::prop_assert_eq!(chain[0], exact[0]);
+            proptest::prop_assert_eq!(chain[chain.len() - 1], f32_round3(exact[exact.len() - 1]));
+            for (p, e) in chain.iter().zip(&exact) {
+                proptest::prop_assert_eq!(f32_round3(*p), *p);
+                let spacing = f32_ulp(e.abs().max_element() * (1.0 + 1e-6));
+                proptest::prop_assert!(
+                    (*p - *e).abs().max_element() <= (REACH + 1.5) * spacing,
+                    "{:?} from {:?}", p, e
+                );
+            }
+        }
+    }
 }
