@@ -385,3 +385,38 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
     assert!(off <= 1e-4, "keys_off {off}");
     assert!(e <= 2.5e-4, "ease_err {e}");
 }
+
+/// Regression: under ease-in-out-circ at 60 fps, node 181 of the benchmark
+/// generator (seed 1, 2,500 keys) played 2.2e-3 off its ease: a march with
+/// the key order frozen had no room for two grid keys before a fixed key,
+/// put them on it, and was taken as the best march, so the fixed key's
+/// distance label was longer than the polyline up to it by two chords.
+#[test]
+fn a_frozen_march_without_room_for_its_keys_is_not_taken() {
+    let k = asset::node_keys(1, 181, 2500);
+    let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
+    let pts: Vec<DVec3> = k
+        .translations
+        .iter()
+        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
+        .collect();
+    let path = centripetal(&times, &pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse("ease-in-out-circ")
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(60.0), Emit::Linear);
+    let e = ease_err(&out, |t| {
+        if t < 0.5 {
+            (1.0 - (1.0 - 4.0 * t * t).max(0.0).sqrt()) / 2.0
+        } else {
+            ((1.0 - (2.0 - 2.0 * t).powi(2)).max(0.0).sqrt() + 1.0) / 2.0
+        }
+    })
+    .unwrap();
+    let off = keys_off(&out, &pts).unwrap();
+    eprintln!("node 181, ease-in-out-circ: ease_err {e:.3e}, keys_off {off:.3e}");
+    assert!(e <= 2.5e-4, "ease_err {e}");
+}

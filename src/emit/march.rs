@@ -370,7 +370,10 @@ fn shoot(
 /// A march for ratio `rho` with the key order `seq` of an earlier march
 /// kept (which grid keys are left out near fixed keys, and on which side of
 /// a grid key each fixed key falls), so that the miss is continuous in `ρ`
-/// and the secant method can close it. Returns the miss in scene units.
+/// and the secant method can close it. Returns the miss in scene units
+/// and the number of keys where the order had to be forced (a fixed key
+/// pushed past the next grid key, or a grid key the path has no room for
+/// before the next fixed key).
 fn shoot_frozen(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
@@ -416,8 +419,13 @@ fn shoot_frozen(
                     _ => dt_guess,
                 };
                 last_old = memo[i];
-                let (tn, pn) = next_point(&mut cur, t, p, chord, guess, end)
-                    .unwrap_or_else(|| (end, cur.position(end)));
+                // (a grid key the path has no room for before the next
+                // fixed key breaks the frozen order as a fixed key pushed
+                // past a grid key does: the march is not consistent there)
+                let (tn, pn) = next_point(&mut cur, t, p, chord, guess, end).unwrap_or_else(|| {
+                    guards += 1;
+                    (end, cur.position(end))
+                });
                 if tn > t {
                     dt_guess = tn - t;
                 }

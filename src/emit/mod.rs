@@ -195,8 +195,8 @@ pub(crate) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
 /// (four times the stray of one where the ease bends smoothly): at 2.5e-4
 /// one such joined interval at the end of ease-in-circ played 1.1e-3 off
 /// on one of the benchmark generator's 2,500-key channels, and 6 of its
-/// 200 channels were above 1e-3 under the circ eases at 60 fps (now 1, at
-/// 2.2e-3, a stretch ratio off in the middle of ease-in-out-circ). Smooth
+/// 200 channels were above 1e-3 under the circ eases at 60 fps (now none,
+/// worst 4.5e-4). Smooth
 /// eases at 30 fps and more stay far below it (ease-in-out-sine:
 /// `E″·h²/8 ≈ 1e-5` at 60 fps over 4 s) and get no key, while an ease
 /// whose speed is unbounded at a point (the circ
