@@ -195,17 +195,24 @@ fn slow_movers_play_below_the_f32_floor_of_nearest_rounding() {
 #[allow(dead_code)]
 mod asset;
 
-/// Emits LINEAR keys at 30 fps for node `node` of the benchmark
-/// generator (seed 1, `keys` keys) and checks the played speed and the
-/// kept ends; returns (speed_dev, keys_off).
-fn play_generated(node: usize, keys: usize) -> (f64, f64) {
+/// Key times and points of node `node` of the benchmark generator (seed
+/// 1, `keys` keys), as the file holds them.
+fn generated(node: usize, keys: usize) -> (Vec<f64>, Vec<DVec3>) {
     let k = asset::node_keys(1, node, keys);
-    let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
-    let pts: Vec<DVec3> = k
+    let times = k.times.iter().map(|&t| f64::from(t)).collect();
+    let pts = k
         .translations
         .iter()
         .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
         .collect();
+    (times, pts)
+}
+
+/// Emits LINEAR keys at 30 fps for node `node` of the benchmark
+/// generator (seed 1, `keys` keys) and checks the played speed and the
+/// kept ends; returns (speed_dev, keys_off).
+fn play_generated(node: usize, keys: usize) -> (f64, f64) {
+    let (times, pts) = generated(node, keys);
     let path = centripetal(&times, &pts);
     let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
     let ease = constant();
@@ -346,6 +353,17 @@ mod props {
     }
 }
 
+/// LINEAR keys at 60 fps for `path` under the ease named `ease`.
+fn eased_linear_60(path: &CubicPath, ease: &str) -> gltf_pace::track::Track {
+    let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
+    let ease = gltf_pace::ease::parse(ease)
+        .unwrap()
+        .build(None, false)
+        .unwrap();
+    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
+    emit(path, &warp, Timing::Fps(60.0), Emit::Linear)
+}
+
 #[test]
 fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
     // a helix of 200 unevenly timed keys (10 s): in the last 0.1 s of
@@ -368,14 +386,7 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
                 .as_dvec3()
         })
         .collect();
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse("ease-in-circ")
-        .unwrap()
-        .build(None, false)
-        .unwrap();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(60.0), Emit::Linear);
+    let out = eased_linear_60(&centripetal(&times, &pts), "ease-in-circ");
     let off = keys_off(&out, &pts).unwrap();
     let e = ease_err(&out, |t| 1.0 - (1.0 - t * t).max(0.0).sqrt()).unwrap();
     eprintln!(
@@ -393,21 +404,8 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
 /// distance label was longer than the polyline up to it by two chords.
 #[test]
 fn a_frozen_march_without_room_for_its_keys_is_not_taken() {
-    let k = asset::node_keys(1, 181, 2500);
-    let times: Vec<f64> = k.times.iter().map(|&t| f64::from(t)).collect();
-    let pts: Vec<DVec3> = k
-        .translations
-        .iter()
-        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()))
-        .collect();
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse("ease-in-out-circ")
-        .unwrap()
-        .build(None, false)
-        .unwrap();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(60.0), Emit::Linear);
+    let (times, pts) = generated(181, 2500);
+    let out = eased_linear_60(&centripetal(&times, &pts), "ease-in-out-circ");
     let e = ease_err(&out, |t| {
         if t < 0.5 {
             (1.0 - (1.0 - 4.0 * t * t).max(0.0).sqrt()) / 2.0
