@@ -102,11 +102,14 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         .zip(originals)
         .map(|(&tau, &t)| (tau, cubic_key(path, warp, tau, t)))
         .collect();
+    let values =
+        |keys: &[(f64, [DVec3; 3])]| -> Vec<DVec3> { keys.iter().map(|k| k.1[1]).collect() };
+    let mut written = Vec::new();
     for _ in 0..CUBIC_REFINE_PASSES {
         // the errors are those of the keys as written: f32 values, rounded
         // along the chain (see `lattice`)
-        let exact: Vec<DVec3> = keys.iter().map(|k| k.1[1]).collect();
-        let written = round_runs(&exact);
+        let exact = values(&keys);
+        written = round_runs(&exact);
         let as_written = |i: usize| {
             let mut k = keys[i].1;
             k[1] = written[i];
@@ -155,8 +158,11 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         }
     }
     // the keys as written (f32), so that what is measured is what plays
-    let exact: Vec<DVec3> = keys.iter().map(|k| k.1[1]).collect();
-    for (k, p) in keys.iter_mut().zip(round_runs(&exact)) {
+    // (the last pass's rounding, unless it added keys: keys only grow)
+    if written.len() != keys.len() {
+        written = round_runs(&values(&keys));
+    }
+    for (k, p) in keys.iter_mut().zip(written) {
         k.1 = [f32_round3(k.1[0]), p, f32_round3(k.1[2])];
     }
     Track {
@@ -186,7 +192,7 @@ fn round_runs(points: &[DVec3]) -> Vec<DVec3> {
         // run before when it stands still there)
         let mut run = points[start..end].to_vec();
         run[0] = match out.last() {
-            Some(&p) if start > 0 && points[start] == points[start - 1] => p,
+            Some(&p) if points[start] == points[start - 1] => p,
             _ => f32_round3(run[0]),
         };
         out.extend(round_chain(&run));

@@ -78,12 +78,11 @@ pub const KNOT_OFF_REL: f64 = 5e-5;
 /// at 60 fps on a 200-key helix: its last 0.1 s moves at 30 to 90 times
 /// the mean speed over input keys 3 to 5 ms of output time apart; with
 /// [`KNOT_EASED_SPEED_GUARD`], keys_off went from 4.2e-4 to 5.8e-5).
-/// Where
-/// the input is keyed more densely than that, the output resamples it:
-/// fixed keys a fraction of a frame apart leave intervals whose f32 end
-/// points cost more speed than the sagitta costs the path (three knots within one frame on one of the
-/// benchmark generator's 4,000-key channels took it from 2.8e-5 to
-/// 2.5e-4).
+/// Where the input is keyed more densely than that, the output resamples
+/// it: fixed keys a fraction of a frame apart leave intervals whose f32
+/// end points cost more speed than the sagitta costs the path (three knots
+/// within one frame on one of the benchmark generator's 4,000-key channels
+/// took it from 2.8e-5 to 2.5e-4).
 pub const KNOT_SPACING_STEPS: f64 = 0.5;
 
 /// The speed error a kept knot may cost (dimensionless; half the 1e-4
