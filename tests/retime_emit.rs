@@ -418,3 +418,45 @@ fn a_frozen_march_without_room_for_its_keys_is_not_taken() {
     eprintln!("node 181, ease-in-out-circ: ease_err {e:.3e}, keys_off {off:.3e}");
     assert!(e <= 2.5e-4, "ease_err {e}");
 }
+
+/// The march reaches a hold where the polyline up to it ends, which on a
+/// tight bend comes later than where the arc length would put it (here
+/// 0.2 ms after the warp's hold start). The stretch before the hold must
+/// cover the polyline in the time up to the hold as the keys place it:
+/// measured against the warp's own hold, it played 1.09e-3 slower than
+/// the stretches after it.
+#[test]
+fn a_hold_the_march_reaches_late_keeps_one_speed_around_it() {
+    // (as a file holds them: f32)
+    let f = |x: f32| f64::from(x);
+    let times = [0.5, f(0.805_991_1), f(0.891_971_95), f(1.366_171_4), 1.5];
+    let pts = [
+        DVec3::new(600.0, 500.0, 500.0),
+        DVec3::new(f(554.030_2), f(584.147_1), 500.0),
+        DVec3::new(f(554.030_2), f(584.147_1), 500.0),
+        DVec3::new(f(401.000_76), f(514.112), 500.0),
+        DVec3::new(f(434.635_65), f(424.319_76), 500.0),
+    ];
+    let path = centripetal(&times, &pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = constant();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let stats = speed_stats(&out).unwrap();
+    eprintln!(
+        "keys {} while moving {:.3e} hold {:.6} s keys_off {:.3e}",
+        out.len(),
+        stats.moving_speed_dev,
+        stats.hold_time,
+        keys_off(&out, &pts).unwrap()
+    );
+    assert!(stats.moving_speed_dev <= 1e-4, "{}", stats.moving_speed_dev);
+    let hold = times[2] - times[1];
+    assert!(
+        (stats.hold_time - hold).abs() <= 1e-6,
+        "{}",
+        stats.hold_time
+    );
+    assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
+    assert_eq!(*out.times.last().unwrap(), 1.5);
+}

@@ -75,9 +75,22 @@ fn layout(
         .collect();
     let n = times.len();
     let mut points = vec![DVec3::ZERO; n];
+    let mut sigma_of = vec![0.0; n];
+    let (t0, _) = warp.domain();
+    // output time spent in the holds before the stretch, as the fixed keys
+    // now place them (a hold starts where the march reached it, not where
+    // the arc-length warp put it)
+    let mut held = 0.0;
     for j in 0..fixed.len() - 1 {
         let (a, b) = (fixed[j], fixed[j + 1]);
         let (ka, kb) = (at[j], at[j + 1]);
+        let before = held;
+        // the eased distance at an output time of this stretch, on the
+        // moving clock of the fixed keys' times
+        let eased = |tau: f64| warp.distance_on_clock(tau - t0 - before);
+        if is_hold(&a, &b) {
+            held += b.tau - a.tau;
+        }
         if kb <= ka {
             continue;
         }
@@ -85,6 +98,7 @@ fn layout(
             // a hold: every key stands at its point, while the path time
             // runs through the hold's original span
             points[ka..=kb].fill(a.p);
+            sigma_of[ka..=kb].fill(eased(a.tau));
             for k in ka..=kb {
                 let u = ((times[k] - a.tau) / (b.tau - a.tau)).clamp(0.0, 1.0);
                 on_path[k] = a.t + (b.t - a.t) * u;
@@ -103,17 +117,20 @@ fn layout(
         // speed the two agree)
         let sigma: Vec<f64> = (ka..=kb)
             .map(|k| {
-                warp.distance(if !warp.is_constant_speed() {
-                    times[k]
+                if !warp.is_constant_speed() {
+                    eased(times[k])
                 } else if k == ka {
-                    a.base
+                    warp.distance(a.base)
                 } else if k == kb {
-                    b.base
+                    warp.distance(b.base)
                 } else {
-                    phi(k)
-                })
+                    warp.distance(phi(k))
+                }
             })
             .collect();
+        for k in ka..=kb {
+            sigma_of[k] = eased(times[k]);
+        }
         let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
         let total: f64 = dsig.iter().sum();
         if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
@@ -138,7 +155,7 @@ fn layout(
         let next_single = j + 2 < fixed.len() && at[j + 2] == kb + 1 && !longer_next;
         if b.kind == Kind::Apex && next_single {
             let c = fixed[j + 2];
-            let want = rho * (warp.distance(c.tau) - warp.distance(b.tau));
+            let want = rho * (eased(c.tau) - eased(b.tau));
             if let Some(t) = at_distance(path, c.p, want, b.t, 0.1 * (c.t - b.t)) {
                 fixed[j + 1].t = t;
                 fixed[j + 1].p = f32_round3(path.position(t));
@@ -147,7 +164,7 @@ fn layout(
         let (a, b) = (fixed[j], fixed[j + 1]);
         // `ρ` times the eased distance over the stretch's output times:
         // the polyline it should cover
-        let target = rho * (warp.distance(b.tau) - warp.distance(a.tau));
+        let target = rho * (eased(b.tau) - eased(a.tau));
         let st = Stretch {
             t_a: a.t,
             t_b: b.t,
@@ -185,6 +202,7 @@ fn layout(
         times,
         points,
         on_path,
+        sigma: sigma_of,
         pace,
     }
 }
@@ -197,6 +215,10 @@ pub(super) struct Laid {
     pub points: Vec<DVec3>,
     /// The path time at which each key sits, seconds.
     pub on_path: Vec<f64>,
+    /// The eased distance at each key's output time, on the moving clock
+    /// of the fixed keys' times (holds where the march put them), scene
+    /// units.
+    pub sigma: Vec<f64>,
     /// Per stretch, its polyline length over `ρ` times the eased distance
     /// over its output times: its speed over the channel's (1 for holds).
     pace: Vec<f64>,

@@ -466,15 +466,15 @@ fn place_keys(
 }
 
 /// The largest speed error of one interval of `laid` against the eased
-/// distance over its output times at ratio `rho` (dimensionless; holds
-/// left out). A stretch's own ratio and time mapping differ from these by
+/// distance over its output times at ratio `rho` ([`Laid::sigma`]: holds
+/// where the fixed keys put them; dimensionless; holds left out). A stretch's own ratio and time mapping differ from these by
 /// a few 1e-5 at most, so this is a bound to compare layouts by, not the
 /// played speed_dev. With an ease other than constant speed the error is
 /// taken over the mean chord where the interval's own is shorter: there
 /// the distance is the target, and an interval where the ease barely
 /// moves (its chord a few f32 steps) moves the played distance by nothing.
 fn interval_speed_error(warp: &TimeWarp<'_>, laid: &Laid, rho: f64) -> f64 {
-    let sigma: Vec<f64> = laid.times.iter().map(|&t| warp.distance(t)).collect();
+    let sigma = &laid.sigma;
     let n = laid.times.len().max(2) - 1;
     let floor = if warp.is_constant_speed() {
         0.0
