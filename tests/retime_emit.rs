@@ -460,3 +460,30 @@ fn a_hold_the_march_reaches_late_keeps_one_speed_around_it() {
     assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
     assert_eq!(*out.times.last().unwrap(), 1.5);
 }
+
+/// A small prop: 0.78 units near coordinate 2, keyed 4 times over 2 s. At
+/// 30 fps a chord of half a frame there is 27,000 f32 steps, so fixing an
+/// input key costs the speed at most 7.3e-5 with nearest rounding (two
+/// steps over the chord); a guard at half the 1e-4 speed target refused
+/// every key, and the polyline cut 6.9e-4 of the length past them.
+#[test]
+fn a_small_prop_keeps_its_keys_on_the_path() {
+    let f = |x: f32| f64::from(x);
+    let times = [0.5, f(1.172_068_6), f(1.928_418_9), 2.5];
+    let pts = [
+        DVec3::new(f(2.054_624_6), 2.0, f(1.916_237_5)),
+        DVec3::new(f(2.071_244_2), 2.0, f(2.112_703_3)),
+        DVec3::new(f(1.834_838_9), 2.0, f(2.022_351_3)),
+        DVec3::new(f(2.058_088_8), 2.0, f(1.808_621_5)),
+    ];
+    let path = centripetal(&times, &pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = constant();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let dev = speed_stats(&out).unwrap().speed_dev;
+    let off = keys_off(&out, &pts).unwrap();
+    eprintln!("keys {} speed_dev {dev:.3e} keys_off {off:.3e}", out.len());
+    assert!(dev <= 1e-4, "speed_dev {dev}");
+    assert!(off <= 1e-4, "keys_off {off}");
+}

@@ -85,13 +85,19 @@ pub const KNOT_OFF_REL: f64 = 5e-5;
 /// took it from 2.8e-5 to 2.5e-4).
 pub const KNOT_SPACING_STEPS: f64 = 0.5;
 
-/// The speed error a kept knot may cost (dimensionless; half the 1e-4
-/// LINEAR speed target): fixed keys bring intervals as short as
+/// The speed error a kept knot may cost (dimensionless; the 1e-4 LINEAR
+/// speed target): fixed keys bring intervals as short as
 /// [`FIXED_GAP_STEPS`] of a frame, whose f32 end points cost up to
-/// `2·ulp(|p|)/chord`, so a knot where that exceeds this is not kept, and
-/// a round that leaves some interval's speed error above this and above
-/// what it was before is dropped.
-pub const KNOT_SPEED_GUARD: f64 = 5e-5;
+/// `2·ulp(|p|)/chord` with nearest rounding (the chain rounding of
+/// `lattice` usually leaves a fraction of that), so a knot where that
+/// exceeds this is not kept, and a round that leaves some interval's
+/// speed error above this and above what it was before is dropped. It was
+/// 5e-5, half the target, which refused the knots of ordinary small
+/// props: a 0.78-unit path near coordinate 2, keyed 4 times over 2 s,
+/// kept keys_off 6.9e-4 at 30 fps, now 0 (speed 8.0e-6 → 9.6e-6); over
+/// 300 random small assets the channels with keys_off above 1e-4 went
+/// from 28 to 19, and no speed rose above 1.1e-5 from it.
+pub const KNOT_SPEED_GUARD: f64 = 1e-4;
 
 /// [`KNOT_SPEED_GUARD`] for a round of fixing knots under an ease other
 /// than constant speed (dimensionless): there the target is the distance
