@@ -487,3 +487,45 @@ fn a_small_prop_keeps_its_keys_on_the_path() {
     assert!(dev <= 1e-4, "speed_dev {dev}");
     assert!(off <= 1e-4, "keys_off {off}");
 }
+
+/// Eight random waypoints in half a second: the centripetal curve turns
+/// almost back on itself at most keys, within a few ms of output time. One
+/// Hermite across such a turn plays its speed off unless it spans a small
+/// part of it; the refinement stopped at intervals of 0.1 ms and 10 rounds
+/// and left the turns at 5.1e-3, and goes to 10 µs and 14 rounds, keeping
+/// the best round as written (over 300 random small assets, 51 missed
+/// 3e-4 before, 34 now).
+#[test]
+fn cubic_output_follows_tight_turns_between_random_waypoints() {
+    let f = |x: f32| f64::from(x);
+    let times = [
+        f(0.5),
+        f(0.5903403),
+        f(0.61329085),
+        f(0.6361826),
+        f(0.65997684),
+        f(0.7627908),
+        f(0.8828663),
+        f(1.0),
+    ];
+    let pts = [
+        DVec3::new(f(-0.75513065), f(-0.85520416), f(-0.570081)),
+        DVec3::new(f(-0.046709366), f(0.7325855), f(0.19417942)),
+        DVec3::new(f(0.1717804), f(-0.2149664), f(-0.20097081)),
+        DVec3::new(f(0.44229445), f(0.23160796), f(-0.19996339)),
+        DVec3::new(f(-0.7673898), f(-0.85639447), f(-0.0526461)),
+        DVec3::new(f(-0.15760641), f(-0.52702135), f(0.15109038)),
+        DVec3::new(f(-0.5675317), f(-0.7032364), f(0.5752579)),
+        DVec3::new(f(0.117203645), f(0.8844423), f(-0.97533655)),
+    ];
+    let path = centripetal(&times, &pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = constant();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Cubic);
+    let dev = speed_stats(&out).unwrap().speed_dev;
+    eprintln!("keys {} speed_dev {dev:.3e}", out.len());
+    assert!(dev <= 3e-4, "speed_dev {dev}");
+    assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
+    assert!(out.times.windows(2).all(|w| w[0] < w[1]));
+}

@@ -84,6 +84,9 @@ fn cubic_interval_error(
         .fold(0.0, f64::max)
 }
 
+/// One CUBICSPLINE key: output time, and in-tangent, value, out-tangent.
+type CubicKey = (f64, [DVec3; 3]);
+
 /// CUBICSPLINE emission with refinement: after placing the keys, any
 /// interval whose played speed strays from the target by more than
 /// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
@@ -92,20 +95,27 @@ fn cubic_interval_error(
 /// with the keys as written (f32 values rounded along the chain, see
 /// `lattice`). On smooth, densely keyed paths no key is added; keys are
 /// added only where one Hermite per frame cannot follow the re-timed curve
-/// (a tight bend inside a short input segment). The keys returned are the
-/// f32 values written.
+/// (a tight bend inside a short input segment). Of the rounds, the one
+/// whose worst interval is best as written is kept. The keys returned are
+/// the f32 values written.
 fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64]) -> Track {
     let (t0, t1) = warp.domain();
     let mean = (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE);
-    let mut keys: Vec<(f64, [DVec3; 3])> = times
+    let mut keys: Vec<CubicKey> = times
         .iter()
         .zip(originals)
         .map(|(&tau, &t)| (tau, cubic_key(path, warp, tau, t)))
         .collect();
-    let values =
-        |keys: &[(f64, [DVec3; 3])]| -> Vec<DVec3> { keys.iter().map(|k| k.1[1]).collect() };
-    let mut written = Vec::new();
-    for _ in 0..CUBIC_REFINE_PASSES {
+    let values = |keys: &[CubicKey]| -> Vec<DVec3> { keys.iter().map(|k| k.1[1]).collect() };
+    let mut written;
+    // (worst interval error, keys, their values as written) of the best
+    // pass: a split judged better as written can still leave the chain
+    // rounding of its run worse, which far into a long clip, where one
+    // f32 step of a coordinate is a large part of a short chord, costs
+    // more than it gains
+    let mut best: Option<(f64, Vec<CubicKey>, Vec<DVec3>)> = None;
+    // (one more pass than splits: the last only measures)
+    for pass in 0..=CUBIC_REFINE_PASSES {
         // the errors are those of the keys as written: f32 values, rounded
         // along the chain (see `lattice`)
         let exact = values(&keys);
@@ -115,18 +125,20 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             k[1] = written[i];
             k
         };
-        let mut refined: Vec<(f64, [DVec3; 3])> = Vec::with_capacity(keys.len());
+        let mut refined: Vec<CubicKey> = Vec::with_capacity(keys.len());
         let mut added = false;
+        let mut worst = 0.0f64;
         for i in 0..keys.len() {
             refined.push(keys[i]);
             let Some(next) = keys.get(i + 1) else { break };
             let (a, b) = (keys[i].0, next.0);
-            if b - a < 2.0 * CUBIC_MIN_INTERVAL_S {
-                continue;
-            }
             let (ka, kb) = (as_written(i), as_written(i + 1));
             let err = cubic_interval_error(warp, (a, &ka), (b, &kb), mean);
-            if err <= CUBIC_SPEED_TOL {
+            worst = worst.max(err);
+            if err <= CUBIC_SPEED_TOL
+                || b - a < 2.0 * CUBIC_MIN_INTERVAL_S
+                || pass == CUBIC_REFINE_PASSES
+            {
                 continue;
             }
             let mid = f32_round(0.5 * (a + b));
@@ -152,16 +164,16 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
                 added = true;
             }
         }
+        if best.as_ref().is_none_or(|b| worst < b.0) {
+            best = Some((worst, keys, written));
+        }
         keys = refined;
         if !added {
             break;
         }
     }
     // the keys as written (f32), so that what is measured is what plays
-    // (the last pass's rounding, unless it added keys: keys only grow)
-    if written.len() != keys.len() {
-        written = round_runs(&values(&keys));
-    }
+    let (_, mut keys, written) = best.expect("the first pass measures");
     for (k, p) in keys.iter_mut().zip(written) {
         k.1 = [f32_round3(k.1[0]), p, f32_round3(k.1[2])];
     }
@@ -205,11 +217,17 @@ fn round_runs(points: &[DVec3]) -> Vec<DVec3> {
 /// the mean speed of the target speed (dimensionless).
 pub const CUBIC_SPEED_TOL: f64 = 1e-4;
 
-/// Rounds of CUBICSPLINE refinement (each may halve an interval).
-pub const CUBIC_REFINE_PASSES: usize = 10;
+/// Rounds of CUBICSPLINE refinement (each may halve an interval; the
+/// round whose worst interval, as written, is best is kept). It was 10
+/// with [`CUBIC_MIN_INTERVAL_S`] at 0.1 ms: eight random waypoints in half
+/// a second, whose curve turns almost back on itself within a few ms at
+/// most keys, played 5.1e-3 off, now 1.0e-4; over 300 random small assets
+/// the outputs above 3e-4 went from 51 to 34.
+pub const CUBIC_REFINE_PASSES: usize = 14;
 
-/// Intervals shorter than this are not split further, seconds.
-pub const CUBIC_MIN_INTERVAL_S: f64 = 1e-4;
+/// Intervals shorter than this are not split further, seconds (10 µs:
+/// f32 output times resolve it up to about 80 s).
+pub const CUBIC_MIN_INTERVAL_S: f64 = 1e-5;
 
 /// Interior points per interval at which refinement checks the speed.
 const CUBIC_CHECK_SAMPLES: usize = 16;
