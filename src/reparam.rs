@@ -30,7 +30,7 @@
 use crate::arclen::{ArcLengthMap, ArcLengthOptions};
 use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::{Ease, EaseError, EaseSpec};
-use crate::emit::{emit_keys, Emit, Timing};
+use crate::emit::{emit_keys, f32_ulp, Emit, Timing};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, IoError, StagedKeys};
 use crate::measure::{ease_err, keys_off, speed_stats};
 use crate::retime::{moving_clock_keys, Holds, TimeWarp};
@@ -394,6 +394,72 @@ fn base_report(ch: &Channel) -> ChannelReport {
     }
 }
 
+/// Played speed_dev while moving that LINEAR output is made to stay
+/// within under constant speed (dimensionless, as shared/DESIGN.md
+/// defines the measure).
+pub const LINEAR_SPEED_TARGET: f64 = 1e-4;
+
+/// [`LINEAR_SPEED_TARGET`] for CUBICSPLINE output (dimensionless).
+pub const CUBIC_SPEED_TARGET: f64 = 3e-4;
+
+/// keys_off that the output of an interpolating spline is made to stay
+/// within (fraction of the path length).
+pub const KEYS_OFF_TARGET: f64 = 1e-4;
+
+/// ease_err that the output is made to stay within (fraction of the path
+/// length).
+pub const EASE_ERR_TARGET: f64 = 1e-3;
+
+/// Notes for the measures of `rep` above their targets, with the likely
+/// cause: input keyed about as densely as the output (`density`: input
+/// and output key counts; the output resamples what lies between its
+/// keys, and a higher `--fps` follows it), or coordinates (largest
+/// magnitude `scale`) whose f32 steps are a large part of a key
+/// interval's chord (`2·ulp/chord`, the floor of nearest rounding).
+fn missed_targets(
+    rep: &ChannelReport,
+    constant_speed: bool,
+    (keys_in, keys_out): (usize, usize),
+    scale: f64,
+) -> Vec<String> {
+    let speed_target = if rep.emit == Some("CUBICSPLINE") {
+        CUBIC_SPEED_TARGET
+    } else {
+        LINEAR_SPEED_TARGET
+    };
+    let mut missed = Vec::new();
+    if let Some(dev) = rep
+        .moving_speed_dev_after
+        .filter(|&d| constant_speed && d > speed_target)
+    {
+        missed.push(format!(
+            "plays {dev:.2e} off constant speed while moving, above the {speed_target:.0e} target"
+        ));
+    }
+    if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
+        missed.push(format!("an input key is {off:.2e} of the length off the played path, above the {KEYS_OFF_TARGET:.0e} target"));
+    }
+    if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
+        missed.push(format!(
+            "follows the ease within {err:.2e}, above the {EASE_ERR_TARGET:.0e} target"
+        ));
+    }
+    if missed.is_empty() {
+        return missed;
+    }
+    let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
+    let floor = 2.0 * f32_ulp(scale) / chord;
+    let cause = if 4 * keys_in >= keys_out {
+        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and a higher --fps follows it more closely")
+    } else if floor > speed_target {
+        format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
+    } else {
+        return missed;
+    };
+    missed.push(cause);
+    missed
+}
+
 /// True when another channel of the same animation uses `ch`'s sampler:
 /// editing it would re-time that channel too.
 fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
@@ -503,6 +569,12 @@ fn retime_channel(
             rep.ease_err = ease_err(&out, |t| ease.distance(t));
         }
     }
+    let density = (ch.track.len(), out.len());
+    let scale = points
+        .iter()
+        .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
+    rep.notes
+        .extend(missed_targets(&rep, ease.is_constant(), density, scale));
     // the siblings follow the translation's keys where they sit off the
     // warp (LINEAR), as long as those move forward along the path
     let clock = match &path_times {

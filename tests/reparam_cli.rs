@@ -743,3 +743,66 @@ fn outputs_are_ordinary_readable_files() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
+
+#[test]
+fn a_missed_target_is_noted_with_its_cause() {
+    // a zigzag of 15 keys unevenly in 1 s: at 30 fps the output has about
+    // two keys per turn, and resamples the path between them
+    let dir = tempfile::tempdir().unwrap();
+    let times = [
+        0.0,
+        0.098_084_49,
+        0.180_554_42,
+        0.222_655_85,
+        0.280_468_76,
+        0.424_854_28,
+        0.503_911_2,
+        0.578_743_4,
+        0.600_119_4,
+        0.698_119_9,
+        0.736_214_46,
+        0.767_540_75,
+        0.856_800_73,
+        0.950_615_2,
+        1.0,
+    ];
+    let points: Vec<DVec3> = (0..15)
+        .map(|i| {
+            DVec3::new(
+                2000.0 + 400.0 * i as f64 / 14.0,
+                2000.0 + 100.0 * (i % 2) as f64,
+                2000.0,
+            )
+        })
+        .collect();
+    let quats = vec![[0.0, 0.0, 0.0, 1.0]; 15];
+    let zigzag = write_camera(dir.path(), "zigzag.gltf", (&times, &points, None), &quats);
+    let notes = |input: &Path, fps: &str| -> Vec<String> {
+        let report = dir.path().join("r.json");
+        let o = run(&[
+            input.to_str().unwrap(),
+            "-o",
+            dir.path().join("x.glb").to_str().unwrap(),
+            "--fps",
+            fps,
+            "--report",
+            report.to_str().unwrap(),
+        ]);
+        assert!(o.status.success());
+        let rep = read_json(&report);
+        rep["files"][0]["channels"][0]["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap().to_string())
+            .collect()
+    };
+    let sparse = notes(&zigzag, "30");
+    eprintln!("{sparse:?}");
+    assert!(sparse.iter().any(|n| n.contains("above the 1e-4 target")));
+    assert!(sparse.iter().any(|n| n.contains("a higher --fps")));
+    // at 120 fps it follows the turns, and nothing is noted
+    let dense = notes(&zigzag, "120");
+    assert!(dense.is_empty(), "{dense:?}");
+    assert!(notes(&write_helix(dir.path()), "30").is_empty());
+}
