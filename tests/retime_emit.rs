@@ -208,16 +208,22 @@ fn generated(node: usize, keys: usize) -> (Vec<f64>, Vec<DVec3>) {
     (times, pts)
 }
 
+/// `mode` keys at 30 fps under constant speed for a centripetal
+/// Catmull-Rom through `pts` at `times`.
+fn emit_centripetal_30(times: &[f64], pts: &[DVec3], mode: Emit) -> gltf_pace::track::Track {
+    let path = centripetal(times, pts);
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = constant();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    emit(&path, &warp, Timing::Fps(30.0), mode)
+}
+
 /// Emits LINEAR keys at 30 fps for node `node` of the benchmark
 /// generator (seed 1, `keys` keys) and checks the played speed and the
 /// kept ends; returns (speed_dev, keys_off).
 fn play_generated(node: usize, keys: usize) -> (f64, f64) {
     let (times, pts) = generated(node, keys);
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
     let stats = speed_stats(&out).unwrap();
     let off = keys_off(&out, &pts).unwrap();
     eprintln!(
@@ -437,11 +443,7 @@ fn a_hold_the_march_reaches_late_keeps_one_speed_around_it() {
         DVec3::new(f(401.000_76), f(514.112), 500.0),
         DVec3::new(f(434.635_65), f(424.319_76), 500.0),
     ];
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
     let stats = speed_stats(&out).unwrap();
     eprintln!(
         "keys {} while moving {:.3e} hold {:.6} s keys_off {:.3e}",
@@ -476,11 +478,7 @@ fn a_small_prop_keeps_its_keys_on_the_path() {
         DVec3::new(f(1.834_838_9), 2.0, f(2.022_351_3)),
         DVec3::new(f(2.058_088_8), 2.0, f(1.808_621_5)),
     ];
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
     let dev = speed_stats(&out).unwrap().speed_dev;
     let off = keys_off(&out, &pts).unwrap();
     eprintln!("keys {} speed_dev {dev:.3e} keys_off {off:.3e}", out.len());
@@ -518,11 +516,7 @@ fn cubic_output_follows_tight_turns_between_random_waypoints() {
         DVec3::new(f(-0.5675317), f(-0.7032364), f(0.5752579)),
         DVec3::new(f(0.117203645), f(0.8844423), f(-0.97533655)),
     ];
-    let path = centripetal(&times, &pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Cubic);
+    let out = emit_centripetal_30(&times, &pts, Emit::Cubic);
     let dev = speed_stats(&out).unwrap().speed_dev;
     eprintln!("keys {} speed_dev {dev:.3e}", out.len());
     assert!(dev <= 3e-4, "speed_dev {dev}");
