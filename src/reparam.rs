@@ -413,7 +413,7 @@ pub const EASE_ERR_TARGET: f64 = 1e-3;
 /// Notes for the measures of `rep` above their targets, with the likely
 /// cause: input keyed about as densely as the output (`density`: input
 /// and output key counts; the output resamples what lies between its
-/// keys, and a higher `--fps` follows it), or coordinates (largest
+/// keys, and more keys follow it), or coordinates (largest
 /// magnitude `scale`) whose f32 steps are a large part of a key
 /// interval's chord (`2·ulp/chord`, the floor of nearest rounding).
 fn missed_targets(
@@ -450,7 +450,7 @@ fn missed_targets(
     let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
     let floor = 2.0 * f32_ulp(scale) / chord;
     let cause = if 4 * keys_in >= keys_out {
-        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and a higher --fps follows it more closely")
+        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
     } else if floor > speed_target {
         format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
     } else {

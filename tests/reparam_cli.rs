@@ -801,6 +801,9 @@ fn a_missed_target_is_noted_with_its_cause() {
     eprintln!("{sparse:?}");
     assert!(sparse.iter().any(|n| n.contains("above the 1e-4 target")));
     assert!(sparse.iter().any(|n| n.contains("a higher --fps")));
+    assert!(sparse
+        .iter()
+        .any(|n| n.contains("15 keys for 29 output keys")));
     // at 120 fps it follows the turns, and nothing is noted
     let dense = notes(&zigzag, "120");
     assert!(dense.is_empty(), "{dense:?}");

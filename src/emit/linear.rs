@@ -473,9 +473,10 @@ fn place_keys(
 
 /// The largest speed error of one interval of `laid` against the eased
 /// distance over its output times at ratio `rho` ([`Laid::sigma`]: holds
-/// where the fixed keys put them; dimensionless; holds left out). A stretch's own ratio and time mapping differ from these by
-/// a few 1e-5 at most, so this is a bound to compare layouts by, not the
-/// played speed_dev. With an ease other than constant speed the error is
+/// where the fixed keys put them; dimensionless; holds left out). A
+/// stretch's own ratio and time mapping differ from these by a few 1e-5
+/// at most, so this is a bound to compare layouts by, not the played
+/// speed_dev. With an ease other than constant speed the error is
 /// taken over the mean chord where the interval's own is shorter: there
 /// the distance is the target, and an interval where the ease barely
 /// moves (its chord a few f32 steps) moves the played distance by nothing.
