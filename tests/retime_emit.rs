@@ -490,9 +490,9 @@ fn a_small_prop_keeps_its_keys_on_the_path() {
 /// almost back on itself at most keys, within a few ms of output time. One
 /// Hermite across such a turn plays its speed off unless it spans a small
 /// part of it; the refinement stopped at intervals of 0.1 ms and 10 rounds
-/// and left the turns at 5.1e-3, and goes to 10 µs and 14 rounds, keeping
-/// the best round as written (over 300 random small assets, 51 missed
-/// 3e-4 before, 34 now).
+/// and left the turns at 5.1e-3, and now goes on to 10 µs, in up to 16
+/// rounds, keeping the best round as written (over 300 random small
+/// assets, 51 missed 3e-4 before, 34 now).
 #[test]
 fn cubic_output_follows_tight_turns_between_random_waypoints() {
     let f = |x: f32| f64::from(x);

@@ -91,7 +91,8 @@ type CubicKey = (f64, [DVec3; 3]);
 /// interval whose played speed strays from the target by more than
 /// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
 /// to [`CUBIC_REFINE_PASSES`] rounds and down to intervals of
-/// [`CUBIC_MIN_INTERVAL_S`], where its two halves are better than it
+/// [`CUBIC_COARSE_INTERVAL_S`] first, then [`CUBIC_MIN_INTERVAL_S`],
+/// where its two halves are better than it
 /// with the keys as written (f32 values rounded along the chain, see
 /// `lattice`). On smooth, densely keyed paths no key is added; keys are
 /// added only where one Hermite per frame cannot follow the re-timed curve
@@ -114,6 +115,10 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
     // f32 step of a coordinate is a large part of a short chord, costs
     // more than it gains
     let mut best: Option<(f64, Vec<CubicKey>, Vec<DVec3>)> = None;
+    // the coarse floor first, as long as it splits (for at most
+    // CUBIC_COARSE_PASSES rounds), then the fine one: the best round is
+    // then never worse than the coarse floor's alone
+    let mut floor = CUBIC_COARSE_INTERVAL_S;
     // (one more pass than splits: the last only measures)
     for pass in 0..=CUBIC_REFINE_PASSES {
         // the errors are those of the keys as written: f32 values, rounded
@@ -135,10 +140,7 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             let (ka, kb) = (as_written(i), as_written(i + 1));
             let err = cubic_interval_error(warp, (a, &ka), (b, &kb), mean);
             worst = worst.max(err);
-            if err <= CUBIC_SPEED_TOL
-                || b - a < 2.0 * CUBIC_MIN_INTERVAL_S
-                || pass == CUBIC_REFINE_PASSES
-            {
+            if err <= CUBIC_SPEED_TOL || b - a < 2.0 * floor || pass == CUBIC_REFINE_PASSES {
                 continue;
             }
             let mid = f32_round(0.5 * (a + b));
@@ -168,7 +170,9 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             best = Some((worst, keys, written));
         }
         keys = refined;
-        if !added {
+        if floor > CUBIC_MIN_INTERVAL_S && (!added || pass + 1 >= CUBIC_COARSE_PASSES) {
+            floor = CUBIC_MIN_INTERVAL_S;
+        } else if !added {
             break;
         }
     }
@@ -219,15 +223,25 @@ pub const CUBIC_SPEED_TOL: f64 = 1e-4;
 
 /// Rounds of CUBICSPLINE refinement (each may halve an interval; the
 /// round whose worst interval, as written, is best is kept). It was 10
-/// with [`CUBIC_MIN_INTERVAL_S`] at 0.1 ms: eight random waypoints in half
+/// with a floor of 0.1 ms alone: eight random waypoints in half
 /// a second, whose curve turns almost back on itself within a few ms at
 /// most keys, played 5.1e-3 off, now 1.0e-4; over 300 random small assets
 /// the outputs above 3e-4 went from 51 to 34.
-pub const CUBIC_REFINE_PASSES: usize = 14;
+pub const CUBIC_REFINE_PASSES: usize = 16;
 
 /// Intervals shorter than this are not split further, seconds (10 µs:
 /// f32 output times resolve it up to about 80 s).
 pub const CUBIC_MIN_INTERVAL_S: f64 = 1e-5;
+
+/// The floor of the first rounds, seconds: intervals are split down to
+/// this first, for at most [`CUBIC_COARSE_PASSES`] rounds, and to
+/// [`CUBIC_MIN_INTERVAL_S`] after (far into a long clip, where one f32
+/// step of a coordinate is a large part of a short chord, the finer
+/// splits can cost more than they gain, and the best round is kept).
+pub const CUBIC_COARSE_INTERVAL_S: f64 = 1e-4;
+
+/// Most rounds at [`CUBIC_COARSE_INTERVAL_S`].
+pub const CUBIC_COARSE_PASSES: usize = 10;
 
 /// Interior points per interval at which refinement checks the speed.
 const CUBIC_CHECK_SAMPLES: usize = 16;
