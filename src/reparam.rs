@@ -177,6 +177,10 @@ pub struct ChannelReport {
     pub status: &'static str,
     /// Why a channel was skipped, or other remarks.
     pub notes: Vec<String>,
+    /// The measures of the output above their targets, one line each, and
+    /// the likely cause when it is known (empty when every target is met
+    /// or the channel was not re-timed).
+    pub missed: Vec<String>,
     /// Spline family used (CLI name).
     pub spline: Option<String>,
     /// Ease used (canonical spec).
@@ -376,6 +380,7 @@ fn base_report(ch: &Channel) -> ChannelReport {
         node_name: ch.info.node_name.clone(),
         status: "skipped",
         notes: Vec::new(),
+        missed: Vec::new(),
         spline: None,
         ease: None,
         emit: None,
@@ -410,7 +415,7 @@ pub const KEYS_OFF_TARGET: f64 = 1e-4;
 /// length).
 pub const EASE_ERR_TARGET: f64 = 1e-3;
 
-/// Notes for the measures of `rep` above their targets, with the likely
+/// The lines of [`ChannelReport::missed`]: the measures of `rep` above their targets, with the likely
 /// cause: input keyed about as densely as the output (`density`: input
 /// and output key counts; the output resamples what lies between its
 /// keys, and more keys follow it), or coordinates (largest
@@ -573,8 +578,7 @@ fn retime_channel(
     let scale = points
         .iter()
         .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
-    rep.notes
-        .extend(missed_targets(&rep, ease.is_constant(), density, scale));
+    rep.missed = missed_targets(&rep, ease.is_constant(), density, scale);
     // the siblings follow the translation's keys where they sit off the
     // warp (LINEAR), as long as those move forward along the path
     let clock = match &path_times {

@@ -745,7 +745,7 @@ fn outputs_are_ordinary_readable_files() {
 }
 
 #[test]
-fn a_missed_target_is_noted_with_its_cause() {
+fn a_missed_target_is_reported_with_its_cause() {
     // a zigzag of 15 keys unevenly in 1 s: at 30 fps the output has about
     // two keys per turn, and resamples the path between them
     let dir = tempfile::tempdir().unwrap();
@@ -777,7 +777,7 @@ fn a_missed_target_is_noted_with_its_cause() {
         .collect();
     let quats = vec![[0.0, 0.0, 0.0, 1.0]; 15];
     let zigzag = write_camera(dir.path(), "zigzag.gltf", (&times, &points, None), &quats);
-    let notes = |input: &Path, fps: &str| -> Vec<String> {
+    let missed = |input: &Path, fps: &str| -> Vec<String> {
         let report = dir.path().join("r.json");
         let o = run(&[
             input.to_str().unwrap(),
@@ -790,22 +790,34 @@ fn a_missed_target_is_noted_with_its_cause() {
         ]);
         assert!(o.status.success());
         let rep = read_json(&report);
-        rep["files"][0]["channels"][0]["notes"]
+        rep["files"][0]["channels"][0]["missed"]
             .as_array()
             .unwrap()
             .iter()
             .map(|n| n.as_str().unwrap().to_string())
             .collect()
     };
-    let sparse = notes(&zigzag, "30");
+    let sparse = missed(&zigzag, "30");
     eprintln!("{sparse:?}");
     assert!(sparse.iter().any(|n| n.contains("above the 1e-4 target")));
     assert!(sparse.iter().any(|n| n.contains("a higher --fps")));
     assert!(sparse
         .iter()
         .any(|n| n.contains("15 keys for 29 output keys")));
+    // without -v the summary counts it
+    let o = run(&[
+        zigzag.to_str().unwrap(),
+        "-o",
+        dir.path().join("y.glb").to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed.contains("1 of 1 re-timed channels miss a target"),
+        "{printed}"
+    );
     // at 120 fps it follows the turns, and nothing is noted
-    let dense = notes(&zigzag, "120");
+    let dense = missed(&zigzag, "120");
     assert!(dense.is_empty(), "{dense:?}");
-    assert!(notes(&write_helix(dir.path()), "30").is_empty());
+    assert!(missed(&write_helix(dir.path()), "30").is_empty());
 }

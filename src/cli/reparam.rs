@@ -323,7 +323,18 @@ fn summary(r: &FileReport, verbose: bool) -> String {
                 c.hold_time.map_or("-".into(), |h| format!("{h:.3}")),
                 fmt_opt(c.keys_off),
                 fmt_opt(c.ease_err),
-                if c.notes.is_empty() { String::new() } else { format!(" ({})", c.notes.join("; ")) }
+                if c.notes.is_empty() && c.missed.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", c.notes.iter().chain(&c.missed).cloned().collect::<Vec<_>>().join("; "))
+                }
+            ));
+        }
+    } else {
+        let missed = r.channels.iter().filter(|c| !c.missed.is_empty()).count();
+        if missed > 0 {
+            s.push_str(&format!(
+                "\n  note: {missed} of {retimed} re-timed channels miss a target (-v or --report says which and why)"
             ));
         }
     }
