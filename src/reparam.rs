@@ -415,12 +415,13 @@ pub const KEYS_OFF_TARGET: f64 = 1e-4;
 /// length).
 pub const EASE_ERR_TARGET: f64 = 1e-3;
 
-/// The lines of [`ChannelReport::missed`]: the measures of `rep` above their targets, with the likely
-/// cause: input keyed about as densely as the output (`density`: input
-/// and output key counts; the output resamples what lies between its
-/// keys, and more keys follow it), or coordinates (largest
-/// magnitude `scale`) whose f32 steps are a large part of a key
-/// interval's chord (`2·ulp/chord`, the floor of nearest rounding).
+/// The lines of [`ChannelReport::missed`]: the measures of `rep` above
+/// their targets, with the likely cause: input keyed about as densely as
+/// the output (`density`: input and output key counts; the output
+/// resamples what lies between its keys, and more keys follow it), or
+/// coordinates (largest magnitude `scale`) whose f32 steps are a large
+/// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
+/// rounding).
 fn missed_targets(
     rep: &ChannelReport,
     constant_speed: bool,
