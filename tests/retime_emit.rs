@@ -359,15 +359,25 @@ mod props {
     }
 }
 
-/// LINEAR keys at 60 fps for `path` under the ease named `ease`.
-fn eased_linear_60(path: &CubicPath, ease: &str) -> gltf_pace::track::Track {
+/// ease-in-out-circ's distance at normalized time `t` (Penner's circular
+/// ease: its speed is unbounded at the middle).
+fn ease_in_out_circ(t: f64) -> f64 {
+    if t < 0.5 {
+        (1.0 - (1.0 - 4.0 * t * t).max(0.0).sqrt()) / 2.0
+    } else {
+        ((1.0 - (2.0 - 2.0 * t).powi(2)).max(0.0).sqrt() + 1.0) / 2.0
+    }
+}
+
+/// `mode` keys at 60 fps for `path` under the ease named `ease`.
+fn eased_60(path: &CubicPath, ease: &str, mode: Emit) -> gltf_pace::track::Track {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = gltf_pace::ease::parse(ease)
         .unwrap()
         .build(None, false)
         .unwrap();
     let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
-    emit(path, &warp, Timing::Fps(60.0), Emit::Linear)
+    emit(path, &warp, Timing::Fps(60.0), mode)
 }
 
 #[test]
@@ -392,7 +402,7 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
                 .as_dvec3()
         })
         .collect();
-    let out = eased_linear_60(&centripetal(&times, &pts), "ease-in-circ");
+    let out = eased_60(&centripetal(&times, &pts), "ease-in-circ", Emit::Linear);
     let off = keys_off(&out, &pts).unwrap();
     let e = ease_err(&out, |t| 1.0 - (1.0 - t * t).max(0.0).sqrt()).unwrap();
     eprintln!(
@@ -411,15 +421,8 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
 #[test]
 fn a_frozen_march_without_room_for_its_keys_is_not_taken() {
     let (times, pts) = generated(181, 2500);
-    let out = eased_linear_60(&centripetal(&times, &pts), "ease-in-out-circ");
-    let e = ease_err(&out, |t| {
-        if t < 0.5 {
-            (1.0 - (1.0 - 4.0 * t * t).max(0.0).sqrt()) / 2.0
-        } else {
-            ((1.0 - (2.0 - 2.0 * t).powi(2)).max(0.0).sqrt() + 1.0) / 2.0
-        }
-    })
-    .unwrap();
+    let out = eased_60(&centripetal(&times, &pts), "ease-in-out-circ", Emit::Linear);
+    let e = ease_err(&out, ease_in_out_circ).unwrap();
     let off = keys_off(&out, &pts).unwrap();
     eprintln!("node 181, ease-in-out-circ: ease_err {e:.3e}, keys_off {off:.3e}");
     assert!(e <= 2.5e-4, "ease_err {e}");
@@ -522,4 +525,32 @@ fn cubic_output_follows_tight_turns_between_random_waypoints() {
     assert!(dev <= 3e-4, "speed_dev {dev}");
     assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
     assert!(out.times.windows(2).all(|w| w[0] < w[1]));
+}
+
+/// A straight move of 5 keys over 1 s under ease-in-out-circ at 60 fps:
+/// the middle of the ease, where its speed is unbounded, falls on a key.
+/// A CUBICSPLINE tangent there at the ease's own speed (several hundred
+/// times the mean, from the mean over a thousandth of the interval) carried
+/// the played distance far past the next key and back: 4.7e-2 off the
+/// ease. Tangents are now capped at three times their interval's chord
+/// speed (Fritsch & Carlson).
+#[test]
+fn cubic_tangents_at_an_unbounded_ease_speed_do_not_overshoot() {
+    let times = [0.5, 0.744_881_33, 0.951_882_36, 1.049_726, 1.5];
+    let pts: Vec<DVec3> = (0..5)
+        .map(|i| {
+            DVec3::new(
+                50.0 + 2.5 * i as f64,
+                50.0 + 5.0 * i as f64,
+                50.0 - 2.5 * i as f64,
+            )
+        })
+        .collect();
+    for mode in [Emit::Cubic, Emit::Linear] {
+        let out = eased_60(&centripetal(&times, &pts), "ease-in-out-circ", mode);
+        let e = ease_err(&out, ease_in_out_circ).unwrap();
+        eprintln!("{mode:?}: {} keys, ease_err {e:.3e}", out.len());
+        assert!(e <= 1e-3, "{mode:?}: ease_err {e}");
+        assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
+    }
 }

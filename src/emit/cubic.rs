@@ -125,8 +125,10 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         // along the chain (see `lattice`)
         let exact = values(&keys);
         written = round_runs(&exact);
+        // (time and exact value of key j, if there is one)
+        let at = |j: Option<usize>| j.and_then(|j| keys.get(j)).map(|k| (k.0, k.1[1]));
         let as_written = |i: usize| {
-            let mut k = keys[i].1;
+            let mut k = capped(keys[i], at(i.checked_sub(1)), at(Some(i + 1)));
             k[1] = written[i];
             k
         };
@@ -152,14 +154,19 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             // h plays the rounding of its ends over its chord, about
             // ulp(|p|)/(v·h) of the speed at worst): a split is made only
             // where its halves, as they would be written, are better
-            let mut written_mid = km;
+            // (their tangents capped by the halves' chords)
+            let mut written_mid = capped((mid, km), at(Some(i)), at(Some(i + 1)));
             written_mid[1] = round_between(
                 km[1],
                 (ka[1], (km[1] - exact[i]).length_squared()),
                 (kb[1], (exact[i + 1] - km[1]).length_squared()),
             );
-            let halves = cubic_interval_error(warp, (a, &ka), (mid, &written_mid), mean).max(
-                cubic_interval_error(warp, (mid, &written_mid), (b, &kb), mean),
+            let mut ka_half = capped(keys[i], at(i.checked_sub(1)), Some((mid, km[1])));
+            ka_half[1] = ka[1];
+            let mut kb_half = capped(keys[i + 1], Some((mid, km[1])), at(Some(i + 2)));
+            kb_half[1] = kb[1];
+            let halves = cubic_interval_error(warp, (a, &ka_half), (mid, &written_mid), mean).max(
+                cubic_interval_error(warp, (mid, &written_mid), (b, &kb_half), mean),
             );
             if halves < err {
                 refined.push((mid, km));
@@ -178,8 +185,14 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
     }
     // the keys as written (f32), so that what is measured is what plays
     let (_, mut keys, written) = best.expect("the first pass measures");
-    for (k, p) in keys.iter_mut().zip(written) {
-        k.1 = [f32_round3(k.1[0]), p, f32_round3(k.1[2])];
+    let tangents: Vec<[DVec3; 3]> = (0..keys.len())
+        .map(|i| {
+            let at = |j: usize| keys.get(j).map(|k| (k.0, k.1[1]));
+            capped(keys[i], i.checked_sub(1).and_then(at), at(i + 1))
+        })
+        .collect();
+    for ((k, p), t) in keys.iter_mut().zip(written).zip(tangents) {
+        k.1 = [f32_round3(t[0]), p, f32_round3(t[2])];
     }
     Track {
         times: keys.iter().map(|k| k.0).collect(),
@@ -191,6 +204,38 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             .flat_map(|v| [v.x, v.y, v.z])
             .collect(),
     }
+}
+
+/// A Hermite whose end slopes are at most this many times its secant's
+/// does not overshoot it (dimensionless; the monotonicity region
+/// α, β ≤ 3 of Fritsch & Carlson, "Monotone piecewise cubic
+/// interpolation", SIAM J. Numer. Anal. 17, 1980).
+pub const TANGENT_SECANT_CAP: f64 = 3.0;
+
+/// The tangents of `key` (output time, `[in, value, out]`) with the
+/// in-tangent no longer than [`TANGENT_SECANT_CAP`] times the speed of
+/// the chord from the key before (`prev`: its time and value) and the
+/// out-tangent likewise toward `next`: where the target speed is far
+/// above the interval's mean (an ease whose speed is unbounded, e.g.
+/// ease-in-out-circ at its middle, with a key there) the full tangent
+/// would carry the played distance past the next key and back. A chord
+/// of zero length (a hold, or a loop that closes within the interval)
+/// caps nothing.
+fn capped(key: CubicKey, prev: Option<(f64, DVec3)>, next: Option<(f64, DVec3)>) -> [DVec3; 3] {
+    let (tau, [t_in, p, t_out]) = key;
+    let cap = |t: DVec3, other: Option<(f64, DVec3)>| match other {
+        Some((to, q)) if to != tau => {
+            let limit = TANGENT_SECANT_CAP * (q - p).length() / (to - tau).abs();
+            let len = t.length();
+            if limit > 0.0 && len > limit {
+                t * (limit / len)
+            } else {
+                t
+            }
+        }
+        _ => t,
+    };
+    [cap(t_in, prev), p, cap(t_out, next)]
 }
 
 /// The key values rounded to f32 so that consecutive keys keep their

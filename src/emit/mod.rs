@@ -58,7 +58,7 @@ mod march;
 pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
 pub use cubic::{
     CUBIC_COARSE_INTERVAL_S, CUBIC_COARSE_PASSES, CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES,
-    CUBIC_SPEED_TOL,
+    CUBIC_SPEED_TOL, TANGENT_SECANT_CAP,
 };
 pub use layout::REPAIR_REL;
 pub use linear::{
