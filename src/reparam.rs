@@ -418,10 +418,11 @@ pub const EASE_ERR_TARGET: f64 = 1e-3;
 /// The lines of [`ChannelReport::missed`]: the measures of `rep` above
 /// their targets, with the likely cause: input keyed about as densely as
 /// the output (`density`: input and output key counts; the output
-/// resamples what lies between its keys, and more keys follow it), or
+/// resamples what lies between its keys, and more keys follow it),
 /// coordinates (largest magnitude `scale`) whose f32 steps are a large
 /// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
-/// rounding).
+/// rounding), or, for CUBICSPLINE output, a turn sharper than one
+/// Hermite interval can follow (LINEAR output keys its apex).
 fn missed_targets(
     rep: &ChannelReport,
     constant_speed: bool,
@@ -459,6 +460,8 @@ fn missed_targets(
         format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
     } else if floor > speed_target {
         format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
+    } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
+        "where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output (--emit linear) puts a key at such a turn's apex".to_string()
     } else {
         return missed;
     };

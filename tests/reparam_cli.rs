@@ -816,6 +816,38 @@ fn a_missed_target_is_reported_with_its_cause() {
         printed.contains("1 of 1 re-timed channels miss a target"),
         "{printed}"
     );
+    // three keys whose curve turns sharply within a few ms: CUBICSPLINE
+    // output misses 3e-4 there, and the report points to LINEAR output
+    let f = |x: f32| f64::from(x);
+    let turn = write_camera(
+        dir.path(),
+        "turn.gltf",
+        (
+            &[0.0, f(0.307_449_2), 1.0],
+            &[
+                DVec3::new(f(2.086_151_4), 2.0, f(2.050_773_4)),
+                DVec3::new(f(1.861_318_5), 2.0, f(1.942_838_4)),
+                DVec3::new(f(2.193_813_8), 2.0, f(2.049_358_4)),
+            ],
+            None,
+        ),
+        &[[0.0, 0.0, 0.0, 1.0]; 3],
+    );
+    let report = dir.path().join("turn.json");
+    let o = run(&[
+        turn.to_str().unwrap(),
+        "-o",
+        dir.path().join("turn.glb").to_str().unwrap(),
+        "--emit",
+        "cubic",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let cubic = read_json(&report)["files"][0]["channels"][0]["missed"].clone();
+    eprintln!("{cubic}");
+    assert!(cubic.to_string().contains("--emit linear"), "{cubic}");
+    assert!(missed(&turn, "30").is_empty());
     // at 120 fps it follows the turns, and nothing is noted
     let dense = missed(&zigzag, "120");
     assert!(dense.is_empty(), "{dense:?}");
