@@ -777,17 +777,19 @@ fn a_missed_target_is_reported_with_its_cause() {
         .collect();
     let quats = vec![[0.0, 0.0, 0.0, 1.0]; 15];
     let zigzag = write_camera(dir.path(), "zigzag.gltf", (&times, &points, None), &quats);
-    let missed = |input: &Path, fps: &str| -> Vec<String> {
+    // the `missed` lines of the report of a run on `input` with `extra`
+    let missed = |input: &Path, extra: &[&str]| -> Vec<String> {
         let report = dir.path().join("r.json");
-        let o = run(&[
+        let out = dir.path().join("x.glb");
+        let mut args = vec![
             input.to_str().unwrap(),
             "-o",
-            dir.path().join("x.glb").to_str().unwrap(),
-            "--fps",
-            fps,
+            out.to_str().unwrap(),
             "--report",
             report.to_str().unwrap(),
-        ]);
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
         assert!(o.status.success());
         let rep = read_json(&report);
         rep["files"][0]["channels"][0]["missed"]
@@ -797,7 +799,7 @@ fn a_missed_target_is_reported_with_its_cause() {
             .map(|n| n.as_str().unwrap().to_string())
             .collect()
     };
-    let sparse = missed(&zigzag, "30");
+    let sparse = missed(&zigzag, &["--fps", "30"]);
     eprintln!("{sparse:?}");
     assert!(sparse.iter().any(|n| n.contains("above the 1e-4 target")));
     assert!(sparse.iter().any(|n| n.contains("a higher --fps")));
@@ -833,23 +835,15 @@ fn a_missed_target_is_reported_with_its_cause() {
         ),
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
-    let report = dir.path().join("turn.json");
-    let o = run(&[
-        turn.to_str().unwrap(),
-        "-o",
-        dir.path().join("turn.glb").to_str().unwrap(),
-        "--emit",
-        "cubic",
-        "--report",
-        report.to_str().unwrap(),
-    ]);
-    assert!(o.status.success());
-    let cubic = read_json(&report)["files"][0]["channels"][0]["missed"].clone();
-    eprintln!("{cubic}");
-    assert!(cubic.to_string().contains("--emit linear"), "{cubic}");
-    assert!(missed(&turn, "30").is_empty());
+    let cubic = missed(&turn, &["--emit", "cubic"]);
+    eprintln!("{cubic:?}");
+    assert!(
+        cubic.iter().any(|n| n.contains("--emit linear")),
+        "{cubic:?}"
+    );
+    assert!(missed(&turn, &[]).is_empty());
     // at 120 fps it follows the turns, and nothing is noted
-    let dense = missed(&zigzag, "120");
+    let dense = missed(&zigzag, &["--fps", "120"]);
     assert!(dense.is_empty(), "{dense:?}");
-    assert!(missed(&write_helix(dir.path()), "30").is_empty());
+    assert!(missed(&write_helix(dir.path()), &[]).is_empty());
 }
