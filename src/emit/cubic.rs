@@ -127,11 +127,7 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         written = round_runs(&exact);
         // (time and exact value of key j, if there is one)
         let at = |j: Option<usize>| j.and_then(|j| keys.get(j)).map(|k| (k.0, k.1[1]));
-        let as_written = |i: usize| {
-            let mut k = capped(keys[i], at(i.checked_sub(1)), at(Some(i + 1)));
-            k[1] = written[i];
-            k
-        };
+        let shown = as_written(&keys, &written);
         let mut refined: Vec<CubicKey> = Vec::with_capacity(keys.len());
         let mut added = false;
         let mut worst = 0.0f64;
@@ -139,7 +135,7 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             refined.push(keys[i]);
             let Some(next) = keys.get(i + 1) else { break };
             let (a, b) = (keys[i].0, next.0);
-            let (ka, kb) = (as_written(i), as_written(i + 1));
+            let (ka, kb) = (shown[i], shown[i + 1]);
             let err = cubic_interval_error(warp, (a, &ka), (b, &kb), mean);
             worst = worst.max(err);
             if err <= CUBIC_SPEED_TOL || b - a < 2.0 * floor || pass == CUBIC_REFINE_PASSES {
@@ -185,14 +181,9 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
     }
     // the keys as written (f32), so that what is measured is what plays
     let (_, mut keys, written) = best.expect("the first pass measures");
-    let tangents: Vec<[DVec3; 3]> = (0..keys.len())
-        .map(|i| {
-            let at = |j: usize| keys.get(j).map(|k| (k.0, k.1[1]));
-            capped(keys[i], i.checked_sub(1).and_then(at), at(i + 1))
-        })
-        .collect();
-    for ((k, p), t) in keys.iter_mut().zip(written).zip(tangents) {
-        k.1 = [f32_round3(t[0]), p, f32_round3(t[2])];
+    let shown = as_written(&keys, &written);
+    for (k, [t_in, p, t_out]) in keys.iter_mut().zip(shown) {
+        k.1 = [f32_round3(t_in), p, f32_round3(t_out)];
     }
     Track {
         times: keys.iter().map(|k| k.0).collect(),
@@ -236,6 +227,19 @@ fn capped(key: CubicKey, prev: Option<(f64, DVec3)>, next: Option<(f64, DVec3)>)
         _ => t,
     };
     [cap(t_in, prev), p, cap(t_out, next)]
+}
+
+/// Every key of `keys` as a player gets it: its tangents capped by its
+/// neighbours' chords ([`capped`]) and its value as `written` (f32).
+fn as_written(keys: &[CubicKey], written: &[DVec3]) -> Vec<[DVec3; 3]> {
+    let at = |j: usize| keys.get(j).map(|k| (k.0, k.1[1]));
+    (0..keys.len())
+        .map(|i| {
+            let mut k = capped(keys[i], i.checked_sub(1).and_then(at), at(i + 1));
+            k[1] = written[i];
+            k
+        })
+        .collect()
 }
 
 /// The key values rounded to f32 so that consecutive keys keep their

@@ -115,22 +115,24 @@ fn layout(
         // mapping the times instead would move a key by `√δ` of the
         // length for a shift `δ` of the stretch's times; with constant
         // speed the two agree)
-        let sigma: Vec<f64> = (ka..=kb)
-            .map(|k| {
-                if !warp.is_constant_speed() {
-                    eased(times[k])
-                } else if k == ka {
-                    warp.distance(a.base)
-                } else if k == kb {
-                    warp.distance(b.base)
-                } else {
-                    warp.distance(phi(k))
-                }
-            })
-            .collect();
         for k in ka..=kb {
             sigma_of[k] = eased(times[k]);
         }
+        let sigma: Vec<f64> = if warp.is_constant_speed() {
+            (ka..=kb)
+                .map(|k| {
+                    warp.distance(if k == ka {
+                        a.base
+                    } else if k == kb {
+                        b.base
+                    } else {
+                        phi(k)
+                    })
+                })
+                .collect()
+        } else {
+            sigma_of[ka..=kb].to_vec()
+        };
         let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
         let total: f64 = dsig.iter().sum();
         if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
