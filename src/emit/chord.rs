@@ -105,8 +105,22 @@ pub(super) fn next_point(
     dt_guess: f64,
     t_end: f64,
 ) -> Option<(f64, DVec3)> {
+    next_point_moving(cur, t_k, p_k, c, dt_guess, t_end).map(|(t, p, _)| (t, p))
+}
+
+/// [`next_point`] with the path's velocity there (scene units per
+/// second; zero where the chord is zero): what the ratio's sensitivity in
+/// [`march`] needs, at no extra evaluation.
+fn next_point_moving(
+    cur: &mut Cursor<'_>,
+    t_k: f64,
+    p_k: DVec3,
+    c: f64,
+    dt_guess: f64,
+    t_end: f64,
+) -> Option<(f64, DVec3, DVec3)> {
     if c <= 0.0 {
-        return Some((t_k, p_k));
+        return Some((t_k, p_k, DVec3::ZERO));
     }
     // g's own rounding floor: a few ulps of the coordinates' magnitude
     let tol = (CHORD_REL_TOL * c).max(8.0 * f64::EPSILON * p_k.abs().max_element());
@@ -130,7 +144,7 @@ pub(super) fn next_point(
         let dist = d.length();
         let g = dist - c;
         if g.abs() <= tol {
-            return Some((t, p));
+            return Some((t, p, v));
         }
         if g < 0.0 {
             if t >= t_end {
@@ -150,14 +164,14 @@ pub(super) fn next_point(
             let gpp = (v.length_squared() + d.dot(a) - gp * gp) * inv_dist;
             let dt = -2.0 * g * gp / (2.0 * gp * gp - g * gpp);
             if dt.is_finite() && t + dt > lo && t + dt < upper {
-                return Some((t + dt, p + v * dt + a * (0.5 * dt * dt)));
+                return Some((t + dt, p + v * dt + a * (0.5 * dt * dt), v + a * dt));
             }
         }
         let newton = t - g / gp;
         if gp > 0.0 && newton > lo && newton < upper {
             if g.abs() <= STEP_ACCEPT_REL * c {
                 let dt = newton - t;
-                return Some((newton, p + v * dt + a * (0.5 * dt * dt)));
+                return Some((newton, p + v * dt + a * (0.5 * dt * dt), v + a * dt));
             }
             t = newton;
             continue;
@@ -175,11 +189,13 @@ pub(super) fn next_point(
             }
         };
         if (next - t).abs() <= 2.0 * f64::EPSILON * t.abs().max(1.0) {
-            return Some((next, cur.position(next)));
+            let (p, v, _) = cur.eval(next);
+            return Some((next, p, v));
         }
         t = next;
     }
-    Some((t, cur.position(t)))
+    let (p, v, _) = cur.eval(t);
+    Some((t, p, v))
 }
 
 /// A Halley step taken from a miss below this fraction of the chord is
@@ -214,8 +230,18 @@ pub(super) struct Stretch<'a> {
 
 /// Marches the keys of `st` for the ratio `rho` into `times`/`points` (ends
 /// included); returns the miss `h(ρ)` (+∞ when the march reaches the far
-/// end before the last interval). `guess` holds the previous march's times
-/// (or is empty): key `k+1` starts from it, shifted by how far key `k` moved.
+/// end before the last interval) and its slope `h′(ρ)` (NaN where it is
+/// not known). `guess` holds the previous march's times (or is empty): key
+/// `k+1` starts from it, shifted by how far key `k` moved.
+///
+/// The slope comes from the march's forward sensitivity: differentiating
+/// `|P(t_{k+1}) − P(t_k)| = ρ·Δσ_k` gives
+/// `t′_{k+1} = (Δσ_k + (d̂·v_k) t′_k) / (d̂·v_{k+1})` (`d̂` the chord's unit
+/// vector, `v` the path's velocity, `t′_0 = 0`), and
+/// `h′ = Δσ_last + (ê·v_last) t′_last` for the last chord `ê`: a Newton
+/// step on `h` without another march (the stretch's target length, the
+/// slope's value on a straight path, is off by several percent on a
+/// curved one).
 fn march(
     cur: &mut Cursor<'_>,
     st: &Stretch<'_>,
@@ -223,7 +249,7 @@ fn march(
     guess: &[f64],
     times: &mut Vec<f64>,
     points: &mut Vec<DVec3>,
-) -> f64 {
+) -> (f64, f64) {
     let m = st.dsig.len();
     times.clear();
     points.clear();
@@ -231,6 +257,8 @@ fn march(
     points.push(st.p_a);
     let mut dt_prev = 0.0;
     let mut c_prev = 0.0;
+    // dt_k/dρ and the path's velocity at key k
+    let (mut sens, mut v_k) = (0.0, DVec3::ZERO);
     for k in 0..m - 1 {
         let (t_k, p_k) = (times[k], points[k]);
         let c = rho * st.dsig[k];
@@ -244,18 +272,29 @@ fn march(
         } else {
             0.0 // next_point starts from the local speed
         };
-        let Some((t, p)) = next_point(cur, t_k, p_k, c, dt_guess, st.t_b) else {
-            return f64::INFINITY;
+        let Some((t, p, v)) = next_point_moving(cur, t_k, p_k, c, dt_guess, st.t_b) else {
+            return (f64::INFINITY, f64::NAN);
         };
         if c > 0.0 {
             (dt_prev, c_prev) = (t - t_k, c);
         }
+        let d = p - p_k;
+        sens = (st.dsig[k] * d.length() + d.dot(v_k) * sens) / d.dot(v);
+        v_k = v;
         times.push(t);
         points.push(p);
     }
     times.push(st.t_b);
     points.push(st.p_b);
-    rho * st.dsig[m - 1] - (st.p_b - points[m - 1]).length()
+    let e = st.p_b - points[m - 1];
+    let (last, miss) = (e.length(), rho * st.dsig[m - 1]);
+    let slope = st.dsig[m - 1]
+        + if last > 0.0 {
+            e.dot(v_k) / last * sens
+        } else {
+            f64::NAN
+        };
+    (miss - last, slope)
 }
 
 /// The keys of a placed stretch, ends included.
@@ -303,7 +342,7 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
     let mut shots = 0;
     while shots < MAX_SHOTS {
         shots += 1;
-        let h = march(&mut cur, st, rho, &guess, &mut times, &mut points);
+        let (h, slope) = march(&mut cur, st, rho, &guess, &mut times, &mut points);
         if h.is_finite() && best.as_ref().is_none_or(|b| h.abs() < b.1.abs()) {
             best = Some((rho, h, times.clone(), points.clone()));
         }
@@ -318,10 +357,12 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
         if h.is_finite() && times.len() == m + 1 {
             guess.clone_from(&times);
         }
-        // next trial: secant through the last two finite misses, else a
-        // Newton step with the slope ≈ the stretch's target length; kept
-        // inside the bracket (bisection otherwise)
+        // next trial: a Newton step with the march's slope, else the
+        // secant through the last two finite misses, else a Newton step
+        // with the slope ≈ the stretch's target length; kept inside the
+        // bracket (bisection otherwise)
         let mut next = match prev {
+            _ if h.is_finite() && slope.is_finite() && slope > 0.0 => rho - h / slope,
             Some((r0, h0)) if h.is_finite() && h0.is_finite() && h != h0 => {
                 rho - h * (rho - r0) / (h - h0)
             }
@@ -377,7 +418,10 @@ pub(super) fn march_to(
     let m = st.dsig.len();
     let mut cur = Cursor::at(path, st.t_a);
     let (mut times, mut points) = (Vec::with_capacity(m + 1), Vec::with_capacity(m + 1));
-    if !march(&mut cur, st, rho, start, &mut times, &mut points).is_finite() {
+    if !march(&mut cur, st, rho, start, &mut times, &mut points)
+        .0
+        .is_finite()
+    {
         return None;
     }
     let (tl, pl) = (times[m - 1], points[m - 1]);
