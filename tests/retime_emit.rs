@@ -554,3 +554,66 @@ fn cubic_tangents_at_an_unbounded_ease_speed_do_not_overshoot() {
         assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
     }
 }
+
+/// A CUBICSPLINE zigzag of 25 keys in 1 s (turns 1.2 frames apart at
+/// 30 fps), as a generator of random test assets made it. The stretch
+/// placement's Newton steps on the miss take the march's own slope, but
+/// here a chord reaches across a turn and that slope says nothing about
+/// the next march: followed, it led the placement off to speed_dev 1.09
+/// while moving; within its trust window the placement keeps the
+/// target-length slope, as before, and plays at 1.2e-6.
+#[test]
+fn a_zigzag_keyed_faster_than_the_frames_keeps_its_placement() {
+    let times: [f32; 25] = [
+        0.0,
+        0.025_971_197,
+        0.064_785_69,
+        0.082_858_99,
+        0.156_412_2,
+        0.177_603_89,
+        0.236_370_33,
+        0.301_840_96,
+        0.317_120_97,
+        0.339_119_29,
+        0.406_165_87,
+        0.415_484_9,
+        0.432_035_09,
+        0.504_903_5,
+        0.520_926_6,
+        0.580_157_1,
+        0.621_495_66,
+        0.695_777_3,
+        0.750_588_66,
+        0.774_758_4,
+        0.835_065,
+        0.854_310_27,
+        0.891_417_7,
+        0.933_217_4,
+        1.0,
+    ];
+    let times: Vec<f64> = times.iter().map(|&t| f64::from(t)).collect();
+    let n = times.len();
+    let pts: Vec<DVec3> = (0..n)
+        .map(|i| DVec3::new(40.0 * i as f64 / (n - 1) as f64, (i % 2) as f64 * 10.0, 0.0))
+        .collect();
+    // tangents by central differences (one-sided at the ends), per second
+    let tangents: Vec<DVec3> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            (pts[b] - pts[a]) / (times[b] - times[a])
+        })
+        .collect();
+    let keys = Keys {
+        times: &times,
+        points: &pts,
+        tangents: Some((&tangents, &tangents)),
+    };
+    let path = fit(&keys, &SplineKind::Hermite).unwrap();
+    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    let ease = constant();
+    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let dev = speed_stats(&out).unwrap().moving_speed_dev;
+    eprintln!("keys {} speed_dev while moving {dev:.3e}", out.len());
+    assert!(dev <= 1e-4, "speed_dev while moving {dev}");
+}

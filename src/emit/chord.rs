@@ -214,6 +214,12 @@ pub const CLOSE_REL_TOL: f64 = 1e-8;
 /// Largest number of Newton/bisection steps for one key.
 const MAX_STEP_ITERATIONS: usize = 100;
 
+/// The march's slope of the miss is used for a Newton step only within
+/// this factor of the stretch's target length, the slope on a straight
+/// path (dimensionless; on the benchmark's curved paths it is within a
+/// few percent of it).
+const SLOPE_TRUST: f64 = 1.5;
+
 /// Largest number of trial ratios for one stretch.
 const MAX_SHOTS: usize = 60;
 
@@ -357,12 +363,15 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
         if h.is_finite() && times.len() == m + 1 {
             guess.clone_from(&times);
         }
-        // next trial: a Newton step with the march's slope, else the
-        // secant through the last two finite misses, else a Newton step
-        // with the slope ≈ the stretch's target length; kept inside the
-        // bracket (bisection otherwise)
+        // next trial: a Newton step with the march's slope (while it
+        // stays within a factor SLOPE_TRUST of the stretch's target
+        // length: where a chord reaches across a turn the sensitivity
+        // says little about the next march), else the secant through the
+        // last two finite misses, else a Newton step with the slope ≈ the
+        // target length; kept inside the bracket (bisection otherwise)
+        let trusted = slope > total / SLOPE_TRUST && slope < total * SLOPE_TRUST;
         let mut next = match prev {
-            _ if h.is_finite() && slope.is_finite() && slope > 0.0 => rho - h / slope,
+            _ if h.is_finite() && trusted => rho - h / slope,
             Some((r0, h0)) if h.is_finite() && h0.is_finite() && h != h0 => {
                 rho - h * (rho - r0) / (h - h0)
             }
@@ -443,4 +452,78 @@ pub(super) fn march_to(
     times[m] = t;
     points[m] = p;
     Some(Placed { times, points })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::Curve;
+
+    /// A quarter circle of radius 1 as 4 Hermite segments of 1 s each
+    /// (tangents of the circle, per second).
+    fn quarter_circle() -> CubicPath {
+        let n = 4;
+        let at = |k: usize| {
+            let a = std::f64::consts::FRAC_PI_2 * k as f64 / n as f64;
+            let w = std::f64::consts::FRAC_PI_2 / n as f64;
+            (
+                DVec3::new(a.cos(), a.sin(), 0.0),
+                DVec3::new(-a.sin(), a.cos(), 0.0) * w,
+            )
+        };
+        let segs = (0..n)
+            .map(|k| {
+                let ((p0, m0), (p1, m1)) = (at(k), at(k + 1));
+                CubicSegment::hermite(p0, m0, p1, m1)
+            })
+            .collect();
+        CubicPath::new((0..=n).map(|k| k as f64).collect(), segs).unwrap()
+    }
+
+    #[test]
+    fn the_march_slope_is_the_derivative_of_its_miss() {
+        let path = quarter_circle();
+        let (t_a, t_b) = (0.0, 4.0);
+        // 12 intervals of equal target over the arc's length (π/2)
+        let dsig = vec![std::f64::consts::FRAC_PI_2 / 12.0; 12];
+        let st = Stretch {
+            t_a,
+            t_b,
+            p_a: path.position(t_a),
+            p_b: path.position(t_b),
+            dsig: &dsig,
+        };
+        let total: f64 = dsig.iter().sum();
+        let run = |rho: f64| {
+            let mut cur = Cursor::at(&path, t_a);
+            let (mut ts, mut ps) = (Vec::new(), Vec::new());
+            march(&mut cur, &st, rho, &[], &mut ts, &mut ps)
+        };
+        // the closing ratio, by Newton steps from 0.99
+        let mut closing = 0.99;
+        for _ in 0..4 {
+            let (h, slope) = run(closing);
+            closing -= h / slope;
+        }
+        let rho = closing - 1e-4;
+        let (h, slope) = run(rho);
+        let dr = 1e-6;
+        let fd = (run(rho + dr).0 - run(rho - dr).0) / (2.0 * dr);
+        assert!(h.is_finite());
+        assert!(
+            (slope - fd).abs() <= 1e-6 * fd,
+            "slope {slope}, finite difference {fd}"
+        );
+        // one Newton step with it closes the stretch from a miss of 1e-4
+        // of the ratio; one with the target length (the slope on a
+        // straight path, here 2e-4 off) does not
+        let tol = CLOSE_REL_TOL * rho * dsig[11];
+        let (by_total, _) = run(rho - h / total);
+        assert!(
+            by_total.abs() > tol,
+            "miss after a step by the target length {by_total:e}"
+        );
+        let (h1, _) = run(rho - h / slope);
+        assert!(h1.abs() <= tol, "miss after one step {h1:e}");
+    }
 }
