@@ -11,9 +11,10 @@
 //! safeguarded Newton solve on `|P(t) − P_k|² = (ρΔσ_k)²`). The miss at
 //! the far end, `h(ρ) = ρ·Δσ_last − |P(t_b) − P_last|`, increases with `ρ`
 //! (a longer chord moves every key forward), with slope close to the
-//! stretch's target length; `ρ` is found by a bracketed secant on `h`
-//! (a shooting method, e.g. Stoer & Bulirsch, *Introduction to Numerical
-//! Analysis*, §7.3). Each march costs a few curve evaluations per key, and
+//! stretch's target length; `ρ` is found by bracketed Newton steps on `h`
+//! with the slope each march gives by forward sensitivity (see `march`),
+//! or the secant (a shooting method, e.g. Stoer & Bulirsch, *Introduction
+//! to Numerical Analysis*, §7.3). Each march costs a few curve evaluations per key, and
 //! the march is stable: a small change of one key moves the next by a
 //! factor close to the ratio of the path's speeds there.
 
