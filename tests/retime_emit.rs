@@ -25,6 +25,17 @@ fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
     fit(&keys, &SplineKind::Centripetal).unwrap()
 }
 
+/// A Hermite path through `points` at `times` with the same in- and
+/// out-tangents (per second) at each key.
+fn hermite(times: &[f64], points: &[DVec3], tangents: &[DVec3]) -> CubicPath {
+    let keys = Keys {
+        times,
+        points,
+        tangents: Some((tangents, tangents)),
+    };
+    fit(&keys, &SplineKind::Hermite).unwrap()
+}
+
 /// What one emission of `path` at 30 fps with the constant ease measures.
 struct Measured {
     mode: Emit,
@@ -69,12 +80,7 @@ fn dense_smooth_path_meets_the_speed_targets() {
         .iter()
         .map(|&t: &f64| DVec3::new(-(1.3 * t).sin() * 2.6, (1.3 * t).cos() * 2.6, 0.8 * t))
         .collect();
-    let keys = Keys {
-        times: &times,
-        points: &pts,
-        tangents: Some((&tan, &tan)),
-    };
-    let path = fit(&keys, &SplineKind::Hermite).unwrap();
+    let path = hermite(&times, &pts, &tan);
     for m in emit_both(&path, &pts) {
         eprintln!(
             "{:?}: keys {} speed_dev {:.3e} keys_off {:.3e} ease_err {:.3e}",
@@ -211,11 +217,15 @@ fn generated(node: usize, keys: usize) -> (Vec<f64>, Vec<DVec3>) {
 /// `mode` keys at 30 fps under constant speed for a centripetal
 /// Catmull-Rom through `pts` at `times`.
 fn emit_centripetal_30(times: &[f64], pts: &[DVec3], mode: Emit) -> gltf_pace::track::Track {
-    let path = centripetal(times, pts);
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
+    emit_30(&centripetal(times, pts), mode)
+}
+
+/// `mode` keys at 30 fps under constant speed for `path`.
+fn emit_30(path: &CubicPath, mode: Emit) -> gltf_pace::track::Track {
+    let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    emit(&path, &warp, Timing::Fps(30.0), mode)
+    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
+    emit(path, &warp, Timing::Fps(30.0), mode)
 }
 
 /// Emits LINEAR keys at 30 fps for node `node` of the benchmark
@@ -603,16 +613,7 @@ fn a_zigzag_keyed_faster_than_the_frames_keeps_its_placement() {
             (pts[b] - pts[a]) / (times[b] - times[a])
         })
         .collect();
-    let keys = Keys {
-        times: &times,
-        points: &pts,
-        tangents: Some((&tangents, &tangents)),
-    };
-    let path = fit(&keys, &SplineKind::Hermite).unwrap();
-    let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-    let out = emit(&path, &warp, Timing::Fps(30.0), Emit::Linear);
+    let out = emit_30(&hermite(&times, &pts, &tangents), Emit::Linear);
     let dev = speed_stats(&out).unwrap().moving_speed_dev;
     eprintln!("keys {} speed_dev while moving {dev:.3e}", out.len());
     assert!(dev <= 1e-4, "speed_dev while moving {dev}");

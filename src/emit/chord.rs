@@ -97,22 +97,10 @@ impl<'a> Cursor<'a> {
 /// [`CHORD_REL_TOL`] of `c` or the step is at the f64 floor of `t`, or
 /// with one Halley step (Newton's with the second derivative, cubically
 /// convergent; the point there by Taylor) once `g` is within
-/// `STEP_ACCEPT_REL` of `c`.
+/// `STEP_ACCEPT_REL` of `c`. Also returns the path's velocity there (scene
+/// units per second; zero where `c` is zero), which the ratio's
+/// sensitivity in [`march`] needs, at no extra evaluation.
 pub(super) fn next_point(
-    cur: &mut Cursor<'_>,
-    t_k: f64,
-    p_k: DVec3,
-    c: f64,
-    dt_guess: f64,
-    t_end: f64,
-) -> Option<(f64, DVec3)> {
-    next_point_moving(cur, t_k, p_k, c, dt_guess, t_end).map(|(t, p, _)| (t, p))
-}
-
-/// [`next_point`] with the path's velocity there (scene units per
-/// second; zero where the chord is zero): what the ratio's sensitivity in
-/// [`march`] needs, at no extra evaluation.
-fn next_point_moving(
     cur: &mut Cursor<'_>,
     t_k: f64,
     p_k: DVec3,
@@ -279,7 +267,7 @@ fn march(
         } else {
             0.0 // next_point starts from the local speed
         };
-        let Some((t, p, v)) = next_point_moving(cur, t_k, p_k, c, dt_guess, st.t_b) else {
+        let Some((t, p, v)) = next_point(cur, t_k, p_k, c, dt_guess, st.t_b) else {
             return (f64::INFINITY, f64::NAN);
         };
         if c > 0.0 {
@@ -436,7 +424,7 @@ pub(super) fn march_to(
     }
     let (tl, pl) = (times[m - 1], points[m - 1]);
     let reach = 0.1 * (st.t_b - tl);
-    let (t, p) = next_point(
+    let (t, p, _) = next_point(
         &mut cur,
         tl,
         pl,

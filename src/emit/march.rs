@@ -254,7 +254,7 @@ fn shoot(
             let sg = warp.distance_on_clock(mg);
             let chord = rho * (sg - c.sigma);
             let guess = memo_guess(memo, &c, dt_guess);
-            if let Some((t, p)) = next_point(&mut cur, c.t, c.p, chord, guess, f.t) {
+            if let Some((t, p, _)) = next_point(&mut cur, c.t, c.p, chord, guess, f.t) {
                 // a fixed point within FIXED_GAP_STEPS (or its sticky
                 // bounds) after the grid key takes the grid key's place
                 // (judged by path time, at the last step's pace: the path
@@ -422,10 +422,11 @@ fn shoot_frozen(
                 // (a grid key the path has no room for before the next
                 // fixed key breaks the frozen order as a fixed key pushed
                 // past a grid key does: the march is not consistent there)
-                let (tn, pn) = next_point(&mut cur, t, p, chord, guess, end).unwrap_or_else(|| {
-                    guards += 1;
-                    (end, cur.position(end))
-                });
+                let (tn, pn, _) =
+                    next_point(&mut cur, t, p, chord, guess, end).unwrap_or_else(|| {
+                        guards += 1;
+                        (end, cur.position(end), DVec3::ZERO)
+                    });
                 if tn > t {
                     dt_guess = tn - t;
                 }
