@@ -312,6 +312,12 @@ impl<'a> TimeWarp<'a> {
         (self.t0, self.t1)
     }
 
+    /// Arc length of the path from its start to path (original) time `t`,
+    /// scene units; `t` is clamped to the domain.
+    pub fn arc_length_at(&self, t: f64) -> f64 {
+        self.map.length_at(t)
+    }
+
     /// Path length, scene units.
     pub fn length(&self) -> f64 {
         self.length

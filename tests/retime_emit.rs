@@ -618,3 +618,37 @@ fn a_zigzag_keyed_faster_than_the_frames_keeps_its_placement() {
     eprintln!("keys {} speed_dev while moving {dev:.3e}", out.len());
     assert!(dev <= 1e-4, "speed_dev while moving {dev}");
 }
+
+/// A CUBICSPLINE loop: keys 1 and 2 sit at one point, and their tangents
+/// leave it, so the path loops out and back in 0.1 s (about 3 frames at
+/// 30 fps; the loop reaches 1.2e-3 from the point, about half a frame's
+/// chord). Keys of a random test asset. Once both keys are fixed, the
+/// chord between them is zero and the march skipped the loop: the played
+/// path missed the input keys by 5.55e-3 of the length. The first march
+/// now puts an apex where the loop is farthest from its chord.
+#[test]
+fn a_loop_between_two_keys_at_one_point_is_played() {
+    let f = |x: f32| f64::from(x);
+    let times = [0.5, f(0.696_371_4), f(0.798_481_94), 1.0];
+    let pts = [
+        DVec3::new(f(0.01), 0.0, 0.0),
+        DVec3::new(f(0.002_352_375_8), f(0.009_719_379), 0.0),
+        DVec3::new(f(0.002_352_375_8), f(0.009_719_379), 0.0),
+        DVec3::new(f(-0.006_536_436), f(-0.007_568_025), 0.0),
+    ];
+    let tangents = [
+        DVec3::new(f(-0.038_944_703), f(0.049_494_89), 0.0),
+        DVec3::new(f(-0.025_621_733), f(0.032_562_707), 0.0),
+        DVec3::new(f(-0.029_275_276), f(-0.056_936_014), 0.0),
+        DVec3::new(f(-0.044_109_255), f(-0.085_785_87), 0.0),
+    ];
+    let out = emit_30(&hermite(&times, &pts, &tangents), Emit::Linear);
+    let dev = speed_stats(&out).unwrap().moving_speed_dev;
+    let off = keys_off(&out, &pts).unwrap();
+    eprintln!(
+        "keys {} speed_dev while moving {dev:.3e} keys_off {off:.3e}",
+        out.len()
+    );
+    assert!(off <= 1e-4, "keys_off {off}");
+    assert!(dev <= 1e-4, "speed_dev while moving {dev}");
+}

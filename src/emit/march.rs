@@ -23,10 +23,11 @@
 //! back one key.
 
 use super::chord::{next_point, Cursor};
-use super::f32_round3;
 use super::linear::{Fixed, Kind};
+use super::{f32_round3, f32_ulp};
 use crate::curve::{CubicPath, Curve};
 use crate::golden::golden_min;
+use crate::measure::distance_to_segment;
 use crate::retime::TimeWarp;
 use glam::DVec3;
 
@@ -192,6 +193,72 @@ fn sharp_turn(
     (apex > ta && apex < tc).then_some(apex)
 }
 
+/// A chord between two fixed keys whose stretch of path, inside one
+/// segment of the curve, is more than this many times longer than the
+/// chord gets an apex in the first march (dimensionless): the path loops
+/// out and back (two keys at one point with tangents that leave it, as
+/// CUBICSPLINE input can have) and the chord would skip the loop.
+pub const LOOP_ARC_RATIO: f64 = 4.0;
+
+/// The apex of a loop or hairpin inside one segment of the curve between
+/// the fixed keys `a` and `b` (points and path times) that a chord from
+/// `a` to `b` would skip: when
+/// the arc between them is more than [`LOOP_ARC_RATIO`] times their chord
+/// and at least half of `frame` (the distance of a mean frame, scene
+/// units; a shorter loop costs less than it would cost the f32 rounding
+/// of the short intervals an apex brings, which must also stay within
+/// the 1e-4 speed target), the path time strictly between them farthest
+/// from the chord (golden-section search).
+fn loop_apex(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (pa, ta): (DVec3, f64),
+    (pb, tb): (DVec3, f64),
+    frame: f64,
+) -> Option<f64> {
+    // (only within one segment of the curve: where an input key lies
+    // between them, the turn is one of the keys themselves, which knots
+    // and sharp-turn apexes follow; an apex there led a zigzag keyed
+    // about as densely as the frames from 6.4e-6 to 8.2e-2)
+    let knots = path.knots();
+    let next_knot = knots.partition_point(|&k| k <= ta);
+    if tb <= ta || knots.get(next_knot).is_some_and(|&k| k < tb) {
+        return None;
+    }
+    let arc = warp.arc_length_at(tb) - warp.arc_length_at(ta);
+    let ulp = f32_ulp(pa.abs().max_element().max(pb.abs().max_element()));
+    if !(arc > LOOP_ARC_RATIO * (pb - pa).length() && arc >= 0.5 * frame)
+        || 2.0 * ulp > LOOP_SPEED_GUARD * 0.25 * arc
+    {
+        return None;
+    }
+    let apex = golden_min(
+        |t| -distance_to_segment(path.position(t), pa, pb),
+        ta,
+        tb,
+        APEX_ITERATIONS,
+    );
+    (apex > ta && apex < tb).then_some(apex)
+}
+
+/// A fixed key at the apex at path time `t`, not yet timed.
+fn apex_key(path: &CubicPath, warp: &TimeWarp<'_>, t: f64) -> Fixed {
+    Fixed {
+        kind: Kind::Apex,
+        t,
+        p: f32_round3(path.position(t)),
+        base: warp.output_time(t),
+        tau: f64::NAN,
+        hold: 0.0,
+        label: f64::NAN,
+    }
+}
+
+/// The f32 rounding of the two chords of a loop's apex (each about half
+/// the loop, a quarter where it is lopsided) may cost at most this much
+/// speed (dimensionless; the 1e-4 LINEAR speed target).
+const LOOP_SPEED_GUARD: f64 = 1e-4;
+
 /// One march for ratio `rho` (see the module docs): sets every fixed key's
 /// exact output time in `fixed[..].tau` and returns the miss in scene
 /// units. With `detect`, sharp-turn apexes are added to `fixed`.
@@ -217,6 +284,12 @@ fn shoot(
         Some(false) => g_lo,
     };
     let (t0, _) = warp.domain();
+    // the distance of a mean frame
+    let frame = if warp.moving_time() > 0.0 {
+        warp.length() / warp.moving_time() * step
+    } else {
+        0.0
+    };
     let mut cur = Cursor::new(path);
     let mut c = Key {
         tau: t0,
@@ -299,18 +372,7 @@ fn shoot(
                 .filter(|&apex| apex < f.t)
             {
                 sticky.insert(j, [None; 2]);
-                fixed.insert(
-                    j,
-                    Fixed {
-                        kind: Kind::Apex,
-                        t: apex,
-                        p: f32_round3(path.position(apex)),
-                        base: warp.output_time(apex),
-                        tau: f64::NAN,
-                        hold: 0.0,
-                        label: f64::NAN,
-                    },
-                );
+                fixed.insert(j, apex_key(path, warp, apex));
                 seq.pop();
                 c = prev.unwrap_or(c);
                 prev = None;
@@ -327,7 +389,15 @@ fn shoot(
             memo[k.gi - 1] = k.t;
             continue;
         }
-        // the fixed point comes next
+        // the fixed point comes next: by a chord that would skip a loop or
+        // hairpin, an apex first
+        if detect && c.fixed && f.kind != Kind::HoldEnd {
+            if let Some(apex) = loop_apex(path, warp, (c.p, c.t), (f.p, f.t), frame) {
+                sticky.insert(j, [None; 2]);
+                fixed.insert(j, apex_key(path, warp, apex));
+                continue;
+            }
+        }
         sticky[j][0] = Some(replaced);
         let (sf, mf) = reach(warp, (c.sigma, c.m), c.p, &f, rho);
         fixed[j].label = sf;
