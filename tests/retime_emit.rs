@@ -652,3 +652,39 @@ fn a_loop_between_two_keys_at_one_point_is_played() {
     assert!(off <= 1e-4, "keys_off {off}");
     assert!(dev <= 1e-4, "speed_dev while moving {dev}");
 }
+
+/// A 47-unit random path near coordinate 200 (5 keys over 3.7 s, keys of a
+/// random test asset). Its knots were refused by the f32 bound of nearest
+/// rounding on the shortest interval next to a fixed key (1.4e-4 against
+/// the 1e-4 target), which the chain rounding undercuts: keys_off was
+/// 3.1e-4. The bound now only picks the knots to try (4e-4), and the
+/// round is measured against the speed target.
+#[test]
+fn knots_far_from_the_origin_are_kept_where_the_chain_rounding_allows() {
+    let times = [0.0, 1.392_705_7, 1.857_556_6, 2.372_039, 3.7];
+    let pts = [
+        DVec3::new(203.900_57, 197.619_31, 208.715_94),
+        DVec3::new(203.307_25, 192.402_15, 202.671_9),
+        DVec3::new(203.022_93, 203.831_88, 208.702_41),
+        DVec3::new(196.398_88, 190.141_51, 198.207_49),
+        DVec3::new(201.763_17, 192.440_44, 195.068_34),
+    ];
+    let f32s = |p: DVec3| {
+        DVec3::new(
+            f64::from(p.x as f32),
+            f64::from(p.y as f32),
+            f64::from(p.z as f32),
+        )
+    };
+    let times: Vec<f64> = times.iter().map(|&t| f64::from(t as f32)).collect();
+    let pts: Vec<DVec3> = pts.iter().map(|&p| f32s(p)).collect();
+    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
+    let dev = speed_stats(&out).unwrap().moving_speed_dev;
+    let off = keys_off(&out, &pts).unwrap();
+    eprintln!(
+        "keys {} speed_dev while moving {dev:.3e} keys_off {off:.3e}",
+        out.len()
+    );
+    assert!(off <= 1e-4, "keys_off {off}");
+    assert!(dev <= 1e-4, "speed_dev while moving {dev}");
+}

@@ -11,9 +11,9 @@
 //! polyline would otherwise miss by more than [`KNOT_OFF_REL`] of the
 //! length (a chord cuts across a tight turn by its sagitta, curvature ×
 //! chord² / 8), where the f32 rounding of the short intervals it brings
-//! allows (see [`KNOT_SPACING_STEPS`], [`KNOT_SPEED_GUARD`]). Between two
-//! fixed keys
-//! lies a *stretch*: its inner keys are at the output grid times and are
+//! allows (see [`KNOT_SPACING_STEPS`], [`KNOT_CANDIDATE_GUARD`],
+//! [`KNOT_SPEED_GUARD`]). Between two fixed keys lies a *stretch*: its
+//! inner keys are at the output grid times and are
 //! placed by [`super::chord::place`] so that every chord is `ρ_j·Δσ_k`.
 //!
 //! # Where the fixed keys go in time
@@ -86,18 +86,32 @@ pub const KNOT_OFF_REL: f64 = 5e-5;
 pub const KNOT_SPACING_STEPS: f64 = 0.5;
 
 /// The speed error a kept knot may cost (dimensionless; the 1e-4 LINEAR
-/// speed target): fixed keys bring intervals as short as
-/// [`FIXED_GAP_STEPS`] of a frame, whose f32 end points cost up to
-/// `2·ulp(|p|)/chord` with nearest rounding (the chain rounding of
-/// `lattice` usually leaves a fraction of that), so a knot where that
-/// exceeds this is not kept, and a round that leaves some interval's
-/// speed error above this and above what it was before is dropped. It was
+/// speed target): a round of fixing knots that leaves some interval's
+/// speed error, as laid out, above this and above what it was before is
+/// dropped (which knots are tried at all is bounded by
+/// [`KNOT_CANDIDATE_GUARD`]). It was
 /// 5e-5, half the target, which refused the knots of ordinary small
 /// props: a 0.78-unit path near coordinate 2, keyed 4 times over 2 s,
 /// kept keys_off 6.9e-4 at 30 fps, now 0 (speed 8.0e-6 → 9.6e-6); over
 /// 300 random small assets the channels with keys_off above 1e-4 went
 /// from 28 to 19, and no speed rose above 1.1e-5 from it.
 pub const KNOT_SPEED_GUARD: f64 = 1e-4;
+
+/// A knot is tried only where `2·ulp(|p|)/chord`, the speed error that
+/// nearest rounding of an interval as short as the march leaves next to a
+/// fixed key ([`FIXED_GAP_STEPS`] of a frame) can cost, is at most this
+/// (dimensionless). That bound is for nearest rounding; the chain rounding
+/// of `lattice` leaves a fraction of it (6× less in its tests), and the
+/// round is still measured against [`KNOT_SPEED_GUARD`]. It was
+/// [`KNOT_SPEED_GUARD`] itself, which refused knots whose intervals would
+/// have played well within the target: a 47-unit path near coordinate
+/// 200, 5 keys over 3.7 s, kept keys_off 3.1e-4, now 0 (speed 9.7e-6 →
+/// 8.2e-6). Over 300 random small assets, outputs with keys_off above
+/// 1e-4 went from 12 to 7 at 30 fps, 14 to 2 under ease-in-out-circ at
+/// 60 fps, 22 to 12 under ease-out-expo at 60 fps and 16 to 8 with
+/// `--samples 50`; no output newly missed a target, and on the
+/// benchmark's 1,400 channels no speed rose above 1e-4.
+pub const KNOT_CANDIDATE_GUARD: f64 = 4e-4;
 
 /// [`KNOT_SPEED_GUARD`] for a round of fixing knots under an ease other
 /// than constant speed (dimensionless): there the target is the distance
@@ -346,7 +360,7 @@ struct KnotsOff {
     /// from every fixed key, and only where the f32 rounding of an
     /// interval as short as the march leaves next to a fixed key
     /// ([`FIXED_GAP_STEPS`] of a frame, or the gap to it) costs at most
-    /// [`KNOT_SPEED_GUARD`] of speed.
+    /// [`KNOT_CANDIDATE_GUARD`] of speed with nearest rounding.
     far: Vec<f64>,
     /// The largest distance of any inner knot, scene units.
     worst: f64,
@@ -415,11 +429,11 @@ fn knots_off_path(
             .fold(f64::INFINITY, f64::min);
         // the intervals next to a fixed key can be as short as
         // FIXED_GAP_STEPS of a frame, or the gap to the next fixed key;
-        // the f32 rounding of their two ends must not cost more speed than
-        // the guard
+        // the nearest rounding of their two ends must not cost more speed
+        // than the candidate guard
         let ulp = f32_ulp(path.position(t).abs().max_element());
         let chord = (FIXED_GAP_STEPS * local).min(gap) * warp.speed(tau);
-        if 2.0 * ulp > KNOT_SPEED_GUARD * chord || gap < MIN_GAP_STEPS * local * pace {
+        if 2.0 * ulp > KNOT_CANDIDATE_GUARD * chord || gap < MIN_GAP_STEPS * local * pace {
             continue;
         }
         if taken.iter().all(|&x| (x - tau).abs() >= spacing) {
