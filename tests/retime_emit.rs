@@ -643,14 +643,7 @@ fn a_loop_between_two_keys_at_one_point_is_played() {
         DVec3::new(f(-0.044_109_255), f(-0.085_785_87), 0.0),
     ];
     let out = emit_30(&hermite(&times, &pts, &tangents), Emit::Linear);
-    let dev = speed_stats(&out).unwrap().moving_speed_dev;
-    let off = keys_off(&out, &pts).unwrap();
-    eprintln!(
-        "keys {} speed_dev while moving {dev:.3e} keys_off {off:.3e}",
-        out.len()
-    );
-    assert!(off <= 1e-4, "keys_off {off}");
-    assert!(dev <= 1e-4, "speed_dev while moving {dev}");
+    assert_on_path_at_one_speed(&out, &pts);
 }
 
 /// A 47-unit random path near coordinate 200 (5 keys over 3.7 s, keys of a
@@ -679,8 +672,14 @@ fn knots_far_from_the_origin_are_kept_where_the_chain_rounding_allows() {
     let times: Vec<f64> = times.iter().map(|&t| f64::from(t as f32)).collect();
     let pts: Vec<DVec3> = pts.iter().map(|&p| f32s(p)).collect();
     let out = emit_centripetal_30(&times, &pts, Emit::Linear);
-    let dev = speed_stats(&out).unwrap().moving_speed_dev;
-    let off = keys_off(&out, &pts).unwrap();
+    assert_on_path_at_one_speed(&out, &pts);
+}
+
+/// Asserts that `out` plays through `pts` (keys_off) and at one speed while
+/// moving, both within 1e-4 (the LINEAR targets).
+fn assert_on_path_at_one_speed(out: &gltf_pace::track::Track, pts: &[DVec3]) {
+    let dev = speed_stats(out).unwrap().moving_speed_dev;
+    let off = keys_off(out, pts).unwrap();
     eprintln!(
         "keys {} speed_dev while moving {dev:.3e} keys_off {off:.3e}",
         out.len()
