@@ -419,7 +419,7 @@ pub const EASE_ERR_TARGET: f64 = 1e-3;
 /// their targets, with the likely cause: input keyed about as densely as
 /// the output (`density`: input and output key counts; the output
 /// resamples what lies between its keys, and more keys follow it),
-/// coordinates (largest magnitude `scale`) whose f32 steps are a large
+/// coordinates (of the input keys `points`) whose f32 steps are a large
 /// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
 /// rounding), or, for CUBICSPLINE output, a turn sharper than one
 /// Hermite interval can follow (LINEAR output keys its apex).
@@ -427,7 +427,7 @@ fn missed_targets(
     rep: &ChannelReport,
     constant_speed: bool,
     (keys_in, keys_out): (usize, usize),
-    scale: f64,
+    points: &[glam::DVec3],
 ) -> Vec<String> {
     let speed_target = if rep.emit == Some("CUBICSPLINE") {
         CUBIC_SPEED_TARGET
@@ -454,6 +454,9 @@ fn missed_targets(
     if missed.is_empty() {
         return missed;
     }
+    let scale = points
+        .iter()
+        .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
     let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
     let floor = 2.0 * f32_ulp(scale) / chord;
     let cause = if 4 * keys_in >= keys_out {
@@ -579,10 +582,7 @@ fn retime_channel(
         }
     }
     let density = (ch.track.len(), out.len());
-    let scale = points
-        .iter()
-        .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
-    rep.missed = missed_targets(&rep, ease.is_constant(), density, scale);
+    rep.missed = missed_targets(&rep, ease.is_constant(), density, &points);
     // the siblings follow the translation's keys where they sit off the
     // warp (LINEAR), as long as those move forward along the path
     let clock = match &path_times {

@@ -87,6 +87,9 @@ fn cubic_interval_error(
 /// One CUBICSPLINE key: output time, and in-tangent, value, out-tangent.
 type CubicKey = (f64, [DVec3; 3]);
 
+/// The time and value of a key's neighbour, if it has one.
+type Neighbour = Option<(f64, DVec3)>;
+
 /// CUBICSPLINE emission with refinement: after placing the keys, any
 /// interval whose played speed strays from the target by more than
 /// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
@@ -125,8 +128,7 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
         // along the chain (see `lattice`)
         let exact = values(&keys);
         written = round_runs(&exact);
-        // (time and exact value of key j, if there is one)
-        let at = |j: Option<usize>| j.and_then(|j| keys.get(j)).map(|k| (k.0, k.1[1]));
+        let at = |j: Option<usize>| time_and_value(&keys, j);
         let shown = as_written(&keys, &written);
         let mut refined: Vec<CubicKey> = Vec::with_capacity(keys.len());
         let mut added = false;
@@ -151,16 +153,14 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             // ulp(|p|)/(v·h) of the speed at worst): a split is made only
             // where its halves, as they would be written, are better
             // (their tangents capped by the halves' chords)
-            let mut written_mid = capped((mid, km), at(Some(i)), at(Some(i + 1)));
-            written_mid[1] = round_between(
+            let mid_value = round_between(
                 km[1],
                 (ka[1], (km[1] - exact[i]).length_squared()),
                 (kb[1], (exact[i + 1] - km[1]).length_squared()),
             );
-            let mut ka_half = capped(keys[i], at(i.checked_sub(1)), Some((mid, km[1])));
-            ka_half[1] = ka[1];
-            let mut kb_half = capped(keys[i + 1], Some((mid, km[1])), at(Some(i + 2)));
-            kb_half[1] = kb[1];
+            let written_mid = shown_key((mid, km), (at(Some(i)), at(Some(i + 1))), mid_value);
+            let ka_half = shown_key(keys[i], (at(i.checked_sub(1)), Some((mid, km[1]))), ka[1]);
+            let kb_half = shown_key(keys[i + 1], (Some((mid, km[1])), at(Some(i + 2))), kb[1]);
             let halves = cubic_interval_error(warp, (a, &ka_half), (mid, &written_mid), mean).max(
                 cubic_interval_error(warp, (mid, &written_mid), (b, &kb_half), mean),
             );
@@ -212,9 +212,9 @@ pub const TANGENT_SECANT_CAP: f64 = 3.0;
 /// would carry the played distance past the next key and back. A chord
 /// of zero length (a hold, or a loop that closes within the interval)
 /// caps nothing.
-fn capped(key: CubicKey, prev: Option<(f64, DVec3)>, next: Option<(f64, DVec3)>) -> [DVec3; 3] {
+fn capped(key: CubicKey, prev: Neighbour, next: Neighbour) -> [DVec3; 3] {
     let (tau, [t_in, p, t_out]) = key;
-    let cap = |t: DVec3, other: Option<(f64, DVec3)>| match other {
+    let cap = |t: DVec3, other: Neighbour| match other {
         Some((to, q)) if to != tau => {
             let limit = TANGENT_SECANT_CAP * (q - p).length() / (to - tau).abs();
             let len = t.length();
@@ -229,15 +229,30 @@ fn capped(key: CubicKey, prev: Option<(f64, DVec3)>, next: Option<(f64, DVec3)>)
     [cap(t_in, prev), p, cap(t_out, next)]
 }
 
-/// Every key of `keys` as a player gets it: its tangents capped by its
-/// neighbours' chords ([`capped`]) and its value as `written` (f32).
+/// `key` as a player gets it: its tangents capped by the chords to its
+/// neighbours `(prev, next)` ([`capped`]) and its value `value` (as
+/// written, f32).
+fn shown_key(key: CubicKey, (prev, next): (Neighbour, Neighbour), value: DVec3) -> [DVec3; 3] {
+    let mut k = capped(key, prev, next);
+    k[1] = value;
+    k
+}
+
+/// Time and exact value of key `j` of `keys`, if there is one.
+fn time_and_value(keys: &[CubicKey], j: Option<usize>) -> Neighbour {
+    j.and_then(|j| keys.get(j)).map(|k| (k.0, k.1[1]))
+}
+
+/// Every key of `keys` as a player gets it ([`shown_key`], with its value
+/// as `written`).
 fn as_written(keys: &[CubicKey], written: &[DVec3]) -> Vec<[DVec3; 3]> {
-    let at = |j: usize| keys.get(j).map(|k| (k.0, k.1[1]));
     (0..keys.len())
         .map(|i| {
-            let mut k = capped(keys[i], i.checked_sub(1).and_then(at), at(i + 1));
-            k[1] = written[i];
-            k
+            let around = (
+                time_and_value(keys, i.checked_sub(1)),
+                time_and_value(keys, Some(i + 1)),
+            );
+            shown_key(keys[i], around, written[i])
         })
         .collect()
 }
