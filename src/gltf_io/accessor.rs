@@ -7,8 +7,14 @@
 //! integers decode as in §3.11 / KHR_mesh_quantization:
 //! `i8: max(c/127, −1)`, `u8: c/255`, `i16: max(c/32767, −1)`,
 //! `u16: c/65535`. `min`/`max` are never trusted.
+//!
+//! A buffer view with `EXT_meshopt_compression` is read from the
+//! extension's own buffer range and decoded ([`super::meshopt`]) once per
+//! read, to the `count × byteStride` bytes its parent view declares;
+//! accessors then read those bytes as they would the parent's.
 
-use super::json::{check_in, object_at, opt_index, req_index};
+use super::json::{check_in, object_at, opt_index, opt_str, req_index};
+use super::meshopt::{self, Filter, Mode};
 use super::store::read_range;
 use super::{Asset, IoError};
 use serde_json::Value;
@@ -25,6 +31,31 @@ pub(crate) struct ViewRange {
     pub length: usize,
     /// Its byteStride, when given.
     pub stride: Option<usize>,
+    /// Where its bytes really are when it is compressed with
+    /// `EXT_meshopt_compression`; `buffer`/`offset` above are then the
+    /// (maybe data-less) fallback's and `length` the decoded size.
+    pub compressed: Option<CompressedView>,
+}
+
+/// The `EXT_meshopt_compression` object of a buffer view, after checks.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CompressedView {
+    /// The buffer view's index, for messages.
+    pub view: usize,
+    /// The buffer holding the compressed bytes.
+    pub buffer: usize,
+    /// Where they start in it (bytes).
+    pub offset: usize,
+    /// How many there are (bytes).
+    pub length: usize,
+    /// The bitstream.
+    pub mode: Mode,
+    /// The transform after decoding.
+    pub filter: Filter,
+    /// Elements encoded.
+    pub count: usize,
+    /// Bytes per encoded element.
+    pub stride: usize,
 }
 
 /// Most components an accessor without a buffer view (all zeros, perhaps
@@ -224,7 +255,9 @@ pub struct Decoded {
 
 impl Asset {
     /// Buffer view `view` after bound checks: its buffer, byte range and
-    /// byteStride. Errors when the buffer has no data.
+    /// byteStride, and where its compressed bytes are when it has
+    /// `EXT_meshopt_compression`. Errors when the bytes it needs (the
+    /// compressed ones, if any) are in a buffer without data.
     pub(crate) fn view_range(&self, view: usize, place: &str) -> Result<ViewRange, IoError> {
         let file = &self.name;
         let views = self.root_array("bufferViews");
@@ -239,49 +272,178 @@ impl Asset {
             &format!("{vplace}.buffer"),
             "buffer",
         )?;
-        let data_len = self.buffers[buffer].len().ok_or_else(|| {
-            IoError::invalid(file, &vplace, format!("buffer {buffer} has no data"))
-        })?;
         let offset = opt_index(file, v, "byteOffset", &vplace)?.unwrap_or(0);
         let length = req_index(file, v, "byteLength", &vplace)?;
-        offset
-            .checked_add(length)
-            .filter(|&e| e as u64 <= data_len)
-            .ok_or_else(|| {
-                IoError::invalid(
+        let stride = opt_index(file, v, "byteStride", &vplace)?;
+        let compressed = match v
+            .get("extensions")
+            .and_then(|e| e.get("EXT_meshopt_compression"))
+        {
+            Some(ext) => Some(self.compressed_view(ext, view, length, stride)?),
+            None => None,
+        };
+        // the parent range is checked against its buffer's bytes, which
+        // are only needed (and so required) when the view is not compressed
+        match self.buffers[buffer].len() {
+            Some(data_len) => self.check_range(&vplace, buffer, offset, length, data_len)?,
+            None if compressed.is_some() => {}
+            None => {
+                return Err(IoError::invalid(
                     file,
                     &vplace,
-                    format!("bytes {offset}+{length} run past buffer {buffer} of {data_len} bytes"),
-                )
-            })?;
-        let stride = opt_index(file, v, "byteStride", &vplace)?;
+                    format!("buffer {buffer} has no data"),
+                ))
+            }
+        }
         Ok(ViewRange {
             buffer,
             offset,
             length,
             stride,
+            compressed,
+        })
+    }
+
+    /// Errors unless bytes `offset..offset + length` lie inside buffer
+    /// `buffer` of `data_len` bytes.
+    fn check_range(
+        &self,
+        place: &str,
+        buffer: usize,
+        offset: usize,
+        length: usize,
+        data_len: u64,
+    ) -> Result<(), IoError> {
+        offset
+            .checked_add(length)
+            .filter(|&e| e as u64 <= data_len)
+            .map(|_| ())
+            .ok_or_else(|| {
+                IoError::invalid(
+                    &self.name,
+                    place,
+                    format!("bytes {offset}+{length} run past buffer {buffer} of {data_len} bytes"),
+                )
+            })
+    }
+
+    /// The checked `EXT_meshopt_compression` object `ext` of the buffer
+    /// view `view`, whose own byteLength is `length` and byteStride
+    /// `stride`: its buffer range lies inside a buffer with data, mode and
+    /// filter are known, and `count × byteStride` obeys the extension's
+    /// rules, equals `length`, and is no more than the compressed bytes
+    /// can decode to.
+    fn compressed_view(
+        &self,
+        ext: &Value,
+        view: usize,
+        length: usize,
+        stride: Option<usize>,
+    ) -> Result<CompressedView, IoError> {
+        let file = &self.name;
+        let eplace = format!("bufferViews[{view}].extensions.EXT_meshopt_compression");
+        let e = object_at(file, ext, &eplace)?;
+        let buffer = req_index(file, e, "buffer", &eplace)?;
+        check_in(
+            file,
+            buffer,
+            self.buffers.len(),
+            &format!("{eplace}.buffer"),
+            "buffer",
+        )?;
+        let data_len = self.buffers[buffer].len().ok_or_else(|| {
+            IoError::invalid(file, &eplace, format!("buffer {buffer} has no data"))
+        })?;
+        let offset = opt_index(file, e, "byteOffset", &eplace)?.unwrap_or(0);
+        let clen = req_index(file, e, "byteLength", &eplace)?;
+        self.check_range(&eplace, buffer, offset, clen, data_len)?;
+        let estride = req_index(file, e, "byteStride", &eplace)?;
+        let count = req_index(file, e, "count", &eplace)?;
+        let mode_name = opt_str(file, e, "mode", &eplace)?
+            .ok_or_else(|| IoError::invalid(file, format!("{eplace}.mode"), "is missing"))?;
+        let mode = Mode::parse(mode_name).ok_or_else(|| {
+            IoError::invalid(
+                file,
+                format!("{eplace}.mode"),
+                format!("{mode_name:?} is not ATTRIBUTES, TRIANGLES or INDICES"),
+            )
+        })?;
+        let filter_name = opt_str(file, e, "filter", &eplace)?.unwrap_or("NONE");
+        let filter = Filter::parse(filter_name).ok_or_else(|| {
+            IoError::invalid(
+                file,
+                format!("{eplace}.filter"),
+                format!("{filter_name:?} is not NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL"),
+            )
+        })?;
+        if stride.is_some_and(|s| s != estride) {
+            return Err(IoError::invalid(
+                file,
+                format!("{eplace}.byteStride"),
+                format!(
+                    "{estride} differs from the buffer view's byteStride {}",
+                    stride.unwrap_or(0)
+                ),
+            ));
+        }
+        let size = meshopt::decoded_size(mode, filter, count, estride, clen)
+            .map_err(|why| IoError::invalid(file, &eplace, why))?;
+        if size != length {
+            return Err(IoError::invalid(
+                file,
+                &eplace,
+                format!(
+                    "count {count} × byteStride {estride} = {size} bytes, but the buffer view's byteLength is {length}"
+                ),
+            ));
+        }
+        Ok(CompressedView {
+            view,
+            buffer,
+            offset,
+            length: clen,
+            mode,
+            filter,
+            count,
+            stride: estride,
         })
     }
 
     /// `len` bytes of buffer view `view` from `from` (checked by the
-    /// caller to lie inside it), read from wherever they are.
+    /// caller to lie inside it), read from wherever they are; a
+    /// compressed view is read and decoded whole, once per call.
     fn view_read(
         &self,
         view: &ViewRange,
         from: usize,
         len: usize,
     ) -> Result<Cow<'_, [u8]>, IoError> {
-        let layout = self.buffers[view.buffer]
+        let Some(c) = view.compressed else {
+            return self.raw_read(view.buffer, view.offset + from, len);
+        };
+        let bytes = self.raw_read(c.buffer, c.offset, c.length)?;
+        let mut decoded = meshopt::decode_view(c.mode, c.filter, c.count, c.stride, &bytes)
+            .map_err(|why| {
+                IoError::invalid(
+                    &self.name,
+                    format!("bufferViews[{}].extensions.EXT_meshopt_compression", c.view),
+                    why,
+                )
+            })?;
+        decoded.truncate(from + len);
+        decoded.drain(..from);
+        Ok(Cow::Owned(decoded))
+    }
+
+    /// `len` bytes of buffer `buffer` from `offset` (checked by the caller
+    /// to lie inside it and to have data).
+    fn raw_read(&self, buffer: usize, offset: usize, len: usize) -> Result<Cow<'_, [u8]>, IoError> {
+        let layout = self.buffers[buffer]
             .data
             .as_ref()
             .expect("view_range checked the buffer has data");
-        read_range(
-            layout,
-            &self.chunks,
-            (view.offset + from) as u64,
-            len as u64,
-        )
-        .map_err(|source| self.read_error(layout, source))
+        read_range(layout, &self.chunks, offset as u64, len as u64)
+            .map_err(|source| self.read_error(layout, source))
     }
 
     /// Decodes accessor `index` to f64; `place` names the referencing

@@ -64,6 +64,7 @@ mod channels;
 mod edit;
 mod error;
 mod json;
+mod meshopt;
 mod prune;
 mod read;
 pub mod refs;
