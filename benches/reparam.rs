@@ -64,7 +64,10 @@ fn parse(bytes: &[u8]) -> Asset {
 fn output_keys(bytes: &[u8], opts: &Options) -> u64 {
     let mut a = parse(bytes);
     let report = reparam(&mut a, opts).expect("the generated asset re-times");
-    assert!(report.channels.iter().all(|c| c.status == "retimed"));
+    assert!(report
+        .channels
+        .iter()
+        .all(|c| c.status == gltf_pace::reparam::Status::Retimed));
     report.channels.iter().map(|c| c.keys_out as u64).sum()
 }
 

@@ -35,7 +35,7 @@ use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::measure::{ease_err, keys_off, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
 use gltf_pace::siblings::{warp_sibling, Clock};
-use gltf_pace::track::{Interpolation, TargetPath, Track};
+use gltf_pace::track::{Interpolation, Track};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -144,15 +144,7 @@ fn run(stage: &str, c: &Case, warp: &TimeWarp<'_>) -> f64 {
         "keys_off_linear" => keys_off(&c.linear, &c.points).unwrap_or(0.0),
         "keys_off_cubic" => keys_off(&c.cubic, &c.points).unwrap_or(0.0),
         "ease_err" => ease_err(&c.linear, |t| c.ease.distance(t)).unwrap_or(0.0),
-        "siblings" => {
-            warp_sibling(
-                &c.rotation,
-                TargetPath::Rotation,
-                &Clock::Warp(warp),
-                &c.linear.times,
-            )
-            .times[1]
-        }
+        "siblings" => warp_sibling(&c.rotation, true, &Clock::Warp(warp), &c.linear.times).times[1],
         _ => unreachable!("a stage of STAGES"),
     }
 }

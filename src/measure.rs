@@ -413,6 +413,14 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
 /// found. Where many points need that, a bounding-volume hierarchy over
 /// the intervals (`BoxTree`) answers them in about O(log n) boxes each.
 pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
+    let (worst, length) = farthest(track, points)?;
+    Some(worst / length)
+}
+
+/// The farthest distance of `points` from the played path of `track`
+/// (scene units; the search of [`keys_off`]) and the played length; `None`
+/// where [`keys_off`] is.
+fn farthest(track: &Track, points: &[DVec3]) -> Option<(f64, f64)> {
     let pieces = pieces(track)?;
     let length = played_length(track, pieces.iter().copied())?;
     if length <= 0.0 {
@@ -449,7 +457,64 @@ pub fn keys_off(track: &Track, points: &[DVec3]) -> Option<f64> {
         };
         worst = worst.max(d);
     }
-    Some(worst / length)
+    Some((worst, length))
+}
+
+/// Spacing of the points [`path_dev`] samples along each path, as a
+/// fraction of its length (dimensionless): the distance to the other path
+/// changes by at most the distance moved along this one, so a maximum
+/// between samples is missed by at most half of it, 5e-4 of the length,
+/// a twentieth of the 1e-2 at which a moved path is reported.
+pub const PATH_DEV_SPACING: f64 = 1e-3;
+
+/// Points along the played path of `track` (width 3, LINEAR or
+/// CUBICSPLINE; STEP as LINEAR, the shape its keys outline): every key,
+/// and each interval cut into equal parameter steps of at most
+/// [`PATH_DEV_SPACING`] of the length, up to
+/// [`CUBIC_SAMPLES_PER_INTERVAL`] parts.
+fn path_samples(track: &Track) -> Option<(Vec<DVec3>, f64)> {
+    let pieces = pieces(track)?;
+    let length = played_length(track, pieces.iter().copied())?;
+    let step = PATH_DEV_SPACING * length;
+    let mut out = Vec::with_capacity(pieces.len() + 1 + (1.0 / PATH_DEV_SPACING) as usize);
+    for (piece, _) in &pieces {
+        let len = piece.length_to(1.0);
+        let parts = if step > 0.0 {
+            ((len / step).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL)
+        } else {
+            1
+        };
+        out.extend((0..parts).map(|k| piece.eval(k as f64 / parts as f64)));
+    }
+    out.extend(pieces.last().map(|(p, _)| p.eval(1.0)));
+    Some((out, length))
+}
+
+/// How far the played path of `output` strays from that of `input`: the
+/// larger of the two one-sided distances (the farthest point of either
+/// path from the other, a sampled Hausdorff distance, points
+/// [`PATH_DEV_SPACING`] of the length apart), as a fraction of the input's
+/// played length. A STEP input counts as the polyline through its keys.
+/// `None` unless both are width-3 tracks of positive length.
+pub fn path_dev(input: &Track, output: &Track) -> Option<f64> {
+    let as_polyline;
+    let input = if input.interpolation == Interpolation::Step {
+        as_polyline = Track {
+            interpolation: Interpolation::Linear,
+            ..input.clone()
+        };
+        &as_polyline
+    } else {
+        input
+    };
+    let (in_points, length) = path_samples(input)?;
+    let (out_points, _) = path_samples(output)?;
+    if length <= 0.0 {
+        return None;
+    }
+    let (away, _) = farthest(output, &in_points)?;
+    let (back, _) = farthest(input, &out_points)?;
+    Some(away.max(back) / length)
 }
 
 /// Points [`keys_off`] measures against every interval before it builds a
@@ -730,9 +795,11 @@ fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
 /// into at most [`CUBIC_SAMPLES_PER_INTERVAL`] equal parts.
 pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
 
-/// `max_t |s(t)/L − E(t)|` over the track's duration, with `t` and `E`
-/// normalized to [0, 1] (DESIGN.md `ease_err`). `None` where
-/// [`speed_stats`] is `None` or the length is 0.
+/// `max_t |s(t)/L − E(t)|` over the track's moving time, with `t` and `E`
+/// normalized to [0, 1] (DESIGN.md `ease_err`): intervals in which the
+/// node stands still (holds) are left out of the clock, as the ease is
+/// laid over the moving clock. `None` where [`speed_stats`] is `None` or
+/// the length or the moving time is 0.
 ///
 /// The gap g(t) = s(t)/L − E(t) is evaluated at every key and at the
 /// middle of every key interval, or of each of its equal parts when the
@@ -744,17 +811,45 @@ pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
 /// of E per part. s(t) is exact on LINEAR intervals and 16-point
 /// Gauss–Legendre on CUBICSPLINE ones.
 pub fn ease_err(track: &Track, ease: impl Fn(f64) -> f64) -> Option<f64> {
+    ease_err_with(track, ease, |_| true)
+}
+
+/// [`ease_err`] where an interval in which the node stands still counts as
+/// a hold only when `held` says so of its middle (seconds): an eased
+/// output that slows to a stop may stand still for a frame where its f32
+/// keys coincide, which is motion the ease asks for, not a hold.
+pub fn ease_err_with(
+    track: &Track,
+    ease: impl Fn(f64) -> f64,
+    held: impl Fn(f64) -> bool,
+) -> Option<f64> {
+    let is_held = |i: usize, piece: &Piece, dt: f64| {
+        dt > 0.0 && piece.is_hold() && held(track.times[i] + 0.5 * dt)
+    };
     let length = played_length(track, piece_iter(track)?)?;
     if length <= 0.0 {
         return None;
     }
     let (t0, t1) = track.time_range()?;
-    let duration = t1 - t0;
+    let held: f64 = piece_iter(track)?
+        .enumerate()
+        .filter(|(i, (p, dt))| is_held(*i, p, *dt))
+        .map(|(_, (_, dt))| dt)
+        .sum();
+    let duration = t1 - t0 - held;
+    if duration <= 0.0 {
+        return None;
+    }
     let mut travelled = 0.0;
+    let mut held_before = 0.0;
     let mut worst: f64 = 0.0;
     for (i, (piece, dt)) in piece_iter(track)?.enumerate() {
+        if is_held(i, &piece, dt) {
+            held_before += dt;
+            continue;
+        }
         let whole = piece.length_to(1.0);
-        let start = track.times[i];
+        let start = track.times[i] - held_before;
         // the gap at local parameter u of this interval
         let gap = |u: f64| {
             let along = match piece {

@@ -19,7 +19,7 @@
 //!   kept exactly at its new time; rotations stay unit length.
 
 use crate::retime::TimeWarp;
-use crate::track::{Interpolation, TargetPath, Track};
+use crate::track::{Interpolation, Track};
 
 /// The map between output time and original (path) time that the
 /// siblings follow: the translation's own.
@@ -179,16 +179,18 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
     normalize(&mut out[start..]);
 }
 
-/// Re-times `track` (a channel of `target` on the same node) by `clock`;
-/// `grid` are the translation's new key times. See the module docs.
+/// Re-times `track` (a channel of the same node, or of a node that hangs
+/// on it; `rotation`: unit quaternions, played by slerp) by `clock`;
+/// `grid` are the translation's new key times. See the module docs. A
+/// jump (two keys at one time) stays a jump: the later key is written at
+/// the next f32 time.
 ///
 /// One pass each: the original keys are moved in order (the warp is
 /// monotone), merged with the grid times in order (a grid time within a
 /// quarter grid step of a moved key is left out), and the track is played
 /// at the warped grid times, which never decrease, by walking through its
 /// key intervals.
-pub fn warp_sibling(track: &Track, target: TargetPath, clock: &Clock<'_>, grid: &[f64]) -> Track {
-    let rotation = target == TargetPath::Rotation;
+pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f64]) -> Track {
     // the warp is monotone; a running maximum keeps any rounding of it
     // from moving a key before the one it followed
     let mut moved: Vec<f64> = track.times.iter().map(|&t| clock.output_time(t)).collect();
@@ -231,15 +233,23 @@ pub fn warp_sibling(track: &Track, target: TargetPath, clock: &Clock<'_>, grid: 
     // (output time, original key index if it is an original key), in order:
     // a merge of the moved keys and the kept grid times, keys first on ties
     let mut next_key = 0;
+    // the original key pushed last, if the last entry is one
+    let mut last_key: Option<usize> = None;
     let mut push = |tau: f64, key: Option<usize>, times: &mut Vec<f64>, values: &mut Vec<f64>| {
-        let t = f32r(tau);
-        if times.last() == Some(&t) {
-            if key.is_none() {
+        let mut t = f32r(tau);
+        if let Some(&l) = times.last().filter(|&&l| t <= l) {
+            let jump =
+                matches!((last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
+            if jump {
+                t = f64::from(crate::emit::f32_next(l as f32, true));
+            } else if key.is_none() {
                 return;
+            } else {
+                values.truncate(values.len() - track.width);
+                times.pop();
             }
-            values.truncate(values.len() - track.width);
-            times.pop();
         }
+        last_key = key;
         times.push(t);
         match key {
             Some(i) => values.extend_from_slice(track.key_value(i)),

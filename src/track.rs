@@ -84,7 +84,8 @@ impl TargetPath {
 /// One channel's keyframes, in f64, free of glTF types.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
-    /// Key times in seconds (strictly increasing in a valid track).
+    /// Key times in seconds: increasing, except that a time may repeat
+    /// once, a jump (the player cuts from one value to the next there).
     pub times: Vec<f64>,
     /// Components per element: 3 for translation/scale, 4 for rotation,
     /// the morph-target count for weights.
@@ -131,6 +132,30 @@ impl Track {
     /// The out-tangent of key `i` (per second); `None` unless CUBICSPLINE.
     pub fn out_tangent(&self, i: usize) -> Option<&[f64]> {
         (self.interpolation == Interpolation::CubicSpline).then(|| self.element(3 * i + 2))
+    }
+
+    /// The indices `k` where key `k` repeats the time of key `k − 1` (a
+    /// jump), in order.
+    pub fn jumps(&self) -> Vec<usize> {
+        (1..self.len())
+            .filter(|&k| self.times[k] == self.times[k - 1])
+            .collect()
+    }
+
+    /// Keys `range` as a track of their own.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Track {
+        let per_key = self.width
+            * if self.interpolation == Interpolation::CubicSpline {
+                3
+            } else {
+                1
+            };
+        Track {
+            times: self.times[range.clone()].to_vec(),
+            width: self.width,
+            interpolation: self.interpolation,
+            values: self.values[range.start * per_key..range.end * per_key].to_vec(),
+        }
     }
 
     /// Key values as points; `None` unless `width == 3`.

@@ -8,6 +8,7 @@ mod common;
 use base64::Engine as _;
 use common::fixture;
 use gltf_pace::gltf_io::{Asset, IoError};
+use gltf_pace::track::TargetPath;
 use proptest::prelude::*;
 use serde_json::{json, Value};
 
@@ -209,15 +210,30 @@ fn malformed_channels_name_the_place() {
     assert!(e.contains("needs 6"), "{e}");
     let e = channel_error(anim_doc(scalar(2), vec3(2, 8), "LINEAR", "rotation"), &bin);
     assert!(e.contains("needs VEC4"), "{e}");
+    // a time repeated once is a jump; going back, or three keys at one
+    // time, is not
     let bin2 = times_bin(&[1.0, 1.0], 0);
-    let e = channel_error(
+    let a = asset(
         anim_doc(scalar(2), vec3(2, 8), "LINEAR", "translation"),
         &bin2,
     );
-    assert!(
-        e.contains("samplers[0].input") && e.contains("must increase"),
-        "{e}"
+    assert_eq!(
+        a.expect("loads").channels().expect("a jump")[0]
+            .track
+            .jumps(),
+        [1]
     );
+    for times in [&[1.0, 0.5, 2.0][..], &[1.0, 1.0, 1.0]] {
+        let bin2 = times_bin(times, 0);
+        let e = channel_error(
+            anim_doc(scalar(3), vec3(3, 12), "LINEAR", "translation"),
+            &bin2,
+        );
+        assert!(
+            e.contains("samplers[0].input") && e.contains("must increase"),
+            "{e}"
+        );
+    }
     let bin3 = times_bin(&[0.0, f32::NAN], 0);
     let e = channel_error(
         anim_doc(scalar(2), vec3(2, 8), "LINEAR", "translation"),
@@ -304,10 +320,12 @@ fn pointer_and_unknown_paths_do_not_break_the_others() {
     let a = asset(d, &bin).expect("load");
     let (ch, warnings) = a.channels_with_warnings().expect("channels");
     assert_eq!(ch.len(), 2);
+    // a pointer to a node's translation is a translation of that node
     assert_eq!(
         (ch[0].info.path.as_str(), ch[0].info.target, ch[0].info.node),
-        ("pointer", None, None)
+        ("pointer", Some(TargetPath::Translation), Some(0))
     );
+    assert_eq!(ch[0].info.pointer.as_deref(), Some("/nodes/0/translation"));
     assert_eq!(ch[0].track.width, 3);
     assert_eq!(ch[1].info.path, "translation");
     assert_eq!(warnings.len(), 1);

@@ -51,12 +51,29 @@ fn escape_attempts_are_refused() {
             Err(other) => panic!("{uri}: wrong error {other}"),
             Ok(_) => panic!("{uri} was accepted"),
         }
+        // an image is not needed to re-time: it is never read, its
+        // reference is kept as written, and a warning names it
         let p = write_asset(&inner, "b.gltf", "ok.bin", Some(uri));
-        match Asset::load(&p) {
-            Err(IoError::Uri { place, .. }) => assert_eq!(place, "images[0].uri", "{uri}"),
-            Err(other) => panic!("image {uri}: wrong error {other}"),
-            Ok(_) => panic!("image {uri} was accepted"),
-        }
+        let a = Asset::load(&p).unwrap_or_else(|e| panic!("image {uri}: {e}"));
+        let w = a.load_warnings();
+        assert!(
+            w.len() == 1 && w[0].contains("images[0].uri"),
+            "{uri}: {w:?}"
+        );
+        let out = root.path().join("out");
+        std::fs::create_dir_all(&out).expect("mkdir");
+        a.save(&out.join("b.gltf"), &Default::default())
+            .expect("save");
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("b.gltf")).expect("read"))
+                .expect("json");
+        assert_eq!(doc["images"][0]["uri"], uri, "kept as written");
+        assert_eq!(
+            std::fs::read_dir(&out).expect("ls").count(),
+            2,
+            "{uri}: only b.gltf and b.bin"
+        );
+        std::fs::remove_dir_all(&out).expect("rm");
     }
     // A folder is not a regular file.
     std::fs::create_dir(inner.join("dir.bin")).expect("mkdir");

@@ -11,7 +11,7 @@ use gltf_pace::ease::{catalogue, parse};
 use gltf_pace::emit::{Emit, Timing, FIXED_GAP_STEPS, STICKY_GAP_STEPS};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::measure::{keys_off, speed_stats};
-use gltf_pace::reparam::{reparam, Measures, Options};
+use gltf_pace::reparam::{reparam, Options};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
 
@@ -307,7 +307,6 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps_through_the_keys() {
                 ease: ease.clone(),
                 emit,
                 timing: Timing::Fps(60.0),
-                measures: Measures::All,
                 ..Options::default()
             };
             let report = reparam(&mut asset, &opts).unwrap();
@@ -778,7 +777,7 @@ fn a_missed_target_is_reported_with_its_cause() {
     let quats = vec![[0.0, 0.0, 0.0, 1.0]; 15];
     let zigzag = write_camera(dir.path(), "zigzag.gltf", (&times, &points, None), &quats);
     // the `missed` lines of the report of a run on `input` with `extra`
-    let missed = |input: &Path, extra: &[&str]| -> Vec<String> {
+    let missed = |input: &Path, extra: &[&str]| -> (Vec<String>, Vec<String>) {
         let report = dir.path().join("r.json");
         let out = dir.path().join("x.glb");
         let mut args = vec![
@@ -792,32 +791,26 @@ fn a_missed_target_is_reported_with_its_cause() {
         let o = run(&args);
         assert!(o.status.success());
         let rep = read_json(&report);
-        rep["files"][0]["channels"][0]["missed"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|n| n.as_str().unwrap().to_string())
-            .collect()
+        let lines = |key: &str| -> Vec<String> {
+            rep["files"][0]["channels"][0][key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|n| n.as_str().unwrap().to_string())
+                .collect()
+        };
+        (lines("missed"), lines("notes"))
     };
-    let sparse = missed(&zigzag, &["--fps", "30"]);
-    eprintln!("{sparse:?}");
-    assert!(sparse.iter().any(|n| n.contains("above the 1e-4 target")));
-    assert!(sparse.iter().any(|n| n.contains("a higher --fps")));
-    assert!(sparse
-        .iter()
-        .any(|n| n.contains("15 keys for 29 output keys")));
-    // without -v the summary counts it
-    let o = run(&[
-        zigzag.to_str().unwrap(),
-        "-o",
-        dir.path().join("y.glb").to_str().unwrap(),
-    ]);
-    assert!(o.status.success());
-    let printed = String::from_utf8_lossy(&o.stdout);
+    // at 30 fps the zigzag would play 0.25 off constant speed, not 100×
+    // closer than its input's 2.3: it is left, and the note says why
+    let (sparse, notes) = missed(&zigzag, &["--fps", "30"]);
+    assert!(sparse.is_empty(), "{sparse:?}");
+    let note = notes.join("; ");
     assert!(
-        printed.contains("1 of 1 re-timed channels miss a target"),
-        "{printed}"
+        note.contains("nor 100× closer") && note.contains("a higher --fps"),
+        "{note}"
     );
+    assert!(note.contains("15 keys for 29 output keys"), "{note}");
     // three keys whose curve turns sharply within a few ms: CUBICSPLINE
     // output misses 3e-4 there, and the report points to LINEAR output
     let f = |x: f32| f64::from(x);
@@ -835,15 +828,33 @@ fn a_missed_target_is_reported_with_its_cause() {
         ),
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
-    let cubic = missed(&turn, &["--emit", "cubic"]);
+    let (cubic, _) = missed(&turn, &["--emit", "cubic"]);
     eprintln!("{cubic:?}");
+    assert!(
+        cubic.iter().any(|n| n.contains("above the 3e-4 target")),
+        "{cubic:?}"
+    );
     assert!(
         cubic.iter().any(|n| n.contains("--emit linear")),
         "{cubic:?}"
     );
-    assert!(missed(&turn, &[]).is_empty());
+    // without -v the summary counts it
+    let o = run(&[
+        turn.to_str().unwrap(),
+        "-o",
+        dir.path().join("y.glb").to_str().unwrap(),
+        "--emit",
+        "cubic",
+    ]);
+    assert!(o.status.success());
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed.contains("1 of 1 re-timed channels miss a target"),
+        "{printed}"
+    );
+    assert!(missed(&turn, &[]).0.is_empty());
     // at 120 fps it follows the turns, and nothing is noted
-    let dense = missed(&zigzag, &["--fps", "120"]);
+    let (dense, _) = missed(&zigzag, &["--fps", "120"]);
     assert!(dense.is_empty(), "{dense:?}");
-    assert!(missed(&write_helix(dir.path()), &[]).is_empty());
+    assert!(missed(&write_helix(dir.path()), &[]).0.is_empty());
 }

@@ -7,10 +7,10 @@ use gltf_pace::curve::SplineKind;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::reparam::{
-    reparam, ChannelReport, Measures, Options, Selector, Siblings, SplineChoice,
+    reparam, ChannelReport, Options, Reason, Selector, Siblings, SplineChoice, Status,
+    PATH_DEV_WARN,
 };
 use gltf_pace::retime::Holds;
-use rayon::prelude::*;
 use serde::Serialize;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -79,13 +79,23 @@ pub struct ReparamArgs {
     /// Only this animation (name or index); repeatable.
     #[arg(long)]
     pub animation: Vec<String>,
+    /// Re-time skin joints and nodes inside a joint hierarchy too (left by
+    /// default, so skeletons stay in step).
+    #[arg(long)]
+    pub joints: bool,
+    /// A fault confined to one channel fails the file (exit 1, nothing
+    /// written) instead of leaving that channel with a warning.
+    #[arg(long)]
+    pub strict: bool,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Compute and report, write no asset.
     #[arg(long = "dry-run")]
     pub dry_run: bool,
-    /// Files processed at once (default: all cores).
+    /// Files processed at once (capped at the number of inputs and at four
+    /// per core; 0 or absent: one per core). The channels inside a file
+    /// run on one worker per core either way.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Print only errors.
@@ -164,12 +174,8 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             .map_err(|e| format!("--holds: {e}"))?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
-        // keys_off and ease_err only where they are shown
-        measures: if args.verbose || args.report.is_some() || args.dry_run {
-            Measures::All
-        } else {
-            Measures::Speed
-        },
+        joints: args.joints,
+        strict: args.strict,
     })
 }
 
@@ -239,11 +245,12 @@ struct FileReport {
     status: &'static str,
     error: Option<String>,
     warnings: Vec<String>,
+    faults: usize,
     channels: Vec<ChannelReport>,
 }
 
 fn run_one(job: &Job, opts: &Options, dry_run: bool, in_place: bool) -> FileReport {
-    let result = (|| -> anyhow::Result<(Vec<String>, Vec<ChannelReport>)> {
+    let result = (|| -> anyhow::Result<gltf_pace::reparam::Report> {
         let mut asset = Asset::load(&job.input)?;
         let report = reparam(&mut asset, opts)?;
         if let (false, Some(out)) = (dry_run, &job.output) {
@@ -259,16 +266,17 @@ fn run_one(job: &Job, opts: &Options, dry_run: bool, in_place: bool) -> FileRepo
                 },
             )?;
         }
-        Ok((report.warnings, report.channels))
+        Ok(report)
     })();
     match result {
-        Ok((warnings, channels)) => FileReport {
+        Ok(report) => FileReport {
             input: job.input.clone(),
             output: if dry_run { None } else { job.output.clone() },
             status: "ok",
             error: None,
-            warnings,
-            channels,
+            warnings: report.warnings,
+            faults: report.faults,
+            channels: report.channels,
         },
         Err(e) => FileReport {
             input: job.input.clone(),
@@ -276,6 +284,7 @@ fn run_one(job: &Job, opts: &Options, dry_run: bool, in_place: bool) -> FileRepo
             status: "error",
             error: Some(format!("{e:#}")),
             warnings: Vec::new(),
+            faults: 0,
             channels: Vec::new(),
         },
     }
@@ -285,43 +294,104 @@ fn fmt_opt(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.2e}"))
 }
 
+/// The largest of `f` over the re-timed channels of `r`.
+fn worst(r: &FileReport, f: impl Fn(&ChannelReport) -> Option<f64>) -> Option<f64> {
+    r.channels
+        .iter()
+        .filter(|c| c.status == Status::Retimed)
+        .filter_map(f)
+        .reduce(f64::max)
+}
+
+/// `what of node 'name'` for messages.
+fn channel_name(c: &ChannelReport) -> String {
+    match (&c.node_name, c.node) {
+        (Some(n), _) => format!("{} (node '{n}')", c.place()),
+        (None, Some(n)) => format!("{} (node {n})", c.place()),
+        _ => c.place(),
+    }
+}
+
+/// The one-line summary of a file, then its warnings (and with `verbose`
+/// a line per channel).
 fn summary(r: &FileReport, verbose: bool) -> String {
-    let retimed = r.channels.iter().filter(|c| c.status == "retimed").count();
-    let worst = |f: fn(&ChannelReport) -> Option<f64>| {
-        r.channels
-            .iter()
-            .filter(|c| c.status == "retimed")
-            .filter_map(f)
-            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))))
-    };
+    let count = |s: Status| r.channels.iter().filter(|c| c.status == s).count();
+    let (retimed, left, warped) = (
+        count(Status::Retimed),
+        count(Status::Left),
+        count(Status::Warped),
+    );
+    let mut reasons: std::collections::BTreeMap<Reason, usize> = Default::default();
+    for c in r.channels.iter().filter(|c| c.status == Status::Left) {
+        if let Some(reason) = c.reason {
+            *reasons.entry(reason).or_default() += 1;
+        }
+    }
+    let by_reason = reasons
+        .iter()
+        .map(|(k, n)| format!("{} {n}", k.as_str()))
+        .collect::<Vec<_>>()
+        .join(", ");
     let mut s = format!(
-        "{} -> {}: {retimed} of {} translation channels re-timed, speed_dev {} -> {} (while moving: {})",
+        "{} -> {}: {retimed} of {} translation channels re-timed",
         r.input.display(),
         r.output
             .as_ref()
             .map_or("(not written)".into(), |o| o.display().to_string()),
         r.channels.len(),
-        fmt_opt(worst(|c| c.speed_dev_before)),
-        fmt_opt(worst(|c| c.speed_dev_after)),
-        fmt_opt(worst(|c| c.moving_speed_dev_after)),
     );
+    if left > 0 {
+        s.push_str(&format!(", {left} left ({by_reason})"));
+    }
+    if warped > 0 {
+        s.push_str(&format!(", {warped} moved with an ancestor"));
+    }
+    let eased = r
+        .channels
+        .iter()
+        .any(|c| c.status == Status::Retimed && c.ease.as_deref().is_some_and(|e| e != "constant"));
+    if retimed > 0 {
+        if eased {
+            s.push_str(&format!(
+                "; ease_err {} (input {})",
+                fmt_opt(worst(r, |c| c.ease_err)),
+                fmt_opt(worst(r, |c| c.ease_err_before))
+            ));
+        } else {
+            s.push_str(&format!(
+                "; speed_dev while moving {} (input {})",
+                fmt_opt(worst(r, |c| c.moving_speed_dev_after)),
+                fmt_opt(worst(r, |c| c.moving_speed_dev_before))
+            ));
+        }
+        let held = worst(r, |c| c.hold_time).unwrap_or(0.0);
+        if held >= 1e-3 {
+            s.push_str(&format!(", holds kept (up to {held:.3} s)"));
+        }
+    }
+    if r.faults > 0 {
+        s.push_str(&format!(
+            "; {} broken channel(s) left as they are",
+            r.faults
+        ));
+    }
     if verbose {
         for c in &r.channels {
             s.push_str(&format!(
-                "\n  animations[{}].channels[{}] node {} {}: {} keys {} -> {}, length {}, speed_dev {} -> {} (while moving {}, holds {} s), keys_off {}, ease_err {}{}",
-                c.animation,
-                c.channel,
-                c.node.map_or("-".into(), |n| n.to_string()),
-                c.node_name.as_deref().unwrap_or(""),
-                c.status,
+                "\n  {} {}: {}{} keys {} -> {}, length {}, speed_dev while moving {} -> {} (holds {} s), keys_off {}, path_dev {}, ease_err {} -> {}{}",
+                c.place(),
+                c.node_name.as_deref().map_or_else(|| format!("node {}", c.node.map_or("-".into(), |n| n.to_string())), |n| format!("node '{n}'")),
+                c.status.as_str(),
+                c.reason.map_or(String::new(), |r| format!(" ({})", r.as_str())),
                 c.keys_in,
                 c.keys_out,
                 fmt_opt(c.length),
-                fmt_opt(c.speed_dev_before),
-                fmt_opt(c.speed_dev_after),
+                fmt_opt(c.moving_speed_dev_before),
                 fmt_opt(c.moving_speed_dev_after),
                 c.hold_time.map_or("-".into(), |h| format!("{h:.3}")),
                 fmt_opt(c.keys_off),
+                fmt_opt(c.path_dev),
+                fmt_opt(c.ease_err_before),
                 fmt_opt(c.ease_err),
                 if c.notes.is_empty() && c.missed.is_empty() {
                     String::new()
@@ -329,12 +399,31 @@ fn summary(r: &FileReport, verbose: bool) -> String {
                     format!(" ({})", c.notes.iter().chain(&c.missed).cloned().collect::<Vec<_>>().join("; "))
                 }
             ));
+            if !c.siblings.is_empty() || !c.descendants.is_empty() {
+                s.push_str(&format!(
+                    "\n    with it: {}",
+                    c.siblings
+                        .iter()
+                        .chain(&c.descendants)
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
         }
     } else {
         let missed = r.channels.iter().filter(|c| !c.missed.is_empty()).count();
         if missed > 0 {
             s.push_str(&format!(
                 "\n  note: {missed} of {retimed} re-timed channels miss a target (-v or --report says which and why)"
+            ));
+        }
+    }
+    for c in r.channels.iter().filter(|c| c.status == Status::Retimed) {
+        if let Some(d) = c.path_dev.filter(|&d| d > PATH_DEV_WARN) {
+            s.push_str(&format!(
+                "\n  warning: {}: the new path strays up to {d:.2e} of its length from the keyed one (--spline linear keeps the keyed shape)",
+                channel_name(c)
             ));
         }
     }
@@ -354,9 +443,17 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         Ok(j) => j,
         Err(e) => return usage(e),
     };
-    let threads = args.jobs.unwrap_or(0);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // files at once: --jobs, at most one per input and four per core
+    let files_at_once = match args.jobs {
+        None | Some(0) => cores,
+        Some(n) => n,
+    }
+    .min(jobs.len())
+    .min(4 * cores)
+    .max(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(cores)
         .build()
         .context("cannot start worker threads")?;
     let show_bar = !args.quiet && jobs.len() > 1 && std::io::stderr().is_terminal();
@@ -365,15 +462,28 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let reports: Vec<FileReport> = pool.install(|| {
-        jobs.par_iter()
-            .map(|job| {
-                let r = run_one(job, &opts, args.dry_run, args.in_place);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<FileReport>>> =
+        jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..files_at_once {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(job) = jobs.get(i) else { break };
+                let r = pool.install(|| run_one(job, &opts, args.dry_run, args.in_place));
+                *slots[i].lock().expect("a report slot") = Some(r);
                 bar.inc(1);
-                r
-            })
-            .collect()
+            });
+        }
     });
+    let reports: Vec<FileReport> = slots
+        .into_iter()
+        .map(|s| {
+            s.into_inner()
+                .expect("a report slot")
+                .expect("every job ran")
+        })
+        .collect();
     bar.finish_and_clear();
     let mut failed = 0;
     for r in &reports {

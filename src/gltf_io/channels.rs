@@ -38,8 +38,62 @@ pub struct ChannelInfo {
     pub node_name: Option<String>,
     /// The raw `target.path` (`"translation"`, `"pointer"`, ...).
     pub path: String,
-    /// The path when it is one of the four core node properties.
+    /// The path when it is one of the four core node properties, or a
+    /// `KHR_animation_pointer` to one (`/nodes/N/translation`, ...).
     pub target: Option<TargetPath>,
+    /// The `KHR_animation_pointer` pointer of a `pointer` channel.
+    pub pointer: Option<String>,
+    /// The camera or light a pointer animates a property of
+    /// (`/cameras/C/...`, `/extensions/KHR_lights_punctual/lights/L/...`).
+    pub owner: Option<Owner>,
+}
+
+/// What a `KHR_animation_pointer` channel animates a property of, other
+/// than a node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Owner {
+    /// `cameras[C]` (`yfov`, `znear`, `xmag`, ...).
+    Camera(usize),
+    /// `KHR_lights_punctual` `lights[L]` (`color`, `intensity`, ...).
+    Light(usize),
+}
+
+/// A channel whose own structure is broken ([`Asset::channel_survey`]):
+/// the fault is confined to it.
+#[derive(Debug)]
+pub struct ChannelFault {
+    /// Index of the animation.
+    pub animation: usize,
+    /// Index of the channel within its animation.
+    pub channel: usize,
+    /// `target.node`, when that much could be read.
+    pub node: Option<usize>,
+    /// What is wrong, naming the place.
+    pub error: IoError,
+}
+
+/// What a `KHR_animation_pointer` pointer targets: (node, core path) or a
+/// camera's or light's property.
+fn parse_pointer(pointer: &str) -> (Option<(usize, TargetPath)>, Option<Owner>) {
+    let parts: Vec<&str> = pointer.split('/').collect();
+    let index = |s: &str| {
+        (!s.is_empty()
+            && s.bytes().all(|b| b.is_ascii_digit())
+            && (s == "0" || !s.starts_with('0')))
+        .then(|| s.parse::<usize>().ok())
+        .flatten()
+    };
+    match parts.as_slice() {
+        ["", "nodes", n, path] => match (index(n), TargetPath::from_gltf(path)) {
+            (Some(n), Some(t)) => (Some((n, t)), None),
+            _ => (None, None),
+        },
+        ["", "cameras", c, _, ..] => (None, index(c).map(Owner::Camera)),
+        ["", "extensions", "KHR_lights_punctual", "lights", l, _, ..] => {
+            (None, index(l).map(Owner::Light))
+        }
+        _ => (None, None),
+    }
 }
 
 impl ChannelInfo {
@@ -83,53 +137,120 @@ impl Asset {
 
     /// Every animation channel in document order, without decoding any
     /// keys. Errors name the place when a channel's structure is broken
-    /// (not an object, a sampler or node index out of range, no path).
+    /// (not an object, a sampler or node index out of range, no path):
+    /// [`Asset::channel_survey`] with its first fault as the error.
     pub fn channel_infos(&self) -> Result<Vec<ChannelInfo>, IoError> {
+        let (infos, faults) = self.channel_survey()?;
+        match faults.into_iter().next() {
+            Some(f) => Err(f.error),
+            None => Ok(infos),
+        }
+    }
+
+    /// Every animation channel in document order, without decoding any
+    /// keys, and apart from them the channels whose own structure is broken
+    /// (not an object, a sampler or node index out of range, no target or
+    /// path): a fault confined to that channel. Errors only when an
+    /// animation itself is not an object or its `samplers` or `channels`
+    /// is not an array.
+    pub fn channel_survey(&self) -> Result<(Vec<ChannelInfo>, Vec<ChannelFault>), IoError> {
         let file = &self.name;
         let nodes = self.root_array("nodes");
         let mut out = Vec::new();
+        let mut faults = Vec::new();
         for (a, anim) in self.root_array("animations").iter().enumerate() {
             let aplace = format!("animations[{a}]");
             let anim = object_at(file, anim, &aplace)?;
-            let animation_name = opt_str(file, anim, "name", &aplace)?.map(String::from);
+            let animation_name = opt_str(file, anim, "name", &aplace)
+                .ok()
+                .flatten()
+                .map(String::from);
             let samplers = array(file, anim, "samplers", &aplace)?;
             for (c, ch) in array(file, anim, "channels", &aplace)?.iter().enumerate() {
-                let cplace = format!("{aplace}.channels[{c}]");
-                let ch = object_at(file, ch, &cplace)?;
-                let sampler = req_index(file, ch, "sampler", &cplace)?;
-                check_in(
-                    file,
-                    sampler,
-                    samplers.len(),
-                    &format!("{cplace}.sampler"),
-                    "sampler",
-                )?;
-                let tplace = format!("{cplace}.target");
-                let target = object_at(file, ch.get("target").unwrap_or(&Value::Null), &tplace)?;
-                let node = opt_index(file, target, "node", &tplace)?;
-                if let Some(n) = node {
-                    check_in(file, n, nodes.len(), &format!("{tplace}.node"), "node")?;
+                let node = ch
+                    .pointer("/target/node")
+                    .and_then(super::json::as_index)
+                    .filter(|&n| n < nodes.len());
+                match self.channel_info(ch, (a, c), samplers.len(), nodes) {
+                    Ok(mut info) => {
+                        info.animation_name = animation_name.clone();
+                        out.push(info);
+                    }
+                    Err(error) => faults.push(ChannelFault {
+                        animation: a,
+                        channel: c,
+                        node,
+                        error,
+                    }),
                 }
-                let node_name = node
-                    .and_then(|n| nodes[n].get("name"))
-                    .and_then(Value::as_str)
-                    .map(String::from);
-                let path = opt_str(file, target, "path", &tplace)?
-                    .ok_or_else(|| IoError::invalid(file, format!("{tplace}.path"), "is missing"))?
-                    .to_string();
-                out.push(ChannelInfo {
-                    animation: a,
-                    animation_name: animation_name.clone(),
-                    channel: c,
-                    sampler,
-                    node,
-                    node_name,
-                    target: TargetPath::from_gltf(&path),
-                    path,
-                });
             }
         }
-        Ok(out)
+        Ok((out, faults))
+    }
+
+    /// One channel of [`Asset::channel_survey`] (without its animation's
+    /// name).
+    fn channel_info(
+        &self,
+        ch: &Value,
+        (a, c): (usize, usize),
+        samplers: usize,
+        nodes: &[Value],
+    ) -> Result<ChannelInfo, IoError> {
+        let file = &self.name;
+        let cplace = format!("animations[{a}].channels[{c}]");
+        let ch = object_at(file, ch, &cplace)?;
+        let sampler = req_index(file, ch, "sampler", &cplace)?;
+        check_in(
+            file,
+            sampler,
+            samplers,
+            &format!("{cplace}.sampler"),
+            "sampler",
+        )?;
+        let tplace = format!("{cplace}.target");
+        let target = object_at(file, ch.get("target").unwrap_or(&Value::Null), &tplace)?;
+        let mut node = opt_index(file, target, "node", &tplace)?;
+        if let Some(n) = node {
+            check_in(file, n, nodes.len(), &format!("{tplace}.node"), "node")?;
+        }
+        let path = opt_str(file, target, "path", &tplace)?
+            .ok_or_else(|| IoError::invalid(file, format!("{tplace}.path"), "is missing"))?
+            .to_string();
+        let mut core = TargetPath::from_gltf(&path);
+        let (mut pointer, mut owner) = (None, None);
+        if path == "pointer" {
+            let pplace = format!("{tplace}.extensions.KHR_animation_pointer.pointer");
+            let p = target
+                .get("extensions")
+                .and_then(|e| e.get("KHR_animation_pointer"))
+                .and_then(|e| e.get("pointer"))
+                .and_then(Value::as_str)
+                .ok_or_else(|| IoError::invalid(file, &pplace, "is missing"))?;
+            let (to_node, of) = parse_pointer(p);
+            if let Some((n, t)) = to_node {
+                check_in(file, n, nodes.len(), &pplace, "node")?;
+                (node, core) = (Some(n), Some(t));
+            }
+            owner = of;
+            pointer = Some(p.to_string());
+        }
+        let node_name = node
+            .and_then(|n| nodes[n].get("name"))
+            .and_then(Value::as_str)
+            .map(String::from);
+        Ok(ChannelInfo {
+            animation: a,
+            animation_name: None,
+            channel: c,
+            sampler,
+            node,
+            node_name,
+            target: core,
+            path,
+            pointer,
+            owner,
+        })
     }
 
     /// Decodes the keys of one channel listed by [`Asset::channel_infos`]
@@ -198,8 +319,11 @@ impl Asset {
                 format!("accessor {input}: key {k} is not a finite number"),
             ));
         }
+        // a time repeated once is a jump (players cut there); a time that
+        // goes back, or stands for three keys, is a fault
         for (k, w) in inp.values.windows(2).enumerate() {
-            if w[1] <= w[0] {
+            let tripled = k > 0 && w[1] == w[0] && inp.values[k - 1] == w[0];
+            if w[1] < w[0] || tripled {
                 return Err(IoError::invalid(
                     file,
                     &iplace,

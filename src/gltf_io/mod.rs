@@ -68,14 +68,16 @@ mod meshopt;
 mod prune;
 mod read;
 pub mod refs;
+mod rig;
 mod store;
 pub mod uri;
 mod write;
 
-pub use channels::{Channel, ChannelInfo};
+pub use channels::{Channel, ChannelFault, ChannelInfo, Owner};
 pub use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;
+pub use rig::Rig;
 pub use store::MEMORY_BUDGET_BYTES;
 pub use write::SaveOptions;
 
@@ -135,6 +137,9 @@ pub struct Asset {
     pub(crate) buffers: Vec<BufferData>,
     /// One entry per `images[i]`.
     pub(crate) images: Vec<ImageSource>,
+    /// What loading passed over and kept as written (an image that
+    /// cannot be read), one line each, naming the place.
+    pub(crate) warnings: Vec<String>,
     /// Canonical paths of the input file and every resource it read.
     pub(crate) input_files: Vec<PathBuf>,
     /// True once anything was edited.
@@ -154,6 +159,12 @@ impl Asset {
     /// The file the asset was loaded from (`None` for [`Asset::from_slice`]).
     pub fn source(&self) -> Option<&std::path::Path> {
         self.source.as_deref()
+    }
+
+    /// What loading passed over and kept as written, one line each
+    /// (an image file that cannot be read: the animation does not need it).
+    pub fn load_warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// The JSON document (read-only).

@@ -359,6 +359,7 @@ impl Asset {
         }
 
         let mut images = Vec::new();
+        let mut warnings = Vec::new();
         for (i, im) in array(&file, root, "images", "")?.iter().enumerate() {
             let place = format!("images[{i}]");
             let obj = object_at(&file, im, &place)?;
@@ -371,14 +372,20 @@ impl Asset {
                         uri: uri.chars().take(64).collect(),
                         reason,
                     };
-                    match resolve(uri, base_dir).map_err(refuse)? {
-                        Resolved::File { relative, path } => {
+                    // the animation does not need images: one that cannot
+                    // be read is kept as it is written, with a warning
+                    match resolve(uri, base_dir).map_err(refuse) {
+                        Ok(Resolved::File { relative, path }) => {
                             if let Ok(c) = std::fs::canonicalize(&path) {
                                 input_files.push(c);
                             }
                             ImageSource::File { relative, path }
                         }
-                        Resolved::Data { .. } => ImageSource::Inline,
+                        Ok(Resolved::Data { .. }) => ImageSource::Inline,
+                        Err(e) => {
+                            warnings.push(format!("{e}; the reference is kept as it is"));
+                            ImageSource::Inline
+                        }
                     }
                 }
                 None => ImageSource::Inline,
@@ -392,6 +399,7 @@ impl Asset {
             doc,
             buffers,
             images,
+            warnings,
             input_files,
             edited: false,
             new_inputs: Vec::new(),

@@ -1,17 +1,47 @@
-//! The main job on one asset: re-time every selected translation channel
-//! for constant speed or an ease, and its node's other channels with it.
+//! The main job on one asset: re-time the translation channels a user
+//! means as paths for constant speed or an ease, move what hangs on them
+//! with them, and leave everything else exactly as it was.
 //!
-//! For each selected channel: fit the path ([`crate::curve::fit`]),
-//! measure it ([`ArcLengthMap`]), build the time warp from the ease over
-//! the channel's own time range ([`TimeWarp`]), emit new keys
-//! ([`crate::emit`]), re-time the node's rotation/scale/weights channels
-//! of the same animation with the same warp ([`crate::siblings`]), and
-//! write them back as new accessors ([`Asset::stage_sampler_keys`] in the
-//! channel's parallel task, [`Asset::commit_sampler_keys`] after all
-//! succeeded); then drop what nothing references any more
-//! ([`Asset::prune_unused`]). Channels are decoded one at a time, inside
-//! their task ([`Asset::decode_channel`]), so memory holds the channels
-//! being worked on, not the asset's whole animation data.
+//! # What is re-timed
+//!
+//! A translation channel of a camera, light or object node, selected by
+//! [`Options::nodes`] and [`Options::animations`] (all when empty). Left
+//! byte-identical, each with a [`Reason`] in its report:
+//!
+//! - skin joints and every node of a joint hierarchy ([`Rig::is_joint`]),
+//!   and a node that carries an animated skeleton, unless
+//!   [`Options::joints`] or the node is named ([`Reason::Joint`]);
+//! - a channel whose sampler, or that of a channel that must move with
+//!   it, is broken ([`Reason::Fault`]; a warning names the place, and
+//!   [`Options::strict`] makes it an error);
+//! - STEP channels under [`SplineChoice::Auto`], a single key, a path of
+//!   zero length, a sampler that drives another channel too;
+//! - a channel that moves within [`JITTER_STEPS`] f32 steps of its
+//!   coordinates ([`Reason::Jitter`]);
+//! - a channel whose new keys would not play within [`ACCEPT_WITHIN`] of
+//!   the request, nor [`ACCEPT_GAIN`] times closer than the input
+//!   ([`Reason::NoImprovement`]): a channel is never played worse.
+//!
+//! # What moves with a re-timed channel
+//!
+//! Under [`Siblings::Warp`], the node's rotation, scale and weights
+//! channels of the same animation, `KHR_animation_pointer` channels of the
+//! node and of its camera and light (a zoom stays where it was on the
+//! path), and every animated descendant in the same animation that is not
+//! re-timed itself (a camera that turns on an empty that follows the path)
+//! are re-timed by the same clock ([`crate::siblings`]). A jump (a key
+//! time repeated) splits a channel into pieces re-timed on their own; the
+//! later key of the jump is written at the next f32 time.
+//!
+//! For each re-timed channel: fit the path ([`crate::curve::fit`]),
+//! measure it ([`ArcLengthMap`](crate::arclen::ArcLengthMap)), build the
+//! warp from the ease ([`TimeWarp`](crate::retime::TimeWarp)), emit new keys
+//! ([`crate::emit`]), measure them as a player plays them
+//! ([`crate::measure`]), and stage them as new accessors
+//! ([`Asset::stage_sampler_keys`]) in the channel's parallel task; the
+//! staged keys are committed after every channel is done
+//! ([`Asset::commit_sampler_keys`]), and what nothing references any more
+//! is pruned ([`Asset::prune_unused`]).
 //!
 //! ```
 //! use gltf_pace::gltf_io::{Asset, SaveOptions};
@@ -27,17 +57,25 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::arclen::{ArcLengthMap, ArcLengthOptions};
-use crate::curve::{fit, Keys, SplineKind};
-use crate::ease::{Ease, EaseError, EaseSpec};
-use crate::emit::{emit_keys, f32_ulp, Emit, Timing};
-use crate::gltf_io::{Asset, Channel, ChannelInfo, IoError, StagedKeys};
-use crate::measure::{ease_err, keys_off, speed_stats};
-use crate::retime::{moving_clock_keys, Holds, TimeWarp};
-use crate::siblings::{warp_sibling, Clock};
-use crate::track::{Interpolation, TargetPath};
+mod channel;
+mod report;
+
+pub use channel::{ACCEPT_GAIN, ACCEPT_WITHIN, JITTER_STEPS};
+pub use report::{
+    ChannelReport, Reason, Report, Status, CUBIC_SPEED_TARGET, EASE_ERR_TARGET, KEYS_OFF_TARGET,
+    LINEAR_SPEED_TARGET, PATH_DEV_WARN,
+};
+
+use crate::arclen::ArcLengthOptions;
+use crate::curve::SplineKind;
+use crate::ease::{EaseError, EaseSpec};
+use crate::emit::{Emit, Timing};
+use crate::gltf_io::{Asset, ChannelInfo, IoError, Owner, Rig, StagedKeys};
+use crate::retime::Holds;
+use crate::track::TargetPath;
+use channel::{base_report, fault_report, retime_leader, shares_sampler, ClockTable, Done, Leader};
 use rayon::prelude::*;
-use serde::Serialize;
+use std::collections::{HashMap, HashSet};
 
 /// Which spline to fit (`--spline`).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -90,7 +128,7 @@ impl Selector {
             .unwrap_or_else(|_| Selector::Name(s.to_string()))
     }
 
-    fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
+    pub(crate) fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
         match self {
             Selector::Index(i) => index == Some(*i),
             Selector::Name(n) => name == Some(n.as_str()),
@@ -122,24 +160,12 @@ pub struct Options {
     pub nodes: Vec<Selector>,
     /// Only these animations (any of them); empty: all.
     pub animations: Vec<Selector>,
-    /// Which measures of the output the report carries. No flag sets it:
-    /// the command line asks for [`Measures::All`] when it prints or
-    /// writes them (`-v`, `--report`, `--dry-run`), else for
-    /// [`Measures::Speed`] (the default), which is all its one-line
-    /// summary shows.
-    pub measures: Measures,
-}
-
-/// Which measures of the output ([`crate::measure`]) `reparam` computes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Measures {
-    /// speed_dev before and after, moving speed_dev and hold time only
-    /// (`keys_off` and `ease_err` stay `None`).
-    #[default]
-    Speed,
-    /// Also `keys_off` and `ease_err`: about 15 % of the CPU time on long
-    /// channels (the benchmark's 10,000-key ones).
-    All,
+    /// Re-time skin joints and nodes inside a joint hierarchy too
+    /// (`--joints`); a node named in `nodes` is selected either way.
+    pub joints: bool,
+    /// A fault confined to one channel fails the asset (`--strict`)
+    /// instead of leaving that channel with a warning.
+    pub strict: bool,
 }
 
 impl Default for Options {
@@ -155,77 +181,17 @@ impl Default for Options {
             holds: Holds::default(),
             nodes: Vec::new(),
             animations: Vec::new(),
-            measures: Measures::default(),
+            joints: false,
+            strict: false,
         }
     }
-}
-
-/// What happened to one translation channel.
-#[derive(Debug, Clone, Serialize)]
-pub struct ChannelReport {
-    /// Animation index.
-    pub animation: usize,
-    /// Animation name.
-    pub animation_name: Option<String>,
-    /// Channel index within the animation.
-    pub channel: usize,
-    /// Target node index.
-    pub node: Option<usize>,
-    /// Target node name.
-    pub node_name: Option<String>,
-    /// `"retimed"` or `"skipped"`.
-    pub status: &'static str,
-    /// Why a channel was skipped, or other remarks.
-    pub notes: Vec<String>,
-    /// The measures of the output above their targets, one line each, and
-    /// the likely cause when it is known (empty when every target is met
-    /// or the channel was not re-timed).
-    pub missed: Vec<String>,
-    /// Spline family used (CLI name).
-    pub spline: Option<String>,
-    /// Ease used (canonical spec).
-    pub ease: Option<String>,
-    /// Output interpolation.
-    pub emit: Option<&'static str>,
-    /// Input interpolation.
-    pub interpolation_in: &'static str,
-    /// Keys before.
-    pub keys_in: usize,
-    /// Keys after (equal to `keys_in` when skipped).
-    pub keys_out: usize,
-    /// Duration in seconds (kept).
-    pub duration: f64,
-    /// Fitted path length in scene units.
-    pub length: Option<f64>,
-    /// Played speed_dev of the input (DESIGN.md measures).
-    pub speed_dev_before: Option<f64>,
-    /// Played speed_dev of the output.
-    pub speed_dev_after: Option<f64>,
-    /// Played speed_dev of the output while moving (holds left out).
-    pub moving_speed_dev_after: Option<f64>,
-    /// Seconds the output stands still in holds.
-    pub hold_time: Option<f64>,
-    /// Farthest input key from the played output path, fraction of length.
-    pub keys_off: Option<f64>,
-    /// Largest gap between played and requested normalized distance.
-    pub ease_err: Option<f64>,
-    /// Sibling channels re-timed with this one (`animations[a].channels[c]` paths).
-    pub siblings: Vec<String>,
-}
-
-/// The outcome of [`reparam`] on one asset.
-#[derive(Debug, Clone, Default, Serialize)]
-pub struct Report {
-    /// One entry per translation channel considered.
-    pub channels: Vec<ChannelReport>,
-    /// Remarks about the asset as a whole (e.g. channels left out when decoding).
-    pub warnings: Vec<String>,
 }
 
 /// Why `reparam` failed on an asset. Nothing is changed when it fails.
 #[derive(Debug, thiserror::Error)]
 pub enum ReparamError {
-    /// The asset could not be decoded or edited.
+    /// The asset could not be decoded or edited, or (with
+    /// [`Options::strict`]) a channel is broken.
     #[error(transparent)]
     Io(#[from] IoError),
     /// The ease could not be built for a channel (e.g. smooth-keys backs up).
@@ -252,92 +218,252 @@ pub enum ReparamError {
     },
 }
 
-/// What the parallel pass found for one channel.
+/// A descendant warped with its ancestor's clock: (its channel index, the
+/// leader's task index, its staged keys or, when it cannot be edited, a
+/// note for the leader).
+type Followed = (usize, usize, Option<StagedKeys>, String);
+
+/// One unit of the parallel pass.
+enum Task<'a> {
+    /// Re-time this translation channel.
+    Leader(Leader<'a>),
+    /// A translation channel left before anything is computed (its reason
+    /// and note); decoded for its report.
+    Left(&'a ChannelInfo, report::Reason, String),
+    /// Any other channel: decoded only to check it.
+    Check(&'a ChannelInfo),
+}
+
+/// What the parallel pass gave for one task.
 enum Outcome {
-    /// A selected translation channel: its report and its keys (and its
-    /// siblings'), staged in the asset.
-    Retimed(Box<ChannelReport>, Vec<StagedKeys>),
-    /// Another channel, decoded only to check it (a warning when a
-    /// non-core channel could not be decoded and is left out).
+    Done(Done),
+    /// A channel checked: `Some(message)` when it is broken.
     Checked(Option<String>),
-    /// A sibling a selected translation channel decodes and re-times.
-    Sibling,
 }
 
-/// True when `s` is one of the channels re-timed with translation
-/// channel `t` (same animation and node, rotation, scale or weights).
-fn is_sibling(t: &ChannelInfo, s: &ChannelInfo) -> bool {
-    s.animation == t.animation
-        && s.node == t.node
-        && s.channel != t.channel
-        && matches!(
-            s.target,
+/// The channels of one asset as [`reparam`] sees them: which node each
+/// one moves, and what is animated where.
+struct Scene<'a> {
+    infos: &'a [ChannelInfo],
+    rig: Rig,
+    /// The node each channel moves: its target node, or the one node that
+    /// carries the camera or light a pointer animates.
+    moves: Vec<Option<usize>>,
+    /// (animation, node) pairs with a channel (broken ones too).
+    animated: HashSet<(usize, usize)>,
+    /// (animation, node) pairs with an animated proper descendant.
+    above: HashSet<(usize, usize)>,
+    /// ... with an animated descendant in a joint hierarchy.
+    above_joint: HashSet<(usize, usize)>,
+}
+
+impl Scene<'_> {
+    /// True when an ancestor of `node` is animated in `animation`.
+    fn ancestors_animated(&self, animation: usize, node: usize) -> bool {
+        self.rig
+            .ancestors(node)
+            .any(|p| self.animated.contains(&(animation, p)))
+    }
+
+    /// True when channel `j` moves with a translation channel of its node:
+    /// rotation, scale, weights, or a pointer to a property of its camera
+    /// or light.
+    fn is_sibling_kind(&self, j: usize) -> bool {
+        let c = &self.infos[j];
+        matches!(
+            c.target,
             Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
-        )
+        ) || (c.target.is_none() && c.owner.is_some())
+    }
 }
 
-/// Re-times the selected translation channels of `asset` per `opts` and
-/// returns what was done. On error the asset's document is left
-/// unchanged.
+/// Re-times the translation channels of `asset` that `opts` selects (see
+/// the module docs) and returns what was done. On error the asset's
+/// document is left unchanged.
 ///
-/// Every channel is decoded once, in parallel (rayon), in a task of its
-/// own or of the translation channel it is a sibling of; each task turns
-/// its results straight into f32 bytes stored with the asset
+/// Every channel is decoded in parallel (rayon), in a task of its own or
+/// of the translation channel it moves with; each task turns its results
+/// straight into f32 bytes stored with the asset
 /// ([`Asset::stage_sampler_keys`]) and drops its f64 tracks, so memory
-/// holds only the channels being worked on. The staged keys are then
-/// written into the document in channel order
-/// ([`Asset::commit_sampler_keys`]) and orphans pruned.
+/// holds only the channels being worked on. Animated descendants of a
+/// re-timed node are warped in a second pass, with its clock. The staged
+/// keys are then written into the document and orphans pruned.
 pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError> {
+    let (infos, mut structural) = asset.channel_survey()?;
     let file = asset.name().to_string();
-    let infos = asset.channel_infos()?;
-    let task = |c: &ChannelInfo| c.target == Some(TargetPath::Translation) && selected(c, opts);
-    // (animation, node) of every selected translation channel
-    let moving: std::collections::HashSet<(usize, Option<usize>)> = infos
+    let mut report = Report::default();
+    report
+        .warnings
+        .extend(asset.load_warnings().iter().cloned());
+    if opts.strict && !structural.is_empty() {
+        return Err(structural.swap_remove(0).error.into());
+    }
+    for f in &structural {
+        let e = f.error.to_string();
+        report
+            .warnings
+            .push(format!("{}; left as it is", without_file(&file, &e)));
+    }
+    report.faults += structural.len();
+    let rig = asset.rig();
+    let moves: Vec<Option<usize>> = infos
         .iter()
-        .filter(|c| task(c))
-        .map(|c| (c.animation, c.node))
-        .collect();
-    let sibling = |c: &ChannelInfo| {
-        opts.siblings == Siblings::Warp
-            && !task(c)
-            && moving.contains(&(c.animation, c.node))
-            && matches!(
-                c.target,
-                Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
-            )
-    };
-    let shared: &Asset = asset;
-    let outcomes: Vec<Result<Outcome, ReparamError>> = infos
-        .par_iter()
-        .map(|info| {
-            if task(info) {
-                let (rep, staged) = retime_channel(shared, &file, info, &infos, opts)?;
-                Ok(Outcome::Retimed(Box::new(rep), staged))
-            } else if sibling(info) {
-                Ok(Outcome::Sibling)
-            } else {
-                match shared.decode_channel(info) {
-                    Ok(_) => Ok(Outcome::Checked(None)),
-                    Err(e) if info.target.is_none() => {
-                        Ok(Outcome::Checked(Some(info.left_out(&e))))
-                    }
-                    Err(e) => Err(e.into()),
-                }
-            }
+        .map(|c| {
+            c.node.or(match c.owner {
+                Some(Owner::Camera(k)) => rig.camera_node(k),
+                Some(Owner::Light(l)) => rig.light_node(l),
+                None => None,
+            })
         })
         .collect();
-    let mut report = Report::default();
-    let mut edits: Vec<StagedKeys> = Vec::new();
-    for outcome in outcomes {
-        match outcome? {
-            Outcome::Retimed(entry, staged) => {
-                report.channels.push(*entry);
-                edits.extend(staged);
+    let mut animated: HashSet<(usize, usize)> = infos
+        .iter()
+        .zip(&moves)
+        .filter_map(|(c, m)| m.map(|n| (c.animation, n)))
+        .collect();
+    animated.extend(
+        structural
+            .iter()
+            .filter_map(|f| f.node.map(|n| (f.animation, n))),
+    );
+    // (animation, node) pairs with an animated descendant, and with an
+    // animated joint-hierarchy descendant
+    let mut above = HashSet::new();
+    let mut above_joint = HashSet::new();
+    for &(a, m) in &animated {
+        for p in rig.ancestors(m) {
+            above.insert((a, p));
+            if rig.is_joint(m) {
+                above_joint.insert((a, p));
             }
-            Outcome::Checked(Some(w)) => report.warnings.push(w),
-            Outcome::Checked(None) | Outcome::Sibling => {}
         }
     }
+    let scene = Scene {
+        infos: &infos,
+        rig,
+        moves,
+        animated,
+        above,
+        above_joint,
+    };
+    let broken_group: HashSet<(usize, usize)> = structural
+        .iter()
+        .filter_map(|f| f.node.map(|n| (f.animation, n)))
+        .collect();
+    let tasks = plan(&scene, opts, &broken_group);
+    let shared: &Asset = asset;
+    let outcomes: Vec<Result<Outcome, ReparamError>> = tasks
+        .par_iter()
+        .map(|task| run_task(shared, task, &infos, opts))
+        .collect();
+    let name = |e: String| without_file(&file, &e).to_string();
+    let mut results: Vec<Outcome> = Vec::with_capacity(outcomes.len());
+    for o in outcomes {
+        results.push(o?);
+    }
+    // faults found while decoding
+    let mut broken: HashSet<usize> = HashSet::new();
+    for (task, outcome) in tasks.iter().zip(&results) {
+        let fault = match (task, outcome) {
+            (Task::Check(info), Outcome::Checked(Some(e))) => Some((info, name(e.clone()))),
+            (Task::Leader(l), Outcome::Done(Done::Left(r)))
+                if r.reason == Some(report::Reason::Fault) =>
+            {
+                Some((&l.info, r.notes.join("; ")))
+            }
+            (Task::Left(info, ..), Outcome::Done(Done::Left(r)))
+                if r.reason == Some(report::Reason::Fault) =>
+            {
+                Some((info, r.notes.join("; ")))
+            }
+            _ => None,
+        };
+        if let Some((info, message)) = fault {
+            if opts.strict {
+                return Err(IoError::invalid(&file, info.place(), message).into());
+            }
+            broken.insert(index_of(&infos, info));
+        }
+    }
+    for outcome in &results {
+        if let Outcome::Checked(Some(e)) = outcome {
+            report
+                .warnings
+                .push(format!("{}; left as it is", name(e.clone())));
+            report.faults += 1;
+        }
+    }
+    // which re-timed node each remaining animated channel follows
+    let (followers, demoted) = followers(&scene, &tasks, &results, opts, &broken, &broken_group);
+    let mut channels: Vec<ChannelReport> = Vec::new();
+    let mut edits: Vec<StagedKeys> = Vec::new();
+    let mut clocks: HashMap<usize, (ClockTable, usize)> = HashMap::new();
+    for (t, outcome) in results.into_iter().enumerate() {
+        match outcome {
+            Outcome::Done(Done::Retimed(mut rep, staged, clock)) => {
+                if let Some(note) = demoted.get(&t) {
+                    rep.leave(report::Reason::Fault, note.clone());
+                    rep.status = Status::Left;
+                    channels.push(*rep);
+                    continue;
+                }
+                if let Some(c) = clock {
+                    clocks.insert(t, (c, channels.len()));
+                }
+                channels.push(*rep);
+                edits.extend(staged);
+            }
+            Outcome::Done(Done::Left(rep)) => {
+                if rep.reason == Some(report::Reason::Fault) {
+                    let notes = name(rep.notes.join("; "));
+                    report.warnings.push(format!("{}: {notes}", rep.place()));
+                    report.faults += 1;
+                }
+                channels.push(*rep);
+            }
+            Outcome::Checked(_) => {}
+        }
+    }
+    // descendants, warped with their re-timed ancestor's clock
+    let warped: Vec<Result<Followed, ReparamError>> = followers
+        .par_iter()
+        .map(|&(j, t)| {
+            let info = &infos[j];
+            let (table, _) = &clocks[&t];
+            if shares_sampler(info, &infos) {
+                let note = format!(
+                    "{}: its sampler also drives another channel; left as it is",
+                    info.place()
+                );
+                return Ok((j, t, None, note));
+            }
+            let ch = asset.decode_channel(info)?;
+            let track = table.warp(&ch.track, info.target == Some(TargetPath::Rotation));
+            let staged = asset.stage_sampler_keys(info.animation, info.sampler, &track)?;
+            Ok((j, t, Some(staged), String::new()))
+        })
+        .collect();
+    for w in warped {
+        let (j, t, staged, note) = w?;
+        let (_, at) = &clocks[&t];
+        let leader_place = channels[*at].place();
+        match staged {
+            Some(s) => {
+                edits.push(s);
+                channels[*at].descendants.push(infos[j].place());
+                let place = infos[j].place();
+                if let Some(r) = channels.iter_mut().find(|r| r.place() == place) {
+                    r.status = Status::Warped;
+                    r.warped_by = Some(leader_place.clone());
+                    r.notes.push(format!(
+                        "moved with its re-timed ancestor's channel {leader_place}"
+                    ));
+                }
+            }
+            None => channels[*at].notes.push(note),
+        }
+    }
+    report.channels = channels;
     // every channel succeeded: now edit (staging checked every track
     // against its sampler; the caller discards the asset on error)
     let edited = !edits.is_empty();
@@ -356,6 +482,198 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
     Ok(report)
 }
 
+/// `message` without the leading `"<file>: "` that errors put first (a
+/// report names the file once).
+fn without_file<'m>(file: &str, message: &'m str) -> &'m str {
+    message
+        .strip_prefix(file)
+        .and_then(|m| m.strip_prefix(": "))
+        .unwrap_or(message)
+}
+
+/// The index of `info` in `infos` (they are the same values).
+fn index_of(infos: &[ChannelInfo], info: &ChannelInfo) -> usize {
+    infos
+        .iter()
+        .position(|c| c.animation == info.animation && c.channel == info.channel)
+        .expect("a channel of the survey")
+}
+
+/// The tasks of the parallel pass, in channel order.
+fn plan<'a>(
+    scene: &Scene<'a>,
+    opts: &Options,
+    broken_group: &HashSet<(usize, usize)>,
+) -> Vec<Task<'a>> {
+    let infos = scene.infos;
+    let named = |c: &ChannelInfo, n: usize| {
+        opts.nodes
+            .iter()
+            .any(|s| s.matches(Some(n), c.node_name.as_deref()))
+    };
+    let mut taken = vec![false; infos.len()];
+    let mut tasks = Vec::with_capacity(infos.len());
+    for (i, c) in infos.iter().enumerate() {
+        let Some(n) = scene.moves[i].filter(|_| c.target == Some(TargetPath::Translation)) else {
+            continue;
+        };
+        if !selected(c, opts) {
+            continue;
+        }
+        let a = c.animation;
+        taken[i] = true;
+        let free = opts.joints || named(c, n);
+        if !free && scene.rig.is_joint(n) {
+            let note = "a skin joint, or a node inside a skin's joint hierarchy: left so the skeleton stays in step (--joints re-times it)".to_string();
+            tasks.push(Task::Left(c, report::Reason::Joint, note));
+            continue;
+        }
+        if !free && scene.above_joint.contains(&(a, n)) {
+            let note = "carries an animated skeleton, which would fall out of step with it: left as it is (--joints re-times it and warps the skeleton with it)".to_string();
+            tasks.push(Task::Left(c, report::Reason::Joint, note));
+            continue;
+        }
+        if broken_group.contains(&(a, n)) {
+            let note =
+                "a channel of its node in this animation is broken; left as it is".to_string();
+            tasks.push(Task::Left(c, report::Reason::Fault, note));
+            continue;
+        }
+        let siblings: Vec<&ChannelInfo> = (0..infos.len())
+            .filter(|&j| {
+                j != i
+                    && infos[j].animation == a
+                    && scene.moves[j] == Some(n)
+                    && scene.is_sibling_kind(j)
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .map(|j| {
+                taken[j] = opts.siblings == Siblings::Warp;
+                &infos[j]
+            })
+            .collect();
+        tasks.push(Task::Leader(Leader {
+            info: c,
+            siblings,
+            keep_clock: opts.siblings == Siblings::Warp && scene.above.contains(&(a, n)),
+            ancestors_animated: scene.ancestors_animated(a, n),
+        }));
+    }
+    for (j, c) in infos.iter().enumerate() {
+        if !taken[j] {
+            tasks.push(Task::Check(c));
+        }
+    }
+    tasks
+}
+
+/// Runs one task of [`plan`].
+fn run_task(
+    asset: &Asset,
+    task: &Task<'_>,
+    infos: &[ChannelInfo],
+    opts: &Options,
+) -> Result<Outcome, ReparamError> {
+    Ok(match task {
+        Task::Leader(l) => Outcome::Done(retime_leader(asset, l, infos, opts)?),
+        Task::Left(info, reason, note) => {
+            let rep = match asset.decode_channel(info) {
+                Ok(ch) => {
+                    let mut rep = base_report(&ch);
+                    rep.leave(*reason, note.clone());
+                    rep
+                }
+                Err(e) => fault_report(info, &e.to_string()),
+            };
+            Outcome::Done(Done::Left(Box::new(rep)))
+        }
+        Task::Check(info) => {
+            Outcome::Checked(asset.decode_channel(info).err().map(|e| e.to_string()))
+        }
+    })
+}
+
+/// The channels that follow a re-timed ancestor: (channel index, task
+/// index of the leader whose clock they follow), and the leaders that must
+/// be left after all because a channel that would follow them is broken
+/// (task index → note). Each animated channel follows the nearest
+/// re-timed proper ancestor of its node, unless its own node was re-timed.
+fn followers(
+    scene: &Scene<'_>,
+    tasks: &[Task<'_>],
+    results: &[Outcome],
+    opts: &Options,
+    broken: &HashSet<usize>,
+    broken_group: &HashSet<(usize, usize)>,
+) -> (Vec<(usize, usize)>, HashMap<usize, String>) {
+    let mut demoted: HashMap<usize, String> = HashMap::new();
+    if opts.siblings == Siblings::Keep {
+        return (Vec::new(), demoted);
+    }
+    let infos = scene.infos;
+    loop {
+        // (animation, node) → leader task, for the re-timed ones
+        let retimed: HashMap<(usize, usize), usize> = tasks
+            .iter()
+            .zip(results)
+            .enumerate()
+            .filter_map(|(t, (task, r))| match (task, r) {
+                (Task::Leader(l), Outcome::Done(Done::Retimed(..)))
+                    if !demoted.contains_key(&t) =>
+                {
+                    l.info.node.map(|n| ((l.info.animation, n), t))
+                }
+                _ => None,
+            })
+            .collect();
+        let follow = |a: usize, m: usize| -> Option<usize> {
+            if retimed.contains_key(&(a, m)) {
+                return None; // its own node's channel moves it
+            }
+            scene
+                .rig
+                .ancestors(m)
+                .find_map(|p| retimed.get(&(a, p)).copied())
+        };
+        // a broken channel that would follow a leader leaves the leader
+        let mut changed = false;
+        for &j in broken {
+            if let Some(m) = scene.moves[j] {
+                if let Some(t) = follow(infos[j].animation, m) {
+                    demoted.insert(
+                        t,
+                        format!(
+                            "{} moves with it and is broken; left as it is",
+                            infos[j].place()
+                        ),
+                    );
+                    changed = true;
+                }
+            }
+        }
+        for &(a, m) in broken_group {
+            if let Some(t) = follow(a, m) {
+                demoted.entry(t).or_insert_with(|| {
+                    "a channel of an animated descendant is broken; left as it is".to_string()
+                });
+                changed = true;
+            }
+        }
+        if !changed {
+            let out = (0..infos.len())
+                .filter(|j| !broken.contains(j))
+                .filter_map(|j| {
+                    let m = scene.moves[j]?;
+                    let t = follow(infos[j].animation, m)?;
+                    Some((j, t))
+                })
+                .collect();
+            return (out, demoted);
+        }
+    }
+}
+
 fn selected(ch: &ChannelInfo, opts: &Options) -> bool {
     let node_ok = opts.nodes.is_empty()
         || opts
@@ -368,244 +686,4 @@ fn selected(ch: &ChannelInfo, opts: &Options) -> bool {
             .iter()
             .any(|s| s.matches(Some(ch.animation), ch.animation_name.as_deref()));
     node_ok && anim_ok
-}
-
-fn base_report(ch: &Channel) -> ChannelReport {
-    let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
-    ChannelReport {
-        animation: ch.info.animation,
-        animation_name: ch.info.animation_name.clone(),
-        channel: ch.info.channel,
-        node: ch.info.node,
-        node_name: ch.info.node_name.clone(),
-        status: "skipped",
-        notes: Vec::new(),
-        missed: Vec::new(),
-        spline: None,
-        ease: None,
-        emit: None,
-        interpolation_in: ch.track.interpolation.as_gltf(),
-        keys_in: ch.track.len(),
-        keys_out: ch.track.len(),
-        duration: t1 - t0,
-        length: None,
-        speed_dev_before: speed_stats(&ch.track).map(|s| s.speed_dev),
-        speed_dev_after: None,
-        moving_speed_dev_after: None,
-        hold_time: None,
-        keys_off: None,
-        ease_err: None,
-        siblings: Vec::new(),
-    }
-}
-
-/// Played speed_dev while moving that LINEAR output is made to stay
-/// within under constant speed (dimensionless, as shared/DESIGN.md
-/// defines the measure).
-pub const LINEAR_SPEED_TARGET: f64 = 1e-4;
-
-/// [`LINEAR_SPEED_TARGET`] for CUBICSPLINE output (dimensionless).
-pub const CUBIC_SPEED_TARGET: f64 = 3e-4;
-
-/// keys_off that the output of an interpolating spline is made to stay
-/// within (fraction of the path length).
-pub const KEYS_OFF_TARGET: f64 = 1e-4;
-
-/// ease_err that the output is made to stay within (fraction of the path
-/// length).
-pub const EASE_ERR_TARGET: f64 = 1e-3;
-
-/// The lines of [`ChannelReport::missed`]: the measures of `rep` above
-/// their targets, with the likely cause: input keyed about as densely as
-/// the output (`density`: input and output key counts; the output
-/// resamples what lies between its keys, and more keys follow it),
-/// coordinates (of the input keys `points`) whose f32 steps are a large
-/// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
-/// rounding), or, for CUBICSPLINE output, a turn sharper than one
-/// Hermite interval can follow (LINEAR output keys its apex).
-fn missed_targets(
-    rep: &ChannelReport,
-    constant_speed: bool,
-    (keys_in, keys_out): (usize, usize),
-    points: &[glam::DVec3],
-) -> Vec<String> {
-    let speed_target = if rep.emit == Some("CUBICSPLINE") {
-        CUBIC_SPEED_TARGET
-    } else {
-        LINEAR_SPEED_TARGET
-    };
-    let mut missed = Vec::new();
-    if let Some(dev) = rep
-        .moving_speed_dev_after
-        .filter(|&d| constant_speed && d > speed_target)
-    {
-        missed.push(format!(
-            "plays {dev:.2e} off constant speed while moving, above the {speed_target:.0e} target"
-        ));
-    }
-    if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
-        missed.push(format!("an input key is {off:.2e} of the length off the played path, above the {KEYS_OFF_TARGET:.0e} target"));
-    }
-    if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
-        missed.push(format!(
-            "follows the ease within {err:.2e}, above the {EASE_ERR_TARGET:.0e} target"
-        ));
-    }
-    if missed.is_empty() {
-        return missed;
-    }
-    let scale = points
-        .iter()
-        .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
-    let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
-    let floor = 2.0 * f32_ulp(scale) / chord;
-    let cause = if 4 * keys_in >= keys_out {
-        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
-    } else if floor > speed_target {
-        format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
-    } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
-        "where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output (--emit linear) puts a key at such a turn's apex".to_string()
-    } else {
-        return missed;
-    };
-    missed.push(cause);
-    missed
-}
-
-/// True when another channel of the same animation uses `ch`'s sampler:
-/// editing it would re-time that channel too.
-fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
-    all.iter()
-        .any(|o| o.animation == c.animation && o.sampler == c.sampler && o.channel != c.channel)
-}
-
-/// Decodes one translation channel and its siblings, re-times them and
-/// stages their new keys in `asset`.
-fn retime_channel(
-    asset: &Asset,
-    file: &str,
-    info: &ChannelInfo,
-    all: &[ChannelInfo],
-    opts: &Options,
-) -> Result<(ChannelReport, Vec<StagedKeys>), ReparamError> {
-    let ch = &asset.decode_channel(info)?;
-    // siblings are decoded (and so checked) whatever happens below
-    let siblings: Vec<Channel> = if opts.siblings == Siblings::Warp {
-        all.iter()
-            .filter(|s| is_sibling(info, s))
-            .map(|s| asset.decode_channel(s))
-            .collect::<Result<_, _>>()?
-    } else {
-        Vec::new()
-    };
-    let mut rep = base_report(ch);
-    let place = ch.info.place();
-    let kind = match (&opts.spline, ch.track.interpolation) {
-        (SplineChoice::Kind(k), _) => k.clone(),
-        (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
-        (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
-        (SplineChoice::Auto, Interpolation::Step) => {
-            rep.notes
-                .push("STEP channel left alone (give --spline to re-time it)".into());
-            return Ok((rep, Vec::new()));
-        }
-    };
-    if ch.track.len() < 2 {
-        rep.notes.push("a single key: left as it is".into());
-        return Ok((rep, Vec::new()));
-    }
-    if shares_sampler(&ch.info, all) {
-        rep.notes
-            .push("its sampler also drives another channel; left as it is".into());
-        return Ok((rep, Vec::new()));
-    }
-    let points = ch.track.points().ok_or_else(|| ReparamError::Keys {
-        file: file.into(),
-        place: place.clone(),
-        accessor: ch.output_accessor,
-        reason: format!("translation with {} components per key", ch.track.width),
-    })?;
-    let tangents = ch.track.tangents();
-    let keys = Keys {
-        times: &ch.track.times,
-        points: &points,
-        tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
-    };
-    let path = fit(&keys, &kind).map_err(|e| ReparamError::Keys {
-        file: file.into(),
-        place: place.clone(),
-        accessor: ch.output_accessor,
-        reason: e.to_string(),
-    })?;
-    let map = ArcLengthMap::new(&path, &opts.arc_length);
-    rep.spline = Some(kind.cli_name().to_string());
-    rep.length = Some(map.total());
-    if map.total() <= 0.0 {
-        rep.notes
-            .push("zero length: the node never moves; left as it is".into());
-        return Ok((rep, Vec::new()));
-    }
-    let key_profile = opts
-        .ease
-        .needs_keys()
-        .then(|| moving_clock_keys(&path, &map, opts.holds));
-    let ease: Ease = opts
-        .ease
-        .build(key_profile.as_deref(), opts.allow_backtrack)
-        .map_err(|source| ReparamError::Ease {
-            file: file.into(),
-            place: place.clone(),
-            source,
-        })?;
-    let warp = TimeWarp::new(&path, &map, &ease, opts.holds).map_err(|e| ReparamError::Keys {
-        file: file.into(),
-        place: place.clone(),
-        accessor: ch.output_accessor,
-        reason: e.to_string(),
-    })?;
-    let (out, path_times) = emit_keys(&path, &warp, opts.timing, opts.emit);
-    let times = out.times.clone();
-    rep.status = "retimed";
-    rep.ease = Some(ease.name());
-    rep.emit = Some(out.interpolation.as_gltf());
-    rep.keys_out = out.len();
-    let after = speed_stats(&out);
-    rep.speed_dev_after = after.map(|s| s.speed_dev);
-    rep.moving_speed_dev_after = after.map(|s| s.moving_speed_dev);
-    rep.hold_time = after.map(|s| s.hold_time);
-    if opts.measures == Measures::All {
-        if kind.is_interpolating() {
-            rep.keys_off = keys_off(&out, &points);
-        }
-        if warp.holds().is_empty() {
-            rep.ease_err = ease_err(&out, |t| ease.distance(t));
-        }
-    }
-    let density = (ch.track.len(), out.len());
-    rep.missed = missed_targets(&rep, ease.is_constant(), density, &points);
-    // the siblings follow the translation's keys where they sit off the
-    // warp (LINEAR), as long as those move forward along the path
-    let clock = match &path_times {
-        Some(pt) if pt.windows(2).all(|w| w[1] >= w[0]) => Clock::Keys {
-            output: &times,
-            path: pt,
-        },
-        _ => Clock::Warp(&warp),
-    };
-    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];
-    drop(out);
-    for sib in &siblings {
-        let sib_place = sib.info.place();
-        if shares_sampler(&sib.info, all) {
-            rep.notes.push(format!(
-                "{sib_place}: its sampler also drives another channel; left as it is"
-            ));
-            continue;
-        }
-        let target = sib.info.target.expect("filtered on a core target");
-        let track = warp_sibling(&sib.track, target, &clock, &times);
-        staged.push(asset.stage_sampler_keys(sib.info.animation, sib.info.sampler, &track)?);
-        rep.siblings.push(sib_place);
-    }
-    Ok((rep, staged))
 }

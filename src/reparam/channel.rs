@@ -1,0 +1,640 @@
+//! Re-timing one translation channel and the node's other channels with
+//! it: the checks that leave a channel as it is, the pieces between jumps,
+//! the measures of the output as a player plays its f32 keys, and the rule
+//! that a channel is changed only when that clearly improves it.
+
+use super::report::{miss_cause, missed_targets, ChannelReport, Reason, Status, PATH_DEV_WARN};
+use super::{Options, ReparamError, Siblings, SplineChoice};
+use crate::arclen::ArcLengthMap;
+use crate::curve::{fit, Keys, SplineKind};
+use crate::ease::Ease;
+use crate::emit::{emit_keys, f32_next, f32_round, f32_ulp, Emit};
+use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
+use crate::measure::{ease_err_with, keys_off, path_dev, speed_stats};
+use crate::retime::{moving_clock_keys, TimeWarp};
+use crate::siblings::{warp_sibling, Clock};
+use crate::track::{Interpolation, TargetPath, Track};
+use glam::DVec3;
+
+/// A channel whose extent (the largest side of the box it moves in) is
+/// within this many f32 steps of its largest coordinate moves less than
+/// its coordinates resolve, and is left (dimensionless). 2¹⁰ steps: the
+/// low 10 of f32's 24 significand bits, about 1.2e-4 of the coordinate's
+/// magnitude; on real assets bone jitter spans up to about 130 steps and
+/// the smallest deliberate motion over 6e5.
+pub const JITTER_STEPS: f64 = 1024.0;
+
+/// A re-timed channel must play within this of the request (moving
+/// speed_dev under constant speed, ease_err under an ease; dimensionless)
+/// ...
+pub const ACCEPT_WITHIN: f64 = 1e-3;
+
+/// ... or this many times closer to it than its input, and never farther.
+pub const ACCEPT_GAIN: f64 = 100.0;
+
+/// The map from output time to original time that the node's other
+/// channels and its animated descendants follow, as a table: output times
+/// and the original time shown at each, joined linearly
+/// ([`Clock::Keys`]); `grid` is the translation's new key times.
+#[derive(Debug, Clone, Default)]
+pub(super) struct ClockTable {
+    output: Vec<f64>,
+    path: Vec<f64>,
+    grid: Vec<f64>,
+}
+
+impl ClockTable {
+    /// The clock itself.
+    fn clock(&self) -> Clock<'_> {
+        Clock::Keys {
+            output: &self.output,
+            path: &self.path,
+        }
+    }
+
+    /// Re-times a follower's track (`rotation`: slerp) by this clock.
+    pub(super) fn warp(&self, track: &Track, rotation: bool) -> Track {
+        warp_sibling(track, rotation, &self.clock(), &self.grid)
+    }
+
+    /// Appends one piece's table (`output`, `path`, `grid`), the first
+    /// entry after a jump moved to the next f32 time.
+    fn extend(&mut self, output: &[f64], path: &[f64], grid: &[f64]) {
+        let jump = self.grid.last().copied();
+        let bump = |t: f64| match jump {
+            Some(j) if t <= j => f64::from(f32_next(j as f32, true)),
+            _ => t,
+        };
+        for (&o, &p) in output.iter().zip(path) {
+            let o = bump(o);
+            if self.output.last().is_none_or(|&l| o > l) {
+                self.output.push(o);
+                self.path.push(p);
+            }
+        }
+        for &g in grid {
+            let g = bump(g);
+            if self.grid.last().is_none_or(|&l| g > l) {
+                self.grid.push(g);
+            }
+        }
+    }
+}
+
+/// What re-timing one translation channel gave.
+pub(super) enum Done {
+    /// New keys for it and its siblings, staged in the asset; the clock
+    /// when its descendants may need it.
+    Retimed(Box<ChannelReport>, Vec<StagedKeys>, Option<ClockTable>),
+    /// Left as it is ([`ChannelReport::reason`]).
+    Left(Box<ChannelReport>),
+}
+
+/// A translation channel to re-time, with what moves with it.
+pub(super) struct Leader<'a> {
+    /// The translation channel.
+    pub info: &'a ChannelInfo,
+    /// Its node's other channels in the same animation.
+    pub siblings: Vec<&'a ChannelInfo>,
+    /// Keep the clock: animated descendants may follow it.
+    pub keep_clock: bool,
+    /// An ancestor of the node is animated in the same animation.
+    pub ancestors_animated: bool,
+}
+
+/// The report of a channel before anything is done to it.
+pub(super) fn base_report(ch: &Channel) -> ChannelReport {
+    let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
+    let before = pieces(&ch.track)
+        .into_iter()
+        .filter_map(|r| speed_stats(&ch.track.slice(r)))
+        .reduce(|a, b| if b.speed_dev > a.speed_dev { b } else { a });
+    let moving_before = pieces(&ch.track)
+        .into_iter()
+        .filter_map(|r| speed_stats(&ch.track.slice(r)))
+        .map(|s| s.moving_speed_dev)
+        .reduce(f64::max);
+    ChannelReport {
+        animation: ch.info.animation,
+        animation_name: ch.info.animation_name.clone(),
+        channel: ch.info.channel,
+        node: ch.info.node,
+        node_name: ch.info.node_name.clone(),
+        status: Status::Left,
+        reason: None,
+        notes: Vec::new(),
+        missed: Vec::new(),
+        spline: None,
+        ease: None,
+        emit: None,
+        interpolation_in: ch.track.interpolation.as_gltf(),
+        keys_in: ch.track.len(),
+        keys_out: ch.track.len(),
+        duration: t1 - t0,
+        length: None,
+        speed_dev_before: before.map(|s| s.speed_dev),
+        moving_speed_dev_before: moving_before,
+        speed_dev_after: None,
+        moving_speed_dev_after: None,
+        hold_time: None,
+        keys_off: None,
+        path_dev: None,
+        ease_err_before: None,
+        ease_err: None,
+        siblings: Vec::new(),
+        descendants: Vec::new(),
+        warped_by: None,
+    }
+}
+
+/// The report of a channel that could not be decoded: left, reason fault.
+pub(super) fn fault_report(info: &ChannelInfo, error: &str) -> ChannelReport {
+    let empty = Channel {
+        info: info.clone(),
+        input_accessor: 0,
+        output_accessor: 0,
+        track: Track {
+            times: Vec::new(),
+            width: 3,
+            interpolation: Interpolation::Linear,
+            values: Vec::new(),
+        },
+    };
+    let mut rep = base_report(&empty);
+    rep.leave(Reason::Fault, format!("{error}; left as it is"));
+    rep
+}
+
+/// The key ranges between jumps (a key repeating the previous key's
+/// time starts a new range).
+fn pieces(track: &Track) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in track.jumps() {
+        out.push(start..k);
+        start = k;
+    }
+    out.push(start..track.len());
+    out
+}
+
+/// True when another channel of the same animation uses `ch`'s sampler:
+/// editing it would re-time that channel too.
+pub(super) fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
+    all.iter()
+        .any(|o| o.animation == c.animation && o.sampler == c.sampler && o.channel != c.channel)
+}
+
+/// The note for a channel that moves within [`JITTER_STEPS`] f32 steps,
+/// `None` for one that moves more. The extent is the largest side of the
+/// box holding its keys and, for CUBICSPLINE, the Bézier control points
+/// of each interval (which hold the curve).
+fn jitter(track: &Track, points: &[DVec3]) -> Option<String> {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    let mut magnitude: f64 = 0.0;
+    for p in points {
+        (lo, hi) = (lo.min(*p), hi.max(*p));
+        magnitude = magnitude.max(p.abs().max_element());
+    }
+    if let Some((ins, outs)) = track.tangents() {
+        for k in 0..points.len().saturating_sub(1) {
+            let dt = track.times[k + 1] - track.times[k];
+            for c in [
+                points[k] + outs[k] * dt / 3.0,
+                points[k + 1] - ins[k + 1] * dt / 3.0,
+            ] {
+                (lo, hi) = (lo.min(c), hi.max(c));
+            }
+        }
+    }
+    let extent = (hi - lo).max_element();
+    let step = f32_ulp(magnitude);
+    let steps = extent / step;
+    (extent > 0.0 && steps <= JITTER_STEPS).then(|| {
+        format!(
+            "moves within {extent:.2e} ({steps:.0} f32 steps of {step:.2e} at coordinates near {magnitude:.2e}), less than the {JITTER_STEPS:.0} steps below which motion is rounding noise; left as it is"
+        )
+    })
+}
+
+/// One piece's output keys, fitted length (scene units) and the holds
+/// its warp kept (output seconds, start and end).
+struct PieceOut {
+    out: Track,
+    length: f64,
+    holds: Vec<(f64, f64)>,
+}
+
+/// The error for keys that cannot be re-timed.
+fn keys_error(file: &str, ch: &Channel, reason: String) -> ReparamError {
+    ReparamError::Keys {
+        file: file.into(),
+        place: ch.info.place(),
+        accessor: ch.output_accessor,
+        reason,
+    }
+}
+
+/// Re-times one piece (keys between jumps) of `ch`, then hands its output
+/// and clock to `then`, while the warp is alive; returns what `then` gave
+/// and the ease built for the piece. A piece of one key or of zero length
+/// is written as it stands (one key, or a hold of two), with no ease.
+fn retime_piece<R>(
+    file: &str,
+    ch: &Channel,
+    piece: &Track,
+    kind: &SplineKind,
+    opts: &Options,
+    then: impl FnOnce(PieceOut, &Clock<'_>) -> R,
+) -> Result<(R, Option<Ease>), ReparamError> {
+    let points = piece.points().expect("a translation track");
+    let (t0, t1) = piece.time_range().expect("a piece has keys");
+    let standing = |times: Vec<f64>| {
+        let cubic = opts.emit == Emit::Cubic;
+        let p = points[0];
+        let mut values = Vec::new();
+        for _ in &times {
+            if cubic {
+                values.extend([0.0; 3]);
+            }
+            values.extend([f32_round(p.x), f32_round(p.y), f32_round(p.z)]);
+            if cubic {
+                values.extend([0.0; 3]);
+            }
+        }
+        Track {
+            times,
+            width: 3,
+            interpolation: if cubic {
+                Interpolation::CubicSpline
+            } else {
+                Interpolation::Linear
+            },
+            values,
+        }
+    };
+    let identity = |times: &[f64]| (times.to_vec(), times.to_vec());
+    if piece.len() < 2 || points.iter().all(|&p| p == points[0]) {
+        let times: Vec<f64> = if piece.len() < 2 {
+            vec![f32_round(t0)]
+        } else {
+            vec![f32_round(t0), f32_round(t1)]
+        };
+        let (o, p) = identity(&times);
+        let out = standing(times);
+        let clock = Clock::Keys {
+            output: &o,
+            path: &p,
+        };
+        let holds = vec![(t0, t1)];
+        return Ok((
+            then(
+                PieceOut {
+                    out,
+                    length: 0.0,
+                    holds,
+                },
+                &clock,
+            ),
+            None,
+        ));
+    }
+    let tangents = piece.tangents();
+    let keys = Keys {
+        times: &piece.times,
+        points: &points,
+        tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
+    };
+    let path = fit(&keys, kind).map_err(|e| keys_error(file, ch, e.to_string()))?;
+    let map = ArcLengthMap::new(&path, &opts.arc_length);
+    let key_profile = opts
+        .ease
+        .needs_keys()
+        .then(|| moving_clock_keys(&path, &map, opts.holds));
+    let ease = opts
+        .ease
+        .build(key_profile.as_deref(), opts.allow_backtrack)
+        .map_err(|source| ReparamError::Ease {
+            file: file.into(),
+            place: ch.info.place(),
+            source,
+        })?;
+    let warp = TimeWarp::new(&path, &map, &ease, opts.holds)
+        .map_err(|e| keys_error(file, ch, e.to_string()))?;
+    let (out, path_times) = emit_keys(&path, &warp, opts.timing, opts.emit);
+    let length = map.total();
+    let holds = warp
+        .holds()
+        .iter()
+        .map(|h| (h.start, h.start + h.duration))
+        .collect();
+    // the siblings follow the translation's keys where they sit off the
+    // warp (LINEAR), as long as those move forward along the path
+    let r = match &path_times {
+        Some(pt) if pt.windows(2).all(|w| w[1] >= w[0]) => {
+            let output = out.times.clone();
+            let clock = Clock::Keys {
+                output: &output,
+                path: pt,
+            };
+            then(PieceOut { out, length, holds }, &clock)
+        }
+        _ => then(PieceOut { out, length, holds }, &Clock::Warp(&warp)),
+    };
+    drop(warp);
+    Ok((r, Some(ease)))
+}
+
+/// The table of `clock` for followers: its own table for
+/// [`Clock::Keys`]; for [`Clock::Warp`] the warp at every output key time
+/// and at every input key time, where it may kink.
+fn table_of(clock: &Clock<'_>, grid: &[f64], input_times: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    match clock {
+        Clock::Keys { output, path } => (output.to_vec(), path.to_vec()),
+        Clock::Warp(_) => {
+            let mut pairs: Vec<(f64, f64)> = grid
+                .iter()
+                .map(|&tau| (tau, clock.original_time(tau)))
+                .chain(input_times.iter().map(|&t| (clock.output_time(t), t)))
+                .collect();
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let mut output = Vec::with_capacity(pairs.len());
+            let mut path: Vec<f64> = Vec::with_capacity(pairs.len());
+            for (o, p) in pairs {
+                // keep the path times non-decreasing
+                let p = path.last().map_or(p, |&l| p.max(l));
+                output.push(o);
+                path.push(p);
+            }
+            (output, path)
+        }
+    }
+}
+
+/// The played measures of the output, piece by piece (jumps cut the
+/// played path; each piece is measured on its own and the worst kept).
+#[derive(Default)]
+struct Measured {
+    speed_dev: Option<f64>,
+    moving: Option<f64>,
+    hold_time: f64,
+    keys_off: Option<f64>,
+    path_dev: Option<f64>,
+    ease_err: Option<f64>,
+    ease_err_before: Option<f64>,
+}
+
+fn max_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(x.max(y)),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+impl Measured {
+    /// Adds one piece: its input keys, its output keys and the holds its
+    /// warp kept (output seconds; the input's own holds count when
+    /// `input_holds`).
+    fn add(
+        &mut self,
+        (input, out): (&Track, &Track),
+        interpolating: bool,
+        ease: Option<&Ease>,
+        (holds, input_holds): (&[(f64, f64)], bool),
+    ) {
+        if let Some(s) = speed_stats(out) {
+            self.speed_dev = max_opt(self.speed_dev, Some(s.speed_dev));
+            self.moving = max_opt(self.moving, Some(s.moving_speed_dev));
+            self.hold_time += s.hold_time;
+        }
+        if interpolating {
+            let points = input.points().unwrap_or_default();
+            self.keys_off = max_opt(self.keys_off, keys_off(out, &points));
+        }
+        self.path_dev = max_opt(self.path_dev, path_dev(input, out));
+        if let Some(e) = ease {
+            let held = |t: f64| holds.iter().any(|&(a, b)| t > a && t < b);
+            let after = ease_err_with(out, |t| e.distance(t), held);
+            self.ease_err = max_opt(self.ease_err, after);
+            if input.interpolation != Interpolation::Step {
+                let before = ease_err_with(input, |t| e.distance(t), |_| input_holds);
+                self.ease_err_before = max_opt(self.ease_err_before, before);
+            }
+        }
+    }
+}
+
+/// Re-times the translation channel of `leader` and its siblings and
+/// stages their new keys in `asset`, or leaves them (see the module docs).
+pub(super) fn retime_leader(
+    asset: &Asset,
+    leader: &Leader<'_>,
+    all: &[ChannelInfo],
+    opts: &Options,
+) -> Result<Done, ReparamError> {
+    let file = asset.name();
+    let info = leader.info;
+    let ch = match asset.decode_channel(info) {
+        Ok(c) => c,
+        Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.to_string())))),
+    };
+    let mut rep = base_report(&ch);
+    let left = |mut rep: ChannelReport, reason: Reason, note: String| {
+        rep.leave(reason, note);
+        Ok(Done::Left(Box::new(rep)))
+    };
+    // siblings are decoded (and so checked) whatever happens below
+    let mut siblings: Vec<Channel> = Vec::new();
+    if opts.siblings == Siblings::Warp {
+        for s in &leader.siblings {
+            match asset.decode_channel(s) {
+                Ok(c) => siblings.push(c),
+                Err(e) => {
+                    let note = format!(
+                        "{} moves with it and is broken: {e}; left as it is",
+                        s.place()
+                    );
+                    return left(rep, Reason::Fault, note);
+                }
+            }
+        }
+    }
+    let kind = match (&opts.spline, ch.track.interpolation) {
+        (SplineChoice::Kind(k), _) => k.clone(),
+        (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
+        (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
+        (SplineChoice::Auto, Interpolation::Step) => {
+            let note = "STEP channel left alone (give --spline to re-time it)".to_string();
+            return left(rep, Reason::Step, note);
+        }
+    };
+    if ch.track.len() < 2 {
+        return left(rep, Reason::SingleKey, "a single key: left as it is".into());
+    }
+    if shares_sampler(&ch.info, all) {
+        let note = "its sampler also drives another channel; left as it is".to_string();
+        return left(rep, Reason::SharedSampler, note);
+    }
+    let Some(points) = ch.track.points() else {
+        let note = format!(
+            "translation with {} components per key; left as it is",
+            ch.track.width
+        );
+        return left(rep, Reason::Fault, note);
+    };
+    if points.iter().all(|&p| p == points[0]) {
+        let note = "zero length: the node never moves; left as it is".to_string();
+        return left(rep, Reason::ZeroLength, note);
+    }
+    if let Some(note) = jitter(&ch.track, &points) {
+        return left(rep, Reason::Jitter, note);
+    }
+    let ranges = pieces(&ch.track);
+    let single = ranges.len() == 1;
+    let mut table = ClockTable::default();
+    let mut parts: Vec<(PieceOut, Option<Ease>)> = Vec::with_capacity(ranges.len());
+    let mut length = 0.0;
+    // one piece: the siblings are warped while its warp is alive
+    let mut sibling_tracks: Option<Vec<Track>> = None;
+    for r in &ranges {
+        let input = ch.track.slice(r.clone());
+        let (part, ease) = retime_piece(file, &ch, &input, &kind, opts, |p, clock| {
+            let grid = &p.out.times;
+            if single {
+                let warped = siblings.iter().map(|s| {
+                    let rotation = s.info.target == Some(TargetPath::Rotation);
+                    warp_sibling(&s.track, rotation, clock, grid)
+                });
+                sibling_tracks = Some(warped.collect());
+            }
+            if !single || leader.keep_clock {
+                let (o, pt) = table_of(clock, grid, &input.times);
+                table.extend(&o, &pt, grid);
+            }
+            p
+        })?;
+        length += part.length;
+        parts.push((part, ease));
+    }
+    // the measured ease: that of the first piece that moves (all are built
+    // from one spec; smooth-keys from each piece's own keys)
+    let first_ease = parts.iter().find_map(|(_, e)| e.as_ref());
+    let constant = first_ease.is_none_or(Ease::is_constant);
+    let ease_name = first_ease.map(Ease::name);
+    // one track: each piece after a jump starts at the next f32 time
+    let mut out = Track {
+        times: Vec::new(),
+        width: 3,
+        interpolation: parts[0].0.out.interpolation,
+        values: Vec::new(),
+    };
+    let per_key = if out.interpolation == Interpolation::CubicSpline {
+        9
+    } else {
+        3
+    };
+    let mut starts = Vec::with_capacity(parts.len() + 1);
+    for (PieceOut { out: part, .. }, _) in &parts {
+        starts.push(out.times.len());
+        for (k, &t) in part.times.iter().enumerate() {
+            let t = match out.times.last() {
+                Some(&l) if t <= l => f64::from(f32_next(l as f32, true)),
+                _ => t,
+            };
+            out.times.push(t);
+            out.values
+                .extend_from_slice(&part.values[k * per_key..(k + 1) * per_key]);
+        }
+    }
+    starts.push(out.times.len());
+    let mut measured = Measured::default();
+    for (j, r) in ranges.iter().enumerate() {
+        let input = ch.track.slice(r.clone());
+        let played = out.slice(starts[j]..starts[j + 1]);
+        let (PieceOut { holds, .. }, ease) = &parts[j];
+        let input_holds = opts.holds == crate::retime::Holds::Keep;
+        measured.add(
+            (&input, &played),
+            kind.is_interpolating(),
+            ease.as_ref(),
+            (holds, input_holds),
+        );
+    }
+    drop(parts);
+    rep.spline = Some(kind.cli_name().to_string());
+    rep.length = Some(length);
+    rep.status = Status::Retimed;
+    rep.ease = ease_name;
+    rep.emit = Some(out.interpolation.as_gltf());
+    rep.keys_out = out.len();
+    rep.speed_dev_after = measured.speed_dev;
+    rep.moving_speed_dev_after = measured.moving;
+    rep.hold_time = Some(measured.hold_time);
+    rep.keys_off = measured.keys_off;
+    rep.path_dev = measured.path_dev;
+    rep.ease_err = measured.ease_err;
+    rep.ease_err_before = measured.ease_err_before;
+    // improve clearly, or leave it
+    let (what, before, after) = if constant {
+        (
+            "off constant speed while moving",
+            rep.moving_speed_dev_before,
+            rep.moving_speed_dev_after,
+        )
+    } else {
+        ("off the ease", rep.ease_err_before, rep.ease_err)
+    };
+    if let Some(after) = after {
+        let better = before.is_none_or(|b| after <= b);
+        let clear = after <= ACCEPT_WITHIN || before.is_some_and(|b| after * ACCEPT_GAIN <= b);
+        if !(better && clear) {
+            let before = before.map_or("-".to_string(), |b| format!("{b:.2e}"));
+            let mut note = format!(
+                "the new keys would play {after:.2e} {what}, its input plays {before}: not within {ACCEPT_WITHIN:.0e} nor {ACCEPT_GAIN:.0}× closer; left as it is"
+            );
+            let density = (ch.track.len(), out.len());
+            if let Some(cause) = miss_cause(&rep, constant, density, &points) {
+                note = format!("{note} ({cause})");
+            }
+            return left(rep, Reason::NoImprovement, note);
+        }
+    }
+    if leader.ancestors_animated {
+        rep.notes.push(
+            "an ancestor of its node is animated too: its speed is constant in its parent's space, not in the world".into(),
+        );
+    }
+    if let Some(d) = rep.path_dev.filter(|&d| d > PATH_DEV_WARN) {
+        rep.notes.push(format!(
+            "the new path strays up to {d:.2e} of its length from the keyed one"
+        ));
+    }
+    let density = (ch.track.len(), out.len());
+    rep.missed = missed_targets(&rep, constant, density, &points);
+    let times = out.times.clone();
+    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];
+    drop(out);
+    let sibling_tracks = match sibling_tracks {
+        Some(t) => t,
+        None => siblings
+            .iter()
+            .map(|s| table.warp(&s.track, s.info.target == Some(TargetPath::Rotation)))
+            .collect(),
+    };
+    debug_assert!(sibling_tracks.iter().all(|t| !t.is_empty()) || times.is_empty());
+    for (sib, track) in siblings.iter().zip(&sibling_tracks) {
+        let sib_place = sib.info.place();
+        if shares_sampler(&sib.info, all) {
+            rep.notes.push(format!(
+                "{sib_place}: its sampler also drives another channel; left as it is"
+            ));
+            continue;
+        }
+        staged.push(asset.stage_sampler_keys(sib.info.animation, sib.info.sampler, track)?);
+        rep.siblings.push(sib_place);
+    }
+    let clock = leader.keep_clock.then_some(table);
+    Ok(Done::Retimed(Box::new(rep), staged, clock))
+}

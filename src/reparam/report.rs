@@ -1,0 +1,279 @@
+//! What [`super::reparam`] did, channel by channel: a typed report the
+//! command line renders as text or JSON.
+
+use crate::emit::f32_ulp;
+use glam::DVec3;
+use serde::Serialize;
+
+/// What happened to one translation channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Re-timed: new keys.
+    Retimed,
+    /// Left byte-identical ([`ChannelReport::reason`] says why).
+    Left,
+    /// Not re-timed on its own clock, but moved with an animated ancestor's
+    /// re-timing so the rig stays in step ([`ChannelReport::warped_by`]).
+    Warped,
+}
+
+impl Status {
+    /// The JSON spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Retimed => "retimed",
+            Status::Left => "left",
+            Status::Warped => "warped",
+        }
+    }
+}
+
+/// Why a translation channel was not re-timed; serialized in snake case
+/// (`"no_improvement"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// A skin joint, a node inside a joint hierarchy, or a node carrying an
+    /// animated skeleton (`--joints` re-times them).
+    Joint,
+    /// It moves less than its f32 coordinates resolve.
+    Jitter,
+    /// The output would not play clearly closer to the request than the
+    /// input does.
+    NoImprovement,
+    /// Its sampler, or a channel that must move with it, is broken.
+    Fault,
+    /// STEP interpolation under `--spline auto`.
+    Step,
+    /// A single key: nothing to re-time.
+    SingleKey,
+    /// The path has zero length: the node never moves.
+    ZeroLength,
+    /// Its sampler also drives another channel.
+    SharedSampler,
+}
+
+impl Reason {
+    /// The JSON spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reason::Joint => "joint",
+            Reason::Jitter => "jitter",
+            Reason::NoImprovement => "no_improvement",
+            Reason::Fault => "fault",
+            Reason::Step => "step",
+            Reason::SingleKey => "single_key",
+            Reason::ZeroLength => "zero_length",
+            Reason::SharedSampler => "shared_sampler",
+        }
+    }
+}
+
+/// What happened to one translation channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelReport {
+    /// Animation index.
+    pub animation: usize,
+    /// Animation name.
+    pub animation_name: Option<String>,
+    /// Channel index within the animation.
+    pub channel: usize,
+    /// Target node index.
+    pub node: Option<usize>,
+    /// Target node name.
+    pub node_name: Option<String>,
+    /// Re-timed, left, or warped with an ancestor.
+    pub status: Status,
+    /// Why it was not re-timed on its own clock (`None` when it was).
+    pub reason: Option<Reason>,
+    /// Remarks, and for a channel left the figures behind the reason.
+    pub notes: Vec<String>,
+    /// The measures of the output above their targets, one line each, and
+    /// the likely cause when it is known (empty when every target is met
+    /// or the channel was not re-timed).
+    pub missed: Vec<String>,
+    /// Spline family used (CLI name).
+    pub spline: Option<String>,
+    /// Ease used (canonical spec).
+    pub ease: Option<String>,
+    /// Output interpolation.
+    pub emit: Option<&'static str>,
+    /// Input interpolation.
+    pub interpolation_in: &'static str,
+    /// Keys before.
+    pub keys_in: usize,
+    /// Keys after (equal to `keys_in` when left).
+    pub keys_out: usize,
+    /// Duration in seconds (kept).
+    pub duration: f64,
+    /// Fitted path length in scene units.
+    pub length: Option<f64>,
+    /// Played speed_dev of the input over the whole clip (holds included).
+    pub speed_dev_before: Option<f64>,
+    /// Played speed_dev of the input while moving (holds left out).
+    pub moving_speed_dev_before: Option<f64>,
+    /// Played speed_dev of the output over the whole clip.
+    pub speed_dev_after: Option<f64>,
+    /// Played speed_dev of the output while moving (holds left out).
+    pub moving_speed_dev_after: Option<f64>,
+    /// Seconds the output stands still in holds.
+    pub hold_time: Option<f64>,
+    /// Farthest input key from the played output path, fraction of length.
+    pub keys_off: Option<f64>,
+    /// Largest distance between the played input and output paths,
+    /// fraction of the input's played length.
+    pub path_dev: Option<f64>,
+    /// The input's ease_err against the requested ease (moving clock).
+    pub ease_err_before: Option<f64>,
+    /// Largest gap between played and requested normalized distance, on
+    /// the moving clock.
+    pub ease_err: Option<f64>,
+    /// Sibling channels re-timed with this one (`animations[a].channels[c]`).
+    pub siblings: Vec<String>,
+    /// Channels of animated descendants warped with this one.
+    pub descendants: Vec<String>,
+    /// For a [`Status::Warped`] channel, the re-timed ancestor's channel.
+    pub warped_by: Option<String>,
+}
+
+impl ChannelReport {
+    /// Marks the channel left for `reason`, with `note`; drops whatever
+    /// was measured of an output.
+    pub(crate) fn leave(&mut self, reason: Reason, note: impl Into<String>) {
+        self.status = Status::Left;
+        self.reason = Some(reason);
+        self.notes.push(note.into());
+        self.missed.clear();
+        self.keys_out = self.keys_in;
+        self.speed_dev_after = None;
+        self.moving_speed_dev_after = None;
+        self.hold_time = None;
+        self.keys_off = None;
+        self.path_dev = None;
+        self.ease_err = None;
+        self.siblings.clear();
+        self.descendants.clear();
+        self.emit = None;
+    }
+
+    /// `animations[a].channels[c]`.
+    pub fn place(&self) -> String {
+        format!("animations[{}].channels[{}]", self.animation, self.channel)
+    }
+}
+
+/// The outcome of [`super::reparam`] on one asset.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Report {
+    /// One entry per translation channel considered.
+    pub channels: Vec<ChannelReport>,
+    /// Remarks about the asset as a whole: faults confined to a channel
+    /// (the channel is left as it is), resources kept unread, accessors
+    /// kept for extensions.
+    pub warnings: Vec<String>,
+    /// Channels outside the translations (rotation, scale, weights,
+    /// pointers) whose sampler is broken and that were left as they are.
+    pub faults: usize,
+}
+
+/// Played speed_dev while moving that LINEAR output is made to stay
+/// within under constant speed (dimensionless, the measure of the
+/// crate docs).
+pub const LINEAR_SPEED_TARGET: f64 = 1e-4;
+
+/// [`LINEAR_SPEED_TARGET`] for CUBICSPLINE output (dimensionless).
+pub const CUBIC_SPEED_TARGET: f64 = 3e-4;
+
+/// keys_off that the output of an interpolating spline is made to stay
+/// within (fraction of the path length).
+pub const KEYS_OFF_TARGET: f64 = 1e-4;
+
+/// ease_err that the output is made to stay within (fraction of the path
+/// length).
+pub const EASE_ERR_TARGET: f64 = 1e-3;
+
+/// The lines of [`ChannelReport::missed`]: the measures of `rep` above
+/// their targets, with the likely cause: input keyed about as densely as
+/// the output (`density`: input and output key counts; the output
+/// resamples what lies between its keys, and more keys follow it),
+/// coordinates (of the input keys `points`) whose f32 steps are a large
+/// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
+/// rounding), or, for CUBICSPLINE output, a turn sharper than one
+/// Hermite interval can follow (LINEAR output keys its apex). The cause,
+/// when known, is the last line; [`miss_cause`] gives it alone.
+pub(crate) fn missed_targets(
+    rep: &ChannelReport,
+    constant_speed: bool,
+    density: (usize, usize),
+    points: &[DVec3],
+) -> Vec<String> {
+    let (mut lines, cause) = misses(rep, constant_speed, density, points);
+    lines.extend(cause);
+    lines
+}
+
+/// The likely cause of the misses of [`missed_targets`], if any is known.
+pub(crate) fn miss_cause(
+    rep: &ChannelReport,
+    constant_speed: bool,
+    density: (usize, usize),
+    points: &[DVec3],
+) -> Option<String> {
+    misses(rep, constant_speed, density, points).1
+}
+
+/// The measure lines of [`missed_targets`] and the cause apart.
+fn misses(
+    rep: &ChannelReport,
+    constant_speed: bool,
+    (keys_in, keys_out): (usize, usize),
+    points: &[DVec3],
+) -> (Vec<String>, Option<String>) {
+    let speed_target = if rep.emit == Some("CUBICSPLINE") {
+        CUBIC_SPEED_TARGET
+    } else {
+        LINEAR_SPEED_TARGET
+    };
+    let mut missed = Vec::new();
+    if let Some(dev) = rep
+        .moving_speed_dev_after
+        .filter(|&d| constant_speed && d > speed_target)
+    {
+        missed.push(format!(
+            "plays {dev:.2e} off constant speed while moving, above the {speed_target:.0e} target"
+        ));
+    }
+    if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
+        missed.push(format!("an input key is {off:.2e} of the length off the played path, above the {KEYS_OFF_TARGET:.0e} target"));
+    }
+    if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
+        missed.push(format!(
+            "follows the ease within {err:.2e}, above the {EASE_ERR_TARGET:.0e} target"
+        ));
+    }
+    if missed.is_empty() {
+        return (missed, None);
+    }
+    let scale = points
+        .iter()
+        .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
+    let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
+    let floor = 2.0 * f32_ulp(scale) / chord;
+    let cause = if 4 * keys_in >= keys_out {
+        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
+    } else if floor > speed_target {
+        format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
+    } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
+        "where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output (--emit linear) puts a key at such a turn's apex".to_string()
+    } else {
+        return (missed, None);
+    };
+    (missed, Some(cause))
+}
+
+/// path_dev above which the summary warns that the new path strays from
+/// the keyed one (fraction of the length): 1 %, four times what a smooth
+/// path keyed at 12 points per turn strays from the polyline through its
+/// keys (0.55 %), a third of what rounding an L-shaped corner does (3 %).
+pub const PATH_DEV_WARN: f64 = 1e-2;
