@@ -464,7 +464,7 @@ fn farthest(track: &Track, points: &[DVec3]) -> Option<(f64, f64)> {
 /// fraction of its length (dimensionless): the distance to the other path
 /// changes by at most the distance moved along this one, so a maximum
 /// between samples is missed by at most half of it, 5e-4 of the length,
-/// a twentieth of the 1e-2 at which a moved path is reported.
+/// a fortieth of the 2e-2 at which a moved path is warned about.
 pub const PATH_DEV_SPACING: f64 = 1e-3;
 
 /// Points along the played path of `track` (width 3, LINEAR or

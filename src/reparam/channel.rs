@@ -591,8 +591,13 @@ pub(super) fn retime_leader(
         let clear = after <= ACCEPT_WITHIN || before.is_some_and(|b| after * ACCEPT_GAIN <= b);
         if !(better && clear) {
             let before = before.map_or("-".to_string(), |b| format!("{b:.2e}"));
+            let why = if better {
+                format!("not within {ACCEPT_WITHIN:.0e} nor {ACCEPT_GAIN:.0}× closer")
+            } else {
+                "worse".to_string()
+            };
             let mut note = format!(
-                "the new keys would play {after:.2e} {what}, its input plays {before}: not within {ACCEPT_WITHIN:.0e} nor {ACCEPT_GAIN:.0}× closer; left as it is"
+                "the new keys would play {after:.2e} {what}, its input plays {before}: {why}; left as it is"
             );
             let density = (ch.track.len(), out.len());
             if let Some(cause) = miss_cause(&rep, constant, density, &points) {

@@ -273,7 +273,8 @@ fn misses(
 }
 
 /// path_dev above which the summary warns that the new path strays from
-/// the keyed one (fraction of the length): 1 %, four times what a smooth
-/// path keyed at 12 points per turn strays from the polyline through its
-/// keys (0.55 %), a third of what rounding an L-shaped corner does (3 %).
-pub const PATH_DEV_WARN: f64 = 1e-2;
+/// the keyed one (fraction of the length): 2 %, over three times what a
+/// smooth path keyed at 12 points per turn strays from the polyline
+/// through its keys (0.55 %), about half of what rounding an L-shaped
+/// corner does (3.7 %).
+pub const PATH_DEV_WARN: f64 = 2e-2;

@@ -158,3 +158,163 @@ pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Vec<Vec<PlayedTra
     assert_eq!(out.len(), paths.len(), "one line per file");
     out
 }
+
+/// A small glTF asset built in code, written as one `.gltf` with a data
+/// URI buffer: nodes, skins, cameras and animation channels of f32 keys.
+#[derive(Debug, Default)]
+pub struct Gltf {
+    /// The document, without `buffers`, `bufferViews` and `accessors`.
+    pub doc: serde_json::Value,
+    bytes: Vec<u8>,
+    views: Vec<serde_json::Value>,
+    accessors: Vec<serde_json::Value>,
+}
+
+impl Gltf {
+    /// An asset with no nodes and one animation slot.
+    pub fn new() -> Gltf {
+        Gltf {
+            doc: serde_json::json!({
+                "asset": {"version": "2.0"},
+                "scenes": [{"nodes": []}],
+                "scene": 0,
+                "nodes": [],
+                "animations": [],
+            }),
+            ..Gltf::default()
+        }
+    }
+
+    /// Adds a node named `name` with `children`, at the scene root when
+    /// `root`; returns its index.
+    pub fn node(&mut self, name: &str, children: &[usize], root: bool) -> usize {
+        let nodes = self.doc["nodes"].as_array_mut().expect("nodes");
+        nodes.push(serde_json::json!({"name": name}));
+        let i = nodes.len() - 1;
+        if !children.is_empty() {
+            nodes[i]["children"] = serde_json::json!(children);
+        }
+        if root {
+            self.doc["scenes"][0]["nodes"]
+                .as_array_mut()
+                .expect("scene nodes")
+                .push(serde_json::json!(i));
+        }
+        i
+    }
+
+    /// Adds an f32 accessor of `ty` (SCALAR with min/max when `bounds`).
+    pub fn accessor(&mut self, values: &[f64], ty: &str, bounds: bool) -> usize {
+        let width = match ty {
+            "SCALAR" => 1,
+            "VEC3" => 3,
+            "VEC4" => 4,
+            t => panic!("type {t}"),
+        };
+        let offset = self.bytes.len();
+        for v in values {
+            self.bytes.extend((*v as f32).to_le_bytes());
+        }
+        self.views.push(
+            serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": 4 * values.len()}),
+        );
+        let mut a = serde_json::json!({
+            "bufferView": self.views.len() - 1,
+            "componentType": 5126,
+            "count": values.len() / width,
+            "type": ty,
+        });
+        if bounds {
+            let f = |v: f64| f64::from(v as f32);
+            let lo = values.iter().copied().map(f).fold(f64::INFINITY, f64::min);
+            let hi = values
+                .iter()
+                .copied()
+                .map(f)
+                .fold(f64::NEG_INFINITY, f64::max);
+            a["min"] = serde_json::json!([lo]);
+            a["max"] = serde_json::json!([hi]);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// Adds a channel to animation `anim` (created as needed) with a
+    /// sampler of its own; `target` is the channel's target object
+    /// (`{"node": 0, "path": "translation"}`, or a pointer target).
+    pub fn channel(
+        &mut self,
+        anim: usize,
+        target: serde_json::Value,
+        (times, values, ty): (&[f64], &[f64], &str),
+        interpolation: &str,
+    ) {
+        let input = self.accessor(times, "SCALAR", true);
+        let output = self.accessor(values, ty, false);
+        let anims = self.doc["animations"].as_array_mut().expect("animations");
+        while anims.len() <= anim {
+            anims.push(serde_json::json!({"samplers": [], "channels": []}));
+        }
+        let a = &mut anims[anim];
+        let samplers = a["samplers"].as_array_mut().expect("samplers");
+        samplers.push(
+            serde_json::json!({"input": input, "output": output, "interpolation": interpolation}),
+        );
+        let s = samplers.len() - 1;
+        a["channels"]
+            .as_array_mut()
+            .expect("channels")
+            .push(serde_json::json!({"sampler": s, "target": target}));
+    }
+
+    /// [`Gltf::channel`] on `node`'s core `path`.
+    pub fn node_channel(
+        &mut self,
+        anim: usize,
+        node: usize,
+        path: &str,
+        keys: (&[f64], &[f64]),
+        interpolation: &str,
+    ) {
+        let ty = match path {
+            "translation" | "scale" => "VEC3",
+            "rotation" => "VEC4",
+            _ => "SCALAR",
+        };
+        let target = serde_json::json!({"node": node, "path": path});
+        self.channel(anim, target, (keys.0, keys.1, ty), interpolation);
+    }
+
+    /// Writes the asset to `dir/name` and returns the path.
+    pub fn write(&self, dir: &Path, name: &str) -> PathBuf {
+        use base64::Engine as _;
+        let mut doc = self.doc.clone();
+        let mut bytes = self.bytes.clone();
+        while bytes.len() % 4 != 0 {
+            bytes.push(0);
+        }
+        doc["buffers"] = serde_json::json!([{
+            "byteLength": bytes.len(),
+            "uri": format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&bytes)),
+        }]);
+        doc["bufferViews"] = serde_json::json!(self.views);
+        doc["accessors"] = serde_json::json!(self.accessors);
+        let path = dir.join(name);
+        std::fs::write(&path, serde_json::to_vec_pretty(&doc).expect("json")).expect("write");
+        path
+    }
+}
+
+/// Runs `gltf-pace reparam` with `args`.
+pub fn reparam_cli(args: &[&str]) -> std::process::Output {
+    bin()
+        .arg("reparam")
+        .args(args)
+        .output()
+        .expect("run gltf-pace")
+}
+
+/// Reads a JSON file.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).expect("read")).expect("json")
+}
