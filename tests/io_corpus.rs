@@ -9,6 +9,24 @@ mod common;
 use common::{bin, shared_dir, validate_many};
 use std::path::{Path, PathBuf};
 
+/// The validator corpus's files, or `None` (after saying so) when it is
+/// absent outside CI (a clone without ../shared).
+fn corpus() -> Option<Vec<PathBuf>> {
+    let root = shared_dir().join("corpus/khronos-validator");
+    if !root.is_dir() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{} is missing under CI",
+            root.display()
+        );
+        eprintln!("skipped: {} not found", root.display());
+        return None;
+    }
+    let mut files = Vec::new();
+    corpus_files(&root, &mut files);
+    Some(files)
+}
+
 fn corpus_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("cannot read corpus {}: {e}", dir.display()))
@@ -92,9 +110,7 @@ fn assert_none(bad: &[String]) {
 
 #[test]
 fn khronos_validator_corpus_inspect_and_convert() {
-    let root = shared_dir().join("corpus/khronos-validator");
-    let mut files = Vec::new();
-    corpus_files(&root, &mut files);
+    let Some(files) = corpus() else { return };
     assert!(
         files.len() > 300,
         "corpus looks incomplete: {} files",
@@ -178,11 +194,10 @@ fn khronos_validator_corpus_inspect_and_convert() {
 /// finds error-free.
 #[test]
 fn khronos_validator_corpus_reparam() {
-    let root = shared_dir().join("corpus/khronos-validator");
-    let mut files = Vec::new();
-    corpus_files(&root, &mut files);
+    let Some(files) = corpus() else { return };
     let out_dir = tempfile::tempdir().expect("tempdir");
     let mut outputs = Vec::new();
+    let mut written = Vec::new();
     let (mut refused, mut retimed) = (0, 0);
     for (i, file) in files.iter().enumerate() {
         let name = file.display().to_string();
@@ -199,13 +214,41 @@ fn khronos_validator_corpus_reparam() {
                 retimed += 1;
             }
             if stored_errors(file) == Some(0) {
-                outputs.push((file.clone(), out));
+                outputs.push((file.clone(), out.clone()));
             }
+            written.push((file.clone(), out));
         } else {
             refused += 1;
         }
     }
     assert_none(&validation_failures(&outputs));
+    // no output has an error code its input did not have
+    let codes = |paths: Vec<PathBuf>| -> Vec<std::collections::BTreeSet<String>> {
+        validate_many(&paths)
+            .iter()
+            .map(|r| {
+                r.errors()
+                    .iter()
+                    .map(|m| m["code"].as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+            .collect()
+    };
+    let before = codes(written.iter().map(|w| w.0.clone()).collect());
+    let after = codes(written.iter().map(|w| w.1.clone()).collect());
+    let gained: Vec<String> = written
+        .iter()
+        .zip(before.iter().zip(&after))
+        .filter(|(_, (b, a))| !a.is_subset(b))
+        .map(|(w, (b, a))| {
+            format!(
+                "{}: {:?}",
+                w.0.display(),
+                a.difference(b).collect::<Vec<_>>()
+            )
+        })
+        .collect();
+    assert_none(&gained);
     eprintln!(
         "corpus: {} files, {} with channels re-timed, {} error-free outputs validated, {} refused",
         files.len(),

@@ -1,0 +1,337 @@
+//! `reparam` on real third-party assets (`../shared/corpus/real-assets`:
+//! skinned characters, Blender exports, three.js examples, deliberately
+//! invalid files): every file goes through by default, skin joints are
+//! left byte-identical, no channel is played worse, the validator finds
+//! no error its input did not have, and three.js plays the re-timed keys
+//! as they were measured. Skipped, with a message, where the corpus is
+//! absent (a clone without ../shared), except under CI=true.
+
+mod common;
+
+use common::{bin, play_translations, read_json, shared_dir, validate_many};
+use gltf_pace::gltf_io::Asset;
+use gltf_pace::track::{Interpolation, TargetPath, Track};
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// The corpus files, or `None` (after saying so) when the corpus is
+/// absent outside CI.
+fn corpus() -> Option<Vec<PathBuf>> {
+    let root = shared_dir().join("corpus/real-assets");
+    if !root.is_dir() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{} is missing under CI",
+            root.display()
+        );
+        eprintln!("skipped: {} not found", root.display());
+        return None;
+    }
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .expect("read corpus")
+            .map(|e| e.expect("entry").path())
+            .collect();
+        entries.sort();
+        for p in entries {
+            if p.is_dir() {
+                walk(&p, out);
+            } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    assert!(files.len() >= 10, "corpus looks incomplete: {files:?}");
+    Some(files)
+}
+
+/// Runs reparam on every file into `dir` with `args`; returns (input,
+/// output, report) per file, asserting exit 0.
+fn run_all(files: &[PathBuf], dir: &Path, args: &[&str]) -> Vec<(PathBuf, PathBuf, Value)> {
+    files
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let ext = f.extension().unwrap().to_str().unwrap();
+            let out = dir.join(format!("{i}.{ext}"));
+            let report = dir.join(format!("{i}.json"));
+            let o = bin()
+                .arg("reparam")
+                .arg(f)
+                .arg("-o")
+                .arg(&out)
+                .arg("--report")
+                .arg(&report)
+                .args(args)
+                .output()
+                .expect("run");
+            assert!(
+                o.status.success(),
+                "{} {args:?}: {}",
+                f.display(),
+                String::from_utf8_lossy(&o.stderr)
+            );
+            (f.clone(), out, read_json(&report)["files"][0].clone())
+        })
+        .collect()
+}
+
+/// Every channel's sampler, decoded where it decodes (broken ones as
+/// `None`), keyed by (animation, channel), with its node.
+fn samplers(path: &Path) -> Vec<((usize, usize), Option<usize>, Option<Track>)> {
+    let asset = Asset::load(path).expect("load");
+    let (infos, _) = asset.channel_survey().expect("survey");
+    infos
+        .iter()
+        .map(|i| {
+            let track = asset.decode_channel(i).ok().map(|c| c.track);
+            ((i.animation, i.channel), i.node, track)
+        })
+        .collect()
+}
+
+fn error_codes(reports: &[common::ValidatorReport]) -> Vec<BTreeSet<String>> {
+    reports
+        .iter()
+        .map(|r| {
+            r.errors()
+                .iter()
+                .map(|m| m["code"].as_str().unwrap_or("").to_string())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn real_assets_go_through_and_joints_stay_as_they_were() {
+    let Some(files) = corpus() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let runs = run_all(&files, dir.path(), &[]);
+    let (mut joints, mut retimed) = (0, 0);
+    for (input, output, report) in &runs {
+        let rig = Asset::load(input).unwrap().rig();
+        let before = samplers(input);
+        let after = samplers(output);
+        for (((a, c), node, was), (_, _, now)) in before.iter().zip(&after) {
+            if node.is_some_and(|n| rig.is_joint(n)) {
+                joints += 1;
+                assert_eq!(
+                    was,
+                    now,
+                    "{}: animations[{a}].channels[{c}], a joint, changed",
+                    input.display()
+                );
+            }
+        }
+        for ch in report["channels"].as_array().unwrap() {
+            if ch["status"] != "retimed" {
+                continue;
+            }
+            retimed += 1;
+            let (before, after) = (
+                ch["moving_speed_dev_before"].as_f64(),
+                ch["moving_speed_dev_after"].as_f64().unwrap(),
+            );
+            let gain = before.is_none_or(|b| after <= 1e-3 || after * 100.0 <= b);
+            assert!(
+                gain && before.is_none_or(|b| after <= b),
+                "{}: {ch}",
+                input.display()
+            );
+            assert!(ch["path_dev"].is_number(), "{ch}");
+            if after > 1e-4 {
+                assert!(!ch["missed"].as_array().unwrap().is_empty(), "{ch}");
+            }
+        }
+    }
+    eprintln!(
+        "real assets: {} files, {joints} joint channels unchanged, {retimed} re-timed",
+        runs.len()
+    );
+    assert!(
+        joints > 500 && retimed >= 5,
+        "{joints} joints, {retimed} re-timed"
+    );
+    // no output has a validator error its input did not have
+    let inputs = validate_many(&runs.iter().map(|r| r.0.clone()).collect::<Vec<_>>());
+    let outputs = validate_many(&runs.iter().map(|r| r.1.clone()).collect::<Vec<_>>());
+    for ((run, was), now) in runs
+        .iter()
+        .zip(error_codes(&inputs))
+        .zip(error_codes(&outputs))
+    {
+        let new: Vec<_> = now.difference(&was).collect();
+        assert!(
+            new.is_empty(),
+            "{}: new validator errors {new:?}",
+            run.0.display()
+        );
+    }
+}
+
+#[test]
+fn with_joints_no_channel_is_played_worse() {
+    let Some(files) = corpus() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut retimed = 0;
+    for (input, _, report) in run_all(&files, dir.path(), &["--joints"]) {
+        for ch in report["channels"].as_array().unwrap() {
+            if ch["status"] == "retimed" {
+                retimed += 1;
+                let after = ch["moving_speed_dev_after"].as_f64().unwrap();
+                if let Some(before) = ch["moving_speed_dev_before"].as_f64() {
+                    assert!(after <= before, "{}: {ch}", input.display());
+                    assert!(
+                        after <= 1e-3 || after * 100.0 <= before,
+                        "{}: {ch}",
+                        input.display()
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("real assets with --joints: {retimed} channels re-timed, none played worse");
+    assert!(retimed > 50);
+}
+
+#[test]
+fn strict_refuses_the_faulty_files_naming_the_place() {
+    let Some(files) = corpus() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let mut refused = 0;
+    for (i, f) in files.iter().enumerate() {
+        let out = dir.path().join(format!("{i}.glb"));
+        let lenient = bin()
+            .arg("reparam")
+            .arg(f)
+            .arg("-o")
+            .arg(dir.path().join(format!("l{i}.glb")))
+            .output()
+            .unwrap();
+        let faulty = String::from_utf8_lossy(&lenient.stdout).contains("broken channel");
+        let o = bin()
+            .arg("reparam")
+            .arg(f)
+            .arg("-o")
+            .arg(&out)
+            .arg("--strict")
+            .output()
+            .unwrap();
+        if faulty {
+            refused += 1;
+            assert_eq!(o.status.code(), Some(1), "{}", f.display());
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.contains(&f.display().to_string()) && err.contains("animations["),
+                "{err}"
+            );
+            assert!(!out.exists());
+        } else {
+            assert!(
+                o.status.success(),
+                "{}: {}",
+                f.display(),
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+    }
+    assert!(refused >= 1, "the corpus has a file with an empty accessor");
+}
+
+/// Position of the played `track` at `t` (glTF 2.0 Appendix C).
+fn evaluate(track: &Track, t: f64) -> [f64; 3] {
+    let n = track.len();
+    let v = |i: usize| -> [f64; 3] { track.key_value(i).try_into().unwrap() };
+    if t <= track.times[0] {
+        return v(0);
+    }
+    if t >= track.times[n - 1] {
+        return v(n - 1);
+    }
+    let k = track.times.partition_point(|&x| x <= t) - 1;
+    let dt = track.times[k + 1] - track.times[k];
+    let u = (t - track.times[k]) / dt;
+    let (a, b) = (v(k), v(k + 1));
+    match track.interpolation {
+        Interpolation::Step => a,
+        Interpolation::Linear => [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * u),
+        Interpolation::CubicSpline => {
+            let m0 = track.out_tangent(k).unwrap();
+            let m1 = track.in_tangent(k + 1).unwrap();
+            let (u2, u3) = (u * u, u * u * u);
+            [0, 1, 2].map(|c| {
+                (2.0 * u3 - 3.0 * u2 + 1.0) * a[c]
+                    + (u3 - 2.0 * u2 + u) * dt * m0[c]
+                    + (-2.0 * u3 + 3.0 * u2) * b[c]
+                    + (u3 - u2) * dt * m1[c]
+            })
+        }
+    }
+}
+
+#[test]
+fn three_js_plays_the_re_timed_keys_as_measured() {
+    let Some(files) = corpus() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<_> = run_all(&files, dir.path(), &[])
+        .into_iter()
+        .filter(|r| {
+            r.2["channels"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|c| c["status"] == "retimed")
+        })
+        // three.js binds tracks to a scene: files without one are not played
+        .filter(|r| {
+            Asset::load(&r.1).unwrap().document()["scenes"]
+                .as_array()
+                .is_some_and(|s| !s.is_empty())
+        })
+        .collect();
+    assert!(runs.len() >= 3, "{}", runs.len());
+    let outputs: Vec<PathBuf> = runs.iter().map(|r| r.1.clone()).collect();
+    let played = play_translations(601, &outputs);
+    let mut checked = 0;
+    for ((_, output, report), tracks) in runs.iter().zip(&played) {
+        let asset = Asset::load(output).unwrap();
+        let infos = asset.channel_infos().unwrap();
+        // three.js makes one position track per translation channel, in
+        // channel order, animation by animation
+        let translations: Vec<_> = infos
+            .iter()
+            .filter(|i| i.target == Some(TargetPath::Translation) && i.pointer.is_none())
+            .collect();
+        assert_eq!(translations.len(), tracks.len(), "{}", output.display());
+        for (info, played) in translations.iter().zip(tracks) {
+            let entry = report["channels"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["animation"] == info.animation && c["channel"] == info.channel);
+            if entry.is_none_or(|e| e["status"] != "retimed") {
+                continue;
+            }
+            let track = asset.decode_channel(info).unwrap().track;
+            let scale = track.values.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for (k, &t) in played.times.iter().enumerate() {
+                let ours = evaluate(&track, t);
+                for c in 0..3 {
+                    let d = (ours[c] - played.values[3 * k + c]).abs();
+                    assert!(
+                        d <= 2e-6 * scale,
+                        "{}: {} at {t}: {d}",
+                        output.display(),
+                        played.name
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    eprintln!("three.js played {checked} re-timed channels as measured");
+    assert!(checked >= 4, "{checked}");
+}
