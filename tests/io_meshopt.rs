@@ -378,6 +378,16 @@ fn reparam_and_convert_of_compressed_input_match_the_uncompressed_and_validate()
             }
             let ta = translations(&out_a);
             assert!(!ta.is_empty(), "{name}: no translation in the output");
+            // the replaced compressed views are pruned, as plain ones are:
+            // what the output holds is about what the uncompressed one does
+            let (size_a, size_b) = (
+                std::fs::metadata(&out_a).unwrap().len(),
+                std::fs::metadata(&out_b).unwrap().len(),
+            );
+            assert!(
+                size_a < size_b + size_b / 4,
+                "{name}: {size_a} bytes compressed-in against {size_b}"
+            );
             assert_eq!(ta, translations(&out_b), "{name}: {}", stem(a));
             outputs.push(out_a);
             outputs.push(out_b);

@@ -130,21 +130,21 @@ impl Asset {
             .get_mut("bufferViews")
             .and_then(Value::as_array_mut)
         {
-            for view in views.iter_mut() {
-                let Some(obj) = view.as_object_mut() else {
-                    continue;
-                };
+            // a view's own range, and the compressed bytes of an
+            // EXT_meshopt_compression view (its own range then lies in a
+            // fallback buffer, usually without data)
+            let buffers = &self.buffers;
+            let mut keep_range = |obj: &mut serde_json::Map<String, Value>| {
                 let b = obj.get("buffer").and_then(as_uint).unwrap_or(u64::MAX) as usize;
-                let (Some(Some(src)), Some(Some((pieces, len)))) = (
-                    self.buffers.get(b).map(|x| x.data.as_ref()),
-                    fresh.get_mut(b),
-                ) else {
-                    continue;
+                let (Some(Some(src)), Some(Some((pieces, len)))) =
+                    (buffers.get(b).map(|x| x.data.as_ref()), fresh.get_mut(b))
+                else {
+                    return;
                 };
                 let off = obj.get("byteOffset").and_then(as_uint).unwrap_or(0);
                 let n = obj.get("byteLength").and_then(as_uint).unwrap_or(0);
                 if off.checked_add(n).is_none_or(|end| end > src.len) {
-                    continue;
+                    return;
                 }
                 let new_off = len.div_ceil(4) * 4;
                 pieces.extend(src.slice(off, n, new_off));
@@ -153,6 +153,19 @@ impl Asset {
                     obj.remove("byteOffset");
                 } else {
                     obj.insert("byteOffset".into(), json!(new_off));
+                }
+            };
+            for view in views.iter_mut() {
+                let Some(obj) = view.as_object_mut() else {
+                    continue;
+                };
+                keep_range(obj);
+                let compressed = obj
+                    .get_mut("extensions")
+                    .and_then(|e| e.get_mut("EXT_meshopt_compression"))
+                    .and_then(Value::as_object_mut);
+                if let Some(ext) = compressed {
+                    keep_range(ext);
                 }
             }
         }

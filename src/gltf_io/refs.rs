@@ -20,6 +20,7 @@ pub enum RefKind {
 /// than those [`visit_refs`] visits. An asset using any other extension is
 /// never pruned (its data might be referenced in ways we cannot see).
 pub const KNOWN_EXTENSIONS: &[&str] = &[
+    "EXT_meshopt_compression",
     "KHR_animation_pointer",
     "KHR_draco_mesh_compression",
     "KHR_lights_punctual",
@@ -146,6 +147,13 @@ pub fn visit_refs(doc: &mut Value, f: &mut dyn FnMut(RefKind, &mut Value, &str))
     for (b, view) in each(root.get_mut("bufferViews")) {
         if let Some(v) = member(view, "buffer") {
             f(Buffer, v, &format!("bufferViews[{b}].buffer"));
+        }
+        if let Some(v) = ext(view, "EXT_meshopt_compression").and_then(|e| member(e, "buffer")) {
+            f(
+                Buffer,
+                v,
+                &format!("bufferViews[{b}].extensions.EXT_meshopt_compression.buffer"),
+            );
         }
     }
 }
