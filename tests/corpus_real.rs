@@ -79,9 +79,12 @@ fn run_all(files: &[PathBuf], dir: &Path, args: &[&str]) -> Vec<(PathBuf, PathBu
         .collect()
 }
 
-/// Every channel's sampler, decoded where it decodes (broken ones as
-/// `None`), keyed by (animation, channel), with its node.
-fn samplers(path: &Path) -> Vec<((usize, usize), Option<usize>, Option<Track>)> {
+/// One channel: (animation, channel), its node, and its keys where they
+/// decode (`None` for a broken sampler).
+type Sampled = ((usize, usize), Option<usize>, Option<Track>);
+
+/// Every channel's sampler, decoded where it decodes.
+fn samplers(path: &Path) -> Vec<Sampled> {
     let asset = Asset::load(path).expect("load");
     let (infos, _) = asset.channel_survey().expect("survey");
     infos
@@ -319,8 +322,8 @@ fn three_js_plays_the_re_timed_keys_as_measured() {
             let scale = track.values.iter().fold(1.0f64, |m, v| m.max(v.abs()));
             for (k, &t) in played.times.iter().enumerate() {
                 let ours = evaluate(&track, t);
-                for c in 0..3 {
-                    let d = (ours[c] - played.values[3 * k + c]).abs();
+                for (c, v) in ours.iter().enumerate() {
+                    let d = (v - played.values[3 * k + c]).abs();
                     assert!(
                         d <= 2e-6 * scale,
                         "{}: {} at {t}: {d}",
