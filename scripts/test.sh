@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test: installs the oracles and peers the tests use (the
 # Khronos glTF-Validator and three.js from the committed lock file;
-# Debian's native gltfpack when root), then the Rust test suite. Tests
+# Debian's native gltfpack, and Blender as a second player, when root), then the Rust test suite. Tests
 # whose oracle is missing skip with a message, except under CI=true,
 # where they fail.
 set -euo pipefail
@@ -11,6 +11,7 @@ if [ -f tests/js/package-lock.json ]; then
 fi
 need=()
 command -v gltfpack >/dev/null || need+=(gltfpack)
+command -v blender >/dev/null || need+=(blender python3-numpy)
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     echo "installing Debian packages: ${need[*]}" >&2
