@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test: installs the oracles and peers the tests use (the
 # Khronos glTF-Validator and three.js from the committed lock file;
-# Debian's native gltfpack, and Blender as a second player, when root), then the Rust test suite. Tests
-# whose oracle is missing skip with a message, except under CI=true,
-# where they fail.
+# Debian's native gltfpack, and Blender as a second player, when root),
+# then the Rust test suite. Tests whose oracle is missing skip with a
+# message, except under CI=true, where they fail.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -f tests/js/package-lock.json ]; then
