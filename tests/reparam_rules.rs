@@ -604,12 +604,21 @@ fn animation_pointer_paths_are_re_timed_with_the_zoom_in_step() {
         (&TIMES, &zoom, "SCALAR"),
         "LINEAR",
     );
+    // a light the camera node carries dims along the path
+    g.doc["extensionsUsed"] = json!(["KHR_animation_pointer", "KHR_lights_punctual"]);
+    g.doc["extensions"] = json!({"KHR_lights_punctual": {"lights": [{"type": "point"}]}});
+    g.doc["nodes"][cam]["extensions"] = json!({"KHR_lights_punctual": {"light": 0}});
+    let dim = pointer("/extensions/KHR_lights_punctual/lights/0/intensity");
+    g.channel(0, dim, (&TIMES, &zoom, "SCALAR"), "LINEAR");
     let input = g.write(dir.path(), "pointer.gltf");
     let (out, report, _) = run(dir.path(), &input, &[]);
     let e = entry(&report, 0, 0);
     assert_eq!(e["status"], "retimed", "{e}");
     assert!(e["moving_speed_dev_after"].as_f64().unwrap() < 1e-4, "{e}");
-    assert_eq!(e["siblings"], json!(["animations[0].channels[1]"]));
+    assert_eq!(
+        e["siblings"],
+        json!(["animations[0].channels[1]", "animations[0].channels[3]"])
+    );
     // the zoom at each key of the path is the zoom keyed there
     let moved = track(&out, 0, 0);
     let zoom_out = track(&out, 0, 1);
