@@ -428,16 +428,32 @@ fn farthest(track: &Track, points: &[DVec3]) -> Option<(f64, f64)> {
     }
     let boxes: Vec<Aabb> = pieces.iter().map(|(p, _)| piece_box(p)).collect();
     let mut bounds: Vec<(f64, usize)> = Vec::with_capacity(points.len());
+    let mut tree: Option<BoxTree> = None;
+    let mut stack = Vec::new();
     let mut hint = 0;
+    let mut prev: Option<DVec3> = None;
     for (k, &q) in points.iter().enumerate() {
-        let (d, at) = walk_nearest(&pieces, &boxes, q, hint);
+        let (mut d, mut at) = walk_nearest(&pieces, &boxes, q, hint);
+        // consecutive points lie along the path, so the nearest interval
+        // is usually a step or two on and within the step between them: a
+        // walk bound beyond that step may have lost its way where the path
+        // folds back, and the tree finds the nearest interval (and so where
+        // to walk on from)
+        if let Some(pq) = prev {
+            if d > (q - pq).length() {
+                let tree = tree.get_or_insert_with(|| BoxTree::new(&boxes));
+                let (exact, piece) = tree.nearest_piece(&pieces, q, d, &mut stack);
+                if let Some(piece) = piece {
+                    (d, at) = (exact, piece);
+                }
+            }
+        }
         bounds.push((d, k));
         hint = at;
+        prev = Some(q);
     }
     bounds.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
     let mut worst: f64 = 0.0;
-    let mut tree: Option<BoxTree> = None;
-    let mut stack = Vec::new();
     for (checked, &(bound, k)) in bounds.iter().enumerate() {
         if bound <= worst {
             break; // no later point can be farther than `worst`
@@ -646,19 +662,17 @@ impl BoxTree {
     /// Appends the subtree over `items` (which start at `offset` in the
     /// whole order) to `nodes`, depth first.
     fn build(boxes: &[Aabb], items: &mut [u32], offset: usize, nodes: &mut Vec<Node>) {
-        let bounds = items
-            .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &i| {
-                (lo.min(boxes[i as usize].0), hi.max(boxes[i as usize].1))
-            });
         let at = nodes.len();
         nodes.push(Node {
-            bounds,
+            bounds: (DVec3::INFINITY, DVec3::NEG_INFINITY),
             start: offset as u32,
             count: items.len() as u32,
             second: 0,
         });
         if items.len() <= LEAF_PIECES {
+            nodes[at].bounds = items.iter().fold(nodes[at].bounds, |(lo, hi), &i| {
+                (lo.min(boxes[i as usize].0), hi.max(boxes[i as usize].1))
+            });
             return;
         }
         let centre = |i: u32| boxes[i as usize].0 + boxes[i as usize].1;
@@ -682,6 +696,12 @@ impl BoxTree {
         Self::build(boxes, left, offset, nodes);
         nodes[at].second = nodes.len() as u32;
         Self::build(boxes, right, offset + mid, nodes);
+        // an inner node's box is its children's, built bottom-up
+        let (l, r) = (
+            nodes[at + 1].bounds,
+            nodes[nodes[at].second as usize].bounds,
+        );
+        nodes[at].bounds = (l.0.min(r.0), l.1.max(r.1));
     }
 
     /// The exact distance from `q` to the nearest piece, or `bound` if no
@@ -695,7 +715,20 @@ impl BoxTree {
         bound: f64,
         stack: &mut Vec<(f64, u32)>,
     ) -> f64 {
+        self.nearest_piece(pieces, q, bound, stack).0
+    }
+
+    /// [`BoxTree::nearest`], with the index of the nearest piece (`None`
+    /// when none is nearer than `bound`).
+    fn nearest_piece(
+        &self,
+        pieces: &[(Piece, f64)],
+        q: DVec3,
+        bound: f64,
+        stack: &mut Vec<(f64, u32)>,
+    ) -> (f64, Option<usize>) {
         let mut best = bound;
+        let mut found = None;
         stack.clear();
         stack.push((box_distance(&self.nodes[0].bounds, q), 0));
         while let Some((d, n)) = stack.pop() {
@@ -706,7 +739,10 @@ impl BoxTree {
             if node.count > 0 {
                 let (a, b) = (node.start as usize, (node.start + node.count) as usize);
                 for &i in &self.order[a..b] {
-                    best = best.min(piece_distance(&pieces[i as usize].0, q));
+                    let d = piece_distance(&pieces[i as usize].0, q);
+                    if d < best {
+                        (best, found) = (d, Some(i as usize));
+                    }
                 }
                 continue;
             }
@@ -722,7 +758,7 @@ impl BoxTree {
                 stack.push((ds, second));
             }
         }
-        best
+        (best, found)
     }
 }
 

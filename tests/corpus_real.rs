@@ -214,7 +214,7 @@ fn strict_refuses_the_faulty_files_naming_the_place() {
             .arg(dir.path().join(format!("l{i}.glb")))
             .output()
             .unwrap();
-        let faulty = String::from_utf8_lossy(&lenient.stdout).contains("broken channel");
+        let faulty = String::from_utf8_lossy(&lenient.stdout).contains("with a fault left");
         let o = bin()
             .arg("reparam")
             .arg(f)

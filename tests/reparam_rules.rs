@@ -684,3 +684,35 @@ fn jobs_are_capped_and_zero_means_one_per_core() {
         assert_eq!(written, 24);
     }
 }
+
+#[test]
+fn a_channel_spanning_years_is_a_fault_not_unbounded_work() {
+    let dir = tempfile::tempdir().unwrap();
+    for span in [3e30, 3e6] {
+        let mut g = Gltf::new();
+        let n = g.node("Far", &[], true);
+        let keys = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 2.0, 1.0, 0.0];
+        let times = [0.0, span / 30.0, span / 1.5, span];
+        g.node_channel(0, n, "translation", (&times, &keys), "LINEAR");
+        let input = g.write(dir.path(), "far.gltf");
+        let (out, report, stdout) = run(dir.path(), &input, &[]);
+        let e = entry(&report, 0, 0);
+        assert_eq!(e["reason"], "fault", "{e}");
+        assert!(
+            stdout.contains("more than the limit of 3000000 keys per channel"),
+            "{stdout}"
+        );
+        assert_unchanged(&input, &out, 0, 0);
+        let o = reparam_cli(&[
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--strict",
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+    }
+    // a key count beyond the limit is refused before anything is read
+    let o = reparam_cli(&["missing.gltf", "-o", "x.glb", "--samples", "100000000"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--max-keys"));
+}

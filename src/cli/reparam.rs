@@ -87,6 +87,10 @@ pub struct ReparamArgs {
     /// written) instead of leaving that channel with a warning.
     #[arg(long)]
     pub strict: bool,
+    /// Most keys one channel may be given; a channel that would take more
+    /// (a clip spanning years at --fps) is left, as a fault.
+    #[arg(long = "max-keys", default_value_t = gltf_pace::reparam::DEFAULT_MAX_KEYS)]
+    pub max_keys: usize,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -139,6 +143,12 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
         }
         (Some(f), _) => Timing::Fps(f),
         (_, Some(n)) if n < 2 => return Err(format!("--samples must be at least 2, got {n}")),
+        (_, Some(n)) if n > args.max_keys => {
+            return Err(format!(
+                "--samples {n} is more than --max-keys {} allows per channel",
+                args.max_keys
+            ))
+        }
         (_, Some(n)) => Timing::Samples(n),
         _ => Timing::default(),
     };
@@ -176,6 +186,7 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
         joints: args.joints,
         strict: args.strict,
+        max_keys: args.max_keys,
     })
 }
 
@@ -371,7 +382,7 @@ fn summary(r: &FileReport, verbose: bool) -> String {
     }
     if r.faults > 0 {
         s.push_str(&format!(
-            "; {} broken channel(s) left as they are",
+            "; {} channel(s) with a fault left as they are",
             r.faults
         ));
     }

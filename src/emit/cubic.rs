@@ -11,7 +11,12 @@ use glam::DVec3;
 /// with the warp's breakpoints and every input key's output time, with
 /// keys where the ease bends too fast for the key rate (with `--fps`, see
 /// [`super::EASE_REFINE_TOL`]), then refined for speed (see [`refine`]).
-pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Track {
+pub(super) fn emit_cubic(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    timing: Timing,
+    max_keys: usize,
+) -> Track {
     // (key time as f32, exact output time, original time) of the hold
     // ends and corners: at those keys the original time comes from the
     // exact breakpoint (rounding its time to f32 could land a hair inside
@@ -29,7 +34,7 @@ pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) 
     let mut times = merge_keys(warp, timing, &exact_taus);
     if let Timing::Fps(_) = timing {
         // keys where the ease bends too fast for the key rate
-        let inner = refine_for_ease(warp, &times, grid_step(warp, timing)).times;
+        let inner = refine_for_ease(warp, &times, grid_step(warp, timing), max_keys).times;
         let (first, last) = (times[0], times[times.len() - 1]);
         times = std::iter::once(first)
             .chain(inner)
@@ -46,7 +51,7 @@ pub(super) fn emit_cubic(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) 
                 .map_or_else(|| warp.original_time(tau), |b| b.2)
         })
         .collect();
-    refine(path, warp, &times, &originals)
+    refine(path, warp, (&times, &originals), max_keys)
 }
 
 /// A CUBICSPLINE key at output time `tau`, original time `t`:
@@ -102,7 +107,12 @@ type Neighbour = Option<(f64, DVec3)>;
 /// (a tight bend inside a short input segment). Of the rounds, the one
 /// whose worst interval is best as written is kept. The keys returned are
 /// the f32 values written.
-fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64]) -> Track {
+fn refine(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (times, originals): (&[f64], &[f64]),
+    max_keys: usize,
+) -> Track {
     let (t0, t1) = warp.domain();
     let mean = (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE);
     let mut keys: Vec<CubicKey> = times
@@ -140,7 +150,10 @@ fn refine(path: &CubicPath, warp: &TimeWarp<'_>, times: &[f64], originals: &[f64
             let (ka, kb) = (shown[i], shown[i + 1]);
             let err = cubic_interval_error(warp, (a, &ka), (b, &kb), mean);
             worst = worst.max(err);
-            if err <= CUBIC_SPEED_TOL || b - a < 2.0 * floor || pass == CUBIC_REFINE_PASSES {
+            // (keys already taken and still to come may not pass max_keys)
+            let full = refined.len() + (keys.len() - i) >= max_keys;
+            if err <= CUBIC_SPEED_TOL || b - a < 2.0 * floor || pass == CUBIC_REFINE_PASSES || full
+            {
                 continue;
             }
             let mid = f32_round(0.5 * (a + b));

@@ -262,6 +262,7 @@ pub(super) fn emit_linear(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
     timing: Timing,
+    max_keys: usize,
 ) -> (Track, Vec<f64>) {
     let base = initial_fixed(path, warp);
     let step = grid_step(warp, timing);
@@ -269,7 +270,7 @@ pub(super) fn emit_linear(
     // keys where the ease bends too fast for the key rate (with --fps;
     // --samples asks for its count)
     let grid = match timing {
-        Timing::Fps(_) => refine_for_ease(warp, &grid, step),
+        Timing::Fps(_) => refine_for_ease(warp, &grid, step, max_keys),
         Timing::Samples(_) => Refined::unrefined(&grid),
     };
     let tol = KNOT_OFF_REL * warp.length();

@@ -245,7 +245,12 @@ impl Refined {
 /// of holds inside it, which are keys anyway) by more than
 /// [`EASE_REFINE_TOL`] of the length is split at its middle (rounded to
 /// f32), recursively. Returns the inner times (without the two ends).
-pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> Refined {
+pub(crate) fn refine_for_ease(
+    warp: &TimeWarp<'_>,
+    grid: &[f64],
+    step: f64,
+    budget: usize,
+) -> Refined {
     if warp.is_constant_speed() {
         return Refined::unrefined(grid);
     }
@@ -281,29 +286,40 @@ pub(crate) fn refine_for_ease(warp: &TimeWarp<'_>, grid: &[f64], step: f64) -> R
         }
         worst.max(piece(from, b))
     };
+    // (added keys may not take the count past `budget`)
+    let spare = budget.saturating_sub(n);
     fn split(
         (a, b): (f64, f64),
-        depth: usize,
+        (depth, spare): (usize, &mut usize),
         step: f64,
         stray: &dyn Fn(f64, f64) -> f64,
         tol: f64,
         out: &mut Refined,
     ) {
         let mid = f32_round(0.5 * (a + b));
-        if depth >= EASE_REFINE_DEPTH || mid <= a || mid >= b || stray(a, b) <= tol {
+        if *spare == 0 || depth >= EASE_REFINE_DEPTH || mid <= a || mid >= b || stray(a, b) <= tol {
             return;
         }
-        split((a, mid), depth + 1, step, stray, tol, out);
+        *spare -= 1;
+        split((a, mid), (depth + 1, spare), step, stray, tol, out);
         out.times.push(mid);
         out.scale.push(0.5 * (b - a) / step);
-        split((mid, b), depth + 1, step, stray, tol, out);
+        split((mid, b), (depth + 1, spare), step, stray, tol, out);
     }
+    let mut spare = spare;
     for i in 0..n - 1 {
         if i > 0 {
             out.times.push(grid[i]);
             out.scale.push(1.0);
         }
-        split((grid[i], grid[i + 1]), 0, step, &stray, tol, &mut out);
+        split(
+            (grid[i], grid[i + 1]),
+            (0, &mut spare),
+            step,
+            &stray,
+            tol,
+            &mut out,
+        );
     }
     out
 }
@@ -339,12 +355,35 @@ pub fn emit_keys(
     timing: Timing,
     mode: Emit,
 ) -> (Track, Option<Vec<f64>>) {
+    emit_keys_within(path, warp, timing, mode, usize::MAX)
+}
+
+/// [`emit_keys`] with the keys that refinement adds (where the ease bends
+/// too fast for the key rate, and CUBICSPLINE's splits) stopped once the
+/// track would hold `max_keys`: the grid itself is the caller's to bound.
+pub fn emit_keys_within(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    timing: Timing,
+    mode: Emit,
+    max_keys: usize,
+) -> (Track, Option<Vec<f64>>) {
     match mode {
         Emit::Linear => {
-            let (track, path_times) = linear::emit_linear(path, warp, timing);
+            let (track, path_times) = linear::emit_linear(path, warp, timing, max_keys);
             (track, Some(path_times))
         }
-        Emit::Cubic => (cubic::emit_cubic(path, warp, timing), None),
+        Emit::Cubic => (cubic::emit_cubic(path, warp, timing, max_keys), None),
+    }
+}
+
+/// The keys the grid of `timing` holds over a clip of `duration` seconds,
+/// before any is added (an upper bound, as f64: a hostile clip may span
+/// 1e30 s).
+pub fn grid_keys(timing: Timing, duration: f64) -> f64 {
+    match timing {
+        Timing::Fps(fps) => (duration * fps).floor() + 2.0,
+        Timing::Samples(n) => n as f64,
     }
 }
 
@@ -379,7 +418,7 @@ mod tests {
         let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
         let timing = Timing::Fps(60.0);
         let grid = merge_keys(&warp, timing, &[]);
-        let r = refine_for_ease(&warp, &grid, grid_step(&warp, timing));
+        let r = refine_for_ease(&warp, &grid, grid_step(&warp, timing), usize::MAX);
         let mut all = vec![grid[0]];
         all.extend_from_slice(&r.times);
         all.push(grid[grid.len() - 1]);

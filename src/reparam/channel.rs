@@ -8,7 +8,7 @@ use super::{Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
 use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::Ease;
-use crate::emit::{emit_keys, f32_next, f32_round, f32_ulp, Emit};
+use crate::emit::{emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, Emit};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
 use crate::measure::{ease_err_with, keys_off, path_dev, speed_stats};
 use crate::retime::{moving_clock_keys, TimeWarp};
@@ -322,7 +322,7 @@ fn retime_piece<R>(
         })?;
     let warp = TimeWarp::new(&path, &map, &ease, opts.holds)
         .map_err(|e| keys_error(file, ch, e.to_string()))?;
-    let (out, path_times) = emit_keys(&path, &warp, opts.timing, opts.emit);
+    let (out, path_times) = emit_keys_within(&path, &warp, opts.timing, opts.emit, opts.max_keys);
     let length = map.total();
     let holds = warp
         .holds()
@@ -492,6 +492,24 @@ pub(super) fn retime_leader(
         return left(rep, Reason::Jitter, note);
     }
     let ranges = pieces(&ch.track);
+    // bounded work: the keys this channel would be given, before any is
+    // computed (a clip of a few keys may span 1e30 s)
+    let planned: f64 = ranges
+        .iter()
+        .map(|r| {
+            let (a, b) = (ch.track.times[r.start], ch.track.times[r.end - 1]);
+            grid_keys(opts.timing, b - a) + r.len() as f64
+        })
+        .sum();
+    if planned > opts.max_keys as f64 {
+        let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
+        let note = format!(
+            "would take about {planned:.3e} keys over its {:.3e} s, more than the limit of {} keys per channel (--max-keys); left as it is",
+            t1 - t0,
+            opts.max_keys
+        );
+        return left(rep, Reason::Fault, note);
+    }
     let single = ranges.len() == 1;
     let mut table = ClockTable::default();
     let mut parts: Vec<(PieceOut, Option<Ease>)> = Vec::with_capacity(ranges.len());

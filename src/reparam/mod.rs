@@ -166,7 +166,16 @@ pub struct Options {
     /// A fault confined to one channel fails the asset (`--strict`)
     /// instead of leaving that channel with a warning.
     pub strict: bool,
+    /// Most keys one channel may be given (`--max-keys`); a channel that
+    /// would take more is left as a fault.
+    pub max_keys: usize,
 }
+
+/// [`Options::max_keys`] by default: 3,000,000 keys, 28 hours at 30 keys
+/// per second (a channel of 10⁶ input keys over 9 hours plans 2·10⁶).
+/// It bounds the memory one channel takes while it is computed, about
+/// 740 bytes per key (743 MB for that channel), to about 2.2 GB.
+pub const DEFAULT_MAX_KEYS: usize = 3_000_000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -183,6 +192,7 @@ impl Default for Options {
             animations: Vec::new(),
             joints: false,
             strict: false,
+            max_keys: DEFAULT_MAX_KEYS,
         }
     }
 }
