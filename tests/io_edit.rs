@@ -156,7 +156,7 @@ fn prune_keeps_mesh_data_and_renumbers_it() {
         a.save(
             &out,
             &SaveOptions {
-                embed,
+                buffers: storage(embed),
                 in_place: false,
             },
         )
@@ -268,7 +268,7 @@ proptest! {
         let dir = tempfile::tempdir().expect("tempdir");
         let (name, embed) = [("o.glb", false), ("o.gltf", false), ("o.gltf", true)][container];
         let out = dir.path().join(name);
-        a.save(&out, &SaveOptions { embed, in_place: false }).expect("save");
+        a.save(&out, &SaveOptions { buffers: storage(embed), in_place: false }).expect("save");
         let b = Asset::load(&out).expect("reload");
         let ch = b.channels().expect("channels");
         prop_assert_eq!(&ch[0].track, &f32_rounded(&track));
@@ -324,4 +324,14 @@ fn an_unknown_extension_that_may_hold_an_index_stops_pruning() {
     let report = a.prune_unused();
     assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);
     assert_eq!(accessor_count(&a), n0 + 2, "nothing removed");
+}
+
+/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
+/// files (not the input's form, which the tests choose explicitly).
+fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
+    if embed {
+        gltf_pace::gltf_io::Buffers::Embed
+    } else {
+        gltf_pace::gltf_io::Buffers::External
+    }
 }

@@ -67,7 +67,7 @@ fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {
             a.save(
                 &out,
                 &SaveOptions {
-                    embed,
+                    buffers: storage(embed),
                     in_place: false,
                 },
             )
@@ -110,5 +110,15 @@ fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {
             worst <= F32_PLAYBACK_TOLERANCE_REL,
             "{name}: three.js differs by {worst:e}"
         );
+    }
+}
+
+/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
+/// files (not the input's form, which the tests choose explicitly).
+fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
+    if embed {
+        gltf_pace::gltf_io::Buffers::Embed
+    } else {
+        gltf_pace::gltf_io::Buffers::External
     }
 }

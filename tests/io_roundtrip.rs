@@ -71,7 +71,7 @@ fn save(asset: &Asset, dir: &Path, stem: &str, (suffix, embed): (&str, bool)) ->
         .save(
             &out,
             &SaveOptions {
-                embed,
+                buffers: storage(embed),
                 in_place: false,
             },
         )
@@ -288,4 +288,14 @@ fn cli_inspect_reports_the_fixture_speeds() {
         text.contains("CUBICSPLINE") && text.contains("Mover"),
         "{text}"
     );
+}
+
+/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
+/// files (not the input's form, which the tests choose explicitly).
+fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
+    if embed {
+        gltf_pace::gltf_io::Buffers::Embed
+    } else {
+        gltf_pace::gltf_io::Buffers::External
+    }
 }

@@ -119,7 +119,7 @@ fn save_all(a: &Asset, dir: &Path) {
         a.save(
             &folder.join(name),
             &SaveOptions {
-                embed: *embed,
+                buffers: storage(*embed),
                 in_place: false,
             },
         )
@@ -242,11 +242,14 @@ fn reparam_in_place_rewrites_the_input_it_streams_from() {
             .collect();
         assert!(stray.is_empty(), "{stray:?}");
     }
-    // the .gltf's buffer was rewritten beside it, under its own name
+    // the .gltf's buffer was written beside it under a new name (the old
+    // one stayed whole until the new .gltf was in place), then the old one
+    // removed: nothing else referenced it
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("camera_path.gltf")).expect("read"))
             .expect("json");
-    assert_eq!(doc["buffers"][0]["uri"], "camera_path.bin");
+    assert_eq!(doc["buffers"][0]["uri"], "camera_path.1.bin");
+    assert!(!dir.path().join("camera_path.bin").exists());
 }
 
 #[test]
@@ -303,4 +306,65 @@ fn a_glb_changed_in_place_after_loading_is_refused_not_misread() {
         .expect_err("a changed file")
         .to_string();
     assert!(e.contains("changed since it was loaded"), "{e}");
+}
+
+/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
+/// files (not the input's form, which the tests choose explicitly).
+fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
+    if embed {
+        gltf_pace::gltf_io::Buffers::Embed
+    } else {
+        gltf_pace::gltf_io::Buffers::External
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_write_leaves_no_temporary_file() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let input = dir.path().join("big.glb");
+    // 100 nodes × 20,000 keys: a 64 MB buffer to write
+    std::fs::write(&input, asset::bench_glb(100, 20_000, 5)).expect("write");
+    for signal in ["-INT", "-TERM"] {
+        let out = dir.path().join(format!("out{signal}"));
+        std::fs::create_dir_all(&out).unwrap();
+        let mut child = bin()
+            .arg("convert")
+            .arg(&input)
+            .arg("-o")
+            .arg(out.join("big.gltf"))
+            .arg("--external")
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        let temps = |d: &Path| -> Vec<String> {
+            std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".tmp"))
+                .collect()
+        };
+        // signal it while a temporary file is being written
+        let mut seen = false;
+        while child.try_wait().unwrap().is_none() {
+            if !temps(&out).is_empty() {
+                seen = true;
+                let pid = child.id().to_string();
+                std::process::Command::new("kill")
+                    .args([signal, &pid])
+                    .status()
+                    .expect("kill");
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        let status = child.wait().unwrap();
+        assert!(
+            seen,
+            "{signal}: the write ended before a temporary file was seen"
+        );
+        assert_eq!(status.code(), Some(130), "{signal}");
+        assert!(temps(&out).is_empty(), "{signal}: {:?}", temps(&out));
+        assert!(!out.join("big.gltf").exists(), "{signal}: nothing replaced");
+    }
 }

@@ -135,7 +135,7 @@ fn relative_uri_into_a_subfolder_works_and_survives_conversion() {
     a.save(
         &out.path().join("e.gltf"),
         &SaveOptions {
-            embed: true,
+            buffers: gltf_pace::gltf_io::Buffers::Embed,
             in_place: false,
         },
     )

@@ -1,4 +1,4 @@
-//! `gltf-pace convert IN -o OUT [--embed] [--in-place]`: lossless
+//! `gltf-pace convert IN -o OUT [--embed | --external] [--in-place]`: lossless
 //! container conversion (.gltf ↔ .glb ↔ .gltf with data URIs).
 
 use gltf_pace::gltf_io::{Asset, SaveOptions};
@@ -10,13 +10,13 @@ use std::process::ExitCode;
 pub struct ConvertArgs {
     /// Input asset (.gltf or .glb).
     pub input: PathBuf,
-    /// Output file; `.glb` writes a GLB, `.gltf` JSON with an external
-    /// `<name>.bin` (or data URIs with `--embed`).
+    /// Output file; `.glb` writes a GLB, `.gltf` JSON whose buffers keep
+    /// the input's form (data URIs, or `<name>.bin` files) unless
+    /// `--embed` or `--external` says otherwise.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Put buffers and image files into data URIs.
-    #[arg(long)]
-    pub embed: bool,
+    #[command(flatten)]
+    pub buffers: super::BufferArgs,
     /// Allow the output to replace the input or one of its resources.
     #[arg(long)]
     pub in_place: bool,
@@ -27,9 +27,12 @@ pub struct ConvertArgs {
 pub fn run(args: ConvertArgs) -> anyhow::Result<ExitCode> {
     let asset = Asset::load(&args.input)?;
     let opts = SaveOptions {
-        embed: args.embed,
+        buffers: args.buffers.buffers(),
         in_place: args.in_place,
     };
-    asset.save(&args.output, &opts)?;
+    let saved = asset.save(&args.output, &opts)?;
+    for w in asset.load_warnings().iter().chain(&saved.warnings) {
+        eprintln!("warning: {w}");
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -28,9 +28,12 @@ pub struct ReparamArgs {
     /// Output folder: each input is written there under its own file name.
     #[arg(long = "out-dir", conflicts_with = "in_place")]
     pub out_dir: Option<PathBuf>,
-    /// Write each result over its input.
+    /// Write each result over its input (crash-safe: the new .bin gets a
+    /// new name, the old one is removed once nothing references it).
     #[arg(long = "in-place")]
     pub in_place: bool,
+    #[command(flatten)]
+    pub buffers: super::BufferArgs,
     /// Spline family: auto | linear | hermite | catmull-rom | centripetal |
     /// chordal | cardinal | tcb | four-point | blended-parabolas | bezier |
     /// bspline | natural.
@@ -260,22 +263,22 @@ struct FileReport {
     channels: Vec<ChannelReport>,
 }
 
-fn run_one(job: &Job, opts: &Options, dry_run: bool, in_place: bool) -> FileReport {
+fn run_one(
+    job: &Job,
+    opts: &Options,
+    dry_run: bool,
+    (in_place, buffers): (bool, gltf_pace::gltf_io::Buffers),
+) -> FileReport {
     let result = (|| -> anyhow::Result<gltf_pace::reparam::Report> {
         let mut asset = Asset::load(&job.input)?;
-        let report = reparam(&mut asset, opts)?;
+        let mut report = reparam(&mut asset, opts)?;
         if let (false, Some(out)) = (dry_run, &job.output) {
             if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("cannot create {}", dir.display()))?;
             }
-            asset.save(
-                out,
-                &SaveOptions {
-                    embed: false,
-                    in_place,
-                },
-            )?;
+            let saved = asset.save(out, &SaveOptions { buffers, in_place })?;
+            report.warnings.extend(saved.warnings);
         }
         Ok(report)
     })();
@@ -481,7 +484,8 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(job) = jobs.get(i) else { break };
-                let r = pool.install(|| run_one(job, &opts, args.dry_run, args.in_place));
+                let save = (args.in_place, args.buffers.buffers());
+                let r = pool.install(|| run_one(job, &opts, args.dry_run, save));
                 *slots[i].lock().expect("a report slot") = Some(r);
                 bar.inc(1);
             });

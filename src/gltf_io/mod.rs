@@ -79,7 +79,7 @@ pub use error::IoError;
 pub use prune::PruneReport;
 pub use rig::Rig;
 pub use store::MEMORY_BUDGET_BYTES;
-pub use write::SaveOptions;
+pub use write::{temporaries, Buffers, SaveOptions, Saved};
 
 /// The bytes of one `buffers[i]` entry.
 #[derive(Debug, Clone)]
@@ -137,6 +137,12 @@ pub struct Asset {
     pub(crate) buffers: Vec<BufferData>,
     /// One entry per `images[i]`.
     pub(crate) images: Vec<ImageSource>,
+    /// True for a `.gltf` none of whose buffers lives in a file of its own
+    /// (data URIs only): saved as `.gltf`, it stays self-contained.
+    pub(crate) embedded: bool,
+    /// For each `buffers[i]` read from a file, its relative path as the
+    /// document names it (percent-decoded), which an in-place save keeps.
+    pub(crate) buffer_files: Vec<Option<String>>,
     /// What loading passed over and kept as written (an image that
     /// cannot be read), one line each, naming the place.
     pub(crate) warnings: Vec<String>,

@@ -279,6 +279,8 @@ impl Asset {
         let mut input_files = Vec::new();
 
         let mut buffers = Vec::new();
+        let glb = bin.is_some();
+        let mut buffer_files: Vec<Option<String>> = Vec::new();
         let mut bin = bin;
         for (i, b) in array(&file, root, "buffers", "")?.iter().enumerate() {
             let place = format!("buffers[{i}]");
@@ -317,7 +319,11 @@ impl Asset {
                             bytes.truncate(len as usize);
                             Some(Base::Memory(Arc::new(bytes)))
                         }
-                        Resolved::File { path, .. } => {
+                        Resolved::File { path, relative } => {
+                            while buffer_files.len() < i {
+                                buffer_files.push(None);
+                            }
+                            buffer_files.push(Some(relative));
                             let src = open_limited(&file, &path, len, &uplace)?;
                             if let Ok(c) = std::fs::canonicalize(&path) {
                                 input_files.push(c);
@@ -400,6 +406,8 @@ impl Asset {
             buffers,
             images,
             warnings,
+            embedded: !glb && buffer_files.iter().all(Option::is_none),
+            buffer_files,
             input_files,
             edited: false,
             new_inputs: Vec::new(),

@@ -17,11 +17,36 @@ use std::path::{Path, PathBuf};
 /// How [`Asset::save`] writes.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SaveOptions {
-    /// Put every buffer (except a GLB's BIN chunk) and every image that
-    /// lives in a file into data URIs.
-    pub embed: bool,
+    /// Where a `.gltf` output keeps its buffers.
+    pub buffers: Buffers,
     /// Allow replacing the input file or one of its resources.
     pub in_place: bool,
+}
+
+/// Where a `.gltf` output keeps its buffers (a `.glb` keeps buffer 0 in
+/// its BIN chunk either way).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Buffers {
+    /// As the input did: data URIs when it was a self-contained `.gltf`
+    /// (no buffer in a file of its own), external `.bin` files otherwise.
+    #[default]
+    Keep,
+    /// Every buffer, and every image that lives in a file, in a data URI.
+    Embed,
+    /// Every buffer in a `.bin` file named after the output.
+    External,
+}
+
+/// What [`Asset::save`] wrote, and what it noticed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Saved {
+    /// Every file written, the main one last.
+    pub files: Vec<PathBuf>,
+    /// Buffer files of the replaced output that nothing references any
+    /// more and were removed.
+    pub removed: Vec<PathBuf>,
+    /// Remarks, one line each (temporary files an interrupted run left).
+    pub warnings: Vec<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,10 +121,15 @@ impl Asset {
     /// self-contained.
     ///
     /// Every file is written to a temporary file in its target folder and
-    /// renamed into place, resources before the `.gltf`/`.glb`. Refuses
-    /// ([`IoError::WouldOverwrite`]) to replace the input or any resource
-    /// it read unless `opts.in_place`.
-    pub fn save(&self, path: &Path, opts: &SaveOptions) -> Result<(), IoError> {
+    /// renamed into place, resources before the `.gltf`/`.glb`, so that a
+    /// kill at any instant leaves the target loadable, old or new: a
+    /// `.bin` whose name is taken (by the file being replaced, or any
+    /// other) is written under a new name (`scene.1.bin`), and the `.bin`
+    /// files the replaced `.gltf` referenced are removed once the new one
+    /// is in place, unless another `.gltf` in the folder references them.
+    /// Refuses ([`IoError::WouldOverwrite`]) to replace the input or any
+    /// resource it read unless `opts.in_place`.
+    pub fn save(&self, path: &Path, opts: &SaveOptions) -> Result<Saved, IoError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -113,10 +143,7 @@ impl Asset {
                 })
             }
         };
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let dir = folder_of(path);
         let stem = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -142,6 +169,14 @@ impl Asset {
             ));
         }
 
+        let embed = match opts.buffers {
+            Buffers::Keep => self.embedded,
+            Buffers::Embed => true,
+            Buffers::External => false,
+        };
+        // the .bin files of what is there now at `path`, if it is a .gltf
+        let replaced = old_buffer_files(path, &dir);
+        let mut taken: Vec<PathBuf> = Vec::new();
         for (i, b) in self.buffers.iter().enumerate() {
             let pointer = format!("/buffers/{i}");
             let Some(len) = b.len() else {
@@ -155,16 +190,27 @@ impl Asset {
             if container == Container::Glb && i == 0 {
                 set_uri(&mut doc, &pointer, None);
                 bin = Some(i);
-            } else if opts.embed {
+            } else if embed {
                 let bytes = self.read_buffer(i)?.unwrap_or_default();
                 let uri = data_uri("application/octet-stream", &bytes);
                 set_uri(&mut doc, &pointer, Some(uri));
             } else {
-                let name = if i == 0 {
-                    format!("{stem}.bin")
+                let preferred = if opts.in_place {
+                    self.buffer_files.get(i).cloned().flatten()
                 } else {
-                    format!("{stem}_{i}.bin")
+                    None
                 };
+                let preferred = preferred.unwrap_or_else(|| {
+                    if i == 0 {
+                        format!("{stem}.bin")
+                    } else {
+                        format!("{stem}_{i}.bin")
+                    }
+                });
+                // never over a file that exists: the one being replaced
+                // must stay whole until the new .gltf is in place
+                let name = free_name(&dir, &preferred, &taken);
+                taken.push(dir.join(&name));
                 set_uri(&mut doc, &pointer, Some(encode_relative(&name)));
                 files.push((dir.join(&name), Content::Buffer(i)));
             }
@@ -178,7 +224,7 @@ impl Asset {
             else {
                 continue;
             };
-            if opts.embed {
+            if embed {
                 let bytes = std::fs::read(src).map_err(|source| IoError::Read {
                     file: self.name.clone(),
                     path: src.clone(),
@@ -232,7 +278,23 @@ impl Asset {
                 }
             }
         }
-        self.write_all_atomic(files)
+        let mut saved = Saved {
+            files: files.iter().map(|f| f.0.clone()).collect(),
+            ..Saved::default()
+        };
+        saved.warnings.extend(stale_temporaries(&dir));
+        self.write_all_atomic(files)?;
+        // the replaced .gltf's buffers, unless written anew or another
+        // .gltf in the folder references them
+        for old in replaced {
+            let kept = saved.files.iter().any(|f| same_file(f, &old))
+                || referenced_elsewhere(&dir, path, &old);
+            fault_point(&old)?;
+            if !kept && std::fs::remove_file(&old).is_ok() {
+                saved.removed.push(old);
+            }
+        }
+        Ok(saved)
     }
 
     /// Streams `content` into `w`.
@@ -302,6 +364,7 @@ impl Asset {
     fn write_all_atomic(&self, files: Vec<(PathBuf, Content)>) -> Result<(), IoError> {
         let mut temps = Vec::with_capacity(files.len());
         for (target, content) in files {
+            fault_point(&target)?;
             let werr = |source| IoError::Write {
                 path: target.clone(),
                 source,
@@ -320,24 +383,270 @@ impl Asset {
                 use std::os::unix::fs::PermissionsExt as _;
                 builder.permissions(std::fs::Permissions::from_mode(0o666));
             }
-            let tmp = builder.tempfile_in(&folder).map_err(werr)?;
+            // listed from its creation, so a signal handler can remove it
+            let tmp = Temporary::register(builder.tempfile_in(&folder).map_err(werr)?);
             {
-                let mut out = FileSink(BufWriter::with_capacity(WRITE_BUFFER_BYTES, tmp.as_file()));
+                let file = tmp.file.as_file();
+                let mut out = FileSink(BufWriter::with_capacity(WRITE_BUFFER_BYTES, file));
                 self.write_content(&content, &mut out)
                     .map_err(|f| f.into_error(&self.name, &target))?;
                 out.flush().map_err(werr)?;
             }
-            tmp.as_file().sync_all().map_err(werr)?;
+            tmp.file.as_file().sync_all().map_err(werr)?;
             temps.push((target, tmp));
         }
         for (target, tmp) in temps {
-            tmp.persist(&target).map_err(|e| IoError::Write {
-                path: target.clone(),
-                source: e.error,
-            })?;
+            fault_point(&target)?;
+            tmp.persist(&target)?;
+            sync_folder(&target);
         }
         Ok(())
     }
+}
+
+/// The folder of `path` (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// True when `a` and `b` name the same file (or both do not exist and
+/// are spelled the same).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The buffer files (relative `uri`s, resolved in `dir`) of the `.gltf`
+/// at `path`, if there is one that parses.
+fn buffer_uris(path: &Path, dir: &Path) -> Vec<PathBuf> {
+    let Ok(text) = std::fs::read(path) else {
+        return Vec::new();
+    };
+    let Ok(doc) = serde_json::from_slice::<Value>(&text) else {
+        return Vec::new();
+    };
+    let uris = doc
+        .get("buffers")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(|b| b.get("uri").and_then(Value::as_str));
+    uris.filter_map(|u| match super::uri::resolve(u, Some(dir)) {
+        Ok(super::uri::Resolved::File { path, .. }) => Some(path),
+        _ => None,
+    })
+    .collect()
+}
+
+/// The buffer files of the `.gltf` that saving to `path` replaces.
+fn old_buffer_files(path: &Path, dir: &Path) -> Vec<PathBuf> {
+    let is_gltf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+    if is_gltf {
+        buffer_uris(path, dir)
+    } else {
+        Vec::new()
+    }
+}
+
+/// True when a `.gltf` in `dir` other than `except` references `file` as a
+/// buffer.
+fn referenced_elsewhere(dir: &Path, except: &Path, file: &Path) -> bool {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return true; // cannot tell: keep it
+    };
+    entries.filter_map(Result::ok).map(|e| e.path()).any(|p| {
+        p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf"))
+            && !same_file(&p, except)
+            && buffer_uris(&p, dir).iter().any(|b| same_file(b, file))
+    })
+}
+
+/// `name` if no file of that name is in `dir` (nor among `taken`), else
+/// the first free `<stem>.<k>.<ext>` (any `.<k>` it already has replaced).
+fn free_name(dir: &Path, name: &str, taken: &[PathBuf]) -> String {
+    let free = |n: &str| {
+        let p = dir.join(n);
+        !taken.contains(&p) && std::fs::symlink_metadata(&p).is_err()
+    };
+    if free(name) {
+        return name.to_string();
+    }
+    let path = Path::new(name);
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("bin");
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("buffer");
+    // `scene.1` → `scene`
+    let base = match stem.rsplit_once('.') {
+        Some((b, k)) if !k.is_empty() && k.bytes().all(|c| c.is_ascii_digit()) => b,
+        _ => stem,
+    };
+    let parent = path.parent().map(|p| p.to_string_lossy().into_owned());
+    let join = |f: String| match &parent {
+        Some(p) if !p.is_empty() => format!("{p}/{f}"),
+        _ => f,
+    };
+    let plain = join(format!("{base}.{ext}"));
+    if plain != name && free(&plain) {
+        return plain;
+    }
+    (1..)
+        .map(|k| join(format!("{base}.{k}.{ext}")))
+        .find(|n| free(n))
+        .expect("some name is free")
+}
+
+/// Flushes `target`'s folder entry to disk, so a rename survives a crash
+/// (best effort: not every platform can open a folder).
+fn sync_folder(target: &Path) {
+    #[cfg(unix)]
+    if let Ok(d) = std::fs::File::open(folder_of(target)) {
+        let _ = d.sync_all();
+    }
+    #[cfg(not(unix))]
+    let _ = target;
+}
+
+/// Warnings for temporary files that an interrupted run left in `dir`.
+fn stale_temporaries(dir: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut stale: Vec<String> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".gltf-pace-") && n.ends_with(".tmp"))
+        .filter(|n| !temporaries::is_ours(&dir.join(n)))
+        .collect();
+    stale.sort();
+    if stale.is_empty() {
+        return Vec::new();
+    }
+    vec![format!(
+        "{}: temporary file(s) {} left by an interrupted run (safe to delete once no gltf-pace runs there)",
+        dir.display(),
+        stale.join(", ")
+    )]
+}
+
+/// A temporary output file, listed in [`temporaries`] until it is renamed
+/// into place or dropped.
+struct Temporary {
+    file: tempfile::NamedTempFile,
+    _listed: temporaries::Listed,
+}
+
+impl Temporary {
+    fn register(file: tempfile::NamedTempFile) -> Temporary {
+        let listed = temporaries::listed(file.path());
+        Temporary {
+            file,
+            _listed: listed,
+        }
+    }
+
+    fn persist(self, target: &Path) -> Result<(), IoError> {
+        let Temporary { file, _listed } = self;
+        file.persist(target).map_err(|e| IoError::Write {
+            path: target.to_path_buf(),
+            source: e.error,
+        })?;
+        Ok(())
+    }
+}
+
+pub mod temporaries {
+    //! The temporary files being written right now, so that a signal
+    //! handler can remove them before the process ends
+    //! ([`remove_all`]).
+
+    use std::path::{Path, PathBuf};
+    use std::sync::Mutex;
+
+    static LISTED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+    /// Keeps a path listed while it lives.
+    pub(super) struct Listed(PathBuf);
+
+    impl Drop for Listed {
+        fn drop(&mut self) {
+            if let Ok(mut l) = LISTED.lock() {
+                if let Some(i) = l.iter().position(|p| *p == self.0) {
+                    l.swap_remove(i);
+                }
+            }
+        }
+    }
+
+    pub(super) fn listed(path: &Path) -> Listed {
+        if let Ok(mut l) = LISTED.lock() {
+            l.push(path.to_path_buf());
+        }
+        Listed(path.to_path_buf())
+    }
+
+    /// True when `path` is one of this process's temporary files.
+    pub(super) fn is_ours(path: &Path) -> bool {
+        LISTED
+            .lock()
+            .map(|l| l.iter().any(|p| p == path))
+            .unwrap_or(false)
+    }
+
+    /// Removes every temporary file being written (for a signal handler:
+    /// the process is about to end, and no drop will run).
+    pub fn remove_all() {
+        if let Ok(l) = LISTED.lock() {
+            for p in l.iter() {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+    }
+}
+
+/// A fault injected by the tests at a numbered write or rename (a kill at
+/// that instant); nothing outside tests.
+#[cfg(test)]
+pub(crate) mod faults {
+    use std::cell::Cell;
+
+    thread_local! {
+        /// Steps left before the injected fault (`None`: no fault).
+        pub static LEFT: Cell<Option<usize>> = const { Cell::new(None) };
+    }
+}
+
+/// One step of writing (before each temporary file is written, and before
+/// each rename): under test, fails when the injected count runs out.
+fn fault_point(target: &Path) -> Result<(), IoError> {
+    #[cfg(test)]
+    {
+        let hit = faults::LEFT.with(|l| match l.get() {
+            Some(0) => true,
+            Some(n) => {
+                l.set(Some(n - 1));
+                false
+            }
+            None => false,
+        });
+        if hit {
+            return Err(IoError::Write {
+                path: target.to_path_buf(),
+                source: std::io::Error::other("injected fault"),
+            });
+        }
+    }
+    let _ = target;
+    Ok(())
 }
 
 /// Bytes [`Asset::save`] collects before each write to an output file.
@@ -400,5 +709,172 @@ impl Write for Probe<'_> {
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.inner.flush().inspect_err(|_| self.failed = true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track::Track;
+
+    /// Copies the camera fixture (`.gltf` + `.bin`) into `dir`, with a
+    /// second `.gltf` that shares its `.bin`; returns the first.
+    fn camera_in(dir: &Path) -> PathBuf {
+        for f in ["camera_path.gltf", "camera_path.bin"] {
+            std::fs::copy(Path::new("fixtures").join(f), dir.join(f)).expect("copy");
+        }
+        std::fs::copy(dir.join("camera_path.gltf"), dir.join("twin.gltf")).expect("copy");
+        dir.join("camera_path.gltf")
+    }
+
+    /// Every channel's keys, or `None` when the asset does not load.
+    fn keys(path: &Path) -> Option<Vec<Track>> {
+        let a = Asset::load(path).ok()?;
+        Some(a.channels().ok()?.into_iter().map(|c| c.track).collect())
+    }
+
+    /// `asset` with its translation moved 1 unit along x.
+    fn edited(path: &Path) -> Asset {
+        let mut a = Asset::load(path).expect("load");
+        let c = a.channels().expect("channels").remove(0);
+        let mut t = c.track.clone();
+        t.values.iter_mut().step_by(3).for_each(|x| *x += 1.0);
+        a.set_sampler_keys(c.info.animation, c.info.sampler, &t)
+            .expect("edit");
+        a
+    }
+
+    #[test]
+    fn in_place_saves_leave_the_input_old_or_new_at_every_injected_kill() {
+        for ext in ["gltf", "glb"] {
+            let mut steps = 0;
+            for kill in 0.. {
+                let dir = tempfile::tempdir().expect("tempdir");
+                let mut input = camera_in(dir.path());
+                if ext == "glb" {
+                    let glb = dir.path().join("camera_path.glb");
+                    Asset::load(&input)
+                        .unwrap()
+                        .save(&glb, &SaveOptions::default())
+                        .unwrap();
+                    input = glb;
+                }
+                let old = keys(&input).expect("the input loads");
+                let twin = keys(&dir.path().join("twin.gltf")).expect("twin loads");
+                let asset = edited(&input);
+                let new = {
+                    let other = tempfile::tempdir().unwrap();
+                    let out = other.path().join(format!("x.{ext}"));
+                    asset.save(&out, &SaveOptions::default()).unwrap();
+                    keys(&out).unwrap()
+                };
+                assert_ne!(old, new);
+                faults::LEFT.with(|l| l.set(Some(kill)));
+                let opts = SaveOptions {
+                    in_place: true,
+                    ..SaveOptions::default()
+                };
+                let done = asset.save(&input, &opts).is_ok();
+                faults::LEFT.with(|l| l.set(None));
+                drop(asset);
+                let now = keys(&input).unwrap_or_else(|| panic!("{ext}: kill {kill}: unloadable"));
+                assert!(
+                    now == old || now == new,
+                    "{ext}: kill {kill}: neither old nor new"
+                );
+                // the asset that shares the .bin is untouched
+                assert_eq!(
+                    keys(&dir.path().join("twin.gltf")),
+                    Some(twin),
+                    "{ext}: {kill}"
+                );
+                if done {
+                    assert_eq!(now, new);
+                    steps = kill;
+                    break;
+                }
+            }
+            // a .gltf writes its .bin and itself, renames both, then tries
+            // to remove the old .bin (kept: the twin shares it); a .glb one
+            // file
+            assert_eq!(steps, if ext == "gltf" { 5 } else { 2 }, "{ext}");
+        }
+    }
+
+    #[test]
+    fn in_place_removes_the_old_buffer_only_when_nothing_else_uses_it() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let input = camera_in(dir.path());
+        let opts = SaveOptions {
+            in_place: true,
+            ..SaveOptions::default()
+        };
+        let saved = edited(&input).save(&input, &opts).expect("save");
+        assert!(saved.removed.is_empty(), "twin.gltf uses camera_path.bin");
+        assert!(dir.path().join("camera_path.bin").exists());
+        assert!(dir.path().join("camera_path.1.bin").exists());
+        // again: camera_path.1.bin, which only the replaced .gltf used, goes;
+        // the twin's camera_path.bin is not this asset's to remove
+        let saved = edited(&input).save(&input, &opts).expect("save");
+        assert_eq!(saved.removed, [dir.path().join("camera_path.1.bin")]);
+        let mut names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        let want = [
+            "camera_path.2.bin",
+            "camera_path.bin",
+            "camera_path.gltf",
+            "twin.gltf",
+        ];
+        assert_eq!(names, want);
+    }
+
+    #[test]
+    fn a_self_contained_gltf_stays_self_contained() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let input = dir.path().join("e.gltf");
+        std::fs::copy("fixtures/embedded.gltf", &input).expect("copy");
+        let opts = SaveOptions {
+            in_place: true,
+            ..SaveOptions::default()
+        };
+        edited(&input).save(&input, &opts).expect("save");
+        let files: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(files.len(), 1, "no .bin beside it");
+        let doc: Value = serde_json::from_slice(&std::fs::read(&input).unwrap()).unwrap();
+        assert!(doc["buffers"][0]["uri"]
+            .as_str()
+            .unwrap()
+            .starts_with("data:"));
+        // --external asks for a .bin
+        let out = dir.path().join("x.gltf");
+        let opts = SaveOptions {
+            buffers: Buffers::External,
+            ..SaveOptions::default()
+        };
+        Asset::load(&input)
+            .unwrap()
+            .save(&out, &opts)
+            .expect("save");
+        assert!(dir.path().join("x.bin").exists());
+    }
+
+    #[test]
+    fn stale_temporary_files_are_named_in_a_warning() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let input = camera_in(dir.path());
+        std::fs::write(dir.path().join(".gltf-pace-abc123.tmp"), b"x").unwrap();
+        let out = dir.path().join("o.glb");
+        let saved = Asset::load(&input)
+            .unwrap()
+            .save(&out, &SaveOptions::default())
+            .unwrap();
+        assert!(
+            saved.warnings.len() == 1 && saved.warnings[0].contains(".gltf-pace-abc123.tmp"),
+            "{:?}",
+            saved.warnings
+        );
     }
 }
