@@ -7,6 +7,7 @@ use std::process::ExitCode;
 mod convert;
 mod eases;
 mod inspect;
+mod jobs;
 mod reparam;
 
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
@@ -20,14 +21,30 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Re-time translation channels for constant speed or an ease curve.
+    #[command(after_help = REPARAM_EXAMPLES)]
     Reparam(Box<reparam::ReparamArgs>),
     /// Show every animation channel and the played speed of translations.
+    #[command(
+        after_help = "Examples:\n  gltf-pace inspect scene.glb\n  gltf-pace inspect scene.gltf --json > channels.json"
+    )]
     Inspect(inspect::InspectArgs),
     /// Convert between .gltf, .gltf with data: URIs, and .glb, losslessly.
+    #[command(
+        after_help = "Examples:\n  gltf-pace convert scene.gltf -o scene.glb\n  gltf-pace convert scene.glb -o scene.gltf            (JSON and scene.bin)\n  gltf-pace convert scene.glb -o scene.gltf --embed    (one self-contained file)"
+    )]
     Convert(convert::ConvertArgs),
     /// List the ease names `--ease` accepts, one line each.
     Eases,
 }
+
+/// `gltf-pace reparam --help`'s examples.
+const REPARAM_EXAMPLES: &str = "Examples:
+  gltf-pace reparam camera.gltf -o camera.glb -v         constant speed at 30 keys/s
+  gltf-pace reparam shot.glb -o shot-eased.glb --ease ease-in-out --fps 60
+  gltf-pace reparam assets/ --out-dir retimed/ --report report.json
+  gltf-pace reparam rig.glb --in-place --node Dolly --spline linear
+  cat in.glb | gltf-pace reparam - -o - > out.glb        a pipeline step
+  gltf-pace reparam assets/ --dry-run --fail-on-miss     a check for CI";
 
 /// Where a `.gltf` output keeps its buffers (`--embed` / `--external`;
 /// neither: as the input did).
@@ -78,8 +95,25 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", chain(&err));
             ExitCode::from(1)
         }
     }
+}
+
+/// An error and its causes, `: `-joined, each cause left out when the
+/// text before it already says it (an OS error is printed once).
+pub fn chain(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }

@@ -3,7 +3,8 @@
 
 use anyhow::Context as _;
 use gltf_pace::arclen::{ArcLengthOptions, InverseMethod, Method};
-use gltf_pace::curve::SplineKind;
+use gltf_pace::curve::{KindError, SplineKind};
+use gltf_pace::ease::EaseError;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::reparam::{
@@ -14,18 +15,24 @@ use gltf_pace::retime::Holds;
 use serde::Serialize;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
+
+use super::jobs::{self, Job};
 use std::process::ExitCode;
 
 /// Arguments of `gltf-pace reparam` (shared/DESIGN.md "Command-line contract").
 #[derive(Debug, clap::Args)]
 pub struct ReparamArgs {
-    /// Input .gltf/.glb files, or folders (every .gltf/.glb directly inside).
+    /// Input .gltf/.glb files, folders (walked into their subfolders), or -
+    /// for standard input.
     #[arg(required = true)]
     pub input: Vec<PathBuf>,
-    /// Output file (one input only); .glb writes GLB, .gltf writes JSON + .bin.
+    /// Output file (one input only): .glb writes a GLB, .gltf JSON that
+    /// keeps the input's buffers (data URIs or .bin); - writes a GLB (with
+    /// --embed, .gltf JSON) to standard output.
     #[arg(short = 'o', long = "output", conflicts_with_all = ["out_dir", "in_place"])]
     pub output: Option<PathBuf>,
-    /// Output folder: each input is written there under its own file name.
+    /// Output folder: each input is written there under its own file name,
+    /// and a folder's files under their paths relative to it.
     #[arg(long = "out-dir", conflicts_with = "in_place")]
     pub out_dir: Option<PathBuf>,
     /// Write each result over its input (crash-safe: the new .bin gets a
@@ -54,10 +61,10 @@ pub struct ReparamArgs {
     /// Accept eases that back up along the path (back, elastic, bounce).
     #[arg(long = "allow-backtrack")]
     pub allow_backtrack: bool,
-    /// Output keys per second.
+    /// Output keys per second [default: 30].
     #[arg(long, conflicts_with = "samples")]
     pub fps: Option<f64>,
-    /// Output key count (evenly spaced).
+    /// Output key count per channel, evenly spaced (instead of --fps).
     #[arg(long)]
     pub samples: Option<usize>,
     /// Output interpolation: linear | cubic.
@@ -111,6 +118,10 @@ pub struct ReparamArgs {
     /// Print every channel.
     #[arg(short, long)]
     pub verbose: bool,
+    /// Exit 1 when a re-timed channel misses a target (speed, keys_off,
+    /// ease_err): a gate for continuous integration on an asset repository.
+    #[arg(long = "fail-on-miss")]
+    pub fail_on_miss: bool,
 }
 
 /// A usage error: exit status 2, nothing processed.
@@ -119,26 +130,74 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(super::EXIT_USAGE))
 }
 
-/// Where each input goes.
-struct Job {
-    input: PathBuf,
-    output: Option<PathBuf>,
+/// A `--spline` family error as the user's flags name it.
+fn spline_error(e: KindError, args: &ReparamArgs) -> String {
+    match e {
+        KindError::Parameter { name, value } => {
+            format!("--{name} must be a number in [-1, 1], got {value}")
+        }
+        KindError::Unused { name, value, kind } => format!(
+            "--{name} {value} has no effect on --spline {kind}: tension is used by cardinal and tcb, continuity and bias by tcb"
+        ),
+        KindError::Unknown(ref name) => {
+            let near = super::jobs::closest(name, gltf_pace::curve::CLI_NAMES.iter().copied());
+            let hint = near
+                .first()
+                .map_or(String::new(), |n| format!(" (did you mean {n}?)"));
+            format!("--spline {}: {e}{hint}", args.spline)
+        }
+    }
+}
+
+/// An `--ease` error as the user's flags name it, with a suggestion for a
+/// near-miss name and the flag that accepts an ease that backs up.
+fn ease_error(e: EaseError, spec: &str) -> String {
+    match &e {
+        EaseError::Unknown { .. } => {
+            let names = gltf_pace::ease::catalogue();
+            let near = super::jobs::closest(spec, names.iter().map(|(n, _)| n.as_str()));
+            match near.first() {
+                Some(n) => format!(
+                    "--ease {spec}: unknown ease; did you mean {n}? (gltf-pace eases lists them)"
+                ),
+                None => format!("--ease: {e}"),
+            }
+        }
+        EaseError::BacksUp { .. } => {
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or_default();
+            let first = first.replace(" (allow backtracking to accept it)", "");
+            format!("--ease {spec}: {first}; --allow-backtrack accepts it")
+        }
+        _ => format!("--ease: {e}"),
+    }
 }
 
 fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = if args.spline == "auto" {
+        for (name, value) in [
+            ("tension", args.tension),
+            ("continuity", args.continuity),
+            ("bias", args.bias),
+        ] {
+            if value != 0.0 {
+                return Err(format!(
+                    "--{name} {value} has no effect on --spline auto: give --spline cardinal or tcb"
+                ));
+            }
+        }
         SplineChoice::Auto
     } else {
         SplineChoice::Kind(
             SplineKind::from_cli(&args.spline, args.tension, args.continuity, args.bias)
-                .map_err(|e| format!("--spline: {e}"))?,
+                .map_err(|e| spline_error(e, args))?,
         )
     };
-    let ease = gltf_pace::ease::parse(&args.ease).map_err(|e| format!("--ease: {e}"))?;
+    let ease = gltf_pace::ease::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
     // eases that need no key profile can be checked now, before any file is read
     if !ease.needs_keys() {
         ease.build(None, args.allow_backtrack)
-            .map_err(|e| format!("--ease: {e}"))?;
+            .map_err(|e| ease_error(e, &args.ease))?;
     }
     let timing = match (args.fps, args.samples) {
         (Some(f), _) if !(f.is_finite() && f > 0.0 && f <= 10_000.0) => {
@@ -193,65 +252,6 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
     })
 }
 
-fn is_gltf(p: &Path) -> bool {
-    matches!(
-        p.extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref(),
-        Some("gltf" | "glb")
-    )
-}
-
-fn jobs(args: &ReparamArgs) -> Result<Vec<Job>, String> {
-    let mut inputs = Vec::new();
-    for p in &args.input {
-        if p.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(|e| format!("{}: {e}", p.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.is_file() && is_gltf(f))
-                .collect();
-            found.sort();
-            inputs.extend(found);
-        } else {
-            inputs.push(p.clone());
-        }
-    }
-    if inputs.is_empty() {
-        return Err("no .gltf or .glb input found".into());
-    }
-    let dirs_given = args.input.iter().any(|p| p.is_dir());
-    let out = |input: &Path| -> Result<Option<PathBuf>, String> {
-        if args.dry_run && args.output.is_none() && args.out_dir.is_none() {
-            return Ok(None);
-        }
-        if args.in_place {
-            return Ok(Some(input.to_path_buf()));
-        }
-        if let Some(o) = &args.output {
-            return Ok(Some(o.clone()));
-        }
-        if let Some(d) = &args.out_dir {
-            let name = input
-                .file_name()
-                .ok_or_else(|| format!("{}: not a file", input.display()))?;
-            return Ok(Some(d.join(name)));
-        }
-        Err("give -o OUTPUT, --out-dir DIR or --in-place".into())
-    };
-    if args.output.is_some() && (inputs.len() > 1 || dirs_given) {
-        return Err("-o takes one input; use --out-dir DIR for several".into());
-    }
-    inputs
-        .into_iter()
-        .map(|input| {
-            let output = out(&input)?;
-            Ok(Job { input, output })
-        })
-        .collect()
-}
-
 #[derive(Debug, Serialize)]
 struct FileReport {
     input: PathBuf,
@@ -260,47 +260,169 @@ struct FileReport {
     error: Option<String>,
     warnings: Vec<String>,
     faults: usize,
+    /// `--node` / `--animation` selectors that match nothing in this file.
+    unmatched: Vec<String>,
     channels: Vec<ChannelReport>,
 }
 
-fn run_one(
-    job: &Job,
-    opts: &Options,
-    dry_run: bool,
-    (in_place, buffers): (bool, gltf_pace::gltf_io::Buffers),
-) -> FileReport {
-    let result = (|| -> anyhow::Result<gltf_pace::reparam::Report> {
-        let mut asset = Asset::load(&job.input)?;
-        let mut report = reparam(&mut asset, opts)?;
-        if let (false, Some(out)) = (dry_run, &job.output) {
-            if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("cannot create {}", dir.display()))?;
+/// The largest input read from standard input (GLB frames at most
+/// 4 GiB; a pipe can be endless).
+const STDIN_LIMIT: u64 = 4 << 30;
+
+/// Loads a job's input: a file, or standard input (`-`; only data URIs
+/// and a GLB's own chunk resolve then).
+fn load(input: &Path) -> anyhow::Result<Asset> {
+    if input.as_os_str() != jobs::STDIO {
+        return Ok(Asset::load(input)?);
+    }
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .take(STDIN_LIMIT + 1)
+        .read_to_end(&mut bytes)
+        .context("cannot read standard input")?;
+    anyhow::ensure!(
+        bytes.len() as u64 <= STDIN_LIMIT,
+        "standard input: more than 4 GiB"
+    );
+    Ok(Asset::from_slice(&bytes, None, "<stdin>")?)
+}
+
+/// The selectors of `opts` that match no node or animation of `asset`,
+/// each with what exists that is closest (for the message).
+fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
+    let names = |key: &str| -> Vec<String> {
+        asset.document()[key]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|n| n["name"].as_str().unwrap_or("").to_string())
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let mut out = Vec::new();
+    for (flag, sels, given, key) in [
+        ("--node", &opts.nodes, &args.node, "nodes"),
+        (
+            "--animation",
+            &opts.animations,
+            &args.animation,
+            "animations",
+        ),
+    ] {
+        let known = names(key);
+        for (sel, text) in sels.iter().zip(given) {
+            if (0..known.len()).any(|i| sel.matches(Some(i), Some(known[i].as_str()))) {
+                continue;
             }
-            let saved = asset.save(out, &SaveOptions { buffers, in_place })?;
-            report.warnings.extend(saved.warnings);
+            let what = if let Selector::Index(i) = sel {
+                format!("{flag} {i}: there are {} {key}", known.len())
+            } else {
+                let near = jobs::closest(
+                    text,
+                    known.iter().map(String::as_str).filter(|n| !n.is_empty()),
+                );
+                if near.is_empty() {
+                    format!("{flag} {text}: no {} of that name", &key[..key.len() - 1])
+                } else {
+                    format!(
+                        "{flag} {text}: no {} of that name (closest: {})",
+                        &key[..key.len() - 1],
+                        near.join(", ")
+                    )
+                }
+            };
+            out.push(what);
         }
-        Ok(report)
+    }
+    out
+}
+
+/// How one job runs: a dry run, and how its output is saved.
+#[derive(Clone, Copy)]
+struct RunMode {
+    dry_run: bool,
+    in_place: bool,
+    buffers: gltf_pace::gltf_io::Buffers,
+    /// The only input: a selector matching nothing refuses it before any
+    /// work (a usage error, exit 2).
+    single: bool,
+}
+
+fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> FileReport {
+    let mut unmatched_here = Vec::new();
+    let result = (|| -> anyhow::Result<Option<gltf_pace::reparam::Report>> {
+        let mut asset = load(&job.input)?;
+        unmatched_here = unmatched(&asset, opts, args);
+        if mode.single && !unmatched_here.is_empty() {
+            return Ok(None);
+        }
+        let mut report = reparam(&mut asset, opts)?;
+        if let (false, Some(out)) = (mode.dry_run, &job.output) {
+            if out.as_os_str() == jobs::STDIO {
+                use std::io::Write as _;
+                // a GLB, or with --embed a .gltf with data URIs
+                let bytes = asset.to_bytes(!mode.buffers_embed())?;
+                let mut stdout = std::io::stdout().lock();
+                stdout
+                    .write_all(&bytes)
+                    .context("cannot write standard output")?;
+                stdout.flush().context("cannot write standard output")?;
+            } else {
+                let save = SaveOptions {
+                    buffers: mode.buffers,
+                    in_place: mode.in_place,
+                };
+                let saved = asset.save(out, &save)?;
+                report.warnings.extend(saved.warnings);
+            }
+        }
+        Ok(Some(report))
     })();
+    let base = FileReport {
+        input: job.input.clone(),
+        output: None,
+        status: "ok",
+        error: None,
+        warnings: Vec::new(),
+        faults: 0,
+        unmatched: unmatched_here.clone(),
+        channels: Vec::new(),
+    };
     match result {
-        Ok(report) => FileReport {
-            input: job.input.clone(),
-            output: if dry_run { None } else { job.output.clone() },
-            status: "ok",
-            error: None,
+        Ok(Some(report)) => FileReport {
+            output: if mode.dry_run {
+                None
+            } else {
+                job.output.clone()
+            },
             warnings: report.warnings,
             faults: report.faults,
             channels: report.channels,
+            ..base
+        },
+        Ok(None) => FileReport {
+            status: "usage",
+            error: Some(format!(
+                "{}: {}",
+                job.input.display(),
+                unmatched_here.join("; ")
+            )),
+            ..base
         },
         Err(e) => FileReport {
-            input: job.input.clone(),
-            output: None,
             status: "error",
-            error: Some(format!("{e:#}")),
-            warnings: Vec::new(),
-            faults: 0,
-            channels: Vec::new(),
+            error: Some(super::chain(&e)),
+            ..base
         },
+    }
+}
+
+impl RunMode {
+    /// True when `--embed` asked for data URIs.
+    fn buffers_embed(self) -> bool {
+        self.buffers == gltf_pace::gltf_io::Buffers::Embed
     }
 }
 
@@ -453,10 +575,45 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         Ok(o) => o,
         Err(e) => return usage(e),
     };
-    let jobs = match jobs(&args) {
-        Ok(j) => j,
+    let outs = jobs::Outputs {
+        output: args.output.as_deref(),
+        out_dir: args.out_dir.as_deref(),
+        in_place: args.in_place,
+        dry_run: args.dry_run,
+        external: args.buffers.buffers() != gltf_pace::gltf_io::Buffers::Embed,
+    };
+    let plan = match jobs::plan(&args.input, &outs) {
+        Ok(p) => p,
         Err(e) => return usage(e),
     };
+    if let Some(r) = &args.report {
+        if let Err(e) = jobs::check_report(r) {
+            return usage(e);
+        }
+    }
+    let to_stdout = plan
+        .jobs
+        .iter()
+        .any(|j| j.output.as_deref() == Some(Path::new(jobs::STDIO)));
+    // the summary goes where the asset does not
+    let say = |line: &str| {
+        if to_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    if !args.quiet {
+        for n in &plan.notes {
+            say(&format!("note: {n}"));
+        }
+        let constant_linear = opts.emit == Emit::Linear
+            && gltf_pace::ease::parse("constant").ok().as_ref() == Some(&opts.ease);
+        if constant_linear && (args.arc_length != "adaptive-gauss" || args.inverse != "newton") {
+            say("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");
+        }
+    }
+    let jobs = plan.jobs;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     // files at once: --jobs, at most one per input and four per core
     let files_at_once = match args.jobs {
@@ -476,6 +633,12 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     } else {
         indicatif::ProgressBar::hidden()
     };
+    let mode = RunMode {
+        dry_run: args.dry_run,
+        in_place: args.in_place,
+        buffers: args.buffers.buffers(),
+        single: jobs.len() == 1,
+    };
     let next = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<FileReport>>> =
         jobs.iter().map(|_| std::sync::Mutex::new(None)).collect();
@@ -484,8 +647,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(job) = jobs.get(i) else { break };
-                let save = (args.in_place, args.buffers.buffers());
-                let r = pool.install(|| run_one(job, &opts, args.dry_run, save));
+                let r = pool.install(|| run_one(job, &opts, &args, mode));
                 *slots[i].lock().expect("a report slot") = Some(r);
                 bar.inc(1);
             });
@@ -501,13 +663,56 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         .collect();
     bar.finish_and_clear();
     let mut failed = 0;
+    let mut refused = false;
     for r in &reports {
-        if let Some(e) = &r.error {
-            failed += 1;
-            eprintln!("error: {e}");
-        } else if !args.quiet {
-            println!("{}", summary(r, args.verbose));
+        match (&r.error, r.status) {
+            (Some(e), "usage") => {
+                refused = true;
+                eprintln!("error: {e}");
+            }
+            (Some(e), _) => {
+                failed += 1;
+                eprintln!("error: {e}");
+            }
+            _ if !args.quiet => say(&summary(r, args.verbose)),
+            _ => {}
         }
+    }
+    // a selector that matched in no file of a batch is a usage error too
+    let given = args.node.len() + args.animation.len();
+    if reports.len() > 1 && given > 0 {
+        let ok: Vec<&FileReport> = reports.iter().filter(|r| r.error.is_none()).collect();
+        let mut everywhere: Vec<String> = Vec::new();
+        for sel in args
+            .node
+            .iter()
+            .map(|n| format!("--node {n}:"))
+            .chain(args.animation.iter().map(|a| format!("--animation {a}:")))
+        {
+            if !ok.is_empty()
+                && ok
+                    .iter()
+                    .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
+            {
+                everywhere.push(sel.trim_end_matches(':').to_string());
+            }
+        }
+        if !everywhere.is_empty() {
+            refused = true;
+            eprintln!(
+                "error: {} matched nothing in any of the {} files",
+                everywhere.join(", "),
+                ok.len()
+            );
+        }
+    }
+    let missed: usize = reports
+        .iter()
+        .flat_map(|r| &r.channels)
+        .filter(|c| c.status == Status::Retimed && !c.missed.is_empty())
+        .count();
+    if args.fail_on_miss && missed > 0 {
+        eprintln!("error: {missed} re-timed channel(s) miss a target (--fail-on-miss; -v or --report says which)");
     }
     if let Some(path) = &args.report {
         let json = serde_json::json!({
@@ -518,7 +723,9 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(path, text + "\n")
             .with_context(|| format!("cannot write report {}", path.display()))?;
     }
-    Ok(if failed > 0 {
+    Ok(if refused {
+        ExitCode::from(super::EXIT_USAGE)
+    } else if failed > 0 || (args.fail_on_miss && missed > 0) {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -268,10 +268,24 @@ impl Asset {
         name: &str,
     ) -> Result<Asset, IoError> {
         let file = name.to_string();
-        let doc: Value = serde_json::from_slice(json_bytes).map_err(|e| IoError::Json {
+        let json_error = |reason: &str| IoError::Json {
             file: file.clone(),
-            reason: e.to_string(),
-        })?;
+            reason: reason.to_string(),
+        };
+        if json_bytes.iter().all(u8::is_ascii_whitespace) {
+            return Err(json_error(if json_bytes.is_empty() {
+                "the file is empty"
+            } else {
+                "the file holds only white space"
+            }));
+        }
+        if json_bytes.starts_with(b"\xEF\xBB\xBF") {
+            return Err(json_error(
+                "the text starts with a UTF-8 byte order mark, which glTF JSON must not have (glTF 2.0 §3.2); remove the first three bytes",
+            ));
+        }
+        let doc: Value =
+            serde_json::from_slice(json_bytes).map_err(|e| json_error(&e.to_string()))?;
         let root = doc.as_object().ok_or_else(|| IoError::Json {
             file: file.clone(),
             reason: "the root is not an object".into(),

@@ -297,6 +297,26 @@ impl Asset {
         Ok(saved)
     }
 
+    /// The asset as the bytes of one file, for in-memory pipelines and
+    /// standard output: a GLB (`glb`), or a `.gltf` with every buffer and
+    /// image in data URIs. (An image of a format without a media type
+    /// cannot be embedded and is left out of the bytes.)
+    pub fn to_bytes(&self, glb: bool) -> Result<Vec<u8>, IoError> {
+        let dir = tempfile::tempdir().map_err(|source| IoError::Write {
+            path: std::env::temp_dir(),
+            source,
+        })?;
+        let path = dir
+            .path()
+            .join(if glb { "asset.glb" } else { "asset.gltf" });
+        let opts = SaveOptions {
+            buffers: Buffers::Embed,
+            in_place: false,
+        };
+        self.save(&path, &opts)?;
+        std::fs::read(&path).map_err(|source| IoError::Write { path, source })
+    }
+
     /// Streams `content` into `w`.
     fn write_content(&self, content: &Content, w: &mut dyn Sink) -> Result<(), Fault> {
         match content {

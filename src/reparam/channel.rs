@@ -617,7 +617,11 @@ pub(super) fn retime_leader(
             let mut note = format!(
                 "the new keys would play {after:.2e} {what}, its input plays {before}: {why}; left as it is"
             );
-            let density = (ch.track.len(), out.len());
+            let density = (
+                ch.track.len(),
+                out.len(),
+                out.times.last().copied().unwrap_or(0.0),
+            );
             if let Some(cause) = miss_cause(&rep, constant, density, &points) {
                 note = format!("{note} ({cause})");
             }
@@ -634,7 +638,11 @@ pub(super) fn retime_leader(
             "the new path strays up to {d:.2e} of its length from the keyed one"
         ));
     }
-    let density = (ch.track.len(), out.len());
+    let density = (
+        ch.track.len(),
+        out.len(),
+        out.times.last().copied().unwrap_or(0.0),
+    );
     rep.missed = missed_targets(&rep, constant, density, &points);
     let times = out.times.clone();
     let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];

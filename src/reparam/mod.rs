@@ -128,7 +128,8 @@ impl Selector {
             .unwrap_or_else(|_| Selector::Name(s.to_string()))
     }
 
-    pub(crate) fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
+    /// True when this selects the object of `index` named `name`.
+    pub fn matches(&self, index: Option<usize>, name: Option<&str>) -> bool {
         match self {
             Selector::Index(i) => index == Some(*i),
             Selector::Name(n) => name == Some(n.as_str()),

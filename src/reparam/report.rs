@@ -194,7 +194,9 @@ pub const KEYS_OFF_TARGET: f64 = 1e-4;
 pub const EASE_ERR_TARGET: f64 = 1e-3;
 
 /// The lines of [`ChannelReport::missed`]: the measures of `rep` above
-/// their targets, with the likely cause: input keyed about as densely as
+/// their targets, with the likely cause: f32 key times late in a long clip
+/// (`density`'s last output time), whose step is a large part of a key
+/// interval (more keys make it worse); input keyed about as densely as
 /// the output (`density`: input and output key counts; the output
 /// resamples what lies between its keys, and more keys follow it),
 /// coordinates (of the input keys `points`) whose f32 steps are a large
@@ -205,7 +207,7 @@ pub const EASE_ERR_TARGET: f64 = 1e-3;
 pub(crate) fn missed_targets(
     rep: &ChannelReport,
     constant_speed: bool,
-    density: (usize, usize),
+    density: (usize, usize, f64),
     points: &[DVec3],
 ) -> Vec<String> {
     let (mut lines, cause) = misses(rep, constant_speed, density, points);
@@ -217,7 +219,7 @@ pub(crate) fn missed_targets(
 pub(crate) fn miss_cause(
     rep: &ChannelReport,
     constant_speed: bool,
-    density: (usize, usize),
+    density: (usize, usize, f64),
     points: &[DVec3],
 ) -> Option<String> {
     misses(rep, constant_speed, density, points).1
@@ -227,7 +229,7 @@ pub(crate) fn miss_cause(
 fn misses(
     rep: &ChannelReport,
     constant_speed: bool,
-    (keys_in, keys_out): (usize, usize),
+    (keys_in, keys_out, last_time): (usize, usize, f64),
     points: &[DVec3],
 ) -> (Vec<String>, Option<String>) {
     let speed_target = if rep.emit == Some("CUBICSPLINE") {
@@ -260,7 +262,12 @@ fn misses(
         .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
     let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
     let floor = 2.0 * f32_ulp(scale) / chord;
-    let cause = if 4 * keys_in >= keys_out {
+    // an interval's duration rounds by up to one f32 step of its times
+    let interval = rep.duration / keys_out.saturating_sub(1).max(1) as f64;
+    let time_step = f32_ulp(last_time);
+    let cause = if time_step / interval > 0.5 * speed_target {
+        format!("key times late in the clip (near {last_time:.4e} s) are f32 values {time_step:.1e} s apart, {:.1e} of a key interval, and each interval's duration rounds by up to one such step; more keys make the intervals shorter and this worse, a clip that starts nearer 0 s keeps its times finer", time_step / interval)
+    } else if 4 * keys_in >= keys_out {
         format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
     } else if floor > speed_target {
         format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
