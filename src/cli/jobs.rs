@@ -146,16 +146,10 @@ fn side_file(output: &Path) -> Option<PathBuf> {
     })
 }
 
-/// A path as it would be written, made comparable (canonical where it
-/// exists, else its canonical folder joined with its name).
+/// A path as it would be written, made comparable (see
+/// [`gltf_pace::gltf_io::resolved`]).
 fn comparable(path: &Path) -> PathBuf {
-    if let Ok(c) = std::fs::canonicalize(path) {
-        return c;
-    }
-    match (std::fs::canonicalize(folder(path)), path.file_name()) {
-        (Ok(d), Some(n)) => d.join(n),
-        _ => path.to_path_buf(),
-    }
+    gltf_pace::gltf_io::resolved(path)
 }
 
 /// Builds the jobs for `inputs` under `outs`, with every check that can be

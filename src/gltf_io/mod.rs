@@ -79,7 +79,7 @@ pub use error::IoError;
 pub use prune::PruneReport;
 pub use rig::Rig;
 pub use store::MEMORY_BUDGET_BYTES;
-pub use write::{temporaries, Buffers, SaveOptions, Saved};
+pub use write::{resolved, temporaries, Buffers, SaveOptions, Saved};
 
 /// The bytes of one `buffers[i]` entry.
 #[derive(Debug, Clone)]

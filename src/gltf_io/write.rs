@@ -268,13 +268,11 @@ impl Asset {
 
         if !opts.in_place {
             for (target, _) in &files {
-                if let Ok(c) = std::fs::canonicalize(target) {
-                    if self.input_files.contains(&c) {
-                        return Err(IoError::WouldOverwrite {
-                            file: self.name.clone(),
-                            path: target.clone(),
-                        });
-                    }
+                if self.input_files.contains(&resolved(target)) {
+                    return Err(IoError::WouldOverwrite {
+                        file: self.name.clone(),
+                        path: target.clone(),
+                    });
                 }
             }
         }
@@ -432,13 +430,43 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
-/// True when `a` and `b` name the same file (or both do not exist and
-/// are spelled the same).
+/// True when `a` and `b` name the same file (as far as [`resolved`]
+/// can tell for paths that do not exist yet).
 fn same_file(a: &Path, b: &Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
+    resolved(a) == resolved(b)
+}
+
+/// `path` made absolute and comparable before it exists: its longest
+/// existing prefix canonical (links followed), the rest applied by name
+/// (`..` stepping back), so that `new/../scene.gltf` is `scene.gltf`
+/// even while `new` does not exist.
+pub fn resolved(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let absolute = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(path)
+    };
+    let mut out = PathBuf::new();
+    let mut existing = true;
+    for c in absolute.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => {
+                out.push(other);
+                if existing {
+                    match std::fs::canonicalize(&out) {
+                        Ok(canon) => out = canon,
+                        Err(_) => existing = false,
+                    }
+                }
+            }
+        }
     }
+    out
 }
 
 /// The buffer files (relative `uri`s, resolved in `dir`) of the `.gltf`
