@@ -149,4 +149,43 @@ done
     }'
 } >>"$table"
 
+# Bounded work: tiny hostile inputs, and one long channel.
+hostile() { # OUT.gltf SPAN: one node, 4 LINEAR keys spanning SPAN seconds
+    python3 - "$1" "$2" <<'PY'
+import base64, json, struct, sys
+out, span = sys.argv[1], float(sys.argv[2])
+times = [0.0, span / 30, span / 1.5, span]
+points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (2, 1, 0)]
+b = b"".join(struct.pack("<f", t) for t in times) + b"".join(struct.pack("<3f", *p) for p in points)
+doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"name": "far"}],
+       "buffers": [{"byteLength": len(b), "uri": "data:application/octet-stream;base64," + base64.b64encode(b).decode()}],
+       "bufferViews": [{"buffer": 0, "byteLength": 16}, {"buffer": 0, "byteOffset": 16, "byteLength": 48}],
+       "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "SCALAR", "min": [0], "max": [span]},
+                     {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"}],
+       "animations": [{"samplers": [{"input": 0, "output": 1}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]}
+open(out, "w").write(json.dumps(doc))
+PY
+}
+{
+    echo
+    echo "Bounded work (one gltf-pace run each, wall time and peak RSS):"
+    echo
+    echo "| input | outcome | wall s | peak RSS MB |"
+    echo "|---|---|---:|---:|"
+} >>"$table"
+for span in 3e30 3e6; do
+    hostile "$work/span_$span.gltf" "$span"
+    timed "span_$span" "$pace" reparam "$work/span_$span.gltf" -o "$work/span_$span.glb"
+    echo "| 4 keys spanning $span s | $(grep -o -m1 'more than the limit[^;]*' "$work/span_$span.log" || echo 're-timed') | $wall | $rss |" >>"$table"
+done
+hostile "$work/small.gltf" 3
+if "$pace" reparam "$work/small.gltf" -o "$work/small.glb" --samples 100000000 >"$work/samples.log" 2>&1; then
+    echo "bench.sh: --samples 1e8 was accepted" >&2
+    exit 1
+fi
+echo "| --samples 100000000 | usage error (exit 2) before any work | - | - |" >>"$table"
+"$gen" "$work/long.glb" 1 1000000 "$seed" >&2
+timed long "$pace" reparam "$work/long.glb" -o "$work/long_out.glb"
+echo "| 1 channel of 10^6 keys ($(mb "$work/long.glb") MB) | re-timed | $wall | $rss |" >>"$table"
+
 cat "$table"
