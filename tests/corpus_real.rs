@@ -297,7 +297,9 @@ fn three_js_plays_the_re_timed_keys_as_measured() {
         .collect();
     assert!(runs.len() >= 3, "{}", runs.len());
     let outputs: Vec<PathBuf> = runs.iter().map(|r| r.1.clone()).collect();
-    let played = play_translations(601, &outputs);
+    let Some(played) = play_translations(601, &outputs) else {
+        return;
+    };
     let mut checked = 0;
     for ((_, output, report), tracks) in runs.iter().zip(&played) {
         let asset = Asset::load(output).unwrap();

@@ -239,7 +239,9 @@ fn three_js_plays_the_output_at_constant_speed() {
     // LINEAR key (a secant across a corner is shorter than the played
     // path), and a secant across a tight CUBICSPLINE bend is within
     // (curvature × step)² / 24 of the arc
-    let played = play_translations(4801, &outs);
+    let Some(played) = play_translations(4801, &outs) else {
+        return;
+    };
     for (file, tracks) in outs.iter().zip(&played) {
         let t = &tracks[0];
         let p = |i: usize| DVec3::new(t.values[3 * i], t.values[3 * i + 1], t.values[3 * i + 2]);

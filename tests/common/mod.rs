@@ -59,14 +59,47 @@ pub fn assert_valid(paths: &[PathBuf]) -> Vec<ValidatorReport> {
     reports
 }
 
-/// Validates many files with one node process. Panics (the test fails)
-/// when node or the validator package is missing: CI installs them.
+/// True when the JavaScript oracle package `package` (in tests/js) and
+/// node are installed. Without them a test skips that check, saying so,
+/// except under `CI=true`, where it fails: `scripts/test.sh` installs
+/// them from the committed lock file.
+pub fn oracle(package: &str) -> bool {
+    let installed = crate_root()
+        .join("tests/js/node_modules")
+        .join(package)
+        .is_dir()
+        && Command::new("node")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
+    if !installed {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{package} is missing under CI: run `npm ci --prefix tests/js`"
+        );
+        eprintln!(
+            "skipped: the {package} check (node and `npm ci --prefix tests/js` install it; scripts/test.sh does)"
+        );
+    }
+    installed
+}
+
+/// Validates many files with one node process. Without the validator
+/// installed (see [`oracle`]) every file is reported with no issue, so
+/// the rest of a test still runs.
 pub fn validate_many(paths: &[PathBuf]) -> Vec<ValidatorReport> {
     let js = crate_root().join("tests/js");
-    assert!(
-        js.join("node_modules/gltf-validator").is_dir(),
-        "tests/js/node_modules/gltf-validator is missing: run `npm ci --prefix tests/js`"
-    );
+    if !oracle("gltf-validator") {
+        return paths
+            .iter()
+            .map(|p| ValidatorReport {
+                file: p.display().to_string(),
+                num_errors: 0,
+                num_warnings: 0,
+                messages: Vec::new(),
+            })
+            .collect();
+    }
     let mut out = Vec::with_capacity(paths.len());
     for chunk in paths.chunks(200) {
         let result = Command::new("node")
@@ -113,13 +146,13 @@ pub struct PlayedTrack {
 
 /// Plays every translation track of each file with three.js
 /// (`tests/js/play.mjs`) at `samples` evenly spaced times; one node
-/// process for all files.
-pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Vec<Vec<PlayedTrack>> {
+/// process for all files. `None` (the test skips that check) without
+/// three.js installed (see [`oracle`]).
+pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Option<Vec<Vec<PlayedTrack>>> {
     let js = crate_root().join("tests/js");
-    assert!(
-        js.join("node_modules/three").is_dir(),
-        "tests/js/node_modules/three is missing: run `npm ci --prefix tests/js`"
-    );
+    if !oracle("three") {
+        return None;
+    }
     let result = Command::new("node")
         .arg(js.join("play.mjs"))
         .arg(samples.to_string())
@@ -156,7 +189,7 @@ pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Vec<Vec<PlayedTra
         })
         .collect();
     assert_eq!(out.len(), paths.len(), "one line per file");
-    out
+    Some(out)
 }
 
 /// A small glTF asset built in code, written as one `.gltf` with a data
