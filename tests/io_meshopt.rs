@@ -140,7 +140,12 @@ fn keys(chs: &[Channel]) -> Vec<(Option<String>, String, &gltf_pace::track::Trac
 /// `EXT_meshopt_compression` view decoded by meshoptimizer's JavaScript
 /// decoder (three.js's `meshopt_decoder.module.js`) into one plain BIN
 /// buffer, the extension removed.
-fn decompress_with_js(input: &Path, output: &Path) {
+/// False (nothing written; the caller skips that comparison) without
+/// three.js installed, see `common::oracle`.
+fn decompress_with_js(input: &Path, output: &Path) -> bool {
+    if !common::oracle("three") {
+        return false;
+    }
     let decoder = crate_root()
         .join("tests/js/node_modules/three/examples/jsm/libs/meshopt_decoder.module.js");
     assert!(
@@ -217,6 +222,7 @@ writeFileSync(output, Buffer.concat([header, chunk(0x4e4f534a, json), chunk(0x00
         input.display(),
         String::from_utf8_lossy(&out.stderr)
     );
+    true
 }
 
 /// The fixtures and what gltfpack keeps of them: the camera path (LINEAR
@@ -279,7 +285,9 @@ fn gltfpack_cc_filters_decode_as_meshoptimizers_own_decoder_does() {
             codecs(&[("ATTRIBUTES", "NONE"), ("ATTRIBUTES", "EXPONENTIAL")])
         };
         assert_eq!(animation_codecs(&doc), want_codecs, "{name} -cc");
-        decompress_with_js(&packed, &plain);
+        if !decompress_with_js(&packed, &plain) {
+            continue;
+        }
         assert!(
             !load(&plain).document()["bufferViews"]
                 .to_string()
@@ -355,8 +363,9 @@ fn reparam_and_convert_of_compressed_input_match_the_uncompressed_and_validate()
         let cc = dir.path().join(format!("{i}-cc.glb"));
         let cc_js = dir.path().join(format!("{i}-cc-js.glb"));
         pack(&gltfpack, &fixture(name), &cc, &["-cc", "-kn", "-ke"]);
-        decompress_with_js(&cc, &cc_js);
-        for (a, b) in [(&packed, &plain), (&cc, &cc_js)] {
+        let js = decompress_with_js(&cc, &cc_js);
+        let pairs = [(&packed, &plain), (&cc, &cc_js)];
+        for (a, b) in pairs.into_iter().take(if js { 2 } else { 1 }) {
             let stem = |p: &Path| p.file_stem().unwrap().to_string_lossy().into_owned();
             let out_a = dir.path().join(format!("{}-reparam.glb", stem(a)));
             let out_b = dir.path().join(format!("{}-reparam.glb", stem(b)));
