@@ -546,7 +546,7 @@ fn a_jump_is_kept_and_each_side_is_re_timed_on_its_own() {
         .map(|m| m["code"].as_str().unwrap().to_string())
         .collect();
     assert!(
-        codes.iter().any(|c| c.contains("NON_INCREASING")),
+        !common::oracle("gltf-validator") || codes.iter().any(|c| c.contains("NON_INCREASING")),
         "{codes:?}"
     );
     assert_valid(&[out]);
