@@ -20,5 +20,5 @@ if [ ${#need[@]} -gt 0 ]; then
     echo "not installed (tests that need them skip): ${need[*]}" >&2
   fi
 fi
-cargo test --all-targets
-cargo test --doc
+cargo test --locked --all-targets
+cargo test --locked --doc

@@ -9,7 +9,7 @@
 //! `u16: c/65535`. `min`/`max` are never trusted.
 //!
 //! A buffer view with `EXT_meshopt_compression` is read from the
-//! extension's own buffer range and decoded ([`super::meshopt`]) once per
+//! extension's own buffer range and decoded (meshoptimizer's own decoders) once per
 //! read, to the `count × byteStride` bytes its parent view declares;
 //! accessors then read those bytes as they would the parent's.
 
