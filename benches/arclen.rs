@@ -12,7 +12,7 @@
 
 // its own checks are tests, not benchmarks
 #[allow(dead_code, unused_imports)]
-#[path = "../tests/arclen_reference.rs"]
+#[path = "../tests/arclen/reference.rs"]
 mod reference;
 
 use criterion::{black_box, criterion_group, BenchmarkId, Criterion, Throughput};

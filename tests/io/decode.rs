@@ -3,7 +3,7 @@
 //! column padding, byteStride, sparse), and malformed input: errors that
 //! name the place, never a panic or an allocation on a declared size.
 
-mod common;
+use crate::common;
 
 use base64::Engine as _;
 use common::fixture;

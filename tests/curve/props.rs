@@ -2,7 +2,7 @@
 //! derivatives agreeing with finite differences, holds staying still, keys
 //! interpolated, the B-spline inside the keys' bounding box.
 
-mod curve_common;
+use crate::curve_common;
 
 use glam::DVec3;
 use gltf_pace::curve::{fit, CubicPath, Curve, Keys, SplineKind, Tcb, TcbParams};

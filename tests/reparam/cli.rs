@@ -2,7 +2,7 @@
 //! glTF-Validator, measured by playing them (DESIGN.md measures, and
 //! three.js as an independent player), exit statuses and batch behaviour.
 
-mod common;
+use crate::common;
 
 use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};

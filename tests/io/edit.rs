@@ -2,7 +2,7 @@
 //! place), exact min/max, shared input accessors for equal times, pruning
 //! with renumbering and compaction, validator-clean results.
 
-mod common;
+use crate::common;
 
 use common::{fixture, validate};
 use gltf_pace::gltf_io::{Asset, SaveOptions};

@@ -4,7 +4,7 @@
 //! container, reads and writes pipes, and says what went wrong once, in
 //! the user's own words.
 
-mod common;
+use crate::common;
 
 use common::{assert_valid, bin, fixture, read_json, reparam_cli, Gltf};
 use gltf_pace::gltf_io::Asset;

@@ -3,7 +3,7 @@
 //! extras, unknown extensions and number texts kept, channels play the
 //! same; the Khronos glTF-Validator finds 0 errors in every output.
 
-mod common;
+use crate::common;
 
 use common::{assert_valid, bin, fixture};
 use gltf_pace::gltf_io::{Asset, SaveOptions};

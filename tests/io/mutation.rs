@@ -4,7 +4,7 @@
 //! memory never panics, and no output carries a validator error code its
 //! mutated input did not have.
 
-mod common;
+use crate::common;
 
 use common::{fixture, validate_many};
 use gltf_pace::gltf_io::Asset;

@@ -15,11 +15,10 @@
 //!   same edits.
 //! - `--in-place` rewrites the input it reads while streaming from it.
 
-mod common;
+use crate::common;
 
 #[allow(dead_code, unused_imports)]
-#[path = "../examples/gen_bench_asset/asset.rs"]
-mod asset;
+use crate::asset;
 
 use common::{assert_valid, bin, crate_root, fixture};
 use gltf_pace::gltf_io::{Asset, SaveOptions};

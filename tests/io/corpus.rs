@@ -4,7 +4,7 @@
 //! file, no output on failure; every input the stored report finds
 //! error-free gives an output the validator finds error-free.
 
-mod common;
+use crate::common;
 
 use common::{bin, shared_dir, validate_many};
 use std::path::{Path, PathBuf};

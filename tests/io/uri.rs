@@ -2,7 +2,7 @@
 //! buffer or image; a relative URI into a subfolder works, also after
 //! conversion (the output is self-contained).
 
-mod common;
+use crate::common;
 
 use gltf_pace::gltf_io::{Asset, IoError, SaveOptions};
 use std::path::Path;

@@ -3,9 +3,7 @@
 //! cusp) and the independent tanh-sinh reference. The measured error must
 //! stay inside the bound the method reports.
 
-#[allow(dead_code)]
-#[path = "arclen_reference.rs"]
-mod reference;
+use crate::reference;
 
 use glam::DVec3;
 use gltf_pace::arclen::{

@@ -6,7 +6,7 @@
 //! as they were measured. Skipped, with a message, where the corpus is
 //! absent (a clone without ../shared), except under CI=true.
 
-mod common;
+use crate::common;
 
 use common::{bin, play_translations, read_json, shared_dir, validate_many};
 use gltf_pace::gltf_io::Asset;

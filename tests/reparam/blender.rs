@@ -4,7 +4,7 @@
 //! CUBICSPLINE output far from it. Skipped, with a message, without
 //! Blender, except under CI=true.
 
-mod common;
+use crate::common;
 
 use common::{crate_root, reparam_cli, Gltf};
 

@@ -3,7 +3,7 @@
 //! jitter at several coordinate magnitudes, corners, broken channels,
 //! jumps, KHR_animation_pointer, --jobs).
 
-mod common;
+use crate::common;
 
 use common::{assert_valid, read_json, reparam_cli, validate, Gltf};
 use gltf_pace::gltf_io::Asset;

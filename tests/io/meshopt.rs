@@ -19,7 +19,7 @@
 //! Without gltfpack the tests are skipped with a message, except under
 //! `CI=true`, where they fail.
 
-mod common;
+use crate::common;
 
 use common::{assert_valid, bin, crate_root, fixture};
 use gltf_pace::gltf_io::{Asset, Channel};

@@ -6,7 +6,7 @@
 //! panel the error falls like exp(−c/h); with h = 1/64 and 32 panels it is
 //! at round-off level (checked below against closed forms).
 //!
-//! Also compiled into `tests/arclen_accuracy.rs` and `benches/arclen.rs`
+//! Also compiled into `benches/arclen.rs`
 //! through `#[path]`.
 
 use gltf_pace::curve::CubicSegment;

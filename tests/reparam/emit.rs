@@ -197,9 +197,7 @@ fn slow_movers_play_below_the_f32_floor_of_nearest_rounding() {
     assert!(cubic <= 1e-3, "{cubic}");
 }
 
-#[path = "../examples/gen_bench_asset/asset.rs"]
-#[allow(dead_code)]
-mod asset;
+use crate::asset;
 
 /// Key times and points of node `node` of the benchmark generator (seed
 /// 1, `keys` keys), as the file holds them.

@@ -2,7 +2,7 @@
 //! plays every fixture and every conversion of it identically, and agrees
 //! with the keys this crate decodes, evaluated per glTF 2.0 Appendix C.
 
-mod common;
+use crate::common;
 
 use common::{fixture, play_translations};
 use gltf_pace::gltf_io::{Asset, SaveOptions};

@@ -2,8 +2,7 @@
 //! for multi-segment paths with uneven knots; degenerate segments (zero
 //! length, cusps, a single point) neither hang nor give NaN.
 
-#[path = "arclen_reference.rs"]
-mod reference;
+use crate::reference;
 
 use glam::DVec3;
 use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, InverseMethod, Method};
