@@ -16,7 +16,7 @@
 //! slowest and fastest speed of an interval are exact (at its ends or where
 //! the quartic's derivative vanishes).
 
-use crate::golden::golden_min;
+use crate::numeric::golden::golden_min;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
@@ -50,27 +50,12 @@ pub struct SpeedStats {
     pub moving_speed_dev: f64,
 }
 
-// 16-point Gauss–Legendre nodes and weights on [-1, 1] (positive half).
-const GL16_X: [f64; 8] = [
-    0.095_012_509_837_637_44,
-    0.281_603_550_779_258_9,
-    0.458_016_777_657_227_4,
-    0.617_876_244_402_643_7,
-    0.755_404_408_355_003,
-    0.865_631_202_387_831_7,
-    0.944_575_023_073_232_6,
-    0.989_400_934_991_649_9,
-];
-const GL16_W: [f64; 8] = [
-    0.189_450_610_455_068_5,
-    0.182_603_415_044_923_6,
-    0.169_156_519_395_002_5,
-    0.149_595_988_816_576_7,
-    0.124_628_971_255_533_9,
-    0.095_158_511_682_492_78,
-    0.062_253_523_938_647_89,
-    0.027_152_459_411_754_1,
-];
+/// The positive half of the 16-point Gauss–Legendre rule on [−1, 1]:
+/// (nodes, weights), ascending.
+fn gl16() -> (&'static [f64], &'static [f64]) {
+    let rule = crate::numeric::gauss::cached(16);
+    (&rule.nodes()[8..], &rule.weights()[8..])
+}
 
 /// One played interval of a translation track: `P(u)` for `u` ∈ [0, 1] over
 /// `dt` seconds.
@@ -122,11 +107,11 @@ impl Piece {
             Piece::Line(a, b) => (b - a).length() * u,
             Piece::Hermite(_) => {
                 let half = 0.5 * u;
+                let (x, w) = gl16();
                 let mut s = 0.0;
                 for k in 0..8 {
-                    let dx = half * GL16_X[k];
-                    s += GL16_W[k]
-                        * (self.deriv(half - dx).length() + self.deriv(half + dx).length());
+                    let dx = half * x[k];
+                    s += w[k] * (self.deriv(half - dx).length() + self.deriv(half + dx).length());
                 }
                 s * half
             }
@@ -140,10 +125,11 @@ impl Piece {
         match *self {
             Piece::Line(a, b) => (b - a).length_squared(),
             Piece::Hermite(_) => {
+                let (x, w) = gl16();
                 let mut s = 0.0;
                 for k in 0..8 {
-                    let dx = 0.5 * GL16_X[k];
-                    s += GL16_W[k]
+                    let dx = 0.5 * x[k];
+                    s += w[k]
                         * (self.deriv(0.5 - dx).length_squared()
                             + self.deriv(0.5 + dx).length_squared());
                 }

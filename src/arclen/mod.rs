@@ -40,18 +40,15 @@
 use std::cmp::Ordering::Greater;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
-mod gauss;
 mod inverse;
 mod options;
 mod segment;
 mod speed;
 
-pub use gauss::{gauss_legendre, GaussLegendre};
 pub use options::{
     Accuracy, ArcLenError, ArcLengthOptions, GaussPoints, InverseMethod, Method, TableSteps,
     DEFAULT_ACCURACY,
 };
-pub use segment::MAX_PANELS_PER_SEGMENT;
 
 use crate::curve::{CubicPath, CubicSegment};
 use glam::DVec3;
@@ -164,7 +161,7 @@ impl ArcLengthMap {
     /// a hold of zero length, so the map stays finite; use
     /// [`Self::try_new`] to reject such a path instead.
     pub fn new(path: &CubicPath, opts: &ArcLengthOptions) -> ArcLengthMap {
-        let gauss = gauss::cached(opts.gauss_points.get());
+        let gauss = crate::numeric::gauss::cached(opts.gauss_points.get());
         let rule = Rule::of(opts.method, gauss);
         let n = path.segments().len();
         let mut map = ArcLengthMap {

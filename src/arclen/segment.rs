@@ -36,9 +36,9 @@
 //! P′ (each a quadratic, solved in closed form), so every panel sees a
 //! smooth integrand.
 
-use super::gauss::GaussLegendre;
 use super::options::{ArcLengthOptions, Method};
 use super::speed::Speed;
+use crate::numeric::gauss::GaussLegendre;
 use glam::DVec3;
 
 /// Most panels (table entries) one segment may hold; refinement stops
@@ -490,7 +490,7 @@ mod tests {
         );
         let sp = Speed::new(&cusp, true);
         let opts = ArcLengthOptions::default();
-        let rule = Rule::of(opts.method, super::super::gauss::cached(8));
+        let rule = Rule::of(opts.method, crate::numeric::gauss::cached(8));
         let (mut us, mut lens) = (Vec::new(), Vec::new());
         measure_segment(
             &sp,

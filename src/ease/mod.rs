@@ -32,8 +32,8 @@
 //! # Ok::<(), ease::EaseError>(())
 //! ```
 
-pub mod bezier;
-pub mod check;
+mod bezier;
+mod check;
 mod error;
 mod hermite;
 mod penner;
@@ -41,7 +41,7 @@ mod ramps;
 mod spec;
 mod velocity;
 
-pub use error::{Backtrack, EaseError, VALID_FORMS};
+pub use error::{Backtrack, EaseError};
 
 use bezier::CubicBezier;
 use hermite::Hermite;

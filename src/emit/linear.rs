@@ -52,7 +52,8 @@ use glam::DVec3;
 
 /// Two consecutive chords turning by more than this angle mark a sharp
 /// turn in LINEAR emission (radians; 0.5 rad ≈ 29°).
-pub const SHARP_TURN_RAD: f64 = 0.5;
+#[cfg(test)]
+pub(crate) const SHARP_TURN_RAD: f64 = 0.5;
 
 /// A grid key the march kept is still left out when the closing of the
 /// march (see `march`) brings it within this many grid steps of a fixed

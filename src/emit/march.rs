@@ -26,8 +26,8 @@ use super::chord::{next_point, Cursor};
 use super::linear::{Fixed, Kind};
 use super::{f32_round3, f32_ulp};
 use crate::curve::{CubicPath, Curve};
-use crate::golden::golden_min;
 use crate::measure::distance_to_segment;
+use crate::numeric::golden::golden_min;
 use crate::retime::TimeWarp;
 use glam::DVec3;
 
@@ -685,7 +685,7 @@ pub(super) fn time_fixed(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::emit::SHARP_TURN_RAD;
+    use crate::emit::linear::SHARP_TURN_RAD;
 
     #[test]
     fn cos_sharp_turn_is_the_cosine_of_the_angle() {

@@ -55,22 +55,9 @@ mod layout;
 mod linear;
 mod march;
 
-pub use chord::{CHORD_REL_TOL, CLOSE_REL_TOL};
-pub use cubic::{
-    CUBIC_COARSE_INTERVAL_S, CUBIC_COARSE_PASSES, CUBIC_MIN_INTERVAL_S, CUBIC_REFINE_PASSES,
-    CUBIC_SPEED_TOL, TANGENT_SECANT_CAP,
-};
-pub use layout::REPAIR_REL;
-pub use linear::{
-    KNOT_CANDIDATE_GUARD, KNOT_EASED_SPEED_GUARD, KNOT_OFF_REL, KNOT_ROUNDS, KNOT_SPACING_STEPS,
-    KNOT_SPEED_GUARD, MIN_GAP_STEPS, SHARP_TURN_RAD,
-};
-pub use march::{FIXED_GAP_STEPS, MISS_ABSORB_REL, MISS_REL_TOL, STICKY_GAP_STEPS};
-
 use crate::curve::CubicPath;
 use crate::retime::TimeWarp;
 use crate::track::Track;
-use glam::DVec3;
 
 /// Output key rate or count (`--fps` / `--samples`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,39 +97,7 @@ impl std::str::FromStr for Emit {
     }
 }
 
-/// Rounds to the nearest f32, back in f64.
-pub(crate) fn f32_round(x: f64) -> f64 {
-    x as f32 as f64
-}
-
-/// The spacing of f32 values at `|x|` (scene units or seconds): how far an
-/// f32 coordinate or time can be from its exact value, twice over.
-pub(crate) fn f32_ulp(x: f64) -> f64 {
-    let a = x.abs() as f32;
-    if !a.is_finite() {
-        return f64::INFINITY;
-    }
-    f64::from(f32::from_bits(a.to_bits() + 1)) - f64::from(a)
-}
-
-/// The next f32 value after `x` toward +∞ (`up`) or −∞; NaN and the
-/// infinity it points to are kept.
-pub(crate) fn f32_next(x: f32, up: bool) -> f32 {
-    if x.is_nan() || x == if up { f32::INFINITY } else { f32::NEG_INFINITY } {
-        return x;
-    }
-    if x == 0.0 {
-        let tiny = f32::from_bits(1);
-        return if up { tiny } else { -tiny };
-    }
-    let bits = x.to_bits();
-    // (the bits of a positive f32 grow with it, of a negative one shrink)
-    f32::from_bits(if (x > 0.0) == up { bits + 1 } else { bits - 1 })
-}
-
-pub(crate) fn f32_round3(p: DVec3) -> DVec3 {
-    DVec3::new(f32_round(p.x), f32_round(p.y), f32_round(p.z))
-}
+pub(crate) use crate::numeric::f32::{f32_next, f32_round, f32_round3, f32_ulp};
 
 /// The grid of `timing` over `warp`'s domain with the sorted output times
 /// `breaks` merged in (grid keys within a quarter step of them left out),
@@ -206,7 +161,7 @@ pub(crate) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
 /// family: `E ≈ 1 − √(2(1 − t))` at its end) gets a graded run of keys
 /// there (adaptive bisection: de Boor, *A Practical Guide to Splines*,
 /// ch. III, on placing breaks where a function bends).
-pub const EASE_REFINE_TOL: f64 = 6.25e-5;
+pub(crate) const EASE_REFINE_TOL: f64 = 6.25e-5;
 
 /// Interior points per interval at which the ease refinement compares the
 /// eased distance with its interpolation.
@@ -361,7 +316,7 @@ pub fn emit_keys(
 /// [`emit_keys`] with the keys that refinement adds (where the ease bends
 /// too fast for the key rate, and CUBICSPLINE's splits) stopped once the
 /// track would hold `max_keys`: the grid itself is the caller's to bound.
-pub fn emit_keys_within(
+pub(crate) fn emit_keys_within(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
     timing: Timing,
@@ -380,7 +335,7 @@ pub fn emit_keys_within(
 /// The keys the grid of `timing` holds over a clip of `duration` seconds,
 /// before any is added (an upper bound, as f64: a hostile clip may span
 /// 1e30 s).
-pub fn grid_keys(timing: Timing, duration: f64) -> f64 {
+pub(crate) fn grid_keys(timing: Timing, duration: f64) -> f64 {
     match timing {
         Timing::Fps(fps) => (duration * fps).floor() + 2.0,
         Timing::Samples(n) => n as f64,
@@ -393,6 +348,7 @@ mod tests {
     use crate::arclen::{ArcLengthMap, ArcLengthOptions};
     use crate::curve::{fit, Keys, SplineKind};
     use crate::retime::Holds;
+    use glam::DVec3;
 
     /// The inner grid at 60 fps of a 4 s straight line under `ease`,
     /// refined, with the refined times' largest stray from the straight

@@ -67,14 +67,14 @@ mod json;
 mod meshopt;
 mod prune;
 mod read;
-pub mod refs;
+pub(crate) mod refs;
 mod rig;
 mod store;
-pub mod uri;
+pub(crate) mod uri;
 mod write;
 
 pub use channels::{Channel, ChannelFault, ChannelInfo, Owner};
-pub use edit::StagedKeys;
+pub(crate) use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;
 pub use rig::Rig;

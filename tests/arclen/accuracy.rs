@@ -6,9 +6,7 @@
 use crate::reference;
 
 use glam::DVec3;
-use gltf_pace::arclen::{
-    Accuracy, ArcLengthMap, ArcLengthOptions, GaussPoints, Method, MAX_PANELS_PER_SEGMENT,
-};
+use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, GaussPoints, Method};
 use gltf_pace::curve::{CubicPath, CubicSegment};
 use reference::Rng;
 use reference::{parabola_length, reference_length};
@@ -83,7 +81,9 @@ fn every_method_stays_inside_its_reported_bound() {
                     err <= bound + ROUNDOFF_REL * want,
                     "{name} {method} acc {acc:e}: error {err:e} > bound {bound:e}"
                 );
-                let capped = map.table_len() >= MAX_PANELS_PER_SEGMENT / 2;
+                // (a segment holds at most 2^16 panels; refinement stops
+                // there and the bound reports what was reached)
+                let capped = map.table_len() >= (1 << 16) / 2;
                 if method != Method::Table && !capped {
                     assert!(
                         bound <= acc * want,

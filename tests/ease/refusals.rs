@@ -2,7 +2,10 @@
 //! message says where it backs up or what is wrong, and lists the valid
 //! forms; `@FILE.json` follows the documented schema.
 
-use gltf_pace::ease::{self, EaseError, VALID_FORMS};
+use gltf_pace::ease::{self, EaseError};
+
+/// The list of valid forms every refusal ends with.
+const VALID_FORMS: &str = "valid forms: constant | NAME (see `gltf-pace eases`) |";
 use std::io::Write;
 
 fn refuse(spec: &str) -> EaseError {

@@ -8,7 +8,7 @@ use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
 use gltf_pace::ease::{catalogue, parse};
-use gltf_pace::emit::{Emit, Timing, FIXED_GAP_STEPS, STICKY_GAP_STEPS};
+use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::measure::{keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, Options};
@@ -197,8 +197,9 @@ fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
                     extra.push(t);
                 }
             }
-            // (the march's gap, or its hysteresis's wider bound)
-            let gap = FIXED_GAP_STEPS.max(STICKY_GAP_STEPS.1) / 30.0;
+            // (the widest gap the march leaves beside a fixed key: 0.6 of
+            // a frame, its hysteresis's upper bound)
+            let gap = 0.6 / 30.0;
             for &g in &grid {
                 let near = extra.iter().any(|&e| (e - g).abs() <= gap);
                 assert!(near || tr.times.contains(&g), "grid time {g} s missing");

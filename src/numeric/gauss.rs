@@ -24,7 +24,8 @@ static RULES: [OnceLock<GaussLegendre>; MAX_POINTS + 1] =
     [const { OnceLock::new() }; MAX_POINTS + 1];
 
 /// The cached n-point rule, for 1 ≤ n ≤ 64 (`None` otherwise).
-pub fn gauss_legendre(n: usize) -> Option<&'static GaussLegendre> {
+#[cfg(test)]
+fn gauss_legendre(n: usize) -> Option<&'static GaussLegendre> {
     if n == 0 || n > MAX_POINTS {
         return None;
     }
@@ -55,8 +56,46 @@ fn legendre(n: usize, x: f64) -> (f64, f64) {
     (p1, dp)
 }
 
+/// The positive nodes and their weights of the 16-point rule as
+/// published (Abramowitz & Stegun, Table 25.4), which the computed rule
+/// matches within 1.2e-16: tabulated so that the played measures built on
+/// it keep their last bits.
+const TABLE_16: ([f64; 8], [f64; 8]) = (
+    [
+        0.095_012_509_837_637_44,
+        0.281_603_550_779_258_9,
+        0.458_016_777_657_227_4,
+        0.617_876_244_402_643_7,
+        0.755_404_408_355_003,
+        0.865_631_202_387_831_7,
+        0.944_575_023_073_232_6,
+        0.989_400_934_991_649_9,
+    ],
+    [
+        0.189_450_610_455_068_5,
+        0.182_603_415_044_923_6,
+        0.169_156_519_395_002_5,
+        0.149_595_988_816_576_7,
+        0.124_628_971_255_533_9,
+        0.095_158_511_682_492_78,
+        0.062_253_523_938_647_89,
+        0.027_152_459_411_754_1,
+    ],
+);
+
 impl GaussLegendre {
     fn compute(n: usize) -> Self {
+        if n == 16 {
+            let (x, w) = TABLE_16;
+            let nodes = x.iter().rev().map(|v| -v).chain(x).collect();
+            let weights = w.iter().rev().chain(&w).copied().collect();
+            return GaussLegendre { nodes, weights };
+        }
+        Self::newton(n)
+    }
+
+    /// The rule by Newton's method on Pₙ (see the module docs).
+    fn newton(n: usize) -> Self {
         let mut nodes = vec![0.0; n];
         let mut weights = vec![0.0; n];
         let nf = n as f64;
@@ -89,11 +128,6 @@ impl GaussLegendre {
         self.nodes.len()
     }
 
-    /// Always false (a rule has at least one point).
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
     /// Nodes on [−1, 1], ascending.
     pub fn nodes(&self) -> &[f64] {
         &self.nodes
@@ -119,6 +153,17 @@ impl GaussLegendre {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_tabulated_16_point_rule_is_the_computed_one() {
+        let (table, newton) = (cached(16), GaussLegendre::newton(16));
+        for (a, b) in table.nodes().iter().zip(newton.nodes()) {
+            assert!((a - b).abs() <= 1.2e-16, "{a} {b}");
+        }
+        for (a, b) in table.weights().iter().zip(newton.weights()) {
+            assert!((a - b).abs() <= 1.2e-16, "{a} {b}");
+        }
+    }
 
     #[test]
     fn five_points_match_closed_form() {
