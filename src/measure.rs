@@ -22,7 +22,7 @@ use glam::DVec3;
 
 /// Samples per CUBICSPLINE key interval of the nearest-point search of
 /// [`keys_off`], and the most parts [`ease_err`] splits an interval into.
-pub const CUBIC_SAMPLES_PER_INTERVAL: usize = 64;
+pub(crate) const CUBIC_SAMPLES_PER_INTERVAL: usize = 64;
 
 /// Played-speed statistics of one translation track.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -467,7 +467,7 @@ fn farthest(track: &Track, points: &[DVec3]) -> Option<(f64, f64)> {
 /// changes by at most the distance moved along this one, so a maximum
 /// between samples is missed by at most half of it, 5e-4 of the length,
 /// a fortieth of the 2e-2 at which a moved path is warned about.
-pub const PATH_DEV_SPACING: f64 = 1e-3;
+pub(crate) const PATH_DEV_SPACING: f64 = 1e-3;
 
 /// Points along the played path of `track` (width 3, LINEAR or
 /// CUBICSPLINE; STEP as LINEAR, the shape its keys outline): every key,
@@ -815,7 +815,7 @@ fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
 /// Longest stretch of the normalized duration (dimensionless) that
 /// [`ease_err`] models by one parabola; longer key intervals are split
 /// into at most [`CUBIC_SAMPLES_PER_INTERVAL`] equal parts.
-pub const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
+pub(crate) const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
 
 /// `max_t |s(t)/L − E(t)|` over the track's moving time, with `t` and `E`
 /// normalized to [0, 1] (DESIGN.md `ease_err`): intervals in which the

@@ -36,11 +36,11 @@ use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
 /// a hold (dimensionless; relative to the path length).
-pub const HOLD_REL_LENGTH: f64 = 1e-12;
+pub(crate) const HOLD_REL_LENGTH: f64 = 1e-12;
 
 /// A knot where the path's direction of motion turns by more than this
 /// angle (radians) is a corner: emitted keys fall exactly on it.
-pub const CORNER_ANGLE_RAD: f64 = 1e-3;
+pub(crate) const CORNER_ANGLE_RAD: f64 = 1e-3;
 
 /// Which side of a knot a one-sided direction is taken from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,7 +91,7 @@ fn segment_direction(seg: &CubicSegment, u: f64, side: Side) -> DVec3 {
 
 /// Local parameter distance from a knot within which a time counts as the
 /// knot itself in [`one_sided_direction`] (dimensionless, per segment).
-pub const KNOT_SNAP: f64 = 1e-6;
+pub(crate) const KNOT_SNAP: f64 = 1e-6;
 
 /// Times at which the path turns by more than [`CORNER_ANGLE_RAD`]: knots
 /// where the one-sided directions differ, and cusps inside a segment (a
@@ -139,7 +139,7 @@ fn corners(path: &CubicPath, map: &ArcLengthMap) -> Vec<f64> {
 /// A point inside a segment whose speed |P′| is below this fraction of the
 /// segment's largest speed counts as a stop where the path may reverse
 /// (dimensionless).
-pub const CUSP_REL_SPEED: f64 = 1e-6;
+pub(crate) const CUSP_REL_SPEED: f64 = 1e-6;
 
 /// What zero-length stretches of the path do (`--holds`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

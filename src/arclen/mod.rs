@@ -57,7 +57,7 @@ use speed::Speed;
 
 /// Accepted |s(u(s)) − s| of the Newton inverse, relative to s
 /// (dimensionless): 64 ulp.
-pub const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
+pub(crate) const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
 
 /// Arc length s(t) and its inverse t(s) over a whole [`CubicPath`].
 ///

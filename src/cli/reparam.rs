@@ -9,7 +9,6 @@ use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::reparam::{
     reparam, ChannelReport, Options, Reason, Selector, Siblings, SplineChoice, Status,
-    PATH_DEV_WARN,
 };
 use gltf_pace::retime::Holds;
 use serde::Serialize;
@@ -140,7 +139,7 @@ fn spline_error(e: KindError, args: &ReparamArgs) -> String {
             "--{name} {value} has no effect on --spline {kind}: tension is used by cardinal and tcb, continuity and bias by tcb"
         ),
         KindError::Unknown(ref name) => {
-            let near = super::jobs::closest(name, gltf_pace::curve::CLI_NAMES.iter().copied());
+            let near = super::jobs::closest(name, SplineKind::names().iter().copied());
             let hint = near
                 .first()
                 .map_or(String::new(), |n| format!(" (did you mean {n}?)"));
@@ -556,7 +555,7 @@ fn summary(r: &FileReport, verbose: bool) -> String {
         }
     }
     for c in r.channels.iter().filter(|c| c.status == Status::Retimed) {
-        if let Some(d) = c.path_dev.filter(|&d| d > PATH_DEV_WARN) {
+        if let Some(d) = c.path_dev.filter(|_| c.strays()) {
             s.push_str(&format!(
                 "\n  warning: {}: the new path strays up to {d:.2e} of its length from the keyed one (--spline linear keeps the keyed shape)",
                 channel_name(c)

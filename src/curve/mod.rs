@@ -218,7 +218,7 @@ pub enum SplineKind {
 
 /// The spline names the command line accepts (`--spline KIND`), in the order
 /// of the design's CLI contract (`auto` is resolved by the caller).
-pub const CLI_NAMES: [&str; 12] = [
+pub(crate) const CLI_NAMES: [&str; 12] = [
     "linear",
     "hermite",
     "catmull-rom",
@@ -270,6 +270,11 @@ fn check_param(name: &'static str, value: f64) -> Result<f64, KindError> {
 }
 
 impl SplineKind {
+    /// The names [`SplineKind::from_cli`] knows, in the CLI's order.
+    pub fn names() -> &'static [&'static str] {
+        &CLI_NAMES
+    }
+
     /// The family for a `--spline` name with the `--tension`, `--continuity`
     /// and `--bias` values (0 when not given). Names are exactly
     /// [`CLI_NAMES`]; parameters must be finite, in `[−1, 1]`, and zero for

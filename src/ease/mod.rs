@@ -54,7 +54,7 @@ use velocity::Velocity;
 /// Slack allowed on the normalized keys given to `smooth-keys`: values
 /// within this much outside [0, 1] (normalized time or distance) are
 /// clamped, as rounding of `(t − t₀)/(t_n − t₀)` and `s_i / L` can produce.
-pub const KEY_SLACK: f64 = 1e-9;
+pub(crate) const KEY_SLACK: f64 = 1e-9;
 
 /// A parsed `--ease` spec, range-checked but not yet built (built only once
 /// the original keys are known, for `smooth-keys`).

@@ -62,7 +62,7 @@ pub(crate) struct CompressedView {
 /// sparse) may declare: such an accessor has no bytes to bound its count,
 /// so this caps the memory taken on its word (2²⁴ components, 128 MiB of
 /// f64).
-pub const MAX_ZERO_FILLED_COMPONENTS: usize = 1 << 24;
+pub(crate) const MAX_ZERO_FILLED_COMPONENTS: usize = 1 << 24;
 
 /// glTF `componentType` codes (§3.6.2.2, table "Accessor Component Types").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

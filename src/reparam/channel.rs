@@ -22,15 +22,15 @@ use glam::DVec3;
 /// low 10 of f32's 24 significand bits, about 1.2e-4 of the coordinate's
 /// magnitude; on real assets bone jitter spans up to about 130 steps and
 /// the smallest deliberate motion over 6e5.
-pub const JITTER_STEPS: f64 = 1024.0;
+pub(crate) const JITTER_STEPS: f64 = 1024.0;
 
 /// A re-timed channel must play within this of the request (moving
 /// speed_dev under constant speed, ease_err under an ease; dimensionless)
 /// ...
-pub const ACCEPT_WITHIN: f64 = 1e-3;
+pub(crate) const ACCEPT_WITHIN: f64 = 1e-3;
 
 /// ... or this many times closer to it than its input, and never farther.
-pub const ACCEPT_GAIN: f64 = 100.0;
+pub(crate) const ACCEPT_GAIN: f64 = 100.0;
 
 /// The map from output time to original time that the node's other
 /// channels and its animated descendants follow, as a table: output times

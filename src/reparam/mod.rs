@@ -60,11 +60,7 @@
 mod channel;
 mod report;
 
-pub use channel::{ACCEPT_GAIN, ACCEPT_WITHIN, JITTER_STEPS};
-pub use report::{
-    ChannelReport, Reason, Report, Status, CUBIC_SPEED_TARGET, EASE_ERR_TARGET, KEYS_OFF_TARGET,
-    LINEAR_SPEED_TARGET, PATH_DEV_WARN,
-};
+pub use report::{ChannelReport, Reason, Report, Status};
 
 use crate::arclen::ArcLengthOptions;
 use crate::curve::SplineKind;

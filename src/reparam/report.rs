@@ -157,6 +157,13 @@ impl ChannelReport {
         self.emit = None;
     }
 
+    /// True when the re-timed path strays from the keyed one by more
+    /// than 2 % of its length (`path_dev`), which a summary should warn
+    /// about: smoothing moved a corner, or the shape collapsed.
+    pub fn strays(&self) -> bool {
+        self.path_dev.is_some_and(|d| d > PATH_DEV_WARN)
+    }
+
     /// `animations[a].channels[c]`.
     pub fn place(&self) -> String {
         format!("animations[{}].channels[{}]", self.animation, self.channel)
@@ -180,18 +187,18 @@ pub struct Report {
 /// Played speed_dev while moving that LINEAR output is made to stay
 /// within under constant speed (dimensionless, the measure of the
 /// crate docs).
-pub const LINEAR_SPEED_TARGET: f64 = 1e-4;
+pub(crate) const LINEAR_SPEED_TARGET: f64 = 1e-4;
 
 /// [`LINEAR_SPEED_TARGET`] for CUBICSPLINE output (dimensionless).
-pub const CUBIC_SPEED_TARGET: f64 = 3e-4;
+pub(crate) const CUBIC_SPEED_TARGET: f64 = 3e-4;
 
 /// keys_off that the output of an interpolating spline is made to stay
 /// within (fraction of the path length).
-pub const KEYS_OFF_TARGET: f64 = 1e-4;
+pub(crate) const KEYS_OFF_TARGET: f64 = 1e-4;
 
 /// ease_err that the output is made to stay within (fraction of the path
 /// length).
-pub const EASE_ERR_TARGET: f64 = 1e-3;
+pub(crate) const EASE_ERR_TARGET: f64 = 1e-3;
 
 /// The lines of [`ChannelReport::missed`]: the measures of `rep` above
 /// their targets, with the likely cause: f32 key times late in a long clip
@@ -284,4 +291,4 @@ fn misses(
 /// smooth path keyed at 12 points per turn strays from the polyline
 /// through its keys (0.55 %), about half of what rounding an L-shaped
 /// corner does (3.7 %).
-pub const PATH_DEV_WARN: f64 = 2e-2;
+pub(crate) const PATH_DEV_WARN: f64 = 2e-2;

@@ -669,7 +669,7 @@ fn every_spline_family_runs_from_the_cli_and_validates() {
     let dir = tempfile::tempdir().unwrap();
     let input = write_helix(dir.path());
     let mut outs = Vec::new();
-    for kind in gltf_pace::curve::CLI_NAMES {
+    for &kind in gltf_pace::curve::SplineKind::names() {
         let out = dir.path().join(format!("{kind}.glb"));
         let mut args = vec![
             input.to_str().unwrap(),
