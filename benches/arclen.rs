@@ -2,7 +2,7 @@
 //! every method at requested accuracies 1e-4, 1e-6, 1e-9, on a 16-segment
 //! C¹ Hermite path through random keys (fixed seed).
 //!
-//! Before the criterion runs it prints the README table: method ×
+//! Before the criterion runs it prints the table of docs/arc-length.md: method ×
 //! requested accuracy → measured relative error against the independent
 //! tanh-sinh reference, reported bound, integrand evaluations per segment,
 //! table entries per segment, and the median wall time of building the

@@ -129,7 +129,7 @@ done
             printf "- %d keys/channel: %.2f s per 10^6 keys\n", k, w / (k * c / 1e6) }'
     done
     echo
-    echo "gltf-pace's own summary (played speed_dev before -> after, DESIGN.md measures):"
+    echo "gltf-pace's own summary (played speed_dev before -> after, the README's measures):"
     echo
     for keys in $sizes; do
         echo "- $keys keys/channel: $(grep -m1 -o 'speed_dev.*' "$work/pace_$keys.log" || echo '(none printed)')"

@@ -1,7 +1,7 @@
 //! gltf-pace: make glTF 2.0 animation paths move at the speed an animator
 //! means.
 //!
-//! The data flows one way (see `shared/DESIGN.md`):
+//! The data flows one way:
 //!
 //! ```text
 //! file ─read─▶ Asset ─tracks─▶ Track ─fit─▶ CubicPath ─measure─▶ ArcLengthMap

@@ -1,6 +1,7 @@
 //! Speed measures of a translation track as a glTF player plays it.
 //!
-//! These are the definitions of shared/DESIGN.md "Measures": play the
+//! These are the measures the README defines (docs/retiming.md has the
+//! method): play the
 //! channel per its interpolation (LINEAR: straight chords at constant speed
 //! per key interval; CUBICSPLINE: the Hermite curve of glTF 2.0 Appendix C)
 //! and take the exact speed |dP/dt|.
@@ -381,11 +382,11 @@ fn quadratic_roots(a: f64, b: f64, c: f64) -> [f64; 2] {
 }
 
 /// The farthest distance of any of `points` from the path `track` plays, as
-/// a fraction of its played length (DESIGN.md `keys_off`); `None` where
+/// a fraction of its played length (`keys_off`); `None` where
 /// [`speed_stats`] is `None` or the length is 0.
 ///
 /// LINEAR: exact point–segment distances. CUBICSPLINE: the nearest of
-/// [`CUBIC_SAMPLES_PER_INTERVAL`] samples per interval, refined by
+/// `CUBIC_SAMPLES_PER_INTERVAL` samples per interval, refined by
 /// golden-section search on the distance within the neighbouring samples.
 ///
 /// The result is the maximum over the points of the minimum over all
@@ -495,7 +496,7 @@ fn path_samples(track: &Track) -> Option<(Vec<DVec3>, f64)> {
 /// How far the played path of `output` strays from that of `input`: the
 /// larger of the two one-sided distances (the farthest point of either
 /// path from the other, a sampled Hausdorff distance, points
-/// [`PATH_DEV_SPACING`] of the length apart), as a fraction of the input's
+/// `PATH_DEV_SPACING` of the length apart), as a fraction of the input's
 /// played length. A STEP input counts as the polyline through its keys.
 /// `None` unless both are width-3 tracks of positive length.
 pub fn path_dev(input: &Track, output: &Track) -> Option<f64> {
@@ -818,15 +819,15 @@ fn nearest_on_piece(piece: &Piece, q: DVec3) -> f64 {
 pub(crate) const EASE_ERR_MAX_STEP: f64 = 1.0 / 1024.0;
 
 /// `max_t |s(t)/L − E(t)|` over the track's moving time, with `t` and `E`
-/// normalized to [0, 1] (DESIGN.md `ease_err`): intervals in which the
+/// normalized to [0, 1] (`ease_err`): intervals in which the
 /// node stands still (holds) are left out of the clock, as the ease is
 /// laid over the moving clock. `None` where [`speed_stats`] is `None` or
 /// the length or the moving time is 0.
 ///
 /// The gap g(t) = s(t)/L − E(t) is evaluated at every key and at the
 /// middle of every key interval, or of each of its equal parts when the
-/// interval is longer than [`EASE_ERR_MAX_STEP`] (at most
-/// [`CUBIC_SAMPLES_PER_INTERVAL`] parts); where the parabola through a
+/// interval is longer than `EASE_ERR_MAX_STEP` (at most
+/// `CUBIC_SAMPLES_PER_INTERVAL` parts); where the parabola through a
 /// part's three values has its extremum inside the part, g is evaluated
 /// there too. A smooth g differs from that parabola by O(h³) over a part
 /// of width h, so the maximum is found to that order at 2–3 evaluations

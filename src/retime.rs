@@ -54,7 +54,7 @@ pub enum Side {
 /// The unit direction of motion of `path` at time `t`, from one side.
 ///
 /// Uses the first non-vanishing derivative of the segment on that side
-/// (a point where |P′| is below [`CUSP_REL_SPEED`] of the segment's speed
+/// (a point where |P′| is below `CUSP_REL_SPEED` of the segment's speed
 /// moves along ±P″, or P‴, to leading order: Taylor expansion), with the
 /// sign of the step for the arriving side. Zero for a path that does not
 /// move on that side.
@@ -323,7 +323,7 @@ impl<'a> TimeWarp<'a> {
         self.length
     }
 
-    /// Path times of the corners (see [`CORNER_ANGLE_RAD`]), sorted.
+    /// Path times of the corners (see `CORNER_ANGLE_RAD`), sorted.
     pub fn corners(&self) -> &[f64] {
         &self.corners
     }

@@ -1,7 +1,7 @@
 //! Options of the arc-length map: which quadrature or table, which inverse,
 //! and how accurate, each a validated type with a named default.
 //!
-//! The CLI names are those of shared/DESIGN.md (`--arc-length METHOD`,
+//! The CLI names are those of the command line (`--arc-length METHOD`,
 //! `--inverse METHOD`); every enum parses its CLI name with [`FromStr`] and
 //! prints it with [`fmt::Display`].
 

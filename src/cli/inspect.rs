@@ -13,7 +13,7 @@ use std::process::ExitCode;
 pub struct InspectArgs {
     /// Input asset (.gltf or .glb).
     pub input: PathBuf,
-    /// Print JSON (schema in the README) instead of a table.
+    /// Print JSON (schema in docs/io.md) instead of a table.
     #[arg(long)]
     pub json: bool,
 }

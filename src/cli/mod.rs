@@ -1,5 +1,5 @@
-//! Command-line front end: clap definitions (the contract of
-//! shared/DESIGN.md), then one module per subcommand.
+//! Command-line front end: clap definitions (the contract the README's
+//! command-line reference states), then one module per subcommand.
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use super::jobs::{self, Job};
 use std::process::ExitCode;
 
-/// Arguments of `gltf-pace reparam` (shared/DESIGN.md "Command-line contract").
+/// Arguments of `gltf-pace reparam` (the README's command-line reference).
 #[derive(Debug, clap::Args)]
 pub struct ReparamArgs {
     /// Input .gltf/.glb files, folders (walked into their subfolders), or -

@@ -236,7 +236,7 @@ pub(crate) const CLI_NAMES: [&str; 12] = [
 /// Why a spline name and its parameters from the command line were refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KindError {
-    /// The name is none of [`CLI_NAMES`].
+    /// The name is none of [`SplineKind::names`].
     #[error("unknown spline '{0}' (expected one of: {names})", names = CLI_NAMES.join(", "))]
     Unknown(String),
     /// A tension, continuity or bias is NaN, infinite or outside `[−1, 1]`.
@@ -277,7 +277,7 @@ impl SplineKind {
 
     /// The family for a `--spline` name with the `--tension`, `--continuity`
     /// and `--bias` values (0 when not given). Names are exactly
-    /// [`CLI_NAMES`]; parameters must be finite, in `[−1, 1]`, and zero for
+    /// [`SplineKind::names`]; parameters must be finite, in `[−1, 1]`, and zero for
     /// families that do not use them.
     pub fn from_cli(
         name: &str,
@@ -326,7 +326,7 @@ impl SplineKind {
         Ok(kind)
     }
 
-    /// The family's `--spline` name (one of [`CLI_NAMES`]).
+    /// The family's `--spline` name (one of [`SplineKind::names`]).
     pub fn cli_name(&self) -> &'static str {
         match self {
             SplineKind::Linear => "linear",

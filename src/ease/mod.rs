@@ -4,7 +4,7 @@
 //! An ease E maps normalized time t ∈ [0, 1] to normalized distance
 //! s ∈ [0, 1] (E(0) = 0, E(1) = 1), with its speed dE/dt. This module never
 //! sees glTF: [`parse`] reads a `--ease SPEC` (grammar in
-//! `docs/readme/eases.md`), [`EaseSpec::build`] checks it and returns an
+//! `docs/eases.md`), [`EaseSpec::build`] checks it and returns an
 //! [`Ease`] to evaluate.
 //!
 //! Families and sources:
@@ -20,7 +20,7 @@
 //!
 //! Checks: every ease is continuous by construction. An ease that backs up
 //! (distance decreasing somewhere) is refused unless backtracking is
-//! allowed; see [`check`] for how that is decided. With backtracking
+//! allowed; see `check` for how that is decided. With backtracking
 //! allowed, E may leave [0, 1] (ease-in-back dips to −0.1).
 //!
 //! ```
@@ -64,7 +64,7 @@ pub struct EaseSpec {
     form: Form,
 }
 
-/// Parses any `--ease SPEC` (grammar in `docs/readme/eases.md`);
+/// Parses any `--ease SPEC` (grammar in `docs/eases.md`);
 /// `@FILE.json` reads and parses the file now.
 ///
 /// Errors: [`EaseError::Unknown`], [`EaseError::Malformed`], and for files
@@ -275,7 +275,7 @@ impl Ease {
     }
 
     /// Where this function backs up the most, or `None` if it never does
-    /// (by more than [`check::BACKTRACK_TOL_DISTANCE`]); see [`check`].
+    /// (by more than `check::BACKTRACK_TOL_DISTANCE`); see `check`.
     pub fn backtrack(&self) -> Option<Backtrack> {
         let critical = match &self.kind {
             Kind::Constant | Kind::Smoothstep => Vec::new(),

@@ -12,7 +12,7 @@
 //! or G1 there, and one Hermite across such a key cannot keep the speed),
 //! with LINEAR output where a chord would cut across an input key (see
 //! `linear`), and with `--fps` where the ease bends too fast for the key
-//! rate ([`EASE_REFINE_TOL`]).
+//! rate (`EASE_REFINE_TOL`).
 //! Grid keys closer than a quarter frame to those are left out (LINEAR:
 //! half a frame, see `march`). Times are
 //! rounded to f32 *before* anything else is computed from them, so the

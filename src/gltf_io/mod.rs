@@ -15,7 +15,7 @@
 //!
 //! - Reading ([`Asset::load`], [`Asset::from_slice`]): `.gltf` with
 //!   external or data-URI buffers, `.glb` with or without a BIN chunk
-//!   (glTF 2.0 §4.4). URIs are resolved by [`uri`] alone: data URIs and
+//!   (glTF 2.0 §4.4). URIs are resolved by `uri` alone: data URIs and
 //!   relative paths that stay inside the asset's folder.
 //! - Tracks ([`Asset::channels`]): every animation channel decoded to a
 //!   [`Track`](crate::track::Track) in f64, after checks that name the

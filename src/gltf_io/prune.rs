@@ -76,7 +76,7 @@ impl Asset {
     /// [`Asset::save`] streams.
     ///
     /// Does nothing when the asset uses an extension outside
-    /// [`KNOWN_EXTENSIONS`] whose contents hold a whole number that could be
+    /// `KNOWN_EXTENSIONS` whose contents hold a whole number that could be
     /// an index of an accessor, buffer view or buffer (0 ≤ n < count): such
     /// an extension might refer to data, and losing data is worse than
     /// keeping dead bytes. An unknown extension holding no such number

@@ -16,10 +16,10 @@
 //!   [`Options::strict`] makes it an error);
 //! - STEP channels under [`SplineChoice::Auto`], a single key, a path of
 //!   zero length, a sampler that drives another channel too;
-//! - a channel that moves within [`JITTER_STEPS`] f32 steps of its
+//! - a channel that moves within 1024 f32 steps of its
 //!   coordinates ([`Reason::Jitter`]);
-//! - a channel whose new keys would not play within [`ACCEPT_WITHIN`] of
-//!   the request, nor [`ACCEPT_GAIN`] times closer than the input
+//! - a channel whose new keys would not play within 1e-3 of
+//!   the request, nor 100 times closer than the input
 //!   ([`Reason::NoImprovement`]): a channel is never played worse.
 //!
 //! # What moves with a re-timed channel

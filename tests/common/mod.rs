@@ -15,7 +15,8 @@ pub fn fixture(name: &str) -> PathBuf {
     crate_root().join("fixtures").join(name)
 }
 
-/// `<crate root>/../shared`, where the corpora live (beside the clone).
+/// The folder beside the clone where the third-party corpora live (they
+/// are not copied into the repository).
 pub fn shared_dir() -> PathBuf {
     crate_root().join("..").join("shared")
 }

@@ -1,4 +1,4 @@
-//! Helpers shared by the `curve_*` integration tests.
+//! Helpers shared by the curve integration tests (tests/curve).
 #![allow(dead_code)]
 
 use glam::DVec3;

@@ -1,5 +1,5 @@
 //! `gltf-pace reparam` end to end: outputs validated by the Khronos
-//! glTF-Validator, measured by playing them (DESIGN.md measures, and
+//! glTF-Validator, measured by playing them (the README's measures, and
 //! three.js as an independent player), exit statuses and batch behaviour.
 
 use crate::common;

@@ -400,7 +400,7 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
     }
     // (as a file holds them: f32; with the same keys unrounded the round
     // that fixes the knots leaves an interval 3.8e-3 off, is refused, and
-    // keys_off stays 1.7e-4, a limit the README states)
+    // keys_off stays 1.7e-4, a limit docs/retiming.md states)
     let times: Vec<f64> = times.iter().map(|&t| t as f32 as f64).collect();
     let pts: Vec<DVec3> = (0..200)
         .map(|i| {
