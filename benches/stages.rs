@@ -32,7 +32,7 @@ use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
 use gltf_pace::ease::{parse, Ease};
 use gltf_pace::emit::{emit, Emit, Timing};
-use gltf_pace::measure::{ease_err, keys_off, speed_stats};
+use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
 use gltf_pace::siblings::{warp_sibling, Clock};
 use gltf_pace::track::{Interpolation, Track};

@@ -12,11 +12,14 @@
 //! see glTF types; [`gltf_io`] never does maths beyond copying numbers.
 
 pub mod arclen;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod curve;
 pub mod ease;
 pub mod emit;
+mod geometry;
 pub mod gltf_io;
-pub mod measure;
+pub mod metrics;
 mod numeric;
 pub mod reparam;
 pub mod retime;

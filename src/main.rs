@@ -1,7 +1,5 @@
-//! The `gltf-pace` command-line tool: parse, validate, hand over to the library.
-
-mod cli;
+//! The `gltf-pace` command-line tool: [`gltf_pace::cli::main`].
 
 fn main() -> std::process::ExitCode {
-    cli::main()
+    gltf_pace::cli::main()
 }

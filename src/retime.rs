@@ -30,8 +30,10 @@
 //! [`Holds::Drop`] path length alone decides and holds take no time.
 
 use crate::arclen::ArcLengthMap;
-use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::curve::{CubicPath, Curve};
 use crate::ease::Ease;
+use crate::geometry::segment_direction;
+pub(crate) use crate::geometry::{one_sided_direction, Side};
 use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
@@ -41,57 +43,6 @@ pub(crate) const HOLD_REL_LENGTH: f64 = 1e-12;
 /// A knot where the path's direction of motion turns by more than this
 /// angle (radians) is a corner: emitted keys fall exactly on it.
 pub(crate) const CORNER_ANGLE_RAD: f64 = 1e-3;
-
-/// Which side of a knot a one-sided direction is taken from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
-    /// Arriving: the segment that ends at the knot.
-    Before,
-    /// Leaving: the segment that starts at the knot.
-    After,
-}
-
-/// The unit direction of motion of `path` at time `t`, from one side.
-///
-/// Uses the first non-vanishing derivative of the segment on that side
-/// (a point where |P′| is below `CUSP_REL_SPEED` of the segment's speed
-/// moves along ±P″, or P‴, to leading order: Taylor expansion), with the
-/// sign of the step for the arriving side. Zero for a path that does not
-/// move on that side.
-pub fn one_sided_direction(path: &CubicPath, t: f64, side: Side) -> DVec3 {
-    let (mut i, mut u) = path.locate(t);
-    let n = path.segments().len();
-    // a time within KNOT_SNAP of a knot is that knot (key times pass through f32)
-    if side == Side::Before && u <= KNOT_SNAP && i > 0 {
-        (i, u) = (i - 1, 1.0);
-    }
-    if side == Side::After && u >= 1.0 - KNOT_SNAP && i + 1 < n {
-        (i, u) = (i + 1, 0.0);
-    }
-    segment_direction(&path.segments()[i], u, side)
-}
-
-/// [`one_sided_direction`] at local parameter `u` of one segment.
-fn segment_direction(seg: &CubicSegment, u: f64, side: Side) -> DVec3 {
-    // |c1| + 2|c2| + 3|c3| bounds |P′| on [0, 1]
-    let [_, c1, c2, c3] = seg.coeffs;
-    let scale = c1.length() + 2.0 * c2.length() + 3.0 * c3.length();
-    let stopped = CUSP_REL_SPEED * scale;
-    let sign = if side == Side::Before { -1.0 } else { 1.0 };
-    let d1 = seg.deriv(u);
-    if d1.length() > stopped {
-        return d1.normalize();
-    }
-    let d2 = seg.deriv2(u);
-    if d2.length() > stopped {
-        return (sign * d2).normalize();
-    }
-    seg.deriv3().normalize_or_zero()
-}
-
-/// Local parameter distance from a knot within which a time counts as the
-/// knot itself in [`one_sided_direction`] (dimensionless, per segment).
-pub(crate) const KNOT_SNAP: f64 = 1e-6;
 
 /// Times at which the path turns by more than [`CORNER_ANGLE_RAD`]: knots
 /// where the one-sided directions differ, and cusps inside a segment (a

@@ -1,7 +1,7 @@
 //! `gltf-pace convert IN -o OUT [--embed | --external] [--in-place]`: lossless
 //! container conversion (.gltf ↔ .glb ↔ .gltf with data URIs).
 
-use gltf_pace::gltf_io::{Asset, SaveOptions};
+use crate::gltf_io::{Asset, SaveOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

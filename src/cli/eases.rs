@@ -1,6 +1,6 @@
 //! `gltf-pace eases`: every name and form `--ease` accepts, one line each.
 
-use gltf_pace::ease;
+use crate::ease;
 use std::io::Write;
 use std::process::ExitCode;
 

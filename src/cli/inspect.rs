@@ -1,9 +1,9 @@
 //! `gltf-pace inspect IN [--json]`: every animation channel, and for
 //! translation channels the played path length and speed statistics
-//! (`gltf_pace::measure::speed_stats`).
+//! (`crate::metrics::speed_stats`).
 
-use gltf_pace::gltf_io::{Asset, Channel};
-use gltf_pace::measure::{speed_stats, SpeedStats};
+use crate::gltf_io::{Asset, Channel};
+use crate::metrics::{speed_stats, SpeedStats};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -147,9 +147,9 @@ fn side_file(output: &Path) -> Option<PathBuf> {
 }
 
 /// A path as it would be written, made comparable (see
-/// [`gltf_pace::gltf_io::resolved`]).
+/// [`crate::gltf_io::resolved`]).
 fn comparable(path: &Path) -> PathBuf {
-    gltf_pace::gltf_io::resolved(path)
+    crate::gltf_io::resolved(path)
 }
 
 /// Builds the jobs for `inputs` under `outs`, with every check that can be

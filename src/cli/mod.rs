@@ -13,7 +13,7 @@ mod reparam;
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
 #[derive(Debug, Parser)]
 #[command(name = "gltf-pace", version, about, propagate_version = true)]
-pub struct Cli {
+struct Cli {
     #[command(subcommand)]
     command: Command,
 }
@@ -49,7 +49,7 @@ const REPARAM_EXAMPLES: &str = "Examples:
 /// Where a `.gltf` output keeps its buffers (`--embed` / `--external`;
 /// neither: as the input did).
 #[derive(Debug, Clone, Copy, clap::Args)]
-pub struct BufferArgs {
+pub(crate) struct BufferArgs {
     /// Put buffers and image files into data URIs (a self-contained .gltf).
     #[arg(long, conflicts_with = "external")]
     pub embed: bool,
@@ -62,8 +62,8 @@ pub struct BufferArgs {
 
 impl BufferArgs {
     /// The library's choice.
-    pub fn buffers(self) -> gltf_pace::gltf_io::Buffers {
-        use gltf_pace::gltf_io::Buffers;
+    pub(crate) fn buffers(self) -> crate::gltf_io::Buffers {
+        use crate::gltf_io::Buffers;
         match (self.embed, self.external) {
             (true, _) => Buffers::Embed,
             (_, true) => Buffers::External,
@@ -73,15 +73,17 @@ impl BufferArgs {
 }
 
 /// Exit status for a usage error (bad flag values), as clap uses.
-pub const EXIT_USAGE: u8 = 2;
+pub(crate) const EXIT_USAGE: u8 = 2;
 
-/// Parses the command line and runs the subcommand.
+/// The `gltf-pace` command: parses the command line, runs the subcommand
+/// and returns its exit status (0 done, 1 an input failed, 2 a usage
+/// error).
 pub fn main() -> ExitCode {
     // an interrupt or termination removes the temporary files being
     // written before the process ends (a kill cannot: the next save into
     // that folder names them)
     let _ = ctrlc::set_handler(|| {
-        gltf_pace::gltf_io::temporaries::remove_all();
+        crate::gltf_io::temporaries::remove_all();
         eprintln!("interrupted: temporary files removed");
         std::process::exit(130);
     });
@@ -103,7 +105,7 @@ pub fn main() -> ExitCode {
 
 /// An error and its causes, `: `-joined, each cause left out when the
 /// text before it already says it (an OS error is printed once).
-pub fn chain(err: &anyhow::Error) -> String {
+pub(crate) fn chain(err: &anyhow::Error) -> String {
     let mut out = String::new();
     for cause in err.chain() {
         let text = cause.to_string();

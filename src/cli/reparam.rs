@@ -1,16 +1,16 @@
 //! `gltf-pace reparam`: raw flags → validated [`Options`] → the library,
 //! one file at a time or a batch in parallel.
 
-use anyhow::Context as _;
-use gltf_pace::arclen::{ArcLengthOptions, InverseMethod, Method};
-use gltf_pace::curve::{KindError, SplineKind};
-use gltf_pace::ease::EaseError;
-use gltf_pace::emit::{Emit, Timing};
-use gltf_pace::gltf_io::{Asset, SaveOptions};
-use gltf_pace::reparam::{
+use crate::arclen::{ArcLengthOptions, InverseMethod, Method};
+use crate::curve::{KindError, SplineKind};
+use crate::ease::EaseError;
+use crate::emit::{Emit, Timing};
+use crate::gltf_io::{Asset, SaveOptions};
+use crate::reparam::{
     reparam, ChannelReport, Options, Reason, Selector, Siblings, SplineChoice, Status,
 };
-use gltf_pace::retime::Holds;
+use crate::retime::Holds;
+use anyhow::Context as _;
 use serde::Serialize;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -98,7 +98,7 @@ pub struct ReparamArgs {
     pub strict: bool,
     /// Most keys one channel may be given; a channel that would take more
     /// (a clip spanning years at --fps) is left, as a fault.
-    #[arg(long = "max-keys", default_value_t = gltf_pace::reparam::DEFAULT_MAX_KEYS)]
+    #[arg(long = "max-keys", default_value_t = crate::reparam::DEFAULT_MAX_KEYS)]
     pub max_keys: usize,
     /// Write a JSON report here.
     #[arg(long)]
@@ -153,7 +153,7 @@ fn spline_error(e: KindError, args: &ReparamArgs) -> String {
 fn ease_error(e: EaseError, spec: &str) -> String {
     match &e {
         EaseError::Unknown { .. } => {
-            let names = gltf_pace::ease::catalogue();
+            let names = crate::ease::catalogue();
             let near = super::jobs::closest(spec, names.iter().map(|(n, _)| n.as_str()));
             match near.first() {
                 Some(n) => format!(
@@ -192,7 +192,7 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
                 .map_err(|e| spline_error(e, args))?,
         )
     };
-    let ease = gltf_pace::ease::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
+    let ease = crate::ease::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
     // eases that need no key profile can be checked now, before any file is read
     if !ease.needs_keys() {
         ease.build(None, args.allow_backtrack)
@@ -343,7 +343,7 @@ fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
 struct RunMode {
     dry_run: bool,
     in_place: bool,
-    buffers: gltf_pace::gltf_io::Buffers,
+    buffers: crate::gltf_io::Buffers,
     /// The only input: a selector matching nothing refuses it before any
     /// work (a usage error, exit 2).
     single: bool,
@@ -351,7 +351,7 @@ struct RunMode {
 
 fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> FileReport {
     let mut unmatched_here = Vec::new();
-    let result = (|| -> anyhow::Result<Option<gltf_pace::reparam::Report>> {
+    let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
         let mut asset = load(&job.input)?;
         unmatched_here = unmatched(&asset, opts, args);
         if mode.single && !unmatched_here.is_empty() {
@@ -421,7 +421,7 @@ fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> File
 impl RunMode {
     /// True when `--embed` asked for data URIs.
     fn buffers_embed(self) -> bool {
-        self.buffers == gltf_pace::gltf_io::Buffers::Embed
+        self.buffers == crate::gltf_io::Buffers::Embed
     }
 }
 
@@ -579,7 +579,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         out_dir: args.out_dir.as_deref(),
         in_place: args.in_place,
         dry_run: args.dry_run,
-        external: args.buffers.buffers() != gltf_pace::gltf_io::Buffers::Embed,
+        external: args.buffers.buffers() != crate::gltf_io::Buffers::Embed,
     };
     let plan = match jobs::plan(&args.input, &outs) {
         Ok(p) => p,
@@ -607,7 +607,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             say(&format!("note: {n}"));
         }
         let constant_linear = opts.emit == Emit::Linear
-            && gltf_pace::ease::parse("constant").ok().as_ref() == Some(&opts.ease);
+            && crate::ease::parse("constant").ok().as_ref() == Some(&opts.ease);
         if constant_linear && (args.arc_length != "adaptive-gauss" || args.inverse != "newton") {
             say("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");
         }

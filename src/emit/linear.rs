@@ -45,7 +45,7 @@ use super::{
     Timing,
 };
 use crate::curve::{CubicPath, Curve};
-use crate::measure::distance_to_segment;
+use crate::geometry::distance_to_segment;
 use crate::retime::TimeWarp;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;

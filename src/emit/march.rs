@@ -26,7 +26,7 @@ use super::chord::{next_point, Cursor};
 use super::linear::{Fixed, Kind};
 use super::{f32_round3, f32_ulp};
 use crate::curve::{CubicPath, Curve};
-use crate::measure::distance_to_segment;
+use crate::geometry::distance_to_segment;
 use crate::numeric::golden::golden_min;
 use crate::retime::TimeWarp;
 use glam::DVec3;

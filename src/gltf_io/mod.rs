@@ -79,7 +79,9 @@ pub use error::IoError;
 pub use prune::PruneReport;
 pub use rig::Rig;
 pub use store::MEMORY_BUDGET_BYTES;
-pub use write::{resolved, temporaries, Buffers, SaveOptions, Saved};
+#[cfg(feature = "cli")]
+pub(crate) use write::{resolved, temporaries};
+pub use write::{Buffers, SaveOptions, Saved};
 
 /// The bytes of one `buffers[i]` entry.
 #[derive(Debug, Clone)]

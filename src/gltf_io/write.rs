@@ -652,6 +652,7 @@ pub mod temporaries {
 
     /// Removes every temporary file being written (for a signal handler:
     /// the process is about to end, and no drop will run).
+    #[cfg(feature = "cli")]
     pub fn remove_all() {
         if let Ok(l) = LISTED.lock() {
             for p in l.iter() {

@@ -10,7 +10,7 @@ use crate::curve::{fit, Keys, SplineKind};
 use crate::ease::Ease;
 use crate::emit::{emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, Emit};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
-use crate::measure::{ease_err_with, keys_off, path_dev, speed_stats};
+use crate::metrics::{ease_err_with, keys_off, path_dev, speed_stats};
 use crate::retime::{moving_clock_keys, TimeWarp};
 use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath, Track};

@@ -37,7 +37,7 @@
 //! measure it ([`ArcLengthMap`](crate::arclen::ArcLengthMap)), build the
 //! warp from the ease ([`TimeWarp`](crate::retime::TimeWarp)), emit new keys
 //! ([`crate::emit`]), measure them as a player plays them
-//! ([`crate::measure`]), and stage them as new accessors
+//! ([`crate::metrics`]), and stage them as new accessors
 //! ([`Asset::stage_sampler_keys`]) in the channel's parallel task; the
 //! staged keys are committed after every channel is done
 //! ([`Asset::commit_sampler_keys`]), and what nothing references any more

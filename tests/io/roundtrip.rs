@@ -7,7 +7,7 @@ use crate::common;
 
 use common::{assert_valid, bin, fixture};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
-use gltf_pace::measure::speed_stats;
+use gltf_pace::metrics::speed_stats;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 

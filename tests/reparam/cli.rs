@@ -10,7 +10,7 @@ use glam::DVec3;
 use gltf_pace::ease::{catalogue, parse};
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
-use gltf_pace::measure::{keys_off, speed_stats};
+use gltf_pace::metrics::{keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, Options};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};

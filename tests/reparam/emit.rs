@@ -4,7 +4,7 @@ use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
 use gltf_pace::emit::{emit, Emit, Timing};
-use gltf_pace::measure::{ease_err, keys_off, speed_stats, SpeedStats};
+use gltf_pace::metrics::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
 
 /// The constant-speed ease.

@@ -406,7 +406,7 @@ fn standard_input_and_output_carry_an_asset_through_a_pipeline() {
     );
     let a = Asset::from_slice(&o.stdout, None, "stdout").expect("loads");
     let t = &a.channels().unwrap()[0].track;
-    let dev = gltf_pace::measure::speed_stats(t).unwrap().moving_speed_dev;
+    let dev = gltf_pace::metrics::speed_stats(t).unwrap().moving_speed_dev;
     assert!(dev < 1e-4, "{dev}");
 }
 
