@@ -104,22 +104,35 @@ pub(super) struct Leader<'a> {
 
 /// The report of a channel before anything is done to it.
 pub(super) fn base_report(ch: &Channel) -> ChannelReport {
-    let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
-    let before = pieces(&ch.track)
-        .into_iter()
-        .filter_map(|r| speed_stats(&ch.track.slice(r)))
-        .reduce(|a, b| if b.speed_dev > a.speed_dev { b } else { a });
-    let moving_before = pieces(&ch.track)
-        .into_iter()
-        .filter_map(|r| speed_stats(&ch.track.slice(r)))
-        .map(|s| s.moving_speed_dev)
-        .reduce(f64::max);
     ChannelReport {
         animation: ch.info.animation,
         animation_name: ch.info.animation_name.clone(),
         channel: ch.info.channel,
         node: ch.info.node,
         node_name: ch.info.node_name.clone(),
+        ..track_report(&ch.track)
+    }
+}
+
+/// The report of a track outside any asset, before anything is done to
+/// it: its place is animation 0, channel 0, no node.
+fn track_report(track: &Track) -> ChannelReport {
+    let (t0, t1) = track.time_range().unwrap_or((0.0, 0.0));
+    let before = pieces(track)
+        .into_iter()
+        .filter_map(|r| speed_stats(&track.slice(r)))
+        .reduce(|a, b| if b.speed_dev > a.speed_dev { b } else { a });
+    let moving_before = pieces(track)
+        .into_iter()
+        .filter_map(|r| speed_stats(&track.slice(r)))
+        .map(|s| s.moving_speed_dev)
+        .reduce(f64::max);
+    ChannelReport {
+        animation: 0,
+        animation_name: None,
+        channel: 0,
+        node: None,
+        node_name: None,
         status: Status::Left,
         reason: None,
         notes: Vec::new(),
@@ -127,9 +140,9 @@ pub(super) fn base_report(ch: &Channel) -> ChannelReport {
         spline: None,
         ease: None,
         emit: None,
-        interpolation_in: ch.track.interpolation.as_gltf(),
-        keys_in: ch.track.len(),
-        keys_out: ch.track.len(),
+        interpolation_in: track.interpolation.as_gltf(),
+        keys_in: track.len(),
+        keys_out: track.len(),
         duration: t1 - t0,
         length: None,
         speed_dev_before: before.map(|s| s.speed_dev),
@@ -226,13 +239,38 @@ struct PieceOut {
     holds: Vec<(f64, f64)>,
 }
 
-/// The error for keys that cannot be re-timed.
-fn keys_error(file: &str, ch: &Channel, reason: String) -> ReparamError {
-    ReparamError::Keys {
-        file: file.into(),
-        place: ch.info.place(),
-        accessor: ch.output_accessor,
-        reason,
+/// Where a track being re-timed comes from, for its errors.
+pub(super) enum Origin<'a> {
+    /// A channel of the asset `file`.
+    Channel(&'a str, &'a Channel),
+    /// A track given on its own ([`super::retime_track`]).
+    Track,
+}
+
+impl Origin<'_> {
+    /// The error for keys that cannot be re-timed.
+    fn keys(&self, reason: String) -> ReparamError {
+        match self {
+            Origin::Channel(file, ch) => ReparamError::Keys {
+                file: file.to_string(),
+                place: ch.info.place(),
+                accessor: ch.output_accessor,
+                reason,
+            },
+            Origin::Track => ReparamError::Track(reason),
+        }
+    }
+
+    /// The error for an ease that cannot be built for these keys.
+    fn ease(&self, source: crate::ease::EaseError) -> ReparamError {
+        match self {
+            Origin::Channel(file, ch) => ReparamError::Ease {
+                file: file.to_string(),
+                place: ch.info.place(),
+                source,
+            },
+            Origin::Track => ReparamError::Track(source.to_string()),
+        }
     }
 }
 
@@ -241,8 +279,7 @@ fn keys_error(file: &str, ch: &Channel, reason: String) -> ReparamError {
 /// and the ease built for the piece. A piece of one key or of zero length
 /// is written as it stands (one key, or a hold of two), with no ease.
 fn retime_piece<R>(
-    file: &str,
-    ch: &Channel,
+    origin: &Origin<'_>,
     piece: &Track,
     kind: &SplineKind,
     opts: &Options,
@@ -306,7 +343,7 @@ fn retime_piece<R>(
         points: &points,
         tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
     };
-    let path = fit(&keys, kind).map_err(|e| keys_error(file, ch, e.to_string()))?;
+    let path = fit(&keys, kind).map_err(|e| origin.keys(e.to_string()))?;
     let map = ArcLengthMap::new(&path, &opts.arc_length);
     let key_profile = opts
         .ease
@@ -315,13 +352,9 @@ fn retime_piece<R>(
     let ease = opts
         .ease
         .build(key_profile.as_deref(), opts.allow_backtrack)
-        .map_err(|source| ReparamError::Ease {
-            file: file.into(),
-            place: ch.info.place(),
-            source,
-        })?;
-    let warp = TimeWarp::new(&path, &map, &ease, opts.holds)
-        .map_err(|e| keys_error(file, ch, e.to_string()))?;
+        .map_err(|source| origin.ease(source))?;
+    let warp =
+        TimeWarp::new(&path, &map, &ease, opts.holds).map_err(|e| origin.keys(e.to_string()))?;
     let (out, path_times) = emit_keys_within(&path, &warp, opts.timing, opts.emit, opts.max_keys);
     let length = map.total();
     let holds = warp
@@ -426,42 +459,48 @@ impl Measured {
     }
 }
 
-/// Re-times the translation channel of `leader` and its siblings and
-/// stages their new keys in `asset`, or leaves them (see the module docs).
-pub(super) fn retime_leader(
-    asset: &Asset,
-    leader: &Leader<'_>,
-    all: &[ChannelInfo],
+/// What re-timing one track gave, glTF aside: its report (left or
+/// re-timed), and when re-timed its new keys, its siblings' and, if asked
+/// for, the clock its descendants follow.
+pub(super) struct Core {
+    pub report: ChannelReport,
+    pub out: Option<Track>,
+    pub siblings: Vec<Track>,
+    pub clock: Option<ClockTable>,
+}
+
+/// How the glTF side asks a track to be re-timed.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Ask {
+    /// Its sampler drives another channel too: it is left.
+    pub shared: bool,
+    /// Keep the clock for descendants.
+    pub keep_clock: bool,
+    /// An ancestor is animated: a note says the speed is in its parent's
+    /// space.
+    pub ancestors_animated: bool,
+}
+
+/// Re-times `track` (a translation) and, by its clock, `siblings` (each
+/// with whether it is a rotation), or leaves it (see the module docs);
+/// `rep` is its report so far.
+pub(super) fn retime_core(
+    track: &Track,
+    siblings: &[(&Track, bool)],
     opts: &Options,
-) -> Result<Done, ReparamError> {
-    let file = asset.name();
-    let info = leader.info;
-    let ch = match asset.decode_channel(info) {
-        Ok(c) => c,
-        Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.to_string())))),
-    };
-    let mut rep = base_report(&ch);
+    (origin, ask): (&Origin<'_>, Ask),
+    mut rep: ChannelReport,
+) -> Result<Core, ReparamError> {
     let left = |mut rep: ChannelReport, reason: Reason, note: String| {
         rep.leave(reason, note);
-        Ok(Done::Left(Box::new(rep)))
+        Ok(Core {
+            report: rep,
+            out: None,
+            siblings: Vec::new(),
+            clock: None,
+        })
     };
-    // siblings are decoded (and so checked) whatever happens below
-    let mut siblings: Vec<Channel> = Vec::new();
-    if opts.siblings == Siblings::Warp {
-        for s in &leader.siblings {
-            match asset.decode_channel(s) {
-                Ok(c) => siblings.push(c),
-                Err(e) => {
-                    let note = format!(
-                        "{} moves with it and is broken: {e}; left as it is",
-                        s.place()
-                    );
-                    return left(rep, Reason::Fault, note);
-                }
-            }
-        }
-    }
-    let kind = match (&opts.spline, ch.track.interpolation) {
+    let kind = match (&opts.spline, track.interpolation) {
         (SplineChoice::Kind(k), _) => k.clone(),
         (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
         (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
@@ -470,17 +509,17 @@ pub(super) fn retime_leader(
             return left(rep, Reason::Step, note);
         }
     };
-    if ch.track.len() < 2 {
+    if track.len() < 2 {
         return left(rep, Reason::SingleKey, "a single key: left as it is".into());
     }
-    if shares_sampler(&ch.info, all) {
+    if ask.shared {
         let note = "its sampler also drives another channel; left as it is".to_string();
         return left(rep, Reason::SharedSampler, note);
     }
-    let Some(points) = ch.track.points() else {
+    let Some(points) = track.points() else {
         let note = format!(
             "translation with {} components per key; left as it is",
-            ch.track.width
+            track.width
         );
         return left(rep, Reason::Fault, note);
     };
@@ -488,21 +527,21 @@ pub(super) fn retime_leader(
         let note = "zero length: the node never moves; left as it is".to_string();
         return left(rep, Reason::ZeroLength, note);
     }
-    if let Some(note) = jitter(&ch.track, &points) {
+    if let Some(note) = jitter(track, &points) {
         return left(rep, Reason::Jitter, note);
     }
-    let ranges = pieces(&ch.track);
+    let ranges = pieces(track);
     // bounded work: the keys this channel would be given, before any is
     // computed (a clip of a few keys may span 1e30 s)
     let planned: f64 = ranges
         .iter()
         .map(|r| {
-            let (a, b) = (ch.track.times[r.start], ch.track.times[r.end - 1]);
+            let (a, b) = (track.times[r.start], track.times[r.end - 1]);
             grid_keys(opts.timing, b - a) + r.len() as f64
         })
         .sum();
     if planned > opts.max_keys as f64 {
-        let (t0, t1) = ch.track.time_range().unwrap_or((0.0, 0.0));
+        let (t0, t1) = track.time_range().unwrap_or((0.0, 0.0));
         let note = format!(
             "would take about {planned:.3e} keys over its {:.3e} s, more than the limit of {} keys per channel (--max-keys); left as it is",
             t1 - t0,
@@ -517,17 +556,16 @@ pub(super) fn retime_leader(
     // one piece: the siblings are warped while its warp is alive
     let mut sibling_tracks: Option<Vec<Track>> = None;
     for r in &ranges {
-        let input = ch.track.slice(r.clone());
-        let (part, ease) = retime_piece(file, &ch, &input, &kind, opts, |p, clock| {
+        let input = track.slice(r.clone());
+        let (part, ease) = retime_piece(origin, &input, &kind, opts, |p, clock| {
             let grid = &p.out.times;
             if single {
-                let warped = siblings.iter().map(|s| {
-                    let rotation = s.info.target == Some(TargetPath::Rotation);
-                    warp_sibling(&s.track, rotation, clock, grid)
-                });
+                let warped = siblings
+                    .iter()
+                    .map(|&(s, rotation)| warp_sibling(s, rotation, clock, grid));
                 sibling_tracks = Some(warped.collect());
             }
-            if !single || leader.keep_clock {
+            if !single || ask.keep_clock {
                 let (o, pt) = table_of(clock, grid, &input.times);
                 table.extend(&o, &pt, grid);
             }
@@ -569,7 +607,7 @@ pub(super) fn retime_leader(
     starts.push(out.times.len());
     let mut measured = Measured::default();
     for (j, r) in ranges.iter().enumerate() {
-        let input = ch.track.slice(r.clone());
+        let input = track.slice(r.clone());
         let played = out.slice(starts[j]..starts[j + 1]);
         let (PieceOut { holds, .. }, ease) = &parts[j];
         let input_holds = opts.holds == crate::retime::Holds::Keep;
@@ -618,7 +656,7 @@ pub(super) fn retime_leader(
                 "the new keys would play {after:.2e} {what}, its input plays {before}: {why}; left as it is"
             );
             let density = (
-                ch.track.len(),
+                track.len(),
                 out.len(),
                 out.times.last().copied().unwrap_or(0.0),
             );
@@ -628,7 +666,7 @@ pub(super) fn retime_leader(
             return left(rep, Reason::NoImprovement, note);
         }
     }
-    if leader.ancestors_animated {
+    if ask.ancestors_animated {
         rep.notes.push(
             "an ancestor of its node is animated too: its speed is constant in its parent's space, not in the world".into(),
         );
@@ -639,22 +677,87 @@ pub(super) fn retime_leader(
         ));
     }
     let density = (
-        ch.track.len(),
+        track.len(),
         out.len(),
         out.times.last().copied().unwrap_or(0.0),
     );
     rep.missed = missed_targets(&rep, constant, density, &points);
-    let times = out.times.clone();
-    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];
-    drop(out);
     let sibling_tracks = match sibling_tracks {
         Some(t) => t,
         None => siblings
             .iter()
-            .map(|s| table.warp(&s.track, s.info.target == Some(TargetPath::Rotation)))
+            .map(|&(s, rotation)| table.warp(s, rotation))
             .collect(),
     };
-    debug_assert!(sibling_tracks.iter().all(|t| !t.is_empty()) || times.is_empty());
+    Ok(Core {
+        report: rep,
+        out: Some(out),
+        siblings: sibling_tracks,
+        clock: ask.keep_clock.then_some(table),
+    })
+}
+
+/// Re-times the translation channel of `leader` and its siblings and
+/// stages their new keys in `asset`, or leaves them (see the module docs).
+pub(super) fn retime_leader(
+    asset: &Asset,
+    leader: &Leader<'_>,
+    all: &[ChannelInfo],
+    opts: &Options,
+) -> Result<Done, ReparamError> {
+    let file = asset.name();
+    let info = leader.info;
+    let ch = match asset.decode_channel(info) {
+        Ok(c) => c,
+        Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.to_string())))),
+    };
+    let mut rep = base_report(&ch);
+    // siblings are decoded (and so checked) whatever happens below
+    let mut siblings: Vec<Channel> = Vec::new();
+    if opts.siblings == Siblings::Warp {
+        for s in &leader.siblings {
+            match asset.decode_channel(s) {
+                Ok(c) => siblings.push(c),
+                Err(e) => {
+                    let note = format!(
+                        "{} moves with it and is broken: {e}; left as it is",
+                        s.place()
+                    );
+                    rep.leave(Reason::Fault, note);
+                    return Ok(Done::Left(Box::new(rep)));
+                }
+            }
+        }
+    }
+    let tracks: Vec<(&Track, bool)> = siblings
+        .iter()
+        .map(|s| (&s.track, s.info.target == Some(TargetPath::Rotation)))
+        .collect();
+    let ask = Ask {
+        shared: shares_sampler(&ch.info, all),
+        keep_clock: leader.keep_clock,
+        ancestors_animated: leader.ancestors_animated,
+    };
+    let core = retime_core(
+        &ch.track,
+        &tracks,
+        opts,
+        (&Origin::Channel(file, &ch), ask),
+        rep,
+    )?;
+    let Core {
+        report: mut rep,
+        out,
+        siblings: sibling_tracks,
+        clock,
+    } = core;
+    let Some(out) = out else {
+        return Ok(Done::Left(Box::new(rep)));
+    };
+    let times_empty = out.times.is_empty();
+    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &out)?];
+    drop(out);
+    debug_assert!(sibling_tracks.iter().all(|t| !t.is_empty()) || times_empty);
     for (sib, track) in siblings.iter().zip(&sibling_tracks) {
         let sib_place = sib.info.place();
         if shares_sampler(&sib.info, all) {
@@ -666,6 +769,21 @@ pub(super) fn retime_leader(
         staged.push(asset.stage_sampler_keys(sib.info.animation, sib.info.sampler, track)?);
         rep.siblings.push(sib_place);
     }
-    let clock = leader.keep_clock.then_some(table);
     Ok(Done::Retimed(Box::new(rep), staged, clock))
+}
+
+/// [`retime_core`] for a track outside any asset (see
+/// [`super::retime_track`]).
+pub(super) fn retime_alone(
+    track: &Track,
+    siblings: &[(&Track, bool)],
+    opts: &Options,
+) -> Result<Core, ReparamError> {
+    retime_core(
+        track,
+        siblings,
+        opts,
+        (&Origin::Track, Ask::default()),
+        track_report(track),
+    )
 }

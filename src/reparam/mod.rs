@@ -68,7 +68,7 @@ use crate::ease::{EaseError, EaseSpec};
 use crate::emit::{Emit, Timing};
 use crate::gltf_io::{Asset, ChannelInfo, IoError, Owner, Rig, StagedKeys};
 use crate::retime::Holds;
-use crate::track::TargetPath;
+use crate::track::{TargetPath, Track};
 use channel::{base_report, fault_report, retime_leader, shares_sampler, ClockTable, Done, Leader};
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
@@ -211,6 +211,11 @@ pub enum ReparamError {
         /// The cause.
         source: EaseError,
     },
+    /// A track given on its own ([`retime_track`]) cannot be re-timed:
+    /// keys the spline cannot be fitted through, or an ease that cannot be
+    /// built for them.
+    #[error("the track cannot be re-timed: {0}")]
+    Track(String),
     /// Keys the spline cannot be fitted through.
     #[error("{file}: {place} (accessor {accessor}): {reason}")]
     Keys {
@@ -229,6 +234,54 @@ pub enum ReparamError {
 /// leader's task index, its staged keys or, when it cannot be edited, a
 /// note for the leader).
 type Followed = (usize, usize, Option<StagedKeys>, String);
+
+/// A translation track re-timed on its own ([`retime_track`]).
+#[derive(Debug, Clone)]
+pub struct Retimed {
+    /// What was done and measured; its place (animation, channel, node)
+    /// is that of a track outside any asset: 0, 0 and none.
+    pub report: ChannelReport,
+    /// The new keys, `None` when the track was left
+    /// ([`ChannelReport::reason`] says why).
+    pub track: Option<Track>,
+    /// The siblings re-timed by the same clock, in the order given (empty
+    /// when the track was left).
+    pub siblings: Vec<Track>,
+}
+
+/// Re-times one translation track for `opts`, glTF aside: the same
+/// checks, pieces, measures and rule of improving clearly as [`reparam`]
+/// applies to each channel, with `siblings` (each with whether it is a
+/// rotation, played by slerp) re-timed by its clock. Selectors, joints
+/// and the asset's structure do not apply.
+///
+/// ```
+/// use gltf_pace::{retime_track, Interpolation, Options, Track};
+///
+/// // a straight 3-unit move keyed unevenly over 2 s
+/// let track = Track {
+///     times: vec![0.0, 0.2, 2.0],
+///     width: 3,
+///     interpolation: Interpolation::Linear,
+///     values: vec![0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 3.0, 0.0, 0.0],
+/// };
+/// let done = retime_track(&track, &[], &Options::default())?;
+/// assert!(done.report.moving_speed_dev_after.unwrap() < 1e-4);
+/// assert!(done.track.is_some());
+/// # Ok::<(), gltf_pace::ReparamError>(())
+/// ```
+pub fn retime_track(
+    track: &Track,
+    siblings: &[(&Track, bool)],
+    opts: &Options,
+) -> Result<Retimed, ReparamError> {
+    let core = channel::retime_alone(track, siblings, opts)?;
+    Ok(Retimed {
+        report: core.report,
+        track: core.out,
+        siblings: core.siblings,
+    })
+}
 
 /// One unit of the parallel pass.
 enum Task<'a> {
