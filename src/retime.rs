@@ -400,7 +400,11 @@ impl<'a> TimeWarp<'a> {
 /// still reached at its original time once the holds are put back), or
 /// over the whole duration with [`Holds::Drop`]. Keys that coincide after
 /// this (both ends of a hold) appear once. Empty for a path of zero length.
-pub fn moving_clock_keys(path: &CubicPath, map: &ArcLengthMap, holds: Holds) -> Vec<(f64, f64)> {
+pub(crate) fn moving_clock_keys(
+    path: &CubicPath,
+    map: &ArcLengthMap,
+    holds: Holds,
+) -> Vec<(f64, f64)> {
     let knots = path.knots();
     let length = map.total();
     if path.is_point() || length <= 0.0 {

@@ -304,7 +304,7 @@ pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -
 /// [`emit`], with the path time at which each LINEAR key sits on the curve
 /// (chord-equalized keys sit a little off the warp's original time for
 /// their output time; `None` for CUBICSPLINE, whose keys follow the warp).
-pub fn emit_keys(
+pub(crate) fn emit_keys(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
     timing: Timing,

@@ -146,7 +146,7 @@ impl ComponentType {
 }
 
 /// Components per element of an accessor `type` (§3.6.2.2).
-pub fn type_components(ty: &str) -> Option<usize> {
+pub(crate) fn type_components(ty: &str) -> Option<usize> {
     Some(match ty {
         "SCALAR" => 1,
         "VEC2" => 2,

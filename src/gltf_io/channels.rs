@@ -61,11 +61,9 @@ pub enum Owner {
 /// A channel whose own structure is broken ([`Asset::channel_survey`]):
 /// the fault is confined to it.
 #[derive(Debug)]
-pub struct ChannelFault {
+pub(crate) struct ChannelFault {
     /// Index of the animation.
     pub animation: usize,
-    /// Index of the channel within its animation.
-    pub channel: usize,
     /// `target.node`, when that much could be read.
     pub node: Option<usize>,
     /// What is wrong, naming the place.
@@ -153,7 +151,7 @@ impl Asset {
     /// path): a fault confined to that channel. Errors only when an
     /// animation itself is not an object or its `samplers` or `channels`
     /// is not an array.
-    pub fn channel_survey(&self) -> Result<(Vec<ChannelInfo>, Vec<ChannelFault>), IoError> {
+    pub(crate) fn channel_survey(&self) -> Result<(Vec<ChannelInfo>, Vec<ChannelFault>), IoError> {
         let file = &self.name;
         let nodes = self.root_array("nodes");
         let mut out = Vec::new();
@@ -178,7 +176,6 @@ impl Asset {
                     }
                     Err(error) => faults.push(ChannelFault {
                         animation: a,
-                        channel: c,
                         node,
                         error,
                     }),

@@ -73,7 +73,7 @@ mod store;
 pub(crate) mod uri;
 mod write;
 
-pub use channels::{Channel, ChannelFault, ChannelInfo, Owner};
+pub use channels::{Channel, ChannelInfo, Owner};
 pub(crate) use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;

@@ -86,7 +86,7 @@ type Sampled = ((usize, usize), Option<usize>, Option<Track>);
 /// Every channel's sampler, decoded where it decodes.
 fn samplers(path: &Path) -> Vec<Sampled> {
     let asset = Asset::load(path).expect("load");
-    let (infos, _) = asset.channel_survey().expect("survey");
+    let infos = asset.channel_infos().expect("channels");
     infos
         .iter()
         .map(|i| {
