@@ -136,7 +136,7 @@ impl Asset {
     /// Every animation channel in document order, without decoding any
     /// keys. Errors name the place when a channel's structure is broken
     /// (not an object, a sampler or node index out of range, no path):
-    /// [`Asset::channel_survey`] with its first fault as the error.
+    /// the survey of every channel with its first fault as the error.
     pub fn channel_infos(&self) -> Result<Vec<ChannelInfo>, IoError> {
         let (infos, faults) = self.channel_survey()?;
         match faults.into_iter().next() {
