@@ -21,6 +21,75 @@ pub fn shared_dir() -> PathBuf {
     crate_root().join("..").join("shared")
 }
 
+/// Every `.gltf`/`.glb` under `corpus/<name>` of [`shared_dir`], sorted,
+/// or `None` (after saying so) when that corpus is absent, outside CI:
+/// under `CI=true` its absence fails the test.
+pub fn corpus(name: &str) -> Option<Vec<PathBuf>> {
+    let root = shared_dir().join("corpus").join(name);
+    if !root.is_dir() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{} is missing under CI",
+            root.display()
+        );
+        eprintln!("skipped: {} not found", root.display());
+        return None;
+    }
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .unwrap_or_else(|e| panic!("cannot read corpus {}: {e}", dir.display()))
+            .map(|e| e.expect("dir entry").path())
+            .collect();
+        entries.sort();
+        for p in entries {
+            if p.is_dir() {
+                walk(&p, out);
+            } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    Some(files)
+}
+
+/// The position a glTF player shows at time `t` (Appendix C: STEP holds,
+/// LINEAR interpolates, CUBICSPLINE is Hermite with tangents × dt).
+pub fn evaluate(track: &gltf_pace::Track, t: f64) -> [f64; 3] {
+    use gltf_pace::Interpolation;
+    let n = track.len();
+    let v = |i: usize| -> [f64; 3] {
+        let p = track.key_value(i);
+        [p[0], p[1], p[2]]
+    };
+    if t <= track.times[0] {
+        return v(0);
+    }
+    if t >= track.times[n - 1] {
+        return v(n - 1);
+    }
+    let k = track.times.partition_point(|&x| x <= t) - 1;
+    let dt = track.times[k + 1] - track.times[k];
+    let u = (t - track.times[k]) / dt;
+    let (a, b) = (v(k), v(k + 1));
+    match track.interpolation {
+        Interpolation::Step => a,
+        Interpolation::Linear => [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * u),
+        Interpolation::CubicSpline => {
+            let m0 = track.out_tangent(k).expect("cubic");
+            let m1 = track.in_tangent(k + 1).expect("cubic");
+            let (u2, u3) = (u * u, u * u * u);
+            [0, 1, 2].map(|c| {
+                (2.0 * u3 - 3.0 * u2 + 1.0) * a[c]
+                    + (u3 - 2.0 * u2 + u) * dt * m0[c]
+                    + (-2.0 * u3 + 3.0 * u2) * b[c]
+                    + (u3 - u2) * dt * m1[c]
+            })
+        }
+    }
+}
+
 /// One file's glTF-Validator verdict.
 #[derive(Debug, Clone)]
 pub struct ValidatorReport {

@@ -6,40 +6,12 @@
 
 use crate::common;
 
-use common::{bin, shared_dir, validate_many};
+use common::{bin, validate_many};
 use std::path::{Path, PathBuf};
 
-/// The validator corpus's files, or `None` (after saying so) when it is
-/// absent outside CI (a clone without ../shared).
+/// The validator corpus's files, or `None` where it is absent.
 fn corpus() -> Option<Vec<PathBuf>> {
-    let root = shared_dir().join("corpus/khronos-validator");
-    if !root.is_dir() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "{} is missing under CI",
-            root.display()
-        );
-        eprintln!("skipped: {} not found", root.display());
-        return None;
-    }
-    let mut files = Vec::new();
-    corpus_files(&root, &mut files);
-    Some(files)
-}
-
-fn corpus_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("cannot read corpus {}: {e}", dir.display()))
-        .map(|e| e.expect("dir entry").path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            corpus_files(&p, out);
-        } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
-            out.push(p);
-        }
-    }
+    common::corpus("khronos-validator")
 }
 
 /// numErrors of the stored `<file>.report.json`, if there is one.

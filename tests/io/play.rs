@@ -6,7 +6,6 @@ use crate::common;
 
 use common::{fixture, play_translations};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
-use gltf_pace::track::{Interpolation, Track};
 
 /// Samples played by three.js per track.
 const SAMPLES: usize = 193;
@@ -16,41 +15,7 @@ const SAMPLES: usize = 193;
 /// magnitude: a few f32 ulps.
 const F32_PLAYBACK_TOLERANCE_REL: f64 = 4e-7;
 
-/// The position a glTF player shows at time `t` (Appendix C: STEP holds,
-/// LINEAR interpolates, CUBICSPLINE is Hermite with tangents × dt).
-fn evaluate(track: &Track, t: f64) -> [f64; 3] {
-    let n = track.len();
-    let v = |i: usize| {
-        let p = track.key_value(i);
-        [p[0], p[1], p[2]]
-    };
-    if t <= track.times[0] {
-        return v(0);
-    }
-    if t >= track.times[n - 1] {
-        return v(n - 1);
-    }
-    let k = track.times.partition_point(|&x| x <= t) - 1;
-    let (t0, t1) = (track.times[k], track.times[k + 1]);
-    let dt = t1 - t0;
-    let u = (t - t0) / dt;
-    let (a, b) = (v(k), v(k + 1));
-    match track.interpolation {
-        Interpolation::Step => a,
-        Interpolation::Linear => [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * u),
-        Interpolation::CubicSpline => {
-            let m0 = track.out_tangent(k).expect("cubic");
-            let m1 = track.in_tangent(k + 1).expect("cubic");
-            let (u2, u3) = (u * u, u * u * u);
-            [0, 1, 2].map(|c| {
-                (2.0 * u3 - 3.0 * u2 + 1.0) * a[c]
-                    + (u3 - 2.0 * u2 + u) * dt * m0[c]
-                    + (-2.0 * u3 + 3.0 * u2) * b[c]
-                    + (u3 - u2) * dt * m1[c]
-            })
-        }
-    }
-}
+use common::evaluate;
 
 #[test]
 fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {

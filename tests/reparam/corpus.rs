@@ -8,42 +8,16 @@
 
 use crate::common;
 
-use common::{bin, play_translations, read_json, shared_dir, validate_many};
+use common::{bin, play_translations, read_json, validate_many};
 use gltf_pace::gltf_io::Asset;
-use gltf_pace::track::{Interpolation, TargetPath, Track};
+use gltf_pace::track::{TargetPath, Track};
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-/// The corpus files, or `None` (after saying so) when the corpus is
-/// absent outside CI.
+/// The corpus files, or `None` where the corpus is absent.
 fn corpus() -> Option<Vec<PathBuf>> {
-    let root = shared_dir().join("corpus/real-assets");
-    if !root.is_dir() {
-        assert!(
-            std::env::var("CI").as_deref() != Ok("true"),
-            "{} is missing under CI",
-            root.display()
-        );
-        eprintln!("skipped: {} not found", root.display());
-        return None;
-    }
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-            .expect("read corpus")
-            .map(|e| e.expect("entry").path())
-            .collect();
-        entries.sort();
-        for p in entries {
-            if p.is_dir() {
-                walk(&p, out);
-            } else if matches!(p.extension().and_then(|e| e.to_str()), Some("gltf" | "glb")) {
-                out.push(p);
-            }
-        }
-    }
-    let mut files = Vec::new();
-    walk(&root, &mut files);
+    let files = common::corpus("real-assets")?;
     assert!(files.len() >= 10, "corpus looks incomplete: {files:?}");
     Some(files)
 }
@@ -244,37 +218,6 @@ fn strict_refuses_the_faulty_files_naming_the_place() {
     assert!(refused >= 1, "the corpus has a file with an empty accessor");
 }
 
-/// Position of the played `track` at `t` (glTF 2.0 Appendix C).
-fn evaluate(track: &Track, t: f64) -> [f64; 3] {
-    let n = track.len();
-    let v = |i: usize| -> [f64; 3] { track.key_value(i).try_into().unwrap() };
-    if t <= track.times[0] {
-        return v(0);
-    }
-    if t >= track.times[n - 1] {
-        return v(n - 1);
-    }
-    let k = track.times.partition_point(|&x| x <= t) - 1;
-    let dt = track.times[k + 1] - track.times[k];
-    let u = (t - track.times[k]) / dt;
-    let (a, b) = (v(k), v(k + 1));
-    match track.interpolation {
-        Interpolation::Step => a,
-        Interpolation::Linear => [0, 1, 2].map(|c| a[c] + (b[c] - a[c]) * u),
-        Interpolation::CubicSpline => {
-            let m0 = track.out_tangent(k).unwrap();
-            let m1 = track.in_tangent(k + 1).unwrap();
-            let (u2, u3) = (u * u, u * u * u);
-            [0, 1, 2].map(|c| {
-                (2.0 * u3 - 3.0 * u2 + 1.0) * a[c]
-                    + (u3 - 2.0 * u2 + u) * dt * m0[c]
-                    + (-2.0 * u3 + 3.0 * u2) * b[c]
-                    + (u3 - u2) * dt * m1[c]
-            })
-        }
-    }
-}
-
 #[test]
 fn three_js_plays_the_re_timed_keys_as_measured() {
     let Some(files) = corpus() else { return };
@@ -323,7 +266,7 @@ fn three_js_plays_the_re_timed_keys_as_measured() {
             let track = asset.decode_channel(info).unwrap().track;
             let scale = track.values.iter().fold(1.0f64, |m, v| m.max(v.abs()));
             for (k, &t) in played.times.iter().enumerate() {
-                let ours = evaluate(&track, t);
+                let ours = common::evaluate(&track, t);
                 for (c, v) in ours.iter().enumerate() {
                     let d = (v - played.values[3 * k + c]).abs();
                     assert!(
