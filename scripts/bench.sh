@@ -149,6 +149,17 @@ done
     }'
 } >>"$table"
 
+# The plots page: 40 channels of the largest size, with and without --html.
+last_keys=${sizes##* }
+"$gen" "$work/html_in.glb" 40 "$last_keys" "$seed" >&2
+timed html_off "$pace" reparam "$work/html_in.glb" -o "$work/html_out.glb"
+off_wall=$wall
+timed html_on "$pace" reparam "$work/html_in.glb" -o "$work/html_out.glb" --html "$work/plots.html"
+{
+    echo
+    echo "Plots page (--html), 40 channels x $last_keys keys: $(mb "$work/plots.html") MB, wall $off_wall s without it, $wall s with it."
+} >>"$table"
+
 # Bounded work: tiny hostile inputs, and one long channel.
 hostile() { # OUT.gltf SPAN: one node, 4 LINEAR keys spanning SPAN seconds
     python3 - "$1" "$2" <<'PY'

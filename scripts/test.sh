@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test: installs the oracles and peers the tests use (the
 # Khronos glTF-Validator and three.js from the committed lock file;
-# Debian's native gltfpack, and Blender as a second player, when root),
+# Debian's native gltfpack, Blender as a second player and Chromium for
+# the plots page, when root),
 # then the Rust test suite. Tests whose oracle is missing skip with a
 # message, except under CI=true, where they fail.
 set -euo pipefail
@@ -12,6 +13,7 @@ fi
 need=()
 command -v gltfpack >/dev/null || need+=(gltfpack)
 command -v blender >/dev/null || need+=(blender python3-numpy)
+[ -x /usr/bin/chromium ] || need+=(chromium)
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     echo "installing Debian packages: ${need[*]}" >&2

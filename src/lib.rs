@@ -49,6 +49,8 @@ mod geometry;
 pub mod gltf_io;
 pub mod metrics;
 mod numeric;
+#[cfg(feature = "cli")]
+mod plot;
 pub mod reparam;
 pub mod retime;
 pub mod siblings;

@@ -268,12 +268,12 @@ fn check_outputs(jobs: &[Job], outs: &Outputs<'_>) -> Result<(), String> {
 }
 
 /// Creates `path`'s folder if needed and checks a file can be written
-/// there (for `--report`), before any work.
-pub fn check_report(path: &Path) -> Result<(), String> {
+/// there (for `--report` and `--html`, named by `flag`), before any work.
+pub fn check_report(path: &Path, flag: &str) -> Result<(), String> {
     let dir = folder(path);
     std::fs::create_dir_all(dir)
-        .map_err(|e| format!("--report: cannot create {}: {e}", dir.display()))?;
-    check_writable(dir, "--report")
+        .map_err(|e| format!("{flag}: cannot create {}: {e}", dir.display()))?;
+    check_writable(dir, flag)
 }
 
 /// Levenshtein edit distance of two strings (characters), for suggestions.

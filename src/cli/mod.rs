@@ -6,8 +6,10 @@ use std::process::ExitCode;
 
 mod convert;
 mod eases;
+mod html;
 mod inspect;
 mod jobs;
+mod plot;
 mod reparam;
 
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
@@ -35,6 +37,11 @@ enum Command {
     Convert(convert::ConvertArgs),
     /// List the ease names `--ease` accepts, one line each.
     Eases,
+    /// Write the plots page of an asset, or of one before and after.
+    #[command(
+        after_help = "Examples:\n  gltf-pace plot shot.glb -o shot.html                   its speed profile\n  gltf-pace plot shot.glb shot-retimed.glb -o diff.html  before and after\n  gltf-pace plot a.glb b.glb -o p.html --ease ease-in-out\n\nOpen the page in any browser; it needs no network."
+    )]
+    Plot(plot::PlotArgs),
 }
 
 /// `gltf-pace reparam --help`'s examples.
@@ -93,6 +100,7 @@ pub fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Eases => eases::run(),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(code) => code,

@@ -103,6 +103,11 @@ pub struct ReparamArgs {
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write the plots page of the run here: speed before and after,
+    /// distance against the ease, the path with its keys (one
+    /// self-contained .html file).
+    #[arg(long)]
+    pub html: Option<PathBuf>,
     /// Compute and report, write no asset.
     #[arg(long = "dry-run")]
     pub dry_run: bool,
@@ -262,6 +267,9 @@ struct FileReport {
     /// `--node` / `--animation` selectors that match nothing in this file.
     unmatched: Vec<String>,
     channels: Vec<ChannelReport>,
+    /// Its part of the plots page, with `--html`.
+    #[serde(skip)]
+    html: Option<crate::plot::Section>,
 }
 
 /// The largest input read from standard input (GLB frames at most
@@ -351,13 +359,28 @@ struct RunMode {
 
 fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> FileReport {
     let mut unmatched_here = Vec::new();
+    let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
         let mut asset = load(&job.input)?;
         unmatched_here = unmatched(&asset, opts, args);
         if mode.single && !unmatched_here.is_empty() {
             return Ok(None);
         }
+        let original = args.html.is_some().then(|| asset.clone());
         let mut report = reparam(&mut asset, opts)?;
+        if let Some(before) = &original {
+            let title = format!(
+                "{} → {}",
+                job.input.display(),
+                job.output
+                    .as_ref()
+                    .map_or("(not written)".into(), |o| o.display().to_string())
+            );
+            let ease = opts.ease.build(None, true).ok();
+            let warnings = (&report.warnings[..], ease.as_ref());
+            let sec = super::html::section(title, (before, &asset), &report.channels, warnings)?;
+            *html_here.lock().expect("html slot") = Some(sec);
+        }
         if let (false, Some(out)) = (mode.dry_run, &job.output) {
             if out.as_os_str() == jobs::STDIO {
                 use std::io::Write as _;
@@ -388,6 +411,7 @@ fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> File
         faults: 0,
         unmatched: unmatched_here.clone(),
         channels: Vec::new(),
+        html: html_here.into_inner().expect("html slot"),
     };
     match result {
         Ok(Some(report)) => FileReport {
@@ -585,9 +609,11 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         Ok(p) => p,
         Err(e) => return usage(e),
     };
-    if let Some(r) = &args.report {
-        if let Err(e) = jobs::check_report(r) {
-            return usage(e);
+    for (flag, path) in [("--report", &args.report), ("--html", &args.html)] {
+        if let Some(r) = path {
+            if let Err(e) = jobs::check_report(r, flag) {
+                return usage(e);
+            }
         }
     }
     let to_stdout = plan
@@ -712,6 +738,18 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         .count();
     if args.fail_on_miss && missed > 0 {
         eprintln!("error: {missed} re-timed channel(s) miss a target (--fail-on-miss; -v or --report says which)");
+    }
+    if let Some(path) = &args.html {
+        let sections: Vec<crate::plot::Section> =
+            reports.iter().filter_map(|r| r.html.clone()).collect();
+        let bytes = super::html::write(path, "gltf-pace reparam", &sections)?;
+        if !args.quiet {
+            say(&format!(
+                "plots: {} ({:.1} MB)",
+                path.display(),
+                bytes as f64 / 1e6
+            ));
+        }
     }
     if let Some(path) = &args.report {
         let json = serde_json::json!({

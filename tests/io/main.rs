@@ -9,6 +9,7 @@ mod common;
 mod corpus;
 mod decode;
 mod edit;
+mod gltf_crate;
 mod meshopt;
 mod mutation;
 mod play;

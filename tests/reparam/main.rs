@@ -10,5 +10,6 @@ mod blender;
 mod cli;
 mod corpus;
 mod emit;
+mod html;
 mod rules;
 mod safety;
