@@ -32,8 +32,10 @@
 //! a coordinate axis only that coordinate counts: the chords' errors must
 //! average out for the points to stay near their places, and they are no
 //! better than nearest rounding's.
+//!
+//! A leaf module: it imports nothing from the other stages.
 
-use super::{f32_next, f32_round3, f32_ulp};
+use crate::numeric::f32::{f32_next, f32_round3, f32_ulp};
 use glam::DVec3;
 
 /// Keys over which a chain's offset is pulled back toward its line.
@@ -289,6 +291,31 @@ mod tests {
             // f32 value on the far side of the shift: REACH + 1.5
             assert!((*p - *e).abs().max_element() <= (REACH + 1.5) * 6.2e-5);
         }
+    }
+
+    #[test]
+    fn f32_next_steps_to_the_adjacent_f32() {
+        for x in [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            3.5e-3,
+            -250.75,
+            1e30,
+            f32::MIN_POSITIVE,
+        ] {
+            let (up, down) = (f32_next(x, true), f32_next(x, false));
+            assert!(up > x && down < x, "{x}");
+            assert_eq!(f32_next(up, false), if x == 0.0 { 0.0 } else { x });
+            assert_eq!(f32_next(down, true), if x == 0.0 { 0.0 } else { x });
+            // nothing lies between: the midpoint rounds to one of the two
+            let mid = (f64::from(x) + f64::from(up)) / 2.0;
+            assert!(mid as f32 == x || mid as f32 == up);
+        }
+        assert!(f32_next(f32::NAN, true).is_nan());
+        assert_eq!(f32_next(f32::INFINITY, true), f32::INFINITY);
+        assert_eq!(f32_next(f32::MAX, true), f32::INFINITY);
     }
 
     #[test]

@@ -1,22 +1,46 @@
-//! LINEAR layout: every key placed at its output time once the march has
-//! timed the fixed keys (see `linear` for the whole scheme).
+//! LINEAR stretches: every key placed at its output time once LINEAR
+//! timing has timed the fixed keys.
 //!
 //! Each moving stretch between two fixed keys is chord-equalized by
-//! [`super::chord::place`] with its own ratio; holds stand still. A
-//! stretch absorbs the f32 rounding of its ends' times with that ratio,
-//! which costs it up to `ulp(τ)/(2Δ)` for a duration `Δ`; next to a
-//! sharp-turn apex the apex moves instead (see `layout`). A stretch whose
+//! [`place::place`] with its own ratio; holds stand still. A stretch's
+//! targets are the eased distances on the moving clock of the fixed keys'
+//! own times, so the ease keeps its shape: with constant speed the
+//! stretch's time span mapped affinely onto its span on the arc-length
+//! warp, with another ease the distances at the keys' own times (where an
+//! ease's speed is unbounded, a shift `δ` of the times would move a key by
+//! `√δ`). A stretch absorbs the f32 rounding of its ends' times with its
+//! ratio, which costs it up to `ulp(τ)/(2Δ)` for a duration `Δ`; next to a
+//! sharp-turn apex the apex moves instead (see [`layout`]). A stretch whose
 //! speed is still off by more than [`REPAIR_REL`] is repaired from its
-//! longer neighbour (see `repair`) and everything is placed again.
+//! longer neighbour ([`repair`]) and everything is placed again. The keys
+//! are written in f32 along the chain (`quantize`).
 
-use super::chord::{march_to, place, Stretch};
-use super::lattice::round_chain;
-use super::linear::{Fixed, Kind};
-use super::march::RHO_START;
-use super::{f32_round, f32_round3, near};
+mod place;
+
+use super::anchors::{is_hold, Fixed, Kind};
+use super::quantize::round_chain;
+use super::schedule::near;
+use super::targets::RHO_START;
 use crate::curve::{CubicPath, Curve};
+use crate::numeric::f32::{f32_round, f32_round3};
 use crate::retime::TimeWarp;
 use glam::DVec3;
+use place::{march_to, place, Placed, Stretch};
+
+/// A stretch whose speed is off by more than this fraction is repaired by
+/// moving the fixed key at one of its ends (dimensionless).
+const REPAIR_REL: f64 = 2e-5;
+
+/// An apex end may move along the curve by at most this fraction of the
+/// path time of the interval next to it (dimensionless).
+const APEX_REACH: f64 = 0.1;
+
+/// Newton steps of [`at_distance`].
+const AT_DISTANCE_ITERATIONS: usize = 12;
+
+/// [`at_distance`] stops within this fraction of the distance sought
+/// (dimensionless).
+const AT_DISTANCE_REL: f64 = 1e-12;
 
 /// Places every key (the entry point; see the module docs): the grid keys
 /// the march kept (`kept`: output time, path time in the march, and the
@@ -40,173 +64,6 @@ pub(super) fn lay_out(
         }
     }
     laid
-}
-
-/// Places every key at the given output times (`keys`: output time and
-/// the path time the march found there, the fixed keys among them): holds
-/// stand still, each moving stretch between two fixed keys is
-/// chord-equalized from the march's ratio `rho`.
-///
-/// A stretch absorbs the f32 rounding of its ends' times with its own
-/// ratio, which costs it up to `ulp(τ)/(2Δ)` for a duration `Δ`. A
-/// sharp-turn apex is a point emission chose, so it may move along the
-/// curve by that hair instead: of the two stretches that meet at an apex,
-/// the shorter is made exact (`ρ` times the eased distance over its
-/// rounded times) and the longer takes up the rest. The earlier one is
-/// marched at exactly that ratio with the apex where its last chord lands
-/// ([`march_to`]); a later one that is a single interval puts the apex at
-/// its chord from the far end. On the benchmark's 200 long channels this
-/// took the channels above 1e-4 from 10 to 5 (worst 4.4e-4 to 2.2e-4).
-fn layout(
-    path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    keys: &[(f64, f64)],
-    fixed: &mut [Fixed],
-    rho: f64,
-) -> Laid {
-    let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
-    let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
-    // the path time of each key as placed
-    let mut on_path = guess.clone();
-    let mut pace = vec![1.0; fixed.len() - 1];
-    let at: Vec<usize> = fixed
-        .iter()
-        .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
-        .collect();
-    let n = times.len();
-    let mut points = vec![DVec3::ZERO; n];
-    let mut sigma_of = vec![0.0; n];
-    let (t0, _) = warp.domain();
-    // output time spent in the holds before the stretch, as the fixed keys
-    // now place them (a hold starts where the march reached it, not where
-    // the arc-length warp put it)
-    let mut held = 0.0;
-    for j in 0..fixed.len() - 1 {
-        let (a, b) = (fixed[j], fixed[j + 1]);
-        let (ka, kb) = (at[j], at[j + 1]);
-        let before = held;
-        // the eased distance at an output time of this stretch, on the
-        // moving clock of the fixed keys' times
-        let eased = |tau: f64| warp.distance_on_clock(tau - t0 - before);
-        if is_hold(&a, &b) {
-            held += b.tau - a.tau;
-        }
-        if kb <= ka {
-            continue;
-        }
-        if is_hold(&a, &b) {
-            // a hold: every key stands at its point, while the path time
-            // runs through the hold's original span
-            points[ka..=kb].fill(a.p);
-            sigma_of[ka..=kb].fill(eased(a.tau));
-            for k in ka..=kb {
-                let u = ((times[k] - a.tau) / (b.tau - a.tau)).clamp(0.0, 1.0);
-                on_path[k] = a.t + (b.t - a.t) * u;
-            }
-            continue;
-        }
-        // target distances: the stretch's time span mapped onto its span on
-        // the arc-length warp, so the ease keeps its shape
-        let scale = (b.base - a.base) / (b.tau - a.tau);
-        // (the key's time on the arc-length warp)
-        let phi = |k: usize| a.base + (times[k] - a.tau) * scale;
-        // (with an ease, the distances at the keys' own times, mapped
-        // affinely onto the stretch: where the ease's speed is unbounded,
-        // mapping the times instead would move a key by `√δ` of the
-        // length for a shift `δ` of the stretch's times; with constant
-        // speed the two agree)
-        for k in ka..=kb {
-            sigma_of[k] = eased(times[k]);
-        }
-        let sigma: Vec<f64> = if warp.is_constant_speed() {
-            (ka..=kb)
-                .map(|k| {
-                    warp.distance(if k == ka {
-                        a.base
-                    } else if k == kb {
-                        b.base
-                    } else {
-                        phi(k)
-                    })
-                })
-                .collect()
-        } else {
-            sigma_of[ka..=kb].to_vec()
-        };
-        let dsig: Vec<f64> = sigma.windows(2).map(|w| w[1] - w[0]).collect();
-        let total: f64 = dsig.iter().sum();
-        if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
-            // the ease backs up (or never moves) here: keys at equal arcs
-            for k in ka..=kb {
-                let t = if k == ka {
-                    a.t
-                } else if k == kb {
-                    b.t
-                } else {
-                    warp.original_time(phi(k))
-                };
-                points[k] = f32_round3(path.position(t));
-                on_path[k] = t;
-            }
-            continue;
-        }
-        // an apex end: which of its two stretches is made exact
-        let longer_next = j + 2 < fixed.len()
-            && fixed[j + 2].tau - b.tau > b.tau - a.tau
-            && fixed[j + 2].kind != Kind::HoldEnd;
-        let next_single = j + 2 < fixed.len() && at[j + 2] == kb + 1 && !longer_next;
-        if b.kind == Kind::Apex && next_single {
-            let c = fixed[j + 2];
-            let want = rho * (eased(c.tau) - eased(b.tau));
-            if let Some(t) = at_distance(path, c.p, want, b.t, 0.1 * (c.t - b.t)) {
-                fixed[j + 1].t = t;
-                fixed[j + 1].p = f32_round3(path.position(t));
-            }
-        }
-        let (a, b) = (fixed[j], fixed[j + 1]);
-        // `ρ` times the eased distance over the stretch's output times:
-        // the polyline it should cover
-        let target = rho * (eased(b.tau) - eased(a.tau));
-        let st = Stretch {
-            t_a: a.t,
-            t_b: b.t,
-            p_a: a.p,
-            p_b: b.p,
-            dsig: &dsig,
-        };
-        let apex = (b.kind == Kind::Apex && longer_next)
-            .then(|| march_to(path, &st, target / total, &guess[ka..=kb]))
-            .flatten();
-        // (the next stretch starts from where an apex went)
-        let placed = apex.unwrap_or_else(|| {
-            // the march's ratio, rescaled from its distance labels to the
-            // arc lengths of the warp
-            let rho0 = Some(rho * (b.label - a.label) / total)
-                .filter(|r| r.is_finite() && *r > 0.0)
-                .unwrap_or(RHO_START);
-            place(path, &st, rho0, &guess[ka..=kb])
-        });
-        let m = placed.points.len() - 1;
-        points[ka..=kb].copy_from_slice(&round_chain(&placed.points));
-        on_path[ka..=kb].copy_from_slice(&placed.times);
-        fixed[j + 1].t = placed.times[m];
-        fixed[j + 1].p = points[kb];
-        let polyline: f64 = placed
-            .points
-            .windows(2)
-            .map(|w| (w[1] - w[0]).length())
-            .sum();
-        if target > 0.0 && polyline.is_finite() {
-            pace[j] = polyline / target;
-        }
-    }
-    Laid {
-        times,
-        points,
-        on_path,
-        sigma: sigma_of,
-        pace,
-    }
 }
 
 /// What [`layout`] placed.
@@ -236,6 +93,244 @@ impl Laid {
     }
 }
 
+/// The eased distance at an output time of one stretch, on the moving
+/// clock of the fixed keys' times (`held`: output time spent in the holds
+/// before the stretch, as the fixed keys place them).
+struct Eased<'a, 'w> {
+    warp: &'a TimeWarp<'w>,
+    t0: f64,
+    held: f64,
+}
+
+impl Eased<'_, '_> {
+    fn at(&self, tau: f64) -> f64 {
+        self.warp.distance_on_clock(tau - self.t0 - self.held)
+    }
+}
+
+/// Output time `tau` of the stretch from `a` to `b` mapped onto the
+/// stretch's span on the arc-length warp.
+fn on_arc_warp(a: &Fixed, b: &Fixed) -> impl Fn(f64) -> f64 {
+    let scale = (b.base - a.base) / (b.tau - a.tau);
+    let (base, tau_a) = (a.base, a.tau);
+    move |tau| base + (tau - tau_a) * scale
+}
+
+/// Places every key at the given output times (`keys`: output time and
+/// the path time the march found there, the fixed keys among them): holds
+/// stand still, each moving stretch between two fixed keys is
+/// chord-equalized from the march's ratio `rho`.
+///
+/// A sharp-turn apex is a point emission chose, so it may move along the
+/// curve by the hair of its f32 rounding instead of a stretch: of the two
+/// stretches that meet at an apex, the shorter is made exact (`ρ` times the
+/// eased distance over its rounded times) and the longer takes up the
+/// rest. The earlier one is marched at exactly that ratio with the apex
+/// where its last chord lands ([`march_to`]); a later one that is a single
+/// interval puts the apex at its chord from the far end.
+fn layout(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    keys: &[(f64, f64)],
+    fixed: &mut [Fixed],
+    rho: f64,
+) -> Laid {
+    let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
+    let guess: Vec<f64> = keys.iter().map(|k| k.1).collect();
+    let at: Vec<usize> = fixed
+        .iter()
+        .map(|f| times.partition_point(|&x| x < f.tau).min(times.len() - 1))
+        .collect();
+    let n = times.len();
+    let mut lay = Layout {
+        path,
+        warp,
+        rho,
+        at,
+        laid: Laid {
+            times,
+            points: vec![DVec3::ZERO; n],
+            // the path time of each key as placed
+            on_path: guess.clone(),
+            sigma: vec![0.0; n],
+            pace: vec![1.0; fixed.len() - 1],
+        },
+        guess,
+    };
+    let (t0, _) = warp.domain();
+    // output time spent in the holds before the stretch, as the fixed keys
+    // now place them (a hold starts where the march reached it, not where
+    // the arc-length warp put it)
+    let mut held = 0.0;
+    for j in 0..fixed.len() - 1 {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        let eased = Eased { warp, t0, held };
+        if is_hold(&a, &b) {
+            held += b.tau - a.tau;
+        }
+        let (ka, kb) = (lay.at[j], lay.at[j + 1]);
+        if kb <= ka {
+            continue;
+        }
+        if is_hold(&a, &b) {
+            lay.hold(&a, &b, (ka, kb), &eased);
+        } else {
+            lay.stretch(fixed, j, &eased);
+        }
+    }
+    lay.laid
+}
+
+/// The state of one [`layout`].
+struct Layout<'a, 'w> {
+    path: &'a CubicPath,
+    warp: &'a TimeWarp<'w>,
+    rho: f64,
+    /// The index of each fixed key among the keys.
+    at: Vec<usize>,
+    /// The path time the march found at each key, seconds.
+    guess: Vec<f64>,
+    laid: Laid,
+}
+
+impl Layout<'_, '_> {
+    /// The keys `ka..=kb` of a hold from `a` to `b`: every key stands at its
+    /// point, while the path time runs through the hold's original span.
+    fn hold(&mut self, a: &Fixed, b: &Fixed, (ka, kb): (usize, usize), eased: &Eased<'_, '_>) {
+        let laid = &mut self.laid;
+        laid.points[ka..=kb].fill(a.p);
+        laid.sigma[ka..=kb].fill(eased.at(a.tau));
+        for k in ka..=kb {
+            let u = ((laid.times[k] - a.tau) / (b.tau - a.tau)).clamp(0.0, 1.0);
+            laid.on_path[k] = a.t + (b.t - a.t) * u;
+        }
+    }
+
+    /// The keys of the moving stretch `j` of `fixed` (from key `j` to key
+    /// `j + 1`), which may move an apex at its end.
+    fn stretch(&mut self, fixed: &mut [Fixed], j: usize, eased: &Eased<'_, '_>) {
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        let (ka, kb) = (self.at[j], self.at[j + 1]);
+        let Some((dsig, total)) = self.targets(&a, &b, (ka, kb), eased) else {
+            // the ease backs up (or never moves) here: keys at equal arcs
+            self.equal_arcs(&a, &b, (ka, kb));
+            return;
+        };
+        // an apex end: which of its two stretches is made exact
+        let longer_next = j + 2 < fixed.len()
+            && fixed[j + 2].tau - b.tau > b.tau - a.tau
+            && fixed[j + 2].kind != Kind::HoldEnd;
+        let next_single = j + 2 < fixed.len() && self.at[j + 2] == kb + 1 && !longer_next;
+        if b.kind == Kind::Apex && next_single {
+            let c = fixed[j + 2];
+            let want = self.rho * (eased.at(c.tau) - eased.at(b.tau));
+            if let Some(t) = at_distance(self.path, c.p, want, b.t, APEX_REACH * (c.t - b.t)) {
+                fixed[j + 1].t = t;
+                fixed[j + 1].p = f32_round3(self.path.position(t));
+            }
+        }
+        let (a, b) = (fixed[j], fixed[j + 1]);
+        // `ρ` times the eased distance over the stretch's output times:
+        // the polyline it should cover
+        let target = self.rho * (eased.at(b.tau) - eased.at(a.tau));
+        let st = Stretch {
+            t_a: a.t,
+            t_b: b.t,
+            p_a: a.p,
+            p_b: b.p,
+            dsig: &dsig,
+        };
+        let guess = &self.guess[ka..=kb];
+        let apex = (b.kind == Kind::Apex && longer_next)
+            .then(|| march_to(self.path, &st, target / total, guess))
+            .flatten();
+        // (the next stretch starts from where an apex went)
+        let placed = apex.unwrap_or_else(|| {
+            // the march's ratio, rescaled from its distance labels to the
+            // arc lengths of the warp
+            let rho0 = Some(self.rho * (b.label - a.label) / total)
+                .filter(|r| r.is_finite() && *r > 0.0)
+                .unwrap_or(RHO_START);
+            place(self.path, &st, rho0, guess)
+        });
+        self.store(fixed, j, &placed, target);
+    }
+
+    /// The target distance of each key interval of the stretch from `a` to
+    /// `b` (keys `ka..=kb`) and their sum, or `None` where the ease backs
+    /// up or never moves; records the eased distance at each key.
+    fn targets(
+        &mut self,
+        a: &Fixed,
+        b: &Fixed,
+        (ka, kb): (usize, usize),
+        eased: &Eased<'_, '_>,
+    ) -> Option<(Vec<f64>, f64)> {
+        let Laid { times, sigma, .. } = &mut self.laid;
+        for k in ka..=kb {
+            sigma[k] = eased.at(times[k]);
+        }
+        let eased_at: Vec<f64> = if self.warp.is_constant_speed() {
+            let phi = on_arc_warp(a, b);
+            (ka..=kb)
+                .map(|k| {
+                    self.warp.distance(if k == ka {
+                        a.base
+                    } else if k == kb {
+                        b.base
+                    } else {
+                        phi(times[k])
+                    })
+                })
+                .collect()
+        } else {
+            sigma[ka..=kb].to_vec()
+        };
+        let dsig: Vec<f64> = eased_at.windows(2).map(|w| w[1] - w[0]).collect();
+        let total: f64 = dsig.iter().sum();
+        if dsig.iter().any(|&d| d < 0.0) || total <= 0.0 {
+            return None;
+        }
+        Some((dsig, total))
+    }
+
+    /// The keys `ka..=kb` of the stretch from `a` to `b` at equal arcs.
+    fn equal_arcs(&mut self, a: &Fixed, b: &Fixed, (ka, kb): (usize, usize)) {
+        let phi = on_arc_warp(a, b);
+        for k in ka..=kb {
+            let t = if k == ka {
+                a.t
+            } else if k == kb {
+                b.t
+            } else {
+                self.warp.original_time(phi(self.laid.times[k]))
+            };
+            self.laid.points[k] = f32_round3(self.path.position(t));
+            self.laid.on_path[k] = t;
+        }
+    }
+
+    /// Writes the keys `placed` of stretch `j` (in f32 along the chain),
+    /// moves its end key to where they put it, and records its pace
+    /// against `target`, the polyline it should cover.
+    fn store(&mut self, fixed: &mut [Fixed], j: usize, placed: &Placed, target: f64) {
+        let (ka, kb) = (self.at[j], self.at[j + 1]);
+        let m = placed.points.len() - 1;
+        self.laid.points[ka..=kb].copy_from_slice(&round_chain(&placed.points));
+        self.laid.on_path[ka..=kb].copy_from_slice(&placed.times);
+        fixed[j + 1].t = placed.times[m];
+        fixed[j + 1].p = self.laid.points[kb];
+        let polyline: f64 = placed
+            .points
+            .windows(2)
+            .map(|w| (w[1] - w[0]).length())
+            .sum();
+        if target > 0.0 && polyline.is_finite() {
+            self.laid.pace[j] = polyline / target;
+        }
+    }
+}
+
 /// The key set of a layout: the grid keys the march kept (output time,
 /// path time in the march, gap) and the fixed keys, sorted; a grid key
 /// within its gap (seconds) of a fixed key is left out.
@@ -251,10 +346,6 @@ fn key_set(kept: &[(f64, f64, f64)], fixed: &[Fixed]) -> Vec<(f64, f64)> {
     keys.dedup_by(|a, b| a.0 == b.0);
     keys
 }
-
-/// A stretch whose speed is off by more than this fraction is repaired by
-/// moving the fixed key at one of its ends (dimensionless).
-pub const REPAIR_REL: f64 = 2e-5;
 
 /// Mends the rare stretch whose march found its polyline on another
 /// branch (a chord that can reach across a tight curl) than its own
@@ -318,21 +409,15 @@ fn repair(fixed: &mut [Fixed], pace: &[f64], min_gap: f64) -> bool {
     moved
 }
 
-/// True when the stretch from `a` to `b` is a hold (the object stands
-/// still at `a`'s point).
-fn is_hold(a: &Fixed, b: &Fixed) -> bool {
-    a.kind == Kind::HoldStart || b.kind == Kind::HoldEnd
-}
-
 /// The path time near `t` at distance `c` from `q` (Newton on
 /// `|P(t) − q| − c`), when it lies within `reach` seconds of `t`.
 fn at_distance(path: &CubicPath, q: DVec3, c: f64, t: f64, reach: f64) -> Option<f64> {
     let mut x = t;
-    for _ in 0..12 {
+    for _ in 0..AT_DISTANCE_ITERATIONS {
         let d = path.position(x) - q;
         let dist = d.length();
         let g = dist - c;
-        if g.abs() <= 1e-12 * c {
+        if g.abs() <= AT_DISTANCE_REL * c {
             return ((x - t).abs() <= reach).then_some(x);
         }
         let gp = d.dot(path.velocity(x)) / dist;
