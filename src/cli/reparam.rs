@@ -272,6 +272,10 @@ struct FileReport {
     html: Option<crate::plot::Section>,
 }
 
+/// The version of the `--report` JSON's shape: raised when a field changes
+/// meaning or goes, not when one is added.
+const REPORT_SCHEMA: u32 = 1;
+
 /// The largest input read from standard input (GLB frames at most
 /// 4 GiB; a pipe can be endless).
 const STDIN_LIMIT: u64 = 4 << 30;
@@ -753,6 +757,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(path) = &args.report {
         let json = serde_json::json!({
+            "schema": REPORT_SCHEMA,
             "files": reports,
             "failed": failed,
         });
