@@ -637,6 +637,7 @@ fn batch_skips_a_bad_file_writes_the_others_and_exits_1() {
     assert!(!out.join("broken.glb").exists());
     let rep = read_json(&report);
     assert_eq!(rep["failed"], 1);
+    assert_eq!(rep["schema"], 1, "the report says its shape's version");
     assert_eq!(rep["files"].as_array().unwrap().len(), 3);
     let outs = vec![out.join("good.glb"), out.join("helix.gltf")];
     assert_valid(&outs);
