@@ -4,6 +4,11 @@
 use crate::curve::{CubicPath, CubicSegment};
 use glam::DVec3;
 
+/// A point inside a segment whose speed |P′| is below this fraction of the
+/// segment's largest speed counts as a stop where the path may reverse
+/// (dimensionless).
+pub(crate) const CUSP_REL_SPEED: f64 = 1e-6;
+
 /// Distance from `q` to the straight segment from `a` to `b` (scene
 /// units): to the nearest point, the projection clamped to the segment.
 pub(crate) fn distance_to_segment(q: DVec3, a: DVec3, b: DVec3) -> f64 {
@@ -51,7 +56,7 @@ pub(crate) fn segment_direction(seg: &CubicSegment, u: f64, side: Side) -> DVec3
     // |c1| + 2|c2| + 3|c3| bounds |P′| on [0, 1]
     let [_, c1, c2, c3] = seg.coeffs;
     let scale = c1.length() + 2.0 * c2.length() + 3.0 * c3.length();
-    let stopped = crate::retime::CUSP_REL_SPEED * scale;
+    let stopped = CUSP_REL_SPEED * scale;
     let sign = if side == Side::Before { -1.0 } else { 1.0 };
     let d1 = seg.deriv(u);
     if d1.length() > stopped {

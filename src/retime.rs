@@ -46,8 +46,9 @@ pub(crate) const CORNER_ANGLE_RAD: f64 = 1e-3;
 
 /// Times at which the path turns by more than [`CORNER_ANGLE_RAD`]: knots
 /// where the one-sided directions differ, and cusps inside a segment (a
-/// local minimum of |P′| at which P′ vanishes to [`CUSP_REL_SPEED`] of the
-/// segment's largest |P′| and the direction of motion flips). Sorted.
+/// local minimum of |P′| at which P′ vanishes to
+/// [`CUSP_REL_SPEED`](crate::geometry::CUSP_REL_SPEED) of the segment's
+/// largest |P′| and the direction of motion flips). Sorted.
 fn corners(path: &CubicPath, map: &ArcLengthMap) -> Vec<f64> {
     let knots = path.knots();
     let turns = |a: DVec3, b: DVec3| {
@@ -86,11 +87,6 @@ fn corners(path: &CubicPath, map: &ArcLengthMap) -> Vec<f64> {
     }
     out
 }
-
-/// A point inside a segment whose speed |P′| is below this fraction of the
-/// segment's largest speed counts as a stop where the path may reverse
-/// (dimensionless).
-pub(crate) const CUSP_REL_SPEED: f64 = 1e-6;
 
 /// What zero-length stretches of the path do (`--holds`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
