@@ -110,7 +110,7 @@ fn benches(c: &mut Criterion) {
     for method in Method::ALL {
         for acc in ACCURACIES {
             let o = options(method, acc);
-            g.bench_with_input(BenchmarkId::new(method.cli_name(), acc), &o, |b, o| {
+            g.bench_with_input(BenchmarkId::new(method.name(), acc), &o, |b, o| {
                 b.iter(|| ArcLengthMap::new(black_box(&path), o))
             });
         }
@@ -124,7 +124,7 @@ fn benches(c: &mut Criterion) {
             let ss: Vec<f64> = (0..QUERIES)
                 .map(|k| map.total() * (k as f64 + 0.5) / QUERIES as f64)
                 .collect();
-            g.bench_with_input(BenchmarkId::new(method.cli_name(), acc), &ss, |b, ss| {
+            g.bench_with_input(BenchmarkId::new(method.name(), acc), &ss, |b, ss| {
                 b.iter(|| ss.iter().map(|&s| map.time_at(black_box(s))).sum::<f64>())
             });
         }

@@ -99,7 +99,7 @@ fn case(keys: usize) -> Case {
 }
 
 fn fit_path(times: &[f64], points: &[DVec3]) -> CubicPath {
-    let kind = SplineKind::from_cli("centripetal", 0.0, 0.0, 0.0).expect("a known spline");
+    let kind = SplineKind::Centripetal;
     let keys = Keys {
         times,
         points,

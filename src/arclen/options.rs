@@ -82,7 +82,7 @@ impl Method {
     ];
 
     /// The CLI name (`--arc-length NAME`).
-    pub fn cli_name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             Method::Gauss => "gauss",
             Method::AdaptiveGauss => "adaptive-gauss",
@@ -102,7 +102,7 @@ impl Method {
 
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.cli_name())
+        f.write_str(self.name())
     }
 }
 
@@ -111,7 +111,7 @@ impl FromStr for Method {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Method::ALL
             .into_iter()
-            .find(|m| m.cli_name() == s)
+            .find(|m| m.name() == s)
             .ok_or_else(|| ArcLenError::UnknownMethod(s.to_string()))
     }
 }
@@ -135,7 +135,7 @@ impl InverseMethod {
     pub const ALL: [InverseMethod; 2] = [InverseMethod::Newton, InverseMethod::Table];
 
     /// The CLI name (`--inverse NAME`).
-    pub fn cli_name(self) -> &'static str {
+    pub fn name(self) -> &'static str {
         match self {
             InverseMethod::Newton => "newton",
             InverseMethod::Table => "table",
@@ -145,7 +145,7 @@ impl InverseMethod {
 
 impl fmt::Display for InverseMethod {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.cli_name())
+        f.write_str(self.name())
     }
 }
 
@@ -154,7 +154,7 @@ impl FromStr for InverseMethod {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         InverseMethod::ALL
             .into_iter()
-            .find(|m| m.cli_name() == s)
+            .find(|m| m.name() == s)
             .ok_or_else(|| ArcLenError::UnknownInverse(s.to_string()))
     }
 }
@@ -324,11 +324,11 @@ mod tests {
     #[test]
     fn names_round_trip_and_unknown_names_fail() {
         for m in Method::ALL {
-            assert_eq!(m.cli_name().parse::<Method>(), Ok(m));
-            assert_eq!(m.to_string(), m.cli_name());
+            assert_eq!(m.name().parse::<Method>(), Ok(m));
+            assert_eq!(m.to_string(), m.name());
         }
         for m in InverseMethod::ALL {
-            assert_eq!(m.cli_name().parse::<InverseMethod>(), Ok(m));
+            assert_eq!(m.name().parse::<InverseMethod>(), Ok(m));
         }
         assert!(matches!(
             "gauss-kronrod".parse::<Method>(),

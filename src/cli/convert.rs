@@ -1,7 +1,7 @@
 //! `gltf-pace convert IN -o OUT [--embed | --external] [--in-place]`: lossless
 //! container conversion (.gltf ↔ .glb ↔ .gltf with data URIs).
 
-use crate::gltf_io::{Asset, SaveOptions};
+use crate::gltf_io::{Asset, IoError, SaveOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -30,7 +30,13 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<ExitCode> {
         buffers: args.buffers.buffers(),
         in_place: args.in_place,
     };
-    let saved = asset.save(&args.output, &opts)?;
+    let saved = asset.save(&args.output, &opts).map_err(|e| match e {
+        IoError::WouldOverwrite { file, path } => anyhow::anyhow!(
+            "{} is an input of {file}; refusing to overwrite it without --in-place",
+            path.display()
+        ),
+        e => e.into(),
+    })?;
     for w in asset.load_warnings().iter().chain(&saved.warnings) {
         eprintln!("warning: {w}");
     }

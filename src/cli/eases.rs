@@ -6,7 +6,21 @@ use std::process::ExitCode;
 
 /// Prints the catalogue, names padded to a common column.
 pub fn run() -> anyhow::Result<ExitCode> {
-    let list = ease::catalogue();
+    // an ease that backs up is refused unless the flag allows it
+    let list: Vec<(String, String)> = ease::catalogue()
+        .into_iter()
+        .map(|(name, what)| {
+            let refused = ease::parse(&name).is_ok_and(|s| {
+                matches!(s.build(None, false), Err(ease::EaseError::BacksUp { .. }))
+            });
+            let what = if refused {
+                format!("{what}: needs --allow-backtrack")
+            } else {
+                what
+            };
+            (name, what)
+        })
+        .collect();
     let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
     let mut out = std::io::stdout().lock();
     let written = list

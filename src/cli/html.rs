@@ -57,8 +57,8 @@ pub(super) fn section(
         let now = (c.status != Status::Left)
             .then(|| track(after, c))
             .flatten();
-        let mut notes = c.notes.clone();
-        notes.extend(c.missed.iter().cloned());
+        let mut notes = super::render::notes(c);
+        notes.extend(super::render::missed(c));
         let panel = Panel {
             place: c.place(),
             node: c

@@ -10,7 +10,9 @@ mod html;
 mod inspect;
 mod jobs;
 mod plot;
+mod render;
 mod reparam;
+mod spline;
 
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
 #[derive(Debug, Parser)]

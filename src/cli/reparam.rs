@@ -2,7 +2,6 @@
 //! one file at a time or a batch in parallel.
 
 use crate::arclen::{ArcLengthOptions, InverseMethod, Method};
-use crate::curve::{KindError, SplineKind};
 use crate::ease::EaseError;
 use crate::emit::{Emit, Timing};
 use crate::gltf_io::{Asset, SaveOptions};
@@ -134,25 +133,6 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(super::EXIT_USAGE))
 }
 
-/// A `--spline` family error as the user's flags name it.
-fn spline_error(e: KindError, args: &ReparamArgs) -> String {
-    match e {
-        KindError::Parameter { name, value } => {
-            format!("--{name} must be a number in [-1, 1], got {value}")
-        }
-        KindError::Unused { name, value, kind } => format!(
-            "--{name} {value} has no effect on --spline {kind}: tension is used by cardinal and tcb, continuity and bias by tcb"
-        ),
-        KindError::Unknown(ref name) => {
-            let near = super::jobs::closest(name, SplineKind::names().iter().copied());
-            let hint = near
-                .first()
-                .map_or(String::new(), |n| format!(" (did you mean {n}?)"));
-            format!("--spline {}: {e}{hint}", args.spline)
-        }
-    }
-}
-
 /// An `--ease` error as the user's flags name it, with a suggestion for a
 /// near-miss name and the flag that accepts an ease that backs up.
 fn ease_error(e: EaseError, spec: &str) -> String {
@@ -192,10 +172,12 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
         }
         SplineChoice::Auto
     } else {
-        SplineChoice::Kind(
-            SplineKind::from_cli(&args.spline, args.tension, args.continuity, args.bias)
-                .map_err(|e| spline_error(e, args))?,
-        )
+        SplineChoice::Kind(super::spline::kind(
+            &args.spline,
+            args.tension,
+            args.continuity,
+            args.bias,
+        )?)
     };
     let ease = crate::ease::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
     // eases that need no key profile can be checked now, before any file is read
@@ -266,6 +248,7 @@ struct FileReport {
     faults: usize,
     /// `--node` / `--animation` selectors that match nothing in this file.
     unmatched: Vec<String>,
+    #[serde(serialize_with = "super::render::channels")]
     channels: Vec<ChannelReport>,
     /// Its part of the plots page, with `--html`.
     #[serde(skip)]
@@ -538,6 +521,16 @@ fn summary(r: &FileReport, verbose: bool) -> String {
             r.faults
         ));
     }
+    let too_long = r
+        .channels
+        .iter()
+        .filter(|c| c.hint == Some(crate::reparam::Hint::MaxKeys))
+        .count();
+    if too_long > 0 {
+        s.push_str(&format!(
+            "\n  note: {too_long} channel(s) need more keys than --max-keys allows; a higher --max-keys re-times them"
+        ));
+    }
     if verbose {
         for c in &r.channels {
             s.push_str(&format!(
@@ -556,10 +549,13 @@ fn summary(r: &FileReport, verbose: bool) -> String {
                 fmt_opt(c.path_dev),
                 fmt_opt(c.ease_err_before),
                 fmt_opt(c.ease_err),
-                if c.notes.is_empty() && c.missed.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", c.notes.iter().chain(&c.missed).cloned().collect::<Vec<_>>().join("; "))
+                {
+                    let said = [super::render::notes(c), super::render::missed(c)].concat();
+                    if said.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", said.join("; "))
+                    }
                 }
             ));
             if !c.siblings.is_empty() || !c.descendants.is_empty() {

@@ -13,6 +13,7 @@
 //! "Moving Along a Curve with Specified Speed", 2008; Parent, "Computer
 //! Animation", 3rd ed., §3.2.1).
 
+use super::CurveError;
 use glam::DVec3;
 
 /// A cubic segment in power form over its local parameter `u` ∈ [0, 1].
@@ -124,39 +125,18 @@ pub struct CubicPath {
     segments: Vec<CubicSegment>,
 }
 
-/// Why a [`CubicPath`] could not be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PathError {
-    /// `knots.len()` is not `segments.len() + 1`, or there are no segments.
-    #[error("a path needs one more knot than segments and at least one segment (got {knots} knots, {segments} segments)")]
-    Shape {
-        /// Knots given.
-        knots: usize,
-        /// Segments given.
-        segments: usize,
-    },
-    /// A knot is NaN or infinite, or not greater than the one before.
-    #[error("knot {index} ({value} s) is not finite or not greater than the previous knot")]
-    Knot {
-        /// Index of the offending knot.
-        index: usize,
-        /// Its value in seconds.
-        value: f64,
-    },
-}
-
 impl CubicPath {
     /// Builds a path from knots (seconds) and one segment per knot interval.
-    pub fn new(knots: Vec<f64>, segments: Vec<CubicSegment>) -> Result<Self, PathError> {
+    pub fn new(knots: Vec<f64>, segments: Vec<CubicSegment>) -> Result<Self, CurveError> {
         if segments.is_empty() || knots.len() != segments.len() + 1 {
-            return Err(PathError::Shape {
+            return Err(CurveError::Shape {
                 knots: knots.len(),
                 segments: segments.len(),
             });
         }
         for (i, &k) in knots.iter().enumerate() {
             if !k.is_finite() || (i > 0 && k <= knots[i - 1]) {
-                return Err(PathError::Knot { index: i, value: k });
+                return Err(CurveError::Knot { index: i, value: k });
             }
         }
         Ok(CubicPath { knots, segments })

@@ -17,7 +17,7 @@
 //! duration, so TCB(0, 0, 0) is exactly [`catmull_rom`](super::catmull_rom)'s
 //! uniform spline. Ends use mirrored phantom keys (`Δ⁻ = Δ⁺`, `h₋₁ = h₀`).
 
-use super::{hermite, CubicSegment, FitError};
+use super::{hermite, CubicSegment, CurveError};
 use glam::DVec3;
 
 /// Tension, continuity and bias of one key, each in `[−1, 1]`.
@@ -76,10 +76,10 @@ impl TcbParams {
 
     /// Checks the count (one per key when per key) and that every value is
     /// finite and in `[−1, 1]`.
-    pub(super) fn check(&self, keys: usize) -> Result<(), FitError> {
+    pub(super) fn check(&self, keys: usize) -> Result<(), CurveError> {
         let all: &[Tcb] = match &self.per_key {
             Some(v) if v.len() != keys => {
-                return Err(FitError::PerKeyCount {
+                return Err(CurveError::PerKeyCount {
                     keys,
                     params: v.len(),
                 })
@@ -94,7 +94,7 @@ impl TcbParams {
                 ("bias", p.bias),
             ] {
                 if !(value.is_finite() && (-1.0..=1.0).contains(&value)) {
-                    return Err(FitError::Parameter { name, value });
+                    return Err(CurveError::Parameter { name, value });
                 }
             }
         }

@@ -41,7 +41,7 @@ mod linear;
 mod natural;
 mod poly;
 
-pub use cubic::{CubicPath, CubicSegment, Curve, PathError};
+pub use cubic::{CubicPath, CubicSegment, Curve};
 pub use kochanek_bartels::{Tcb, TcbParams};
 
 use glam::DVec3;
@@ -216,9 +216,8 @@ pub enum SplineKind {
     Natural,
 }
 
-/// The spline names the command line accepts (`--spline KIND`), in the order
-/// of the design's CLI contract (`auto` is resolved by the caller).
-pub(crate) const CLI_NAMES: [&str; 12] = [
+/// The families' names, in the order the documentation lists them.
+const NAMES: [&str; 12] = [
     "linear",
     "hermite",
     "catmull-rom",
@@ -233,101 +232,16 @@ pub(crate) const CLI_NAMES: [&str; 12] = [
     "natural",
 ];
 
-/// Why a spline name and its parameters from the command line were refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum KindError {
-    /// The name is none of [`SplineKind::names`].
-    #[error("unknown spline '{0}' (expected one of: {names})", names = CLI_NAMES.join(", "))]
-    Unknown(String),
-    /// A tension, continuity or bias is NaN, infinite or outside `[−1, 1]`.
-    #[error("{name} must be a finite number in [-1, 1], got {value}")]
-    Parameter {
-        /// `"tension"`, `"continuity"` or `"bias"`.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-    },
-    /// A non-zero parameter was given for a family that does not use it
-    /// (tension is used by cardinal and tcb; continuity and bias by tcb).
-    #[error("--{name} {value} has no effect on spline '{kind}'")]
-    Unused {
-        /// The parameter's name.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-        /// The family's CLI name.
-        kind: &'static str,
-    },
-}
-
-/// Checks a tension, continuity or bias: finite and in `[−1, 1]`.
-fn check_param(name: &'static str, value: f64) -> Result<f64, KindError> {
-    if value.is_finite() && (-1.0..=1.0).contains(&value) {
-        Ok(value)
-    } else {
-        Err(KindError::Parameter { name, value })
-    }
-}
-
 impl SplineKind {
-    /// The names [`SplineKind::from_cli`] knows, in the CLI's order.
+    /// Every family's [`SplineKind::name`], in the order the
+    /// documentation lists them.
     pub fn names() -> &'static [&'static str] {
-        &CLI_NAMES
+        &NAMES
     }
 
-    /// The family for a `--spline` name with the `--tension`, `--continuity`
-    /// and `--bias` values (0 when not given). Names are exactly
-    /// [`SplineKind::names`]; parameters must be finite, in `[−1, 1]`, and zero for
-    /// families that do not use them.
-    pub fn from_cli(
-        name: &str,
-        tension: f64,
-        continuity: f64,
-        bias: f64,
-    ) -> Result<SplineKind, KindError> {
-        let tension = check_param("tension", tension)?;
-        let continuity = check_param("continuity", continuity)?;
-        let bias = check_param("bias", bias)?;
-        let kind = match name {
-            "linear" => SplineKind::Linear,
-            "hermite" => SplineKind::Hermite,
-            "catmull-rom" => SplineKind::CatmullRom,
-            "centripetal" => SplineKind::Centripetal,
-            "chordal" => SplineKind::Chordal,
-            "cardinal" => SplineKind::Cardinal { tension },
-            "tcb" => SplineKind::Tcb(TcbParams::global(Tcb {
-                tension,
-                continuity,
-                bias,
-            })),
-            "four-point" => SplineKind::FourPoint,
-            "blended-parabolas" => SplineKind::BlendedParabolas,
-            "bezier" => SplineKind::Bezier,
-            "bspline" => SplineKind::BSpline,
-            "natural" => SplineKind::Natural,
-            other => return Err(KindError::Unknown(other.to_string())),
-        };
-        let kind_name = kind.cli_name();
-        let uses_tension = matches!(kind, SplineKind::Cardinal { .. } | SplineKind::Tcb(_));
-        let uses_cb = matches!(kind, SplineKind::Tcb(_));
-        for (pname, value, used) in [
-            ("tension", tension, uses_tension),
-            ("continuity", continuity, uses_cb),
-            ("bias", bias, uses_cb),
-        ] {
-            if !used && value != 0.0 {
-                return Err(KindError::Unused {
-                    name: pname,
-                    value,
-                    kind: kind_name,
-                });
-            }
-        }
-        Ok(kind)
-    }
-
-    /// The family's `--spline` name (one of [`SplineKind::names`]).
-    pub fn cli_name(&self) -> &'static str {
+    /// The family's name (one of [`SplineKind::names`]), as the report
+    /// gives it.
+    pub fn name(&self) -> &'static str {
         match self {
             SplineKind::Linear => "linear",
             SplineKind::Hermite => "hermite",
@@ -364,9 +278,9 @@ pub struct Keys<'a> {
     pub tangents: Option<(&'a [DVec3], &'a [DVec3])>,
 }
 
-/// Why keys could not be fitted.
+/// Why keys could not be fitted, or a [`CubicPath`] built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FitError {
+pub enum CurveError {
     /// No keys at all.
     #[error("no keys to fit")]
     Empty,
@@ -378,9 +292,24 @@ pub enum FitError {
         /// Number of points or tangents.
         points: usize,
     },
-    /// A time is NaN or infinite, or times do not strictly increase.
-    #[error(transparent)]
-    Path(#[from] PathError),
+    /// A path's knots are not one more than its segments, or it has no
+    /// segment.
+    #[error("a path needs one more knot than segments and at least one segment (got {knots} knots, {segments} segments)")]
+    Shape {
+        /// Knots given.
+        knots: usize,
+        /// Segments given.
+        segments: usize,
+    },
+    /// A key time (knot) is NaN or infinite, or not greater than the one
+    /// before.
+    #[error("knot {index} ({value} s) is not finite or not greater than the previous knot")]
+    Knot {
+        /// Index of the offending knot.
+        index: usize,
+        /// Its value in seconds.
+        value: f64,
+    },
     /// A key value or tangent is NaN or infinite.
     #[error("key {0} is not finite")]
     NonFinite(usize),
@@ -433,12 +362,12 @@ fn is_hold(a: DVec3, b: DVec3) -> bool {
 /// conventions shared by every family and [`SplineKind`] for each family's
 /// formula.
 ///
-/// Errors: [`FitError::Empty`] for no keys, [`FitError::Mismatch`] when
-/// points or tangents are not one per time, [`FitError::Path`] when times are
-/// not finite and strictly increasing, [`FitError::NonFinite`] for a NaN or
-/// infinite point or tangent, [`FitError::Parameter`] /
-/// [`FitError::PerKeyCount`] for bad cardinal/TCB parameters, and
-/// [`FitError::Overflow`] if the arithmetic overflows.
+/// Errors: [`CurveError::Empty`] for no keys, [`CurveError::Mismatch`] when
+/// points or tangents are not one per time, [`CurveError::Path`] when times are
+/// not finite and strictly increasing, [`CurveError::NonFinite`] for a NaN or
+/// infinite point or tangent, [`CurveError::Parameter`] /
+/// [`CurveError::PerKeyCount`] for bad cardinal/TCB parameters, and
+/// [`CurveError::Overflow`] if the arithmetic overflows.
 ///
 /// ```
 /// use gltf_pace::curve::{fit, Curve, Keys, SplineKind};
@@ -447,35 +376,35 @@ fn is_hold(a: DVec3, b: DVec3) -> bool {
 /// let times = [0.0, 1.0, 1.5, 3.0];
 /// let points = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
 /// let keys = Keys { times: &times, points: &points, tangents: None };
-/// let kind = SplineKind::from_cli("centripetal", 0.0, 0.0, 0.0).unwrap();
+/// let kind = SplineKind::Centripetal;
 /// let path = fit(&keys, &kind).unwrap();
 /// assert_eq!(path.domain(), (0.0, 3.0));
 /// assert!((path.position(1.5) - points[2]).length() < 1e-12);
 /// ```
-pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
+pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
     let n = keys.times.len();
     if n == 0 {
-        return Err(FitError::Empty);
+        return Err(CurveError::Empty);
     }
     if keys.points.len() != n {
-        return Err(FitError::Mismatch {
+        return Err(CurveError::Mismatch {
             times: n,
             points: keys.points.len(),
         });
     }
     for (i, &t) in keys.times.iter().enumerate() {
         if !t.is_finite() || (i > 0 && t <= keys.times[i - 1]) {
-            return Err(PathError::Knot { index: i, value: t }.into());
+            return Err(CurveError::Knot { index: i, value: t });
         }
     }
     if let Some(i) = keys.points.iter().position(|p| !p.is_finite()) {
-        return Err(FitError::NonFinite(i));
+        return Err(CurveError::NonFinite(i));
     }
     let given = match (kind, keys.tangents) {
         (SplineKind::Hermite, Some((ins, outs))) => {
             for len in [ins.len(), outs.len()] {
                 if len != n {
-                    return Err(FitError::Mismatch {
+                    return Err(CurveError::Mismatch {
                         times: n,
                         points: len,
                     });
@@ -483,7 +412,7 @@ pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
             }
             let bad = (0..n).find(|&i| !ins[i].is_finite() || !outs[i].is_finite());
             if let Some(i) = bad {
-                return Err(FitError::NonFinite(i));
+                return Err(CurveError::NonFinite(i));
             }
             Some((ins, outs))
         }
@@ -523,16 +452,18 @@ pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, FitError> {
         .iter()
         .position(|s| s.coeffs.iter().any(|c| !c.is_finite()))
     {
-        return Err(FitError::Overflow(i));
+        return Err(CurveError::Overflow(i));
     }
-    Ok(CubicPath::new(keys.times.to_vec(), segments)?)
+    CubicPath::new(keys.times.to_vec(), segments)
 }
 
-/// [`check_param`] for [`fit`]'s error type.
-fn check_fit_param(name: &'static str, value: f64) -> Result<(), FitError> {
-    check_param(name, value)
-        .map(|_| ())
-        .map_err(|_| FitError::Parameter { name, value })
+/// Checks a tension, continuity or bias: finite and in `[−1, 1]`.
+fn check_fit_param(name: &'static str, value: f64) -> Result<(), CurveError> {
+    if value.is_finite() && (-1.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(CurveError::Parameter { name, value })
+    }
 }
 
 /// Fits one moving stretch (at least two keys, no holds) whose first key has
@@ -566,48 +497,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cli_names_round_trip() {
-        for name in CLI_NAMES {
-            let kind = SplineKind::from_cli(name, 0.0, 0.0, 0.0).unwrap();
-            assert_eq!(kind.cli_name(), name);
-            assert_eq!(kind.is_interpolating(), name != "bspline");
-        }
-        assert_eq!(
-            SplineKind::from_cli("auto", 0.0, 0.0, 0.0),
-            Err(KindError::Unknown("auto".into()))
-        );
-        assert!(matches!(
-            SplineKind::from_cli("cardinal", f64::NAN, 0.0, 0.0),
-            Err(KindError::Parameter {
-                name: "tension",
-                ..
-            })
-        ));
-        assert!(matches!(
-            SplineKind::from_cli("tcb", 0.0, 1.5, 0.0),
-            Err(KindError::Parameter {
-                name: "continuity",
-                ..
-            })
-        ));
-        assert!(matches!(
-            SplineKind::from_cli("natural", 0.5, 0.0, 0.0),
-            Err(KindError::Unused {
-                name: "tension",
-                ..
-            })
-        ));
-        assert!(matches!(
-            SplineKind::from_cli("cardinal", 0.5, 0.0, 0.2),
-            Err(KindError::Unused { name: "bias", .. })
-        ));
-        assert_eq!(
-            SplineKind::from_cli("cardinal", 0.5, 0.0, 0.0),
-            Ok(SplineKind::Cardinal { tension: 0.5 })
-        );
-    }
-
-    #[test]
     fn stretches_split_at_holds() {
         let a = DVec3::X;
         let b = DVec3::Y;
@@ -625,18 +514,18 @@ mod tests {
             tangents: None,
         };
         let k = SplineKind::Natural;
-        assert_eq!(fit(&keys(&[]), &k), Err(FitError::Empty));
+        assert_eq!(fit(&keys(&[]), &k), Err(CurveError::Empty));
         assert!(matches!(
             fit(&keys(&[0.0]), &k),
-            Err(FitError::Mismatch { .. })
+            Err(CurveError::Mismatch { .. })
         ));
         assert!(matches!(
             fit(&keys(&[1.0, 1.0]), &k),
-            Err(FitError::Path(PathError::Knot { index: 1, .. }))
+            Err(CurveError::Knot { index: 1, .. })
         ));
         assert!(matches!(
             fit(&keys(&[0.0, f64::NAN]), &k),
-            Err(FitError::Path(_))
+            Err(CurveError::Knot { index: 1, .. })
         ));
         let bad = [DVec3::ZERO, DVec3::new(f64::NAN, 0.0, 0.0)];
         let keys_nan = Keys {
@@ -644,7 +533,7 @@ mod tests {
             points: &bad,
             tangents: None,
         };
-        assert_eq!(fit(&keys_nan, &k), Err(FitError::NonFinite(1)));
+        assert_eq!(fit(&keys_nan, &k), Err(CurveError::NonFinite(1)));
         let t = [DVec3::ZERO];
         let keys_t = Keys {
             times: &[0.0, 1.0],
@@ -653,11 +542,11 @@ mod tests {
         };
         assert!(matches!(
             fit(&keys_t, &SplineKind::Hermite),
-            Err(FitError::Mismatch { .. })
+            Err(CurveError::Mismatch { .. })
         ));
         assert!(matches!(
             fit(&keys(&[0.0, 1.0]), &SplineKind::Cardinal { tension: 2.0 }),
-            Err(FitError::Parameter { .. })
+            Err(CurveError::Parameter { .. })
         ));
         let huge = [DVec3::splat(-1e308), DVec3::splat(1e308)];
         let keys_huge = Keys {
@@ -667,7 +556,7 @@ mod tests {
         };
         assert!(matches!(
             fit(&keys_huge, &SplineKind::CatmullRom),
-            Err(FitError::Overflow(0))
+            Err(CurveError::Overflow(0))
         ));
     }
 }

@@ -335,11 +335,7 @@ pub fn catalogue() -> Vec<(String, String)> {
                 Direction::Out => "slow finish",
                 Direction::InOut => "slow start and finish",
             };
-            let warn = if p.backs_up() {
-                "; backs up: needs --allow-backtrack"
-            } else {
-                ""
-            };
+            let warn = if p.backs_up() { "; backs up" } else { "" };
             out.push((
                 format!("{dname}-{fname}"),
                 format!("Penner {fname}, {how} ({shape}){warn}"),

@@ -79,7 +79,7 @@ pub enum IoError {
     },
     /// Saving would replace the input or one of its resources and
     /// `in_place` was not set.
-    #[error("{path} is an input of {file}; refusing to overwrite it without --in-place", path = path.display())]
+    #[error("{path} is an input of {file}; refusing to overwrite it unless saving in place", path = path.display())]
     WouldOverwrite {
         /// The asset that was loaded.
         file: String,

@@ -3,7 +3,7 @@
 //! the measures of the output as a player plays its f32 keys, and the rule
 //! that a channel is changed only when that clearly improves it.
 
-use super::report::{miss_cause, missed_targets, ChannelReport, Reason, Status, PATH_DEV_WARN};
+use super::report::{misses, ChannelReport, Hint, Reason, Status, PATH_DEV_WARN};
 use super::{Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
 use crate::curve::{fit, Keys, SplineKind};
@@ -137,6 +137,8 @@ fn track_report(track: &Track) -> ChannelReport {
         reason: None,
         notes: Vec::new(),
         missed: Vec::new(),
+        miss_cause: None,
+        hint: None,
         spline: None,
         ease: None,
         emit: None,
@@ -491,21 +493,26 @@ pub(super) fn retime_core(
     (origin, ask): (&Origin<'_>, Ask),
     mut rep: ChannelReport,
 ) -> Result<Core, ReparamError> {
-    let left = |mut rep: ChannelReport, reason: Reason, note: String| {
-        rep.leave(reason, note);
+    // a channel left: its report, nothing written
+    fn left_as(report: ChannelReport) -> Result<Core, ReparamError> {
         Ok(Core {
-            report: rep,
+            report,
             out: None,
             siblings: Vec::new(),
             clock: None,
         })
+    }
+    let left = |mut rep: ChannelReport, reason: Reason, note: String| {
+        rep.leave(reason, note);
+        rep.hint = (reason == Reason::Step).then_some(Hint::Spline);
+        left_as(rep)
     };
     let kind = match (&opts.spline, track.interpolation) {
         (SplineChoice::Kind(k), _) => k.clone(),
         (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
         (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
         (SplineChoice::Auto, Interpolation::Step) => {
-            let note = "STEP channel left alone (give --spline to re-time it)".to_string();
+            let note = "STEP channel left alone".to_string();
             return left(rep, Reason::Step, note);
         }
     };
@@ -543,11 +550,13 @@ pub(super) fn retime_core(
     if planned > opts.max_keys as f64 {
         let (t0, t1) = track.time_range().unwrap_or((0.0, 0.0));
         let note = format!(
-            "would take about {planned:.3e} keys over its {:.3e} s, more than the limit of {} keys per channel (--max-keys); left as it is",
+            "would take about {planned:.3e} keys over its {:.3e} s, more than the limit of {} keys per channel; left as it is",
             t1 - t0,
             opts.max_keys
         );
-        return left(rep, Reason::Fault, note);
+        rep.leave(Reason::Fault, note);
+        rep.hint = Some(Hint::MaxKeys);
+        return left_as(rep);
     }
     let single = ranges.len() == 1;
     let mut table = ClockTable::default();
@@ -619,7 +628,7 @@ pub(super) fn retime_core(
         );
     }
     drop(parts);
-    rep.spline = Some(kind.cli_name().to_string());
+    rep.spline = Some(kind.name().to_string());
     rep.length = Some(length);
     rep.status = Status::Retimed;
     rep.ease = ease_name;
@@ -652,7 +661,7 @@ pub(super) fn retime_core(
             } else {
                 "worse".to_string()
             };
-            let mut note = format!(
+            let note = format!(
                 "the new keys would play {after:.2e} {what}, its input plays {before}: {why}; left as it is"
             );
             let density = (
@@ -660,10 +669,10 @@ pub(super) fn retime_core(
                 out.len(),
                 out.times.last().copied().unwrap_or(0.0),
             );
-            if let Some(cause) = miss_cause(&rep, constant, density, &points) {
-                note = format!("{note} ({cause})");
-            }
-            return left(rep, Reason::NoImprovement, note);
+            let cause = misses(&rep, constant, density, &points).1;
+            rep.leave(Reason::NoImprovement, note);
+            rep.miss_cause = cause;
+            return left_as(rep);
         }
     }
     if ask.ancestors_animated {
@@ -681,7 +690,7 @@ pub(super) fn retime_core(
         out.len(),
         out.times.last().copied().unwrap_or(0.0),
     );
-    rep.missed = missed_targets(&rep, constant, density, &points);
+    (rep.missed, rep.miss_cause) = misses(&rep, constant, density, &points);
     let sibling_tracks = match sibling_tracks {
         Some(t) => t,
         None => siblings

@@ -60,7 +60,7 @@
 mod channel;
 mod report;
 
-pub use report::{ChannelReport, Reason, Report, Status};
+pub use report::{ChannelReport, Hint, Miss, MissCause, Reason, Report, Status};
 
 use crate::arclen::ArcLengthOptions;
 use crate::curve::SplineKind;
@@ -289,7 +289,7 @@ enum Task<'a> {
     Leader(Leader<'a>),
     /// A translation channel left before anything is computed (its reason
     /// and note); decoded for its report.
-    Left(&'a ChannelInfo, report::Reason, String),
+    Left(&'a ChannelInfo, report::Reason, String, Option<Hint>),
     /// Any other channel: decoded only to check it.
     Check(&'a ChannelInfo),
 }
@@ -584,19 +584,27 @@ fn plan<'a>(
         taken[i] = true;
         let free = opts.joints || named(c, n);
         if !free && scene.rig.is_joint(n) {
-            let note = "a skin joint, or a node inside a skin's joint hierarchy: left so the skeleton stays in step (--joints re-times it)".to_string();
-            tasks.push(Task::Left(c, report::Reason::Joint, note));
+            let note = "a skin joint, or a node inside a skin's joint hierarchy: left so the skeleton stays in step".to_string();
+            tasks.push(Task::Left(
+                c,
+                report::Reason::Joint,
+                note,
+                Some(Hint::Joints),
+            ));
             continue;
         }
         if !free && scene.above_joint.contains(&(a, n)) {
-            let note = "carries an animated skeleton, which would fall out of step with it: left as it is (--joints re-times it and warps the skeleton with it)".to_string();
-            tasks.push(Task::Left(c, report::Reason::Joint, note));
+            let note =
+                "carries an animated skeleton, which would fall out of step with it: left as it is"
+                    .to_string();
+            let hint = Some(Hint::JointsAndSkeleton);
+            tasks.push(Task::Left(c, report::Reason::Joint, note, hint));
             continue;
         }
         if broken_group.contains(&(a, n)) {
             let note =
                 "a channel of its node in this animation is broken; left as it is".to_string();
-            tasks.push(Task::Left(c, report::Reason::Fault, note));
+            tasks.push(Task::Left(c, report::Reason::Fault, note, None));
             continue;
         }
         let siblings: Vec<&ChannelInfo> = (0..infos.len())
@@ -637,11 +645,12 @@ fn run_task(
 ) -> Result<Outcome, ReparamError> {
     Ok(match task {
         Task::Leader(l) => Outcome::Done(retime_leader(asset, l, infos, opts)?),
-        Task::Left(info, reason, note) => {
+        Task::Left(info, reason, note, hint) => {
             let rep = match asset.decode_channel(info) {
                 Ok(ch) => {
                     let mut rep = base_report(&ch);
                     rep.leave(*reason, note.clone());
+                    rep.hint = *hint;
                     rep
                 }
                 Err(e) => fault_report(info, &e.to_string()),

@@ -70,6 +70,129 @@ impl Reason {
     }
 }
 
+/// A measure of a re-timed channel's output above its target; serialized
+/// as its sentence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Miss {
+    /// Played speed_dev while moving under constant speed (dimensionless).
+    Speed {
+        /// The output's figure.
+        dev: f64,
+        /// Its target.
+        target: f64,
+    },
+    /// The farthest input key from the played path (fraction of the length).
+    KeysOff {
+        /// The output's figure.
+        off: f64,
+        /// Its target.
+        target: f64,
+    },
+    /// ease_err (fraction of the length).
+    EaseErr {
+        /// The output's figure.
+        err: f64,
+        /// Its target.
+        target: f64,
+    },
+}
+
+impl std::fmt::Display for Miss {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Miss::Speed { dev, target } => write!(
+                f,
+                "plays {dev:.2e} off constant speed while moving, above the {target:.0e} target"
+            ),
+            Miss::KeysOff { off, target } => write!(
+                f,
+                "an input key is {off:.2e} of the length off the played path, above the {target:.0e} target"
+            ),
+            Miss::EaseErr { err, target } => write!(
+                f,
+                "follows the ease within {err:.2e}, above the {target:.0e} target"
+            ),
+        }
+    }
+}
+
+/// Why an output misses a target, when the cause is known; serialized as
+/// its sentence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MissCause {
+    /// f32 key times late in a long clip are `step` seconds apart near
+    /// `last_time`, `fraction` of a key interval; more keys make it worse.
+    CoarseTimes {
+        /// The last output key time (s).
+        last_time: f64,
+        /// One f32 step there (s).
+        step: f64,
+        /// `step` over a key interval's duration.
+        fraction: f64,
+    },
+    /// The input is keyed about as densely as the output, which resamples
+    /// the path between its keys: more output keys follow it more closely.
+    DenseInput {
+        /// Input keys.
+        keys_in: usize,
+        /// Output keys.
+        keys_out: usize,
+    },
+    /// One f32 step of coordinates near `scale` is `fraction` of a key
+    /// interval's `chord`; a chord's two ends round by up to a step each.
+    CoarseCoordinates {
+        /// The largest coordinate magnitude.
+        scale: f64,
+        /// Half of two steps over the chord.
+        fraction: f64,
+        /// A key interval's chord (scene units).
+        chord: f64,
+    },
+    /// A turn within a small part of a frame (tight turn or near-cusp),
+    /// which one CUBICSPLINE interval cannot follow at the target speed;
+    /// LINEAR output keys its apex.
+    TightTurn,
+}
+
+impl std::fmt::Display for MissCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            MissCause::CoarseTimes { last_time, step, fraction } => write!(f, "key times late in the clip (near {last_time:.4e} s) are f32 values {step:.1e} s apart, {fraction:.1e} of a key interval, and each interval's duration rounds by up to one such step; more keys make the intervals shorter and this worse, a clip that starts nearer 0 s keeps its times finer"),
+            MissCause::DenseInput { keys_in, keys_out } => write!(f, "the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys follow it more closely"),
+            MissCause::CoarseCoordinates { scale, fraction, chord } => write!(f, "one f32 step of coordinates near {scale:.2e} is {fraction:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each"),
+            MissCause::TightTurn => f.write_str("where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output puts a key at such a turn's apex"),
+        }
+    }
+}
+
+/// Serializes a [`Miss`] or [`MissCause`] as its sentence.
+macro_rules! serialize_as_text {
+    ($($t:ty),*) => {$(
+        impl Serialize for $t {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.collect_str(self)
+            }
+        }
+    )*};
+}
+serialize_as_text!(Miss, MissCause);
+
+/// The option of [`super::Options`] that would re-time a channel left as
+/// it is; serialized in snake case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Hint {
+    /// `joints` re-times a skin joint or a node inside a joint hierarchy.
+    Joints,
+    /// `joints` re-times a node that carries an animated skeleton, and
+    /// warps the skeleton with it.
+    JointsAndSkeleton,
+    /// A `spline` other than auto re-times a STEP channel.
+    Spline,
+    /// A larger `max_keys` re-times a channel that needs more keys.
+    MaxKeys,
+}
+
 /// What happened to one translation channel.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelReport {
@@ -87,12 +210,19 @@ pub struct ChannelReport {
     pub status: Status,
     /// Why it was not re-timed on its own clock (`None` when it was).
     pub reason: Option<Reason>,
-    /// Remarks, and for a channel left the figures behind the reason.
+    /// Remarks; for a channel left, the last one gives the figures behind
+    /// the reason.
     pub notes: Vec<String>,
-    /// The measures of the output above their targets, one line each, and
-    /// the likely cause when it is known (empty when every target is met
-    /// or the channel was not re-timed).
-    pub missed: Vec<String>,
+    /// The measures of the output above their targets (empty when every
+    /// target is met or the channel was not re-timed).
+    pub missed: Vec<Miss>,
+    /// The likely cause of [`ChannelReport::missed`], or of a channel left
+    /// for [`Reason::NoImprovement`], when it is known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub miss_cause: Option<MissCause>,
+    /// For a channel left, the option that would re-time it, if one would.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hint: Option<Hint>,
     /// Spline family used (CLI name).
     pub spline: Option<String>,
     /// Ease used (canonical spec).
@@ -145,6 +275,8 @@ impl ChannelReport {
         self.reason = Some(reason);
         self.notes.push(note.into());
         self.missed.clear();
+        self.miss_cause = None;
+        self.hint = None;
         self.keys_out = self.keys_in;
         self.speed_dev_after = None;
         self.moving_speed_dev_after = None;
@@ -200,45 +332,20 @@ pub(crate) const KEYS_OFF_TARGET: f64 = 1e-4;
 /// length).
 pub(crate) const EASE_ERR_TARGET: f64 = 1e-3;
 
-/// The lines of [`ChannelReport::missed`]: the measures of `rep` above
-/// their targets, with the likely cause: f32 key times late in a long clip
-/// (`density`'s last output time), whose step is a large part of a key
-/// interval (more keys make it worse); input keyed about as densely as
-/// the output (`density`: input and output key counts; the output
-/// resamples what lies between its keys, and more keys follow it),
-/// coordinates (of the input keys `points`) whose f32 steps are a large
-/// part of a key interval's chord (`2·ulp/chord`, the floor of nearest
-/// rounding), or, for CUBICSPLINE output, a turn sharper than one
-/// Hermite interval can follow (LINEAR output keys its apex). The cause,
-/// when known, is the last line; [`miss_cause`] gives it alone.
-pub(crate) fn missed_targets(
-    rep: &ChannelReport,
-    constant_speed: bool,
-    density: (usize, usize, f64),
-    points: &[DVec3],
-) -> Vec<String> {
-    let (mut lines, cause) = misses(rep, constant_speed, density, points);
-    lines.extend(cause);
-    lines
-}
-
-/// The likely cause of the misses of [`missed_targets`], if any is known.
-pub(crate) fn miss_cause(
-    rep: &ChannelReport,
-    constant_speed: bool,
-    density: (usize, usize, f64),
-    points: &[DVec3],
-) -> Option<String> {
-    misses(rep, constant_speed, density, points).1
-}
-
-/// The measure lines of [`missed_targets`] and the cause apart.
-fn misses(
+/// The measures of `rep` above their targets ([`ChannelReport::missed`])
+/// and their likely cause: f32 key times late in a long clip (`density`'s
+/// last output time), whose step is a large part of a key interval; input
+/// keyed about as densely as the output (`density`: input and output key
+/// counts); coordinates (of the input keys `points`) whose f32 steps are
+/// a large part of a key interval's chord (`2·ulp/chord`, the floor of
+/// nearest rounding); or, for CUBICSPLINE output, a turn sharper than one
+/// Hermite interval can follow.
+pub(crate) fn misses(
     rep: &ChannelReport,
     constant_speed: bool,
     (keys_in, keys_out, last_time): (usize, usize, f64),
     points: &[DVec3],
-) -> (Vec<String>, Option<String>) {
+) -> (Vec<Miss>, Option<MissCause>) {
     let speed_target = if rep.emit == Some("CUBICSPLINE") {
         CUBIC_SPEED_TARGET
     } else {
@@ -249,17 +356,22 @@ fn misses(
         .moving_speed_dev_after
         .filter(|&d| constant_speed && d > speed_target)
     {
-        missed.push(format!(
-            "plays {dev:.2e} off constant speed while moving, above the {speed_target:.0e} target"
-        ));
+        missed.push(Miss::Speed {
+            dev,
+            target: speed_target,
+        });
     }
     if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
-        missed.push(format!("an input key is {off:.2e} of the length off the played path, above the {KEYS_OFF_TARGET:.0e} target"));
+        missed.push(Miss::KeysOff {
+            off,
+            target: KEYS_OFF_TARGET,
+        });
     }
     if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
-        missed.push(format!(
-            "follows the ease within {err:.2e}, above the {EASE_ERR_TARGET:.0e} target"
-        ));
+        missed.push(Miss::EaseErr {
+            err,
+            target: EASE_ERR_TARGET,
+        });
     }
     if missed.is_empty() {
         return (missed, None);
@@ -271,15 +383,23 @@ fn misses(
     let floor = 2.0 * f32_ulp(scale) / chord;
     // an interval's duration rounds by up to one f32 step of its times
     let interval = rep.duration / keys_out.saturating_sub(1).max(1) as f64;
-    let time_step = f32_ulp(last_time);
-    let cause = if time_step / interval > 0.5 * speed_target {
-        format!("key times late in the clip (near {last_time:.4e} s) are f32 values {time_step:.1e} s apart, {:.1e} of a key interval, and each interval's duration rounds by up to one such step; more keys make the intervals shorter and this worse, a clip that starts nearer 0 s keeps its times finer", time_step / interval)
+    let step = f32_ulp(last_time);
+    let cause = if step / interval > 0.5 * speed_target {
+        MissCause::CoarseTimes {
+            last_time,
+            step,
+            fraction: step / interval,
+        }
     } else if 4 * keys_in >= keys_out {
-        format!("the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys (a higher --fps, or --samples) follow it more closely")
+        MissCause::DenseInput { keys_in, keys_out }
     } else if floor > speed_target {
-        format!("one f32 step of coordinates near {scale:.2e} is {:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each", 0.5 * floor)
+        MissCause::CoarseCoordinates {
+            scale,
+            fraction: 0.5 * floor,
+            chord,
+        }
     } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
-        "where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output (--emit linear) puts a key at such a turn's apex".to_string()
+        MissCause::TightTurn
     } else {
         return (missed, None);
     };

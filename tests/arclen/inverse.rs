@@ -91,7 +91,7 @@ fn newton_inverse_round_trips_for_every_method_and_accuracy() {
                 &ArcLengthMap::new(&path, &o),
                 &mut rng,
                 300,
-                method.cli_name(),
+                method.name(),
             );
         }
     }

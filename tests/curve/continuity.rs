@@ -105,11 +105,11 @@ fn each_family_has_its_documented_continuity() {
         tcb(0.0, 0.6, 0.0),
     ] {
         let path = fitk(&kind);
-        assert_c0(&path, kind.cli_name(), s);
+        assert_c0(&path, kind.name(), s);
         assert!(
             max_jump(&path, 1) > JUMP_REL,
             "{} is smoother than documented",
-            kind.cli_name()
+            kind.name()
         );
     }
     // C1 in time, not C2
@@ -123,11 +123,11 @@ fn each_family_has_its_documented_continuity() {
         SplineKind::BlendedParabolas,
     ] {
         let path = fitk(&kind);
-        assert_c1(&path, kind.cli_name(), s);
+        assert_c1(&path, kind.name(), s);
         assert!(
             max_jump(&path, 2) > JUMP_REL,
             "{} is smoother than documented",
-            kind.cli_name()
+            kind.name()
         );
     }
     // G1 in time, not C1 (the speed jumps where chord and time spacing differ)
@@ -137,11 +137,11 @@ fn each_family_has_its_documented_continuity() {
         SplineKind::Bezier,
     ] {
         let path = fitk(&kind);
-        assert_g1(&path, kind.cli_name(), s);
+        assert_g1(&path, kind.name(), s);
         assert!(
             max_jump(&path, 1) > JUMP_REL,
             "{} is smoother than documented",
-            kind.cli_name()
+            kind.name()
         );
     }
     // C2 in time
@@ -165,7 +165,7 @@ fn barry_goldman_is_c1_in_its_chord_parameter() {
             assert!(
                 (a - b).length() <= SMOOTH_REL * a.length(),
                 "{} knot {i}",
-                kind.cli_name()
+                kind.name()
             );
         }
     }

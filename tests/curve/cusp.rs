@@ -149,7 +149,7 @@ fn near_hold_stays_small_for_centripetal_and_chordal() {
     };
     for kind in [SplineKind::Centripetal, SplineKind::Chordal] {
         let e = excursion(&kind);
-        assert!(e <= 3.0 * eps, "{}: excursion {e}", kind.cli_name());
+        assert!(e <= 3.0 * eps, "{}: excursion {e}", kind.name());
     }
     assert!(excursion(&SplineKind::CatmullRom) > 1e3 * eps);
 }

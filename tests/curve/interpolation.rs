@@ -6,7 +6,7 @@ use crate::curve_common;
 
 use curve_common::*;
 use glam::DVec3;
-use gltf_pace::curve::{fit, CubicPath, Curve, FitError, Keys, SplineKind, Tcb, TcbParams};
+use gltf_pace::curve::{fit, CubicPath, Curve, CurveError, Keys, SplineKind, Tcb, TcbParams};
 
 /// Relative tolerance for "passes through the key" (dimensionless, times
 /// the key set's scale in scene units).
@@ -34,14 +34,14 @@ fn interpolating_families_pass_through_every_key() {
             assert_eq!(path.knots(), &times[..]);
             for (i, (&t, &p)) in times.iter().zip(&points).enumerate() {
                 let err = (path.position(t) - p).length();
-                assert!(err <= tol, "{} key {i}: off by {err}", kind.cli_name());
+                assert!(err <= tol, "{} key {i}: off by {err}", kind.name());
                 if i > 0 {
                     let end = path.segments()[i - 1].eval(1.0);
                     let err = (end - p).length();
                     assert!(
                         err <= tol,
                         "{} end of segment {}: {err}",
-                        kind.cli_name(),
+                        kind.name(),
                         i - 1
                     );
                 }
@@ -198,7 +198,7 @@ fn per_key_tcb_overrides_global() {
     let short = SplineKind::Tcb(TcbParams::per_key(vec![g; 3]));
     assert_eq!(
         fit(&keys, &short),
-        Err(FitError::PerKeyCount {
+        Err(CurveError::PerKeyCount {
             keys: points.len(),
             params: 3
         })
@@ -225,7 +225,7 @@ fn reproduction_of_polynomials_in_time() {
             assert!(
                 err < 1e-11,
                 "{} degree {}: {err} at {t}",
-                kind.cli_name(),
+                kind.name(),
                 coeffs.len() - 1
             );
         }
@@ -412,7 +412,7 @@ fn one_key_is_a_point_and_two_keys_a_line() {
             l.segments()[0].coeffs,
             [a, b - a, DVec3::ZERO, DVec3::ZERO],
             "{}",
-            kind.cli_name()
+            kind.name()
         );
     }
 }
@@ -428,7 +428,7 @@ fn holds_stay_exactly_still() {
                     &seg.coeffs[1..],
                     &[DVec3::ZERO; 3],
                     "{} segment {i}",
-                    kind.cli_name()
+                    kind.name()
                 );
                 assert_eq!(seg.coeffs[0], points[i]);
             }
@@ -512,7 +512,7 @@ fn convergence_orders_over_a_sweep_of_key_counts() {
             .collect();
         eprintln!(
             "{:>18} (shape {shape}): max error {:?}",
-            kind.cli_name(),
+            kind.name(),
             errs.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>()
         );
         for w in errs.windows(2) {
@@ -520,7 +520,7 @@ fn convergence_orders_over_a_sweep_of_key_counts() {
             assert!(
                 observed > order - 0.35,
                 "{}: errors {errs:?}, observed order {observed:.2}",
-                kind.cli_name()
+                kind.name()
             );
         }
     }
@@ -603,7 +603,7 @@ fn barry_goldman_pyramid_equals_tangent_form() {
                 assert!(
                     (got - c).length() < 1e-12 * scale(&points),
                     "{} segment {i} u {u}: {got} vs {c}",
-                    kind.cli_name()
+                    kind.name()
                 );
             }
         }

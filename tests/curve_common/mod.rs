@@ -36,7 +36,7 @@ pub fn fit_points(times: &[f64], points: &[DVec3], kind: &SplineKind) -> CubicPa
         },
         kind,
     )
-    .unwrap_or_else(|e| panic!("{}: {e}", kind.cli_name()))
+    .unwrap_or_else(|e| panic!("{}: {e}", kind.name()))
 }
 
 /// A wiggly 3-D set of keys at uneven times, no holds.

@@ -21,8 +21,20 @@ fn eases_lists_every_name_with_a_description() {
     for (line, (name, what)) in lines.iter().zip(&catalogue) {
         let (n, rest) = line.split_once(' ').unwrap();
         assert_eq!(n, name);
-        assert_eq!(rest.trim_start(), what);
+        // the command line names the flag an ease that backs up needs
+        let shown = rest.trim_start();
+        match shown.strip_suffix(": needs --allow-backtrack") {
+            Some(said) => {
+                assert!(what.ends_with("; backs up"), "{name}: {what}");
+                assert_eq!(said, what);
+            }
+            None => assert_eq!(shown, what),
+        }
     }
+    let flagged = lines
+        .iter()
+        .filter(|l| l.ends_with("needs --allow-backtrack"));
+    assert_eq!(flagged.count(), 9, "{text}");
     for needed in [
         "constant",
         "smoothstep",

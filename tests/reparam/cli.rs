@@ -11,7 +11,7 @@ use gltf_pace::ease::{catalogue, parse};
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::metrics::{keys_off, speed_stats};
-use gltf_pace::reparam::{reparam, Options};
+use gltf_pace::reparam::{reparam, Miss, MissCause, Options, Reason};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
 
@@ -815,6 +815,30 @@ fn a_missed_target_is_reported_with_its_cause() {
         "{note}"
     );
     assert!(note.contains("15 keys for 29 output keys"), "{note}");
+    // the library's report holds the same as types, in its own words
+    let typed = |input: &Path, opts: &Options| {
+        let mut asset = Asset::load(input).unwrap();
+        reparam(&mut asset, opts).unwrap().channels.remove(0)
+    };
+    let at_30 = Options {
+        timing: Timing::Fps(30.0),
+        ..Options::default()
+    };
+    let c = typed(&zigzag, &at_30);
+    assert_eq!(c.reason, Some(Reason::NoImprovement));
+    assert_eq!(
+        c.miss_cause,
+        Some(MissCause::DenseInput {
+            keys_in: 15,
+            keys_out: 29
+        })
+    );
+    assert!(c.missed.is_empty() && c.hint.is_none(), "{c:?}");
+    let said = c.miss_cause.unwrap().to_string();
+    assert!(
+        c.notes.iter().chain([&said]).all(|n| !n.contains("--")),
+        "{c:?}"
+    );
     // three keys whose curve turns sharply within a few ms: CUBICSPLINE
     // output misses 3e-4 there, and the report points to LINEAR output
     let f = |x: f32| f64::from(x);
@@ -842,6 +866,18 @@ fn a_missed_target_is_reported_with_its_cause() {
         cubic.iter().any(|n| n.contains("--emit linear")),
         "{cubic:?}"
     );
+    let cubic_opts = Options {
+        emit: Emit::Cubic,
+        ..Options::default()
+    };
+    let c = typed(&turn, &cubic_opts);
+    assert!(
+        matches!(c.missed[..], [Miss::Speed { dev, target }] if dev > target && target == 3e-4),
+        "{c:?}"
+    );
+    assert_eq!(c.miss_cause, Some(MissCause::TightTurn));
+    assert!(!c.miss_cause.unwrap().to_string().contains("--"));
+    assert_eq!(c.missed[0].to_string(), cubic[0]);
     // without -v the summary counts it
     let o = run(&[
         turn.to_str().unwrap(),

@@ -223,10 +223,28 @@ fn skin_joints_are_left_unless_joints_or_named() {
     for c in 1..6 {
         assert_unchanged(&input, &out, 0, c);
     }
-    assert!(entry(&report, 0, 4)["notes"][0]
-        .as_str()
-        .unwrap()
-        .contains("carries an animated skeleton"));
+    let note = |c: usize| {
+        entry(&report, 0, c)["notes"][0]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert!(note(4).contains("carries an animated skeleton"));
+    // the command line names the flag that re-times them
+    assert!(note(1).ends_with("(--joints re-times it)"), "{}", note(1));
+    assert!(note(4).ends_with("(--joints re-times it and warps the skeleton with it)"));
+    // the library names the option as a type, and no flag
+    let mut asset = gltf_pace::gltf_io::Asset::load(&input).unwrap();
+    let typed = gltf_pace::reparam(&mut asset, &Default::default()).unwrap();
+    let hints: Vec<_> = typed.channels.iter().map(|c| c.hint).collect();
+    use gltf_pace::reparam::Hint;
+    let (j, s) = (Some(Hint::Joints), Some(Hint::JointsAndSkeleton));
+    assert_eq!(hints, [None, j, j, j, s]);
+    assert!(typed
+        .channels
+        .iter()
+        .flat_map(|c| &c.notes)
+        .all(|n| !n.contains("--")));
     assert!(stdout.contains("4 left (joint 4)"), "{stdout}");
     // --joints: none is left as a joint, and the vehicle's skeleton is
     // warped with it
@@ -701,6 +719,17 @@ fn a_channel_spanning_years_is_a_fault_not_unbounded_work() {
         assert!(
             stdout.contains("more than the limit of 3000000 keys per channel"),
             "{stdout}"
+        );
+        assert!(
+            stdout.contains("need more keys than --max-keys allows"),
+            "{stdout}"
+        );
+        assert!(
+            e["notes"][0]
+                .as_str()
+                .unwrap()
+                .ends_with("(--max-keys raises the limit)"),
+            "{e}"
         );
         assert_unchanged(&input, &out, 0, 0);
         let o = reparam_cli(&[
