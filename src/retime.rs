@@ -111,7 +111,7 @@ impl std::str::FromStr for Holds {
 
 /// One hold as placed on the output timeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hold {
+pub(crate) struct Hold {
     /// Distance along the path where the object stands, scene units.
     pub distance: f64,
     /// Original time at which the hold begins, seconds.
@@ -276,7 +276,7 @@ impl<'a> TimeWarp<'a> {
     }
 
     /// The holds as placed on the output timeline (empty with `Holds::Drop`).
-    pub fn holds(&self) -> &[Hold] {
+    pub(crate) fn holds(&self) -> &[Hold] {
         &self.holds
     }
 

@@ -66,7 +66,7 @@ pub(crate) const MAX_ZERO_FILLED_COMPONENTS: usize = 1 << 24;
 
 /// glTF `componentType` codes (§3.6.2.2, table "Accessor Component Types").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ComponentType {
+pub(crate) enum ComponentType {
     /// 5120, signed byte.
     I8,
     /// 5121, unsigned byte.
@@ -246,7 +246,7 @@ pub struct Decoded {
     /// The accessor `type` (`SCALAR`, `VEC3`, ...).
     pub ty: String,
     /// The component type.
-    pub component_type: ComponentType,
+    pub(crate) component_type: ComponentType,
     /// Whether integer components were normalized.
     pub normalized: bool,
     /// `count × components` values, element after element.

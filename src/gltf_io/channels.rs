@@ -45,13 +45,13 @@ pub struct ChannelInfo {
     pub pointer: Option<String>,
     /// The camera or light a pointer animates a property of
     /// (`/cameras/C/...`, `/extensions/KHR_lights_punctual/lights/L/...`).
-    pub owner: Option<Owner>,
+    pub(crate) owner: Option<Owner>,
 }
 
 /// What a `KHR_animation_pointer` channel animates a property of, other
 /// than a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Owner {
+pub(crate) enum Owner {
     /// `cameras[C]` (`yfov`, `znear`, `xmag`, ...).
     Camera(usize),
     /// `KHR_lights_punctual` `lights[L]` (`color`, `intensity`, ...).

@@ -59,7 +59,7 @@
 use serde_json::Value;
 use std::path::PathBuf;
 
-pub mod accessor;
+mod accessor;
 mod channels;
 mod edit;
 mod error;
@@ -73,11 +73,13 @@ mod store;
 pub(crate) mod uri;
 mod write;
 
-pub use channels::{Channel, ChannelInfo, Owner};
+pub use accessor::Decoded;
+pub(crate) use channels::Owner;
+pub use channels::{Channel, ChannelInfo};
 pub(crate) use edit::StagedKeys;
 pub use error::IoError;
 pub use prune::PruneReport;
-pub use rig::Rig;
+pub(crate) use rig::Rig;
 pub use store::MEMORY_BUDGET_BYTES;
 #[cfg(feature = "cli")]
 pub(crate) use write::{resolved, temporaries};

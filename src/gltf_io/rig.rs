@@ -13,7 +13,7 @@ use std::collections::HashMap;
 
 /// The node hierarchy of one asset.
 #[derive(Debug, Clone, Default)]
-pub struct Rig {
+pub(crate) struct Rig {
     /// `parent[n]`: the node whose `children` list `n` (the first one).
     parent: Vec<Option<usize>>,
     /// Nodes of a joint hierarchy (see [`Rig::is_joint`]).
@@ -25,16 +25,6 @@ pub struct Rig {
 }
 
 impl Rig {
-    /// Number of nodes.
-    pub fn len(&self) -> usize {
-        self.parent.len()
-    }
-
-    /// True when the asset has no nodes.
-    pub fn is_empty(&self) -> bool {
-        self.parent.is_empty()
-    }
-
     /// The parent of node `n`, if any.
     pub fn parent(&self, n: usize) -> Option<usize> {
         self.parent.get(n).copied().flatten()
@@ -48,11 +38,6 @@ impl Rig {
             at = self.parent(at)?;
             Some(at)
         })
-    }
-
-    /// True when `n` is a proper descendant of `of`.
-    pub fn is_descendant(&self, n: usize, of: usize) -> bool {
-        self.ancestors(n).any(|a| a == of)
     }
 
     /// True when `n` belongs to a skin's joint hierarchy: a joint, a
@@ -82,7 +67,7 @@ impl Rig {
 
 impl Asset {
     /// The node hierarchy (see [`Rig`]).
-    pub fn rig(&self) -> Rig {
+    pub(crate) fn rig(&self) -> Rig {
         let nodes = self.root_array("nodes");
         let count = nodes.len();
         let mut parent = vec![None; count];
@@ -166,7 +151,7 @@ mod tests {
         let joints: Vec<bool> = (0..7).map(|n| rig.is_joint(n)).collect();
         assert_eq!(joints, [false, true, true, true, false, false, false]);
         assert_eq!(rig.ancestors(3).collect::<Vec<_>>(), [2, 1, 0]);
-        assert!(rig.is_descendant(4, 0) && !rig.is_descendant(0, 4));
+        assert!(rig.ancestors(4).any(|a| a == 0) && !rig.ancestors(0).any(|a| a == 4));
         assert_eq!(rig.camera_node(0), Some(4));
         assert_eq!(rig.ancestors(5).count(), 7, "a cycle ends");
     }

@@ -70,6 +70,32 @@ fn samplers(path: &Path) -> Vec<Sampled> {
         .collect()
 }
 
+/// The skins' joints and every node below one, read from the glTF JSON
+/// (the rule's core, found independently of the tool's own rig).
+fn skin_hierarchy(doc: &serde_json::Value) -> BTreeSet<usize> {
+    let index = |v: &serde_json::Value| v.as_u64().map(|i| i as usize);
+    let mut found: Vec<usize> = doc["skins"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .flat_map(|s| {
+            s["joints"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(index)
+        })
+        .collect();
+    let mut seen = BTreeSet::new();
+    while let Some(n) = found.pop() {
+        if seen.insert(n) {
+            let children = doc["nodes"][n]["children"].as_array();
+            found.extend(children.into_iter().flatten().filter_map(index));
+        }
+    }
+    seen
+}
+
 fn error_codes(reports: &[common::ValidatorReport]) -> Vec<BTreeSet<String>> {
     reports
         .iter()
@@ -89,11 +115,11 @@ fn real_assets_go_through_and_joints_stay_as_they_were() {
     let runs = run_all(&files, dir.path(), &[]);
     let (mut joints, mut retimed) = (0, 0);
     for (input, output, report) in &runs {
-        let rig = Asset::load(input).unwrap().rig();
+        let in_skins = skin_hierarchy(Asset::load(input).unwrap().document());
         let before = samplers(input);
         let after = samplers(output);
         for (((a, c), node, was), (_, _, now)) in before.iter().zip(&after) {
-            if node.is_some_and(|n| rig.is_joint(n)) {
+            if node.is_some_and(|n| in_skins.contains(&n)) {
                 joints += 1;
                 assert_eq!(
                     was,
