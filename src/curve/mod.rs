@@ -363,7 +363,7 @@ fn is_hold(a: DVec3, b: DVec3) -> bool {
 /// formula.
 ///
 /// Errors: [`CurveError::Empty`] for no keys, [`CurveError::Mismatch`] when
-/// points or tangents are not one per time, [`CurveError::Path`] when times are
+/// points or tangents are not one per time, [`CurveError::Knot`] when times are
 /// not finite and strictly increasing, [`CurveError::NonFinite`] for a NaN or
 /// infinite point or tangent, [`CurveError::Parameter`] /
 /// [`CurveError::PerKeyCount`] for bad cardinal/TCB parameters, and
