@@ -8,7 +8,8 @@
 //! [`Options::nodes`] and [`Options::animations`] (all when empty). Left
 //! byte-identical, each with a [`Reason`] in its report:
 //!
-//! - skin joints and every node of a joint hierarchy ([`Rig::is_joint`]),
+//! - skin joints and every node of a joint hierarchy (the joints, their
+//!   descendants, the skeleton root and the armature above them),
 //!   and a node that carries an animated skeleton, unless
 //!   [`Options::joints`] or the node is named ([`Reason::Joint`]);
 //! - a channel whose sampler, or that of a channel that must move with
