@@ -29,8 +29,8 @@ mod asset;
 use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
-use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
-use gltf_pace::ease::{parse, Ease};
+use gltf_pace::curve::{CubicPath, Keys, SplineKind};
+use gltf_pace::ease::{Ease, EaseSpec};
 use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
@@ -76,7 +76,7 @@ fn case(keys: usize) -> Case {
     let points = translation.points().expect("width 3");
     let path = fit_path(&translation.times, &points);
     let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-    let ease = parse("constant")
+    let ease = EaseSpec::parse("constant")
         .expect("constant parses")
         .build(None, false)
         .expect("constant builds");
@@ -105,7 +105,7 @@ fn fit_path(times: &[f64], points: &[DVec3]) -> CubicPath {
         points,
         tangents: None,
     };
-    fit(&keys, &kind).expect("the generated keys fit")
+    CubicPath::fit(&keys, &kind).expect("the generated keys fit")
 }
 
 /// The stages by name; each runs once on `c` and returns something to keep.

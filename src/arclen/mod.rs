@@ -4,7 +4,7 @@
 //! The one public entry point is [`ArcLengthMap::new`]. It measures every
 //! segment with the chosen [`Method`] to the requested [`Accuracy`]
 //! (relative to each segment's length) and keeps, per segment, a table of
-//! parameter values u_j and cumulative lengths s_j: [`TableSteps`] equal
+//! parameter values u_j and cumulative lengths s_j: [`ArcLengthOptions::table_steps`] equal
 //! steps (default 10) refined by the method, or for the default
 //! `adaptive-gauss` on a segment without a cusp the halves that its
 //! halving keeps (two or more). Queries
@@ -46,8 +46,7 @@ mod segment;
 mod speed;
 
 pub use options::{
-    Accuracy, ArcLenError, ArcLengthOptions, GaussPoints, InverseMethod, Method, TableSteps,
-    DEFAULT_ACCURACY,
+    Accuracy, ArcLenError, ArcLengthOptions, InverseMethod, Method, DEFAULT_ACCURACY,
 };
 
 use crate::curve::{CubicPath, CubicSegment};
@@ -142,8 +141,15 @@ impl Compensated {
 
 impl ArcLengthMap {
     /// Measures `path` with `opts` (see the module docs for the method),
-    /// rejecting a segment whose coefficients are not all finite.
+    /// rejecting a point or step count out of range and a segment whose
+    /// coefficients are not all finite.
     pub fn try_new(path: &CubicPath, opts: &ArcLengthOptions) -> Result<ArcLengthMap, ArcLenError> {
+        if !options::GAUSS_POINTS.contains(&opts.gauss_points) {
+            return Err(ArcLenError::GaussPoints(opts.gauss_points));
+        }
+        if !options::TABLE_STEPS.contains(&opts.table_steps) {
+            return Err(ArcLenError::TableSteps(opts.table_steps));
+        }
         match path
             .segments()
             .iter()
@@ -156,12 +162,21 @@ impl ArcLengthMap {
 
     /// Measures `path` with `opts` (see the module docs for the method).
     ///
-    /// A segment with a NaN or infinite coefficient (which
-    /// [`crate::curve::fit`] never builds from finite keys) is measured as
-    /// a hold of zero length, so the map stays finite; use
-    /// [`Self::try_new`] to reject such a path instead.
+    /// Point and step counts out of range are clamped into it. A segment
+    /// with a NaN or infinite coefficient (which [`CubicPath::fit`](crate::curve::CubicPath::fit)
+    /// never builds from finite keys) is measured as a hold of zero
+    /// length, so the map stays finite. [`Self::try_new`] rejects both.
     pub fn new(path: &CubicPath, opts: &ArcLengthOptions) -> ArcLengthMap {
-        let gauss = crate::numeric::gauss::cached(opts.gauss_points.get());
+        let opts = &ArcLengthOptions {
+            gauss_points: opts
+                .gauss_points
+                .clamp(*options::GAUSS_POINTS.start(), *options::GAUSS_POINTS.end()),
+            table_steps: opts
+                .table_steps
+                .clamp(*options::TABLE_STEPS.start(), *options::TABLE_STEPS.end()),
+            ..*opts
+        };
+        let gauss = crate::numeric::gauss::cached(opts.gauss_points);
         let rule = Rule::of(opts.method, gauss);
         let n = path.segments().len();
         let mut map = ArcLengthMap {

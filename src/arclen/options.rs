@@ -40,7 +40,7 @@ pub enum ArcLenError {
 /// The quadratures integrate the analytic speed |P′(u)| (Parent, "Computer
 /// Animation", 3rd ed., §3.2; Burden & Faires, "Numerical Analysis",
 /// ch. 4); the tables sum chord lengths (Parent, Table 3.1, "forward
-/// differencing"). Every method starts from [`TableSteps`] equal parameter
+/// differencing"). Every method starts from [`ArcLengthOptions::table_steps`] equal parameter
 /// steps per segment, plus a step boundary at each interior cusp (P′ = 0),
 /// except `AdaptiveGauss` on a segment without a cusp, which starts from
 /// the whole segment.
@@ -61,7 +61,7 @@ pub enum Method {
     AdaptiveSimpson,
     /// Composite trapezoid, panels doubled until two sums agree.
     Trapezoid,
-    /// Fixed forward-differencing table: chords at [`TableSteps`] equal
+    /// Fixed forward-differencing table: chords at [`ArcLengthOptions::table_steps`] equal
     /// parameter steps, linear interpolation between entries.
     Table,
     /// Adaptive forward differencing: a step is split while
@@ -163,7 +163,7 @@ impl FromStr for InverseMethod {
 /// segment's length (dimensionless).
 ///
 /// The absolute target of a segment is `accuracy × L̂`, where L̂ is the
-/// length of its chord polygon over [`TableSteps`] steps (over four equal
+/// length of its chord polygon over [`ArcLengthOptions::table_steps`] steps (over four equal
 /// steps where `adaptive-gauss` measures a cusp-free segment whole); a
 /// chord polygon is never longer than the curve, so the target never exceeds
 /// `accuracy × length`. Summed over segments the whole path meets the same
@@ -212,76 +212,13 @@ impl FromStr for Accuracy {
     }
 }
 
-/// Number of Gauss–Legendre points per panel, 2..=64 (default 8).
-///
-/// Nodes and weights come from Newton's method on the Legendre polynomial
-/// (computed once per count, then cached); 5, 8, 16 and 24 are the counts
-/// the tests and benchmarks exercise.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct GaussPoints(usize);
+/// Gauss–Legendre points per panel accepted: 2..=64. Nodes and weights
+/// come from Newton's method on the Legendre polynomial, computed once per
+/// count and cached; 5, 8, 16 and 24 are the counts the tests exercise.
+pub(crate) const GAUSS_POINTS: std::ops::RangeInclusive<usize> = 2..=64;
 
-impl GaussPoints {
-    /// Fewest points accepted.
-    pub const MIN: usize = 2;
-    /// Most points accepted.
-    pub const MAX: usize = 64;
-
-    /// A point count; errors outside [`Self::MIN`]..=[`Self::MAX`].
-    pub fn new(n: usize) -> Result<Self, ArcLenError> {
-        if (Self::MIN..=Self::MAX).contains(&n) {
-            Ok(GaussPoints(n))
-        } else {
-            Err(ArcLenError::GaussPoints(n))
-        }
-    }
-
-    /// The point count.
-    pub fn get(self) -> usize {
-        self.0
-    }
-}
-
-impl Default for GaussPoints {
-    fn default() -> Self {
-        GaussPoints(8)
-    }
-}
-
-/// Equal parameter steps per segment of the map's table (default 10, the
-/// size of Unreal Engine's spline reparametrisation table).
-///
-/// The fixed table method uses exactly these steps; every other method
-/// but `adaptive-gauss` on a cusp-free segment starts from them
-/// (quadratures refine each step; the inverse brackets its Newton
-/// iteration by the resulting entries). They also set the chord polygon
-/// that scales every method's tolerance ([`Accuracy`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct TableSteps(usize);
-
-impl TableSteps {
-    /// Most steps accepted per segment.
-    pub const MAX: usize = 4096;
-
-    /// A step count; errors outside 1..=[`Self::MAX`].
-    pub fn new(n: usize) -> Result<Self, ArcLenError> {
-        if (1..=Self::MAX).contains(&n) {
-            Ok(TableSteps(n))
-        } else {
-            Err(ArcLenError::TableSteps(n))
-        }
-    }
-
-    /// The step count.
-    pub fn get(self) -> usize {
-        self.0
-    }
-}
-
-impl Default for TableSteps {
-    fn default() -> Self {
-        TableSteps(10)
-    }
-}
+/// Table steps per segment accepted: 1..=4096.
+pub(crate) const TABLE_STEPS: std::ops::RangeInclusive<usize> = 1..=4096;
 
 /// Everything [`crate::arclen::ArcLengthMap::new`] needs to know.
 ///
@@ -295,10 +232,15 @@ pub struct ArcLengthOptions {
     pub inverse: InverseMethod,
     /// Relative accuracy per segment.
     pub accuracy: Accuracy,
-    /// Points per Gauss–Legendre panel (Gauss methods only).
-    pub gauss_points: GaussPoints,
-    /// Table steps per segment.
-    pub table_steps: TableSteps,
+    /// Points per Gauss–Legendre panel (Gauss methods only), 2 to 64
+    /// (default 8).
+    pub gauss_points: usize,
+    /// Equal parameter steps per segment of the map's table, 1 to 4096
+    /// (default 10, the size of Unreal Engine's spline reparametrisation
+    /// table). The fixed table uses exactly these; every other method but
+    /// `adaptive-gauss` on a cusp-free segment starts from them, and they
+    /// set the chord polygon that scales the tolerance ([`Accuracy`]).
+    pub table_steps: usize,
     /// Use exact closed forms for straight and quadratic segments (on by
     /// default; off only to compare methods on curves with known lengths).
     pub closed_forms: bool,
@@ -310,8 +252,8 @@ impl Default for ArcLengthOptions {
             method: Method::default(),
             inverse: InverseMethod::default(),
             accuracy: DEFAULT_ACCURACY,
-            gauss_points: GaussPoints::default(),
-            table_steps: TableSteps::default(),
+            gauss_points: 8,
+            table_steps: 10,
             closed_forms: true,
         }
     }
@@ -350,8 +292,6 @@ mod tests {
             "fine".parse::<Accuracy>(),
             Err(ArcLenError::AccuracySyntax(_))
         ));
-        assert!(GaussPoints::new(1).is_err() && GaussPoints::new(65).is_err());
-        assert!(TableSteps::new(0).is_err() && TableSteps::new(5000).is_err());
         let d = ArcLengthOptions::default();
         assert_eq!(
             (d.method, d.inverse, d.accuracy),

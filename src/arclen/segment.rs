@@ -170,7 +170,7 @@ pub fn measure_segment(
 ) -> SegmentStats {
     us.clear();
     lens.clear();
-    let steps = opts.table_steps.get();
+    let steps = opts.table_steps;
     let Scratch { base, cusps, stack } = scratch;
     base.clear();
     base.extend((0..=steps).map(|j| {

@@ -7,10 +7,10 @@ use std::process::ExitCode;
 /// Prints the catalogue, names padded to a common column.
 pub fn run() -> anyhow::Result<ExitCode> {
     // an ease that backs up is refused unless the flag allows it
-    let list: Vec<(String, String)> = ease::catalogue()
+    let list: Vec<(String, String)> = ease::EaseSpec::catalogue()
         .into_iter()
         .map(|(name, what)| {
-            let refused = ease::parse(&name).is_ok_and(|s| {
+            let refused = ease::EaseSpec::parse(&name).is_ok_and(|s| {
                 matches!(s.build(None, false), Err(ease::EaseError::BacksUp { .. }))
             });
             let what = if refused {

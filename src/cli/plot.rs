@@ -82,7 +82,7 @@ fn panel<'a>(
 
 /// Runs `gltf-pace plot`.
 pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
-    let ease = match crate::ease::parse(&args.ease).and_then(|e| e.build(None, true)) {
+    let ease = match crate::ease::EaseSpec::parse(&args.ease).and_then(|e| e.build(None, true)) {
         Ok(e) => e,
         Err(e) => {
             eprintln!("error: --ease: {e}");

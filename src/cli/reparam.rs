@@ -138,7 +138,7 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
 fn ease_error(e: EaseError, spec: &str) -> String {
     match &e {
         EaseError::Unknown { .. } => {
-            let names = crate::ease::catalogue();
+            let names = crate::ease::EaseSpec::catalogue();
             let near = super::jobs::closest(spec, names.iter().map(|(n, _)| n.as_str()));
             match near.first() {
                 Some(n) => format!(
@@ -179,7 +179,7 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             args.bias,
         )?)
     };
-    let ease = crate::ease::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
+    let ease = crate::ease::EaseSpec::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
     // eases that need no key profile can be checked now, before any file is read
     if !ease.needs_keys() {
         ease.build(None, args.allow_backtrack)
@@ -633,7 +633,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             say(&format!("note: {n}"));
         }
         let constant_linear = opts.emit == Emit::Linear
-            && crate::ease::parse("constant").ok().as_ref() == Some(&opts.ease);
+            && crate::ease::EaseSpec::parse("constant").ok().as_ref() == Some(&opts.ease);
         if constant_linear && (args.arc_length != "adaptive-gauss" || args.inverse != "newton") {
             say("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");
         }

@@ -2,7 +2,7 @@
 //! family a name stands for, or the usage error that names the flag.
 
 use super::jobs::closest;
-use crate::curve::{SplineKind, Tcb, TcbParams};
+use crate::curve::{SplineKind, Tcb};
 
 /// The family for a `--spline` name (not `auto`) and the `--tension`,
 /// `--continuity` and `--bias` values (0 when not given). Parameters must
@@ -29,11 +29,11 @@ pub(super) fn kind(
         "centripetal" => SplineKind::Centripetal,
         "chordal" => SplineKind::Chordal,
         "cardinal" => SplineKind::Cardinal { tension },
-        "tcb" => SplineKind::Tcb(TcbParams::global(Tcb {
+        "tcb" => SplineKind::Tcb(Tcb {
             tension,
             continuity,
             bias,
-        })),
+        }),
         "four-point" => SplineKind::FourPoint,
         "blended-parabolas" => SplineKind::BlendedParabolas,
         "bezier" => SplineKind::Bezier,

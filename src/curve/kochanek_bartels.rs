@@ -1,5 +1,6 @@
 //! Kochanek–Bartels (TCB) splines; see
-//! [`SplineKind::Tcb`](super::SplineKind::Tcb) and [`TcbParams`].
+//! [`SplineKind::Tcb`](super::SplineKind::Tcb) and
+//! [`SplineKind::TcbPerKey`](super::SplineKind::TcbPerKey).
 //!
 //! With `Δ⁻ = p_i − p_{i−1}`, `Δ⁺ = p_{i+1} − p_i` and key `i`'s tension `T`,
 //! continuity `C` and bias `B`, the tangents per unit parameter of the
@@ -36,80 +37,46 @@ pub struct Tcb {
     pub bias: f64,
 }
 
-/// Parameters of a TCB spline: one [`Tcb`] for every key, or per key.
-///
-/// When `per_key` is `Some`, it must hold exactly one [`Tcb`] per key (the
-/// key order of [`Keys`](super::Keys)) and `global` is not used; when `None`,
-/// every key uses `global`. The command line sets only `global`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TcbParams {
-    /// Parameters of every key when `per_key` is `None`.
-    pub global: Tcb,
-    /// One parameter set per key, overriding `global`.
-    pub per_key: Option<Vec<Tcb>>,
-}
-
-impl TcbParams {
-    /// The same parameters at every key.
-    pub fn global(tcb: Tcb) -> Self {
-        TcbParams {
-            global: tcb,
-            per_key: None,
-        }
+/// Checks the parameters of a TCB spline over `keys` keys: `params` holds
+/// one [`Tcb`] for every key (`per_key` false) or one per key, each value
+/// finite and in `[−1, 1]`.
+pub(super) fn check(params: &[Tcb], per_key: bool, keys: usize) -> Result<(), CurveError> {
+    if per_key && params.len() != keys {
+        return Err(CurveError::PerKeyCount {
+            keys,
+            params: params.len(),
+        });
     }
-
-    /// Per-key parameters (one per key).
-    pub fn per_key(per_key: Vec<Tcb>) -> Self {
-        TcbParams {
-            global: Tcb::default(),
-            per_key: Some(per_key),
-        }
-    }
-
-    /// The parameters of key `i`.
-    fn at(&self, i: usize) -> Tcb {
-        match &self.per_key {
-            Some(v) => v[i],
-            None => self.global,
-        }
-    }
-
-    /// Checks the count (one per key when per key) and that every value is
-    /// finite and in `[−1, 1]`.
-    pub(super) fn check(&self, keys: usize) -> Result<(), CurveError> {
-        let all: &[Tcb] = match &self.per_key {
-            Some(v) if v.len() != keys => {
-                return Err(CurveError::PerKeyCount {
-                    keys,
-                    params: v.len(),
-                })
-            }
-            Some(v) => v,
-            None => std::slice::from_ref(&self.global),
-        };
-        for p in all {
-            for (name, value) in [
-                ("tension", p.tension),
-                ("continuity", p.continuity),
-                ("bias", p.bias),
-            ] {
-                if !(value.is_finite() && (-1.0..=1.0).contains(&value)) {
-                    return Err(CurveError::Parameter { name, value });
-                }
+    for p in params {
+        for (name, value) in [
+            ("tension", p.tension),
+            ("continuity", p.continuity),
+            ("bias", p.bias),
+        ] {
+            if !(value.is_finite() && (-1.0..=1.0).contains(&value)) {
+                return Err(CurveError::Parameter { name, value });
             }
         }
-        Ok(())
     }
+    Ok(())
 }
 
 /// TCB spline through a stretch of keys whose first key is key `first` of
-/// the whole track (to look up per-key parameters).
+/// the whole track (to look up per-key parameters in `params`).
 pub(super) fn segments(
     times: &[f64],
     points: &[DVec3],
-    params: &TcbParams,
+    params: &[Tcb],
     first: usize,
 ) -> Vec<CubicSegment> {
+    // one set for every key, or one per key (checked by `check`)
+    let at = |i: usize| {
+        if params.len() == 1 {
+            params[0]
+        } else {
+            params[i]
+        }
+    };
     let n = points.len();
     let mut ins = Vec::with_capacity(n);
     let mut outs = Vec::with_capacity(n);
@@ -129,7 +96,7 @@ pub(super) fn segments(
             tension: t,
             continuity: c,
             bias: b,
-        } = params.at(first + i);
+        } = at(first + i);
         let k = (1.0 - t) / (h_in + h_out); // (1−T)/2 · 2/(h⁻ + h⁺)
         outs.push(k * ((1.0 + b) * (1.0 + c) * d_in + (1.0 - b) * (1.0 - c) * d_out));
         ins.push(k * ((1.0 + b) * (1.0 - c) * d_in + (1.0 - b) * (1.0 + c) * d_out));

@@ -1,7 +1,7 @@
 //! Paths through keyframes: every spline family behind one [`Curve`] trait,
 //! each compiled to a [`CubicPath`] (piecewise cubic, knots in seconds).
 //!
-//! The one public entry point is [`fit`]: key times, key points and
+//! The one public entry point is [`CubicPath::fit`]: key times, key points and
 //! (optionally) per-second tangents in, a [`CubicPath`] out. This module
 //! never sees glTF types.
 //!
@@ -42,7 +42,7 @@ mod natural;
 mod poly;
 
 pub use cubic::{CubicPath, CubicSegment, Curve};
-pub use kochanek_bartels::{Tcb, TcbParams};
+pub use kochanek_bartels::Tcb;
 
 use glam::DVec3;
 
@@ -128,8 +128,8 @@ pub enum SplineKind {
         /// Tension `T` in `[−1, 1]`: 0 is Catmull–Rom, 1 is zero tangents.
         tension: f64,
     },
-    /// Kochanek–Bartels (TCB) spline: tension, continuity and bias, global or
-    /// per key. See [`TcbParams`] for the formulas.
+    /// Kochanek–Bartels (TCB) spline: one tension, continuity and bias
+    /// ([`Tcb`]) at every key.
     ///
     /// - Interpolation: through every key.
     /// - Continuity: C1 in time when every continuity parameter is 0, else C0
@@ -137,7 +137,10 @@ pub enum SplineKind {
     /// - Parametrization: knots at the key times.
     /// - Reference: Kochanek & Bartels, "Interpolating splines with local
     ///   tension, continuity, and bias control", SIGGRAPH 1984.
-    Tcb(TcbParams),
+    Tcb(Tcb),
+    /// [`SplineKind::Tcb`] with its own [`Tcb`] at each key (one per key,
+    /// in the key order of [`Keys`]); named `tcb` too.
+    TcbPerKey(Vec<Tcb>),
     /// Four-point interpolation: segment `i` is the middle piece of the
     /// cubic through the four keys `i−1 … i+2` at their times.
     ///
@@ -249,7 +252,7 @@ impl SplineKind {
             SplineKind::Centripetal => "centripetal",
             SplineKind::Chordal => "chordal",
             SplineKind::Cardinal { .. } => "cardinal",
-            SplineKind::Tcb(_) => "tcb",
+            SplineKind::Tcb(_) | SplineKind::TcbPerKey(_) => "tcb",
             SplineKind::FourPoint => "four-point",
             SplineKind::BlendedParabolas => "blended-parabolas",
             SplineKind::Bezier => "bezier",
@@ -357,31 +360,38 @@ fn is_hold(a: DVec3, b: DVec3) -> bool {
     a == b || (b - a).length() == 0.0
 }
 
-/// Checks the keys and fits a path of the given family through them (for
-/// [`SplineKind::BSpline`], near them). See the module docs for the
-/// conventions shared by every family and [`SplineKind`] for each family's
-/// formula.
-///
-/// Errors: [`CurveError::Empty`] for no keys, [`CurveError::Mismatch`] when
-/// points or tangents are not one per time, [`CurveError::Knot`] when times are
-/// not finite and strictly increasing, [`CurveError::NonFinite`] for a NaN or
-/// infinite point or tangent, [`CurveError::Parameter`] /
-/// [`CurveError::PerKeyCount`] for bad cardinal/TCB parameters, and
-/// [`CurveError::Overflow`] if the arithmetic overflows.
-///
-/// ```
-/// use gltf_pace::curve::{fit, Curve, Keys, SplineKind};
-/// use glam::DVec3;
-///
-/// let times = [0.0, 1.0, 1.5, 3.0];
-/// let points = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
-/// let keys = Keys { times: &times, points: &points, tangents: None };
-/// let kind = SplineKind::Centripetal;
-/// let path = fit(&keys, &kind).unwrap();
-/// assert_eq!(path.domain(), (0.0, 3.0));
-/// assert!((path.position(1.5) - points[2]).length() < 1e-12);
-/// ```
-pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+impl CubicPath {
+    /// Checks the keys and fits a path of the given family through them (for
+    /// [`SplineKind::BSpline`], near them). See the module docs for the
+    /// conventions shared by every family and [`SplineKind`] for each family's
+    /// formula.
+    ///
+    /// Errors: [`CurveError::Empty`] for no keys, [`CurveError::Mismatch`] when
+    /// points or tangents are not one per time, [`CurveError::Knot`] when times are
+    /// not finite and strictly increasing, [`CurveError::NonFinite`] for a NaN or
+    /// infinite point or tangent, [`CurveError::Parameter`] /
+    /// [`CurveError::PerKeyCount`] for bad cardinal/TCB parameters, and
+    /// [`CurveError::Overflow`] if the arithmetic overflows.
+    ///
+    /// ```
+    /// use gltf_pace::curve::{CubicPath, Curve, Keys, SplineKind};
+    /// use glam::DVec3;
+    ///
+    /// let times = [0.0, 1.0, 1.5, 3.0];
+    /// let points = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+    /// let keys = Keys { times: &times, points: &points, tangents: None };
+    /// let kind = SplineKind::Centripetal;
+    /// let path = CubicPath::fit(&keys, &kind).unwrap();
+    /// assert_eq!(path.domain(), (0.0, 3.0));
+    /// assert!((path.position(1.5) - points[2]).length() < 1e-12);
+    /// ```
+    pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+        fit(keys, kind)
+    }
+}
+
+/// [`CubicPath::fit`].
+fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
     let n = keys.times.len();
     if n == 0 {
         return Err(CurveError::Empty);
@@ -422,7 +432,8 @@ pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> 
         SplineKind::Cardinal { tension } => {
             check_fit_param("tension", *tension)?;
         }
-        SplineKind::Tcb(params) => params.check(n)?,
+        SplineKind::Tcb(t) => kochanek_bartels::check(std::slice::from_ref(t), false, n)?,
+        SplineKind::TcbPerKey(v) => kochanek_bartels::check(v, true, n)?,
         _ => {}
     }
     if n == 1 {
@@ -483,7 +494,10 @@ fn fit_stretch(
         SplineKind::Centripetal => catmull_rom::barry_goldman(points, 0.5),
         SplineKind::Chordal => catmull_rom::barry_goldman(points, 1.0),
         SplineKind::Cardinal { tension } => cardinal::segments(times, points, *tension),
-        SplineKind::Tcb(params) => kochanek_bartels::segments(times, points, params, first),
+        SplineKind::Tcb(t) => {
+            kochanek_bartels::segments(times, points, std::slice::from_ref(t), first)
+        }
+        SplineKind::TcbPerKey(v) => kochanek_bartels::segments(times, points, v, first),
         SplineKind::FourPoint => four_point::segments(times, points),
         SplineKind::BlendedParabolas => blended_parabolas::segments(times, points),
         SplineKind::Bezier => bezier::segments(points),

@@ -3,7 +3,7 @@
 //!
 //! An ease E maps normalized time t ∈ [0, 1] to normalized distance
 //! s ∈ [0, 1] (E(0) = 0, E(1) = 1), with its speed dE/dt. This module never
-//! sees glTF: [`parse`] reads a `--ease SPEC` (grammar in
+//! sees glTF: [`EaseSpec::parse`] reads a spec (grammar in
 //! `docs/eases.md`), [`EaseSpec::build`] checks it and returns an
 //! [`Ease`] to evaluate.
 //!
@@ -25,10 +25,10 @@
 //!
 //! ```
 //! use gltf_pace::ease;
-//! let e = ease::parse("sine-ramps:0.2,0.8")?.build(None, false)?;
+//! let e = ease::EaseSpec::parse("sine-ramps:0.2,0.8")?.build(None, false)?;
 //! assert_eq!(e.distance(0.0), 0.0);
 //! assert!((e.distance(1.0) - 1.0).abs() < 1e-15);
-//! assert!(ease::parse("ease-in-back")?.build(None, false).is_err());
+//! assert!(ease::EaseSpec::parse("ease-in-back")?.build(None, false).is_err());
 //! # Ok::<(), ease::EaseError>(())
 //! ```
 
@@ -64,17 +64,17 @@ pub struct EaseSpec {
     form: Form,
 }
 
-/// Parses any `--ease SPEC` (grammar in `docs/eases.md`);
-/// `@FILE.json` reads and parses the file now.
-///
-/// Errors: [`EaseError::Unknown`], [`EaseError::Malformed`], and for files
-/// [`EaseError::Io`] or [`EaseError::File`].
-pub fn parse(spec: &str) -> Result<EaseSpec, EaseError> {
-    let (name, form) = spec::parse(spec)?;
-    Ok(EaseSpec { name, form })
-}
-
 impl EaseSpec {
+    /// Parses an ease spec (grammar in `docs/eases.md`); `@FILE.json`
+    /// reads and parses the file now.
+    ///
+    /// Errors: [`EaseError::Unknown`], [`EaseError::Malformed`], and for
+    /// files [`EaseError::Io`] or [`EaseError::File`].
+    pub fn parse(spec: &str) -> Result<EaseSpec, EaseError> {
+        let (name, form) = spec::parse(spec)?;
+        Ok(EaseSpec { name, form })
+    }
+
     /// True for `smooth-keys`, whose [`build`](Self::build) needs the
     /// original track's normalized keys.
     pub fn needs_keys(&self) -> bool {
@@ -293,64 +293,66 @@ impl Ease {
     }
 }
 
-/// Every name and form `--ease` accepts with a one-line description, in
-/// the order `gltf-pace eases` lists them.
-pub fn catalogue() -> Vec<(String, String)> {
-    let mut out: Vec<(String, String)> = vec![
-        (
-            "constant".into(),
-            "E(t) = t: constant speed along the path (the default)".into(),
-        ),
-        (
-            "smoothstep".into(),
-            "-2t^3 + 3t^2: starts and stops gently".into(),
-        ),
-    ];
-    for (name, p) in CSS_KEYWORDS {
-        out.push((
-            name.into(),
-            format!(
-                "CSS keyword, cubic-bezier({},{},{},{})",
-                p[0], p[1], p[2], p[3]
+impl EaseSpec {
+    /// Every preset name and form a spec accepts, with a one-line
+    /// description, in the order the documentation lists them.
+    pub fn catalogue() -> Vec<(String, String)> {
+        let mut out: Vec<(String, String)> = vec![
+            (
+                "constant".into(),
+                "E(t) = t: constant speed along the path (the default)".into(),
             ),
-        ));
-    }
-    for (f, fname) in FAMILIES {
-        for (d, dname) in DIRECTIONS {
-            let p = Penner::new(f, d);
-            let shape = match fname {
-                "quad" => "t^2",
-                "cubic" => "t^3",
-                "quart" => "t^4",
-                "quint" => "t^5",
-                "sine" => "quarter sine wave",
-                "expo" => "exponential 2^(10t-10), made continuous",
-                "circ" => "quarter circle",
-                "back" => "overshoots by 10% first",
-                "elastic" => "damped spring oscillation",
-                _ => "bouncing ball",
-            };
-            let how = match d {
-                Direction::In => "slow start",
-                Direction::Out => "slow finish",
-                Direction::InOut => "slow start and finish",
-            };
-            let warn = if p.backs_up() { "; backs up" } else { "" };
+            (
+                "smoothstep".into(),
+                "-2t^3 + 3t^2: starts and stops gently".into(),
+            ),
+        ];
+        for (name, p) in CSS_KEYWORDS {
             out.push((
-                format!("{dname}-{fname}"),
-                format!("Penner {fname}, {how} ({shape}){warn}"),
+                name.into(),
+                format!(
+                    "CSS keyword, cubic-bezier({},{},{},{})",
+                    p[0], p[1], p[2], p[3]
+                ),
             ));
         }
+        for (f, fname) in FAMILIES {
+            for (d, dname) in DIRECTIONS {
+                let p = Penner::new(f, d);
+                let shape = match fname {
+                    "quad" => "t^2",
+                    "cubic" => "t^3",
+                    "quart" => "t^4",
+                    "quint" => "t^5",
+                    "sine" => "quarter sine wave",
+                    "expo" => "exponential 2^(10t-10), made continuous",
+                    "circ" => "quarter circle",
+                    "back" => "overshoots by 10% first",
+                    "elastic" => "damped spring oscillation",
+                    _ => "bouncing ball",
+                };
+                let how = match d {
+                    Direction::In => "slow start",
+                    Direction::Out => "slow finish",
+                    Direction::InOut => "slow start and finish",
+                };
+                let warn = if p.backs_up() { "; backs up" } else { "" };
+                out.push((
+                    format!("{dname}-{fname}"),
+                    format!("Penner {fname}, {how} ({shape}){warn}"),
+                ));
+            }
+        }
+        let forms = [
+            ("sine-ramps:K1,K2", "sine acceleration to K1, constant speed, sine deceleration from K2 (0<=K1<=K2<=1)"),
+            ("parabolic:T1,T2", "constant acceleration to T1, constant speed, constant deceleration from T2 (0<=T1<=T2<=1)"),
+            ("cubic-bezier(X1,Y1,X2,Y2)", "CSS cubic Bezier timing function, X1 and X2 in [0,1]"),
+            ("keys:T=S[/V],...", "distance S at time T (optional speed V), monotone cubic between keys"),
+            ("velocity:T=V,...", "speed V at time T, interpolated and integrated, scaled to cover the path"),
+            ("smooth-keys", "passes every original key at its original time, smooth speed between"),
+            ("@FILE.json", "any of these from a JSON file: {\"ease\":SPEC} | {\"keys\":[[t,s],...]} | {\"velocity\":[[t,v],...]}"),
+        ];
+        out.extend(forms.iter().map(|(a, b)| (a.to_string(), b.to_string())));
+        out
     }
-    let forms = [
-        ("sine-ramps:K1,K2", "sine acceleration to K1, constant speed, sine deceleration from K2 (0<=K1<=K2<=1)"),
-        ("parabolic:T1,T2", "constant acceleration to T1, constant speed, constant deceleration from T2 (0<=T1<=T2<=1)"),
-        ("cubic-bezier(X1,Y1,X2,Y2)", "CSS cubic Bezier timing function, X1 and X2 in [0,1]"),
-        ("keys:T=S[/V],...", "distance S at time T (optional speed V), monotone cubic between keys"),
-        ("velocity:T=V,...", "speed V at time T, interpolated and integrated, scaled to cover the path"),
-        ("smooth-keys", "passes every original key at its original time, smooth speed between"),
-        ("@FILE.json", "any of these from a JSON file: {\"ease\":SPEC} | {\"keys\":[[t,s],...]} | {\"velocity\":[[t,v],...]}"),
-    ];
-    out.extend(forms.iter().map(|(a, b)| (a.to_string(), b.to_string())));
-    out
 }

@@ -278,7 +278,7 @@ pub(super) fn refine_for_ease(
 mod tests {
     use super::*;
     use crate::arclen::{ArcLengthMap, ArcLengthOptions};
-    use crate::curve::{fit, Keys, SplineKind};
+    use crate::curve::{CubicPath, Keys, SplineKind};
     use crate::retime::Holds;
     use glam::DVec3;
 
@@ -297,9 +297,9 @@ mod tests {
             points: &points,
             tangents: None,
         };
-        let path = fit(&keys, &SplineKind::Linear).unwrap();
+        let path = CubicPath::fit(&keys, &SplineKind::Linear).unwrap();
         let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
-        let ease = crate::ease::parse(ease)
+        let ease = crate::ease::EaseSpec::parse(ease)
             .unwrap()
             .build(None, false)
             .unwrap();

@@ -238,7 +238,7 @@ fn read_elements(
 
 /// A decoded accessor.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Decoded {
+pub(crate) struct Decoded {
     /// Number of elements.
     pub count: usize,
     /// Components per element.
@@ -446,9 +446,16 @@ impl Asset {
             .map_err(|source| self.read_error(layout, source))
     }
 
-    /// Decodes accessor `index` to f64; `place` names the referencing
-    /// member for messages (e.g. `animations[0].samplers[1].output`).
-    pub fn decode_accessor(&self, index: usize, place: &str) -> Result<Decoded, IoError> {
+    /// The values of accessor `index`, element after element, decoded to
+    /// f64 (sparse substitutions applied, normalized integers mapped to
+    /// [0, 1] or [−1, 1]); `place` names the referencing member for
+    /// messages (e.g. `animations[0].samplers[1].output`).
+    pub fn accessor_values(&self, index: usize, place: &str) -> Result<Vec<f64>, IoError> {
+        Ok(self.decode_accessor(index, place)?.values)
+    }
+
+    /// Decodes accessor `index` with its layout; see [`Self::accessor_values`].
+    pub(crate) fn decode_accessor(&self, index: usize, place: &str) -> Result<Decoded, IoError> {
         let file = &self.name;
         let accessors = self.root_array("accessors");
         check_in(file, index, accessors.len(), place, "accessor")?;

@@ -73,7 +73,6 @@ mod store;
 pub(crate) mod uri;
 mod write;
 
-pub use accessor::Decoded;
 pub(crate) use channels::Owner;
 pub use channels::{Channel, ChannelInfo};
 pub(crate) use edit::StagedKeys;

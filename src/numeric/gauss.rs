@@ -32,8 +32,8 @@ fn gauss_legendre(n: usize) -> Option<&'static GaussLegendre> {
     Some(RULES[n].get_or_init(|| GaussLegendre::compute(n)))
 }
 
-/// The cached rule for `n` clamped to 1..=64 (callers pass a validated
-/// [`super::GaussPoints`], so the clamp never changes it).
+/// The cached rule for `n` clamped to 1..=64 (the arc-length map clamps
+/// its point count to 2..=64 first).
 pub(crate) fn cached(n: usize) -> &'static GaussLegendre {
     let n = n.clamp(1, MAX_POINTS);
     RULES[n].get_or_init(|| GaussLegendre::compute(n))

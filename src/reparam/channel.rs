@@ -6,7 +6,7 @@
 use super::report::{misses, ChannelReport, Hint, Reason, Status, PATH_DEV_WARN};
 use super::{Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
-use crate::curve::{fit, Keys, SplineKind};
+use crate::curve::{CubicPath, Keys, SplineKind};
 use crate::ease::Ease;
 use crate::emit::{emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, Emit};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
@@ -345,7 +345,7 @@ fn retime_piece<R>(
         points: &points,
         tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
     };
-    let path = fit(&keys, kind).map_err(|e| origin.keys(e.to_string()))?;
+    let path = CubicPath::fit(&keys, kind).map_err(|e| origin.keys(e.to_string()))?;
     let map = ArcLengthMap::new(&path, &opts.arc_length);
     let key_profile = opts
         .ease

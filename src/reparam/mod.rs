@@ -34,7 +34,7 @@
 //! time repeated) splits a channel into pieces re-timed on their own; the
 //! later key of the jump is written at the next f32 time.
 //!
-//! For each re-timed channel: fit the path ([`crate::curve::fit`]),
+//! For each re-timed channel: fit the path ([`CubicPath::fit`](crate::curve::CubicPath::fit)),
 //! measure it ([`ArcLengthMap`](crate::arclen::ArcLengthMap)), build the
 //! warp from the ease ([`TimeWarp`](crate::retime::TimeWarp)), emit new keys
 //! ([`crate::emit`]), measure them as a player plays them
@@ -179,7 +179,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             spline: SplineChoice::Auto,
-            ease: crate::ease::parse("constant").expect("the constant ease parses"),
+            ease: crate::ease::EaseSpec::parse("constant").expect("the constant ease parses"),
             allow_backtrack: false,
             timing: Timing::default(),
             emit: Emit::default(),

@@ -6,7 +6,7 @@
 use crate::reference;
 
 use glam::DVec3;
-use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, GaussPoints, Method};
+use gltf_pace::arclen::{Accuracy, ArcLengthMap, ArcLengthOptions, Method};
 use gltf_pace::curve::{CubicPath, CubicSegment};
 use reference::Rng;
 use reference::{parabola_length, reference_length};
@@ -101,7 +101,7 @@ fn fixed_table_converges_like_h_squared() {
     let err = |steps: usize| {
         let o = ArcLengthOptions {
             method: Method::Table,
-            table_steps: gltf_pace::arclen::TableSteps::new(steps).unwrap(),
+            table_steps: steps,
             ..ArcLengthOptions::default()
         };
         (ArcLengthMap::new(&path(vec![seg]), &o).total() - want).abs()
@@ -181,7 +181,7 @@ fn gauss_point_counts_all_converge() {
     let (_, seg, want) = cases()[3];
     for n in [5, 8, 16, 24] {
         let o = ArcLengthOptions {
-            gauss_points: GaussPoints::new(n).unwrap(),
+            gauss_points: n,
             accuracy: Accuracy::new(1e-12).unwrap(),
             ..ArcLengthOptions::default()
         };

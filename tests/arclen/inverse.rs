@@ -276,6 +276,40 @@ fn non_finite_segments_are_rejected_or_held() {
 }
 
 #[test]
+fn counts_out_of_range_are_rejected_or_clamped() {
+    use gltf_pace::arclen::ArcLenError;
+    // a quarter circle's cubic: its length depends on the rule and table
+    let seg = CubicSegment::new(
+        DVec3::X,
+        DVec3::new(0.0, 1.5, 0.0),
+        DVec3::new(-1.5, 0.0, 0.0),
+        DVec3::new(0.5, -0.5, 0.0),
+    );
+    let path = CubicPath::new(vec![0.0, 1.0], vec![seg]).unwrap();
+    let with = |gauss_points, table_steps, method| ArcLengthOptions {
+        gauss_points,
+        table_steps,
+        method,
+        ..ArcLengthOptions::default()
+    };
+    let length = |o: &ArcLengthOptions| ArcLengthMap::new(&path, o).total();
+    for (points, steps, refused) in [
+        (1, 10, ArcLenError::GaussPoints(1)),
+        (65, 10, ArcLenError::GaussPoints(65)),
+        (8, 0, ArcLenError::TableSteps(0)),
+        (8, 5000, ArcLenError::TableSteps(5000)),
+    ] {
+        let o = with(points, steps, Method::Table);
+        assert_eq!(ArcLengthMap::try_new(&path, &o).err(), Some(refused));
+        // new measures with the nearest count in range
+        let near = with(points.clamp(2, 64), steps.clamp(1, 4096), Method::Table);
+        assert_eq!(length(&o), length(&near));
+    }
+    let g = with(1, 10, Method::Gauss);
+    assert_eq!(length(&g), length(&with(2, 10, Method::Gauss)));
+}
+
+#[test]
 fn query_order_does_not_change_answers() {
     // the map remembers the segment of its last query as a search hint:
     // a sweep, a reversed sweep and a fresh map per query must agree

@@ -7,7 +7,7 @@ use crate::curve_common;
 
 use curve_common::*;
 use glam::DVec3;
-use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind, Tcb, TcbParams};
+use gltf_pace::curve::{CubicPath, Keys, SplineKind, Tcb};
 
 /// Relative rounding tolerance for a continuous quantity (dimensionless;
 /// times the quantity's own magnitude plus the key scale).
@@ -90,11 +90,11 @@ fn each_family_has_its_documented_continuity() {
     let s = scale(&points);
     let fitk = |k: &SplineKind| fit_points(&times, &points, k);
     let tcb = |t: f64, c: f64, b: f64| {
-        SplineKind::Tcb(TcbParams::global(Tcb {
+        SplineKind::Tcb(Tcb {
             tension: t,
             continuity: c,
             bias: b,
-        }))
+        })
     };
 
     // C0 only
@@ -219,7 +219,7 @@ fn given_hermite_tangents_decide_c1_or_c0() {
         .map(|i| DVec3::new(1.0, -0.5 * i as f64, 0.25))
         .collect();
     let keys = |ins: &[DVec3]| {
-        fit(
+        CubicPath::fit(
             &Keys {
                 times: &times,
                 points: &points,

@@ -6,7 +6,7 @@ use crate::curve_common;
 
 use curve_common::*;
 use glam::DVec3;
-use gltf_pace::curve::{fit, CubicPath, Curve, CurveError, Keys, SplineKind, Tcb, TcbParams};
+use gltf_pace::curve::{CubicPath, Curve, CurveError, Keys, SplineKind, Tcb};
 
 /// Relative tolerance for "passes through the key" (dimensionless, times
 /// the key set's scale in scene units).
@@ -124,7 +124,7 @@ fn assert_same_path(a: &CubicPath, b: &CubicPath, what: &str) {
 fn tcb_zero_and_cardinal_zero_are_catmull_rom() {
     for (times, points) in [uneven_keys(), with_holds()] {
         let cr = fit_points(&times, &points, &SplineKind::CatmullRom);
-        let tcb0 = fit_points(&times, &points, &SplineKind::Tcb(TcbParams::default()));
+        let tcb0 = fit_points(&times, &points, &SplineKind::Tcb(Tcb::default()));
         let card0 = fit_points(&times, &points, &SplineKind::Cardinal { tension: 0.0 });
         let herm = fit_points(&times, &points, &SplineKind::Hermite);
         assert_same_path(&tcb0, &cr, "tcb(0,0,0) vs catmull-rom");
@@ -132,10 +132,10 @@ fn tcb_zero_and_cardinal_zero_are_catmull_rom() {
         assert_same_path(&herm, &cr, "estimated hermite vs catmull-rom");
         for tension in [-0.7, 0.25, 1.0] {
             let card = fit_points(&times, &points, &SplineKind::Cardinal { tension });
-            let tcb = SplineKind::Tcb(TcbParams::global(Tcb {
+            let tcb = SplineKind::Tcb(Tcb {
                 tension,
                 ..Tcb::default()
-            }));
+            });
             assert_same_path(
                 &card,
                 &fit_points(&times, &points, &tcb),
@@ -175,17 +175,17 @@ fn per_key_tcb_overrides_global() {
         continuity: 0.3,
         bias: -0.2,
     };
-    let global = fit_points(&times, &points, &SplineKind::Tcb(TcbParams::global(g)));
-    let same = TcbParams::per_key(vec![g; points.len()]);
+    let global = fit_points(&times, &points, &SplineKind::Tcb(g));
+    let same = vec![g; points.len()];
     assert_same_path(
-        &fit_points(&times, &points, &SplineKind::Tcb(same)),
+        &fit_points(&times, &points, &SplineKind::TcbPerKey(same)),
         &global,
         "per-key = global",
     );
     // changing key 3 only changes the two segments that meet there
     let mut v = vec![g; points.len()];
     v[3].tension = 0.9;
-    let local = fit_points(&times, &points, &SplineKind::Tcb(TcbParams::per_key(v)));
+    let local = fit_points(&times, &points, &SplineKind::TcbPerKey(v));
     for i in 0..points.len() - 1 {
         let changed = local.segments()[i] != global.segments()[i];
         assert_eq!(changed, i == 2 || i == 3, "segment {i}");
@@ -195,9 +195,9 @@ fn per_key_tcb_overrides_global() {
         points: &points,
         tangents: None,
     };
-    let short = SplineKind::Tcb(TcbParams::per_key(vec![g; 3]));
+    let short = SplineKind::TcbPerKey(vec![g; 3]);
     assert_eq!(
-        fit(&keys, &short),
+        CubicPath::fit(&keys, &short),
         Err(CurveError::PerKeyCount {
             keys: points.len(),
             params: 3
@@ -374,7 +374,7 @@ fn hermite_with_tangents_is_what_a_player_plays() {
         points: &points,
         tangents: Some((&ins, &outs)),
     };
-    let path = fit(&keys, &SplineKind::Hermite).unwrap();
+    let path = CubicPath::fit(&keys, &SplineKind::Hermite).unwrap();
     for k in 0..=40 {
         let t = 2.0 * k as f64 / 40.0;
         let i = if t < 0.5 { 0 } else { 1 };
@@ -395,7 +395,9 @@ fn hermite_with_tangents_is_what_a_player_plays() {
         points: &held,
         tangents: Some((&zero, &zero)),
     };
-    let seg = fit(&keys, &SplineKind::Hermite).unwrap().segments()[0];
+    let seg = CubicPath::fit(&keys, &SplineKind::Hermite)
+        .unwrap()
+        .segments()[0];
     assert_eq!(&seg.coeffs[1..], &[DVec3::ZERO; 3]);
 }
 
@@ -540,11 +542,11 @@ fn tcb_closed_forms_on_even_keys() {
         fit_points(
             &times,
             &points,
-            &SplineKind::Tcb(TcbParams::global(Tcb {
+            &SplineKind::Tcb(Tcb {
                 tension,
                 continuity,
                 bias,
-            })),
+            }),
         )
     };
     let close = |a: DVec3, b: DVec3| (a - b).length() < 1e-12 * scale(&points);

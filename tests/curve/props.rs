@@ -5,7 +5,7 @@
 use crate::curve_common;
 
 use glam::DVec3;
-use gltf_pace::curve::{fit, CubicPath, Curve, Keys, SplineKind, Tcb, TcbParams};
+use gltf_pace::curve::{CubicPath, Curve, Keys, SplineKind, Tcb};
 use proptest::prelude::*;
 
 /// Random keys: times with increments in [0.01, 5] s, coordinates in
@@ -60,7 +60,7 @@ fn kind_strategy() -> impl Strategy<Value = SplineKind> {
         Just(SplineKind::Centripetal),
         Just(SplineKind::Chordal),
         param().prop_map(|tension| SplineKind::Cardinal { tension }),
-        tcb_strategy().prop_map(|g| SplineKind::Tcb(TcbParams::global(g))),
+        tcb_strategy().prop_map(SplineKind::Tcb),
         Just(SplineKind::FourPoint),
         Just(SplineKind::BlendedParabolas),
         Just(SplineKind::Bezier),
@@ -70,7 +70,7 @@ fn kind_strategy() -> impl Strategy<Value = SplineKind> {
 }
 
 fn fitted(times: &[f64], points: &[DVec3], kind: &SplineKind) -> CubicPath {
-    fit(
+    CubicPath::fit(
         &Keys {
             times,
             points,
@@ -181,11 +181,11 @@ proptest! {
     ) {
         let n = times.len();
         let params = params[..n].to_vec();
-        let a = fitted(&times, &points, &SplineKind::Tcb(TcbParams::per_key(params.clone())));
+        let a = fitted(&times, &points, &SplineKind::TcbPerKey(params.clone()));
         let mut changed = params;
         let k = which % n;
         changed[k] = new;
-        let b = fitted(&times, &points, &SplineKind::Tcb(TcbParams::per_key(changed)));
+        let b = fitted(&times, &points, &SplineKind::TcbPerKey(changed));
         for i in 0..n.saturating_sub(1) {
             if i + 1 != k && i != k {
                 prop_assert_eq!(a.segments()[i], b.segments()[i]);

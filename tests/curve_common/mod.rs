@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use glam::DVec3;
-use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind, Tcb, TcbParams};
+use gltf_pace::curve::{CubicPath, Keys, SplineKind, Tcb};
 
 /// Every family, with non-trivial parameters where it has them.
 pub fn all_kinds() -> Vec<SplineKind> {
@@ -13,11 +13,11 @@ pub fn all_kinds() -> Vec<SplineKind> {
         SplineKind::Centripetal,
         SplineKind::Chordal,
         SplineKind::Cardinal { tension: 0.3 },
-        SplineKind::Tcb(TcbParams::global(Tcb {
+        SplineKind::Tcb(Tcb {
             tension: 0.2,
             continuity: -0.4,
             bias: 0.5,
-        })),
+        }),
         SplineKind::FourPoint,
         SplineKind::BlendedParabolas,
         SplineKind::Bezier,
@@ -28,7 +28,7 @@ pub fn all_kinds() -> Vec<SplineKind> {
 
 /// Fits without tangents.
 pub fn fit_points(times: &[f64], points: &[DVec3], kind: &SplineKind) -> CubicPath {
-    fit(
+    CubicPath::fit(
         &Keys {
             times,
             points,

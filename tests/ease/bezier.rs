@@ -27,7 +27,7 @@ fn reference(p: [f64; 4], t: f64) -> f64 {
 }
 
 fn build(spec: &str, allow_backtrack: bool) -> Result<ease::Ease, EaseError> {
-    ease::parse(spec)?.build(None, allow_backtrack)
+    ease::EaseSpec::parse(spec)?.build(None, allow_backtrack)
 }
 
 #[test]
@@ -131,7 +131,7 @@ fn x_outside_unit_interval_is_malformed() {
         "cubic-bezier(0,0,1,1",
         "cubic-bezier(a,0,1,1)",
     ] {
-        let err = ease::parse(spec).unwrap_err();
+        let err = ease::EaseSpec::parse(spec).unwrap_err();
         assert!(matches!(err, EaseError::Malformed { .. }), "{spec}: {err}");
         assert!(err.to_string().contains("valid forms"), "{err}");
     }

@@ -16,7 +16,7 @@ fn eases_lists_every_name_with_a_description() {
     );
     let text = String::from_utf8(out.stdout).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let catalogue = gltf_pace::ease::catalogue();
+    let catalogue = gltf_pace::ease::EaseSpec::catalogue();
     assert_eq!(lines.len(), catalogue.len());
     for (line, (name, what)) in lines.iter().zip(&catalogue) {
         let (n, rest) = line.split_once(' ').unwrap();
@@ -55,7 +55,7 @@ fn eases_lists_every_name_with_a_description() {
     // Every plain name parses.
     for (name, _) in &catalogue {
         if !name.contains([':', '(', '@']) {
-            assert!(gltf_pace::ease::parse(name).is_ok(), "{name}");
+            assert!(gltf_pace::ease::EaseSpec::parse(name).is_ok(), "{name}");
         }
     }
 }

@@ -9,7 +9,10 @@ use std::f64::consts::PI;
 const CLOSED_FORM_TOL_DISTANCE: f64 = 1e-12;
 
 fn build(spec: &str) -> Ease {
-    ease::parse(spec).unwrap().build(None, true).unwrap()
+    ease::EaseSpec::parse(spec)
+        .unwrap()
+        .build(None, true)
+        .unwrap()
 }
 
 fn grid(n: usize) -> impl Iterator<Item = f64> {
@@ -233,7 +236,7 @@ fn sine_ramps_and_parabolic_match_closed_forms() {
 /// Every named form and a few parametric ones, all built with backtracking
 /// allowed so the back/elastic/bounce sets are covered too.
 fn all_eases() -> Vec<Ease> {
-    let mut specs: Vec<String> = ease::catalogue()
+    let mut specs: Vec<String> = ease::EaseSpec::catalogue()
         .into_iter()
         .map(|(n, _)| n)
         .filter(|n| !n.contains([':', '(', '@']) && n != "smooth-keys")
@@ -340,7 +343,7 @@ proptest::proptest! {
     fn ramps_are_monotone_continuous_and_cover_distance_one((a, b) in ordered_pair()) {
         for form in ["sine-ramps", "parabolic"] {
             let spec = format!("{form}:{a},{b}");
-            let e = ease::parse(&spec).unwrap().build(None, false).unwrap();
+            let e = ease::EaseSpec::parse(&spec).unwrap().build(None, false).unwrap();
             proptest::prop_assert!((e.distance(1.0) - 1.0).abs() < 1e-14, "{}", spec);
             let mut prev = 0.0;
             for t in grid(2000) {

@@ -5,7 +5,7 @@ use gltf_pace::ease::{self, Ease, EaseError};
 use proptest::prelude::*;
 
 fn build(spec: &str, allow_backtrack: bool) -> Result<Ease, EaseError> {
-    ease::parse(spec)?.build(None, allow_backtrack)
+    ease::EaseSpec::parse(spec)?.build(None, allow_backtrack)
 }
 
 fn keys_spec(keys: &[(f64, f64)]) -> String {
@@ -72,7 +72,7 @@ proptest! {
         let mut keys = vec![(0.0, 0.0)];
         keys.extend(inner.iter().copied());
         keys.push((1.0, 1.0));
-        let spec = ease::parse("smooth-keys").unwrap();
+        let spec = ease::EaseSpec::parse("smooth-keys").unwrap();
         prop_assert!(spec.needs_keys());
         let e = spec.build(Some(&keys), false).unwrap();
         for &(t, s) in &keys {
@@ -183,7 +183,7 @@ fn velocity_that_goes_negative_backs_up() {
 
 #[test]
 fn smooth_keys_errors_name_the_problem() {
-    let spec = ease::parse("smooth-keys").unwrap();
+    let spec = ease::EaseSpec::parse("smooth-keys").unwrap();
     assert!(matches!(
         spec.build(None, false),
         Err(EaseError::MissingKeys)

@@ -9,7 +9,7 @@ const VALID_FORMS: &str = "valid forms: constant | NAME (see `gltf-pace eases`) 
 use std::io::Write;
 
 fn refuse(spec: &str) -> EaseError {
-    match ease::parse(spec) {
+    match ease::EaseSpec::parse(spec) {
         Err(e) => e,
         Ok(s) => s.build(None, false).expect_err(spec),
     }
@@ -32,7 +32,10 @@ fn backing_up_presets_are_refused_unless_allowed() {
             let msg = err.to_string();
             assert!(msg.starts_with(&format!("{name} backs up: E(")), "{msg}");
             assert!(msg.contains(VALID_FORMS), "{msg}");
-            assert!(ease::parse(&name).unwrap().build(None, true).is_ok());
+            assert!(ease::EaseSpec::parse(&name)
+                .unwrap()
+                .build(None, true)
+                .is_ok());
         }
     }
 }
@@ -57,11 +60,11 @@ fn ease_in_back_reports_its_undershoot() {
 
 #[test]
 fn monotone_presets_are_accepted() {
-    for (name, what) in ease::catalogue() {
+    for (name, what) in ease::EaseSpec::catalogue() {
         if name.contains([':', '(', '@']) || name == "smooth-keys" {
             continue;
         }
-        let built = ease::parse(&name).unwrap().build(None, false);
+        let built = ease::EaseSpec::parse(&name).unwrap().build(None, false);
         assert_eq!(built.is_err(), what.contains("backs up"), "{name}: {what}");
     }
 }
@@ -127,14 +130,14 @@ fn file_with(content: &str) -> tempfile::NamedTempFile {
 fn from_file(content: &str, allow: bool) -> Result<ease::Ease, EaseError> {
     let f = file_with(content);
     let spec = format!("@{}", f.path().display());
-    let e = ease::parse(&spec)?.build(None, allow)?;
+    let e = ease::EaseSpec::parse(&spec)?.build(None, allow)?;
     assert_eq!(e.name(), spec);
     Ok(e)
 }
 
 #[test]
 fn file_specs_follow_the_schema() {
-    let inline = ease::parse("sine-ramps:0.2,0.8")
+    let inline = ease::EaseSpec::parse("sine-ramps:0.2,0.8")
         .unwrap()
         .build(None, false)
         .unwrap();
@@ -161,7 +164,10 @@ fn file_specs_follow_the_schema() {
     for (content, same_as) in cases {
         let e = from_file(content, false).unwrap();
         let want = match same_as {
-            Some(s) => ease::parse(s).unwrap().build(None, false).unwrap(),
+            Some(s) => ease::EaseSpec::parse(s)
+                .unwrap()
+                .build(None, false)
+                .unwrap(),
             None => inline.clone(),
         };
         for i in 0..=100 {
@@ -176,7 +182,7 @@ fn file_specs_follow_the_schema() {
 
 #[test]
 fn bad_files_are_refused_with_the_reason() {
-    let err = ease::parse("@/nonexistent/dir/ease.json").unwrap_err();
+    let err = ease::EaseSpec::parse("@/nonexistent/dir/ease.json").unwrap_err();
     assert!(matches!(err, EaseError::Io { .. }), "{err}");
     assert!(err
         .to_string()
@@ -234,8 +240,11 @@ fn names_are_canonical_and_parse_back() {
         ("keys:0.5=0.40/1.50", "keys:0.5=0.4/1.5"),
         ("EASE", "ease"),
     ] {
-        let e = ease::parse(spec).unwrap().build(None, true).unwrap();
+        let e = ease::EaseSpec::parse(spec)
+            .unwrap()
+            .build(None, true)
+            .unwrap();
         assert_eq!(e.name(), name);
-        assert_eq!(ease::parse(name).unwrap().name(), name);
+        assert_eq!(ease::EaseSpec::parse(name).unwrap().name(), name);
     }
 }

@@ -30,9 +30,8 @@ fn one_accessor(ct: u32, ty: &str, count: usize, normalized: bool, bin: &[u8]) -
     });
     asset(doc, bin)
         .expect("load")
-        .decode_accessor(0, "test")
+        .accessor_values(0, "test")
         .expect("decode")
-        .values
 }
 
 #[test]
@@ -125,11 +124,11 @@ fn fixture_stride_sparse_and_normalized_rotation() {
     let a = Asset::load(&fixture("embedded.gltf")).expect("load");
     // NORMAL shares an interleaved view (byteStride 24) at byteOffset 12.
     assert_eq!(
-        a.decode_accessor(1, "n").expect("normal").values,
+        a.accessor_values(1, "n").expect("normal"),
         [0.0, 0.0, 1.0].repeat(3)
     );
     assert_eq!(
-        a.decode_accessor(0, "p").expect("position").values,
+        a.accessor_values(0, "p").expect("position"),
         [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]
     );
     let ch = a.channels().expect("channels");
@@ -393,7 +392,7 @@ proptest! {
         if let Ok(a) = Asset::from_slice(&serde_json::to_vec(&doc).expect("json"), None, "r") {
             let _ = a.channels();
             for i in 0..6 {
-                let _ = a.decode_accessor(i, "p");
+                let _ = a.accessor_values(i, "p");
             }
         }
     }

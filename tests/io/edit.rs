@@ -51,7 +51,7 @@ fn shared_input_accessor_is_never_edited_in_place() {
         "fixture shares the time accessor"
     );
     let shared = a
-        .decode_accessor(rotation.input_accessor, "t")
+        .accessor_values(rotation.input_accessor, "t")
         .expect("decode");
     let n0 = accessor_count(&a);
 
@@ -61,7 +61,7 @@ fn shared_input_accessor_is_never_edited_in_place() {
     assert!(a.is_edited());
     assert_eq!(accessor_count(&a), n0 + 2, "one new input, one new output");
     assert_eq!(
-        a.decode_accessor(rotation.input_accessor, "t")
+        a.accessor_values(rotation.input_accessor, "t")
             .expect("decode"),
         shared
     );
@@ -134,7 +134,7 @@ fn prune_removes_orphans_renumbers_and_compacts() {
 fn prune_keeps_mesh_data_and_renumbers_it() {
     // embedded.gltf: the mesh accessors come first, the animation ones after.
     let mut a = Asset::load(&fixture("embedded.gltf")).expect("load");
-    let pos_before = a.decode_accessor(0, "p").expect("position");
+    let pos_before = a.accessor_values(0, "p").expect("position");
     let rot_before = a.channels().expect("channels")[0].clone();
     let t = line_track(4, 2.5);
     a.set_sampler_keys(0, 1, &t).expect("translation");
@@ -146,7 +146,7 @@ fn prune_keeps_mesh_data_and_renumbers_it() {
     let pos = doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
         .as_u64()
         .expect("pos") as usize;
-    assert_eq!(a.decode_accessor(pos, "p").expect("position"), pos_before);
+    assert_eq!(a.accessor_values(pos, "p").expect("position"), pos_before);
     let ch = a.channels().expect("channels");
     assert_eq!(ch[0].track, rot_before.track);
     assert_eq!(ch[1].track, f32_rounded(&t));

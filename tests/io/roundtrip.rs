@@ -45,10 +45,10 @@ fn assert_same_asset(a: &Asset, b: &Asset) {
         .and_then(Value::as_array)
         .map_or(0, Vec::len);
     for i in 0..n {
-        let x = a.decode_accessor(i, "test").expect("decode a");
-        let y = b.decode_accessor(i, "test").expect("decode b");
-        let xb: Vec<u64> = x.values.iter().map(|v| v.to_bits()).collect();
-        let yb: Vec<u64> = y.values.iter().map(|v| v.to_bits()).collect();
+        let x = a.accessor_values(i, "test").expect("decode a");
+        let y = b.accessor_values(i, "test").expect("decode b");
+        let xb: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+        let yb: Vec<u64> = y.iter().map(|v| v.to_bits()).collect();
         assert_eq!(xb, yb, "accessor {i} of {} vs {}", a.name(), b.name());
     }
     let (ca, cb) = (

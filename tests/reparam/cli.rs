@@ -7,7 +7,7 @@ use crate::common;
 use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
-use gltf_pace::ease::{catalogue, parse};
+use gltf_pace::ease::EaseSpec;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::metrics::{keys_off, speed_stats};
@@ -281,7 +281,7 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps_through_the_keys() {
     let input = write_helix(dir.path());
     // the circ eases included: their speed is unbounded at an end (or the
     // middle), where the ease refinement grades the keys
-    let mut specs: Vec<String> = catalogue()
+    let mut specs: Vec<String> = EaseSpec::catalogue()
         .into_iter()
         .map(|(name, _)| name)
         .filter(|n| !n.contains([':', '(', '@', ' ', '=']) && n != "smooth-keys")
@@ -300,7 +300,7 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps_through_the_keys() {
     let mut worst = (0.0f64, String::new());
     let mut worst_off = (0.0f64, String::new());
     for spec in &specs {
-        let ease = parse(spec).unwrap();
+        let ease = EaseSpec::parse(spec).unwrap();
         if ease.build(None, false).is_err() {
             continue; // backs up: refused without --allow-backtrack
         }

@@ -2,14 +2,14 @@
 
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
-use gltf_pace::curve::{fit, CubicPath, Keys, SplineKind};
+use gltf_pace::curve::{CubicPath, Keys, SplineKind};
 use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
 
 /// The constant-speed ease.
 fn constant() -> gltf_pace::ease::Ease {
-    gltf_pace::ease::parse("constant")
+    gltf_pace::ease::EaseSpec::parse("constant")
         .unwrap()
         .build(None, false)
         .unwrap()
@@ -22,7 +22,7 @@ fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
         points,
         tangents: None,
     };
-    fit(&keys, &SplineKind::Centripetal).unwrap()
+    CubicPath::fit(&keys, &SplineKind::Centripetal).unwrap()
 }
 
 /// A Hermite path through `points` at `times` with the same in- and
@@ -33,7 +33,7 @@ fn hermite(times: &[f64], points: &[DVec3], tangents: &[DVec3]) -> CubicPath {
         points,
         tangents: Some((tangents, tangents)),
     };
-    fit(&keys, &SplineKind::Hermite).unwrap()
+    CubicPath::fit(&keys, &SplineKind::Hermite).unwrap()
 }
 
 /// What one emission of `path` at 30 fps with the constant ease measures.
@@ -122,7 +122,7 @@ fn sharp_reversal_linear_stays_even() {
         tangents: None,
     };
     for kind in [SplineKind::Centripetal, SplineKind::Natural] {
-        let path = fit(&keys, &kind).unwrap();
+        let path = CubicPath::fit(&keys, &kind).unwrap();
         for m in emit_both(&path, &pts) {
             eprintln!(
                 "{kind:?} {:?}: keys {} speed_dev {:.3e} keys_off {:.3e}",
@@ -306,10 +306,10 @@ mod props {
             }
             let has_hold = pts.windows(2).any(|w| w[0] == w[1]);
             let keys = Keys { times: &times, points: &pts, tangents: None };
-            let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+            let path = CubicPath::fit(&keys, &SplineKind::Centripetal).unwrap();
             let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
             prop_assume!(map.total() > 1e-6);
-            let spec = gltf_pace::ease::parse(eases[ease_pick]).unwrap();
+            let spec = gltf_pace::ease::EaseSpec::parse(eases[ease_pick]).unwrap();
             let ease = spec.build(None, false).unwrap();
             let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
             let mode = if cubic { Emit::Cubic } else { Emit::Linear };
@@ -346,7 +346,7 @@ mod props {
                 pts.push(DVec3::new(x, y, z));
             }
             let keys = Keys { times: &times, points: &pts, tangents: None };
-            let path = fit(&keys, &SplineKind::Centripetal).unwrap();
+            let path = CubicPath::fit(&keys, &SplineKind::Centripetal).unwrap();
             let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
             prop_assume!(map.total() > 1e-9);
             let ease = constant();
@@ -380,7 +380,7 @@ fn ease_in_out_circ(t: f64) -> f64 {
 /// `mode` keys at 60 fps for `path` under the ease named `ease`.
 fn eased_60(path: &CubicPath, ease: &str, mode: Emit) -> gltf_pace::track::Track {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
-    let ease = gltf_pace::ease::parse(ease)
+    let ease = gltf_pace::ease::EaseSpec::parse(ease)
         .unwrap()
         .build(None, false)
         .unwrap();
