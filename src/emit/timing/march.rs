@@ -83,6 +83,19 @@ struct Place {
     p: DVec3,
 }
 
+impl Place {
+    /// At fixed key `f`, output time `tau`, before anything is marched.
+    fn at_fixed(tau: f64, f: &Fixed) -> Place {
+        Place {
+            tau,
+            m: 0.0,
+            sigma: 0.0,
+            t: f.t,
+            p: f.p,
+        }
+    }
+}
+
 /// One key of a free march.
 #[derive(Debug, Clone, Copy)]
 struct Key {
@@ -181,13 +194,7 @@ pub(super) fn shoot(
     };
     let (tau, j) = start(fixed, t0);
     let c = Key {
-        at: Place {
-            tau,
-            m: 0.0,
-            sigma: 0.0,
-            t: fixed[j - 1].t,
-            p: fixed[j - 1].p,
-        },
+        at: Place::at_fixed(tau, &fixed[j - 1]),
         gi: 0,
         fixed: true,
         old: f64::NAN,
@@ -440,13 +447,7 @@ pub(super) fn shoot_frozen(
         ch,
         rho,
         cur: Cursor::new(ch.path),
-        at: Place {
-            tau,
-            m: 0.0,
-            sigma: 0.0,
-            t: fixed[first - 1].t,
-            p: fixed[first - 1].p,
-        },
+        at: Place::at_fixed(tau, &fixed[first - 1]),
         dt_guess: 0.0,
         after_grid: false,
         last_old: f64::NAN,
