@@ -70,7 +70,7 @@ mod linear;
 mod quantize;
 mod schedule;
 mod stretches;
-mod targets;
+pub(crate) mod targets;
 mod timing;
 
 use crate::curve::CubicPath;

@@ -1,9 +1,8 @@
 //! The quality targets emission aims at, every tolerance derived from
 //! them, and the constants more than one stage shares.
 //!
-//! The four targets are the report's (`reparam::report`: speed_dev, keys_off,
-//! ease_err); emission keeps its own copy so that it depends on nothing
-//! downstream. Tolerances that only bound a numerical solve (a chord
+//! The four targets are also the report's (`reparam::report` names a
+//! channel that misses one), which reads them from here. Tolerances that only bound a numerical solve (a chord
 //! solve, the closing of a march) live with their solver; how each value
 //! was chosen is recorded in docs/tuning.md.
 
@@ -11,21 +10,20 @@
 
 /// Played speed_dev while moving that LINEAR output aims to stay within
 /// under constant speed (dimensionless).
-pub(super) const LINEAR_SPEED_TARGET: f64 = 1e-4;
+pub(crate) const LINEAR_SPEED_TARGET: f64 = 1e-4;
 
 /// Played speed_dev while moving that CUBICSPLINE output aims to stay
-/// within under constant speed (dimensionless; only the tests refer to it:
-/// see [`CUBIC_SPEED_TOL`]).
-#[cfg(test)]
-pub(super) const CUBIC_SPEED_TARGET: f64 = 3e-4;
+/// within under constant speed (dimensionless; emission aims at
+/// [`CUBIC_SPEED_TOL`], inside it).
+pub(crate) const CUBIC_SPEED_TARGET: f64 = 3e-4;
 
 /// Largest distance of an input key from the played path (keys_off, as a
 /// fraction of the path length).
-pub(super) const KEYS_OFF_TARGET: f64 = 1e-4;
+pub(crate) const KEYS_OFF_TARGET: f64 = 1e-4;
 
 /// Largest distance of the played motion from the eased distance
 /// (ease_err, as a fraction of the path length).
-pub(super) const EASE_ERR_TARGET: f64 = 1e-3;
+pub(crate) const EASE_ERR_TARGET: f64 = 1e-3;
 
 // --- derived from them ---
 

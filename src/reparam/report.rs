@@ -2,6 +2,9 @@
 //! command line renders as text or JSON.
 
 use crate::emit::f32_ulp;
+use crate::emit::targets::{
+    CUBIC_SPEED_TARGET, EASE_ERR_TARGET, KEYS_OFF_TARGET, LINEAR_SPEED_TARGET,
+};
 use glam::DVec3;
 use serde::Serialize;
 
@@ -315,22 +318,6 @@ pub struct Report {
     /// pointers) whose sampler is broken and that were left as they are.
     pub faults: usize,
 }
-
-/// Played speed_dev while moving that LINEAR output is made to stay
-/// within under constant speed (dimensionless, the measure of the
-/// crate docs).
-pub(crate) const LINEAR_SPEED_TARGET: f64 = 1e-4;
-
-/// [`LINEAR_SPEED_TARGET`] for CUBICSPLINE output (dimensionless).
-pub(crate) const CUBIC_SPEED_TARGET: f64 = 3e-4;
-
-/// keys_off that the output of an interpolating spline is made to stay
-/// within (fraction of the path length).
-pub(crate) const KEYS_OFF_TARGET: f64 = 1e-4;
-
-/// ease_err that the output is made to stay within (fraction of the path
-/// length).
-pub(crate) const EASE_ERR_TARGET: f64 = 1e-3;
 
 /// The measures of `rep` above their targets ([`ChannelReport::missed`])
 /// and their likely cause: f32 key times late in a long clip (`density`'s
