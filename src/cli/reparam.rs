@@ -65,6 +65,11 @@ pub struct ReparamArgs {
     /// Output key count per channel, evenly spaced (instead of --fps).
     #[arg(long)]
     pub samples: Option<usize>,
+    /// Fewest keys that keep the played path within D of the fitted
+    /// curve: D in the node's own units, or P% of the path's bounding-box
+    /// diagonal (instead of --fps).
+    #[arg(long, value_name = "D|P%", conflicts_with_all = ["fps", "samples"])]
+    pub tolerance: Option<String>,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
     pub emit: String,
@@ -186,6 +191,7 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             .map_err(|e| ease_error(e, &args.ease))?;
     }
     let timing = match (args.fps, args.samples) {
+        _ if args.tolerance.is_some() => tolerance(args.tolerance.as_deref().unwrap_or_default())?,
         (Some(f), _) if !(f.is_finite() && f > 0.0 && f <= 10_000.0) => {
             return Err(format!("--fps must be a number in (0, 10000], got {f}"))
         }
@@ -253,6 +259,22 @@ struct FileReport {
     /// Its part of the plots page, with `--html`.
     #[serde(skip)]
     html: Option<crate::plot::Section>,
+}
+
+/// `--tolerance D` (scene units) or `--tolerance P%` (of the path's size).
+fn tolerance(text: &str) -> Result<Timing, String> {
+    let bad =
+        || format!("--tolerance must be a positive number or a percentage in (0, 100], got {text}");
+    match text.strip_suffix('%') {
+        Some(p) => match p.trim().parse::<f64>() {
+            Ok(p) if p > 0.0 && p <= 100.0 => Ok(Timing::RelativeTolerance(p / 100.0)),
+            _ => Err(bad()),
+        },
+        None => match text.trim().parse::<f64>() {
+            Ok(d) if d.is_finite() && d > 0.0 => Ok(Timing::Tolerance(d)),
+            _ => Err(bad()),
+        },
+    }
 }
 
 /// The version of the `--report` JSON's shape: raised when a field changes

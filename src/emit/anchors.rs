@@ -34,6 +34,9 @@ pub(super) enum Kind {
     /// The curve's point at an input key that the polyline would otherwise
     /// miss by more than `KNOT_OFF_REL` of the length.
     Knot,
+    /// Where the ease needs a key for its distance to be followed (keys
+    /// for a stated bound only: the grid follows the ease otherwise).
+    Ease,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -58,7 +61,7 @@ impl Fixed {
     /// A fixed key of `kind` at path time `t` of `path`, at output time
     /// `base` on the arc-length warp (its time `tau` rounded from it), not
     /// yet reached by a march.
-    fn at(path: &CubicPath, kind: Kind, t: f64, base: f64, hold: f64) -> Fixed {
+    pub(super) fn at(path: &CubicPath, kind: Kind, t: f64, base: f64, hold: f64) -> Fixed {
         Fixed {
             kind,
             t,

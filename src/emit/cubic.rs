@@ -71,6 +71,9 @@ pub(super) fn emit_cubic(
         .into_iter()
         .map(|(tau, t)| (f32_round(tau), tau, t))
         .collect();
+    // under a stated bound there is no grid: the refinement adds keys
+    // where the path or the speed needs them
+    let bound = super::tolerance(path, timing);
     let exact_taus: Vec<f64> = warp.breakpoints(true).iter().map(|b| b.0).collect();
     let times = cubic_times(warp, timing, &exact_taus, max_keys);
     let originals: Vec<f64> = times
@@ -83,7 +86,7 @@ pub(super) fn emit_cubic(
                 .map_or_else(|| warp.original_time(tau), |b| b.2)
         })
         .collect();
-    refine(path, warp, (&times, &originals), max_keys)
+    refine(path, warp, (&times, &originals), (max_keys, bound))
 }
 
 /// A CUBICSPLINE key at output time `tau`, original time `t`:
@@ -143,7 +146,7 @@ fn refine(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
     (times, originals): (&[f64], &[f64]),
-    max_keys: usize,
+    (max_keys, bound): (usize, Option<f64>),
 ) -> Track {
     let (t0, t1) = warp.domain();
     let refiner = Refiner {
@@ -151,6 +154,7 @@ fn refine(
         warp,
         mean: (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE),
         max_keys,
+        bound,
     };
     let mut keys: Vec<CubicKey> = times
         .iter()
@@ -209,6 +213,9 @@ struct Refiner<'a, 'w> {
     /// The mean speed, scene units per second.
     mean: f64,
     max_keys: usize,
+    /// The stated bound on the played path's distance from the curve,
+    /// scene units, if any.
+    bound: Option<f64>,
 }
 
 impl Refiner<'_, '_> {
@@ -225,22 +232,46 @@ impl Refiner<'_, '_> {
         let mut refined: Vec<CubicKey> = Vec::with_capacity(keys.len());
         let mut added = false;
         let mut worst = 0.0f64;
+        // a new in-tangent for the next key
+        let mut next_in: Option<DVec3> = None;
         for i in 0..keys.len() {
-            refined.push(keys[i]);
+            let mut key = keys[i];
+            if let Some(t) = next_in.take() {
+                key.1[0] = t;
+            }
+            refined.push(key);
             let Some(next) = keys.get(i + 1) else { break };
             let (a, b) = (keys[i].0, next.0);
             let err =
                 cubic_interval_error(self.warp, (a, &shown[i]), (b, &shown[i + 1]), self.mean);
-            worst = worst.max(err);
+            // under a stated bound, the path's distance as a share of it
+            let far = self.bound.map_or(0.0, |d| {
+                let off =
+                    hermite_bound(self.path, self.warp, (a, &shown[i]), (b, &shown[i + 1]), d);
+                off / d
+            });
+            worst = worst.max(err.max(far * CUBIC_SPEED_TOL));
             // (keys already taken and still to come may not pass max_keys)
             let full = refined.len() + (keys.len() - i) >= self.max_keys;
-            if err <= CUBIC_SPEED_TOL || b - a < 2.0 * floor || last || full {
+            if (err <= CUBIC_SPEED_TOL && far <= 1.0) || b - a < 2.0 * floor || last || full {
                 continue;
             }
-            if let Some(mid) = self.split(keys, i, (&exact, &shown), err) {
-                refined.push(mid);
-                added = true;
+            let split = if far > 1.0 {
+                self.middle(i, keys).map(Change::Key)
+            } else {
+                self.split(keys, i, (&exact, &shown), err)
+            };
+            match split {
+                Some(Change::Key(mid)) => refined.push(mid),
+                Some(Change::In(t)) => next_in = Some(t),
+                Some(Change::Out(t)) => {
+                    if let Some(last) = refined.last_mut() {
+                        last.1[2] = t;
+                    }
+                }
+                None => continue,
             }
+            added = true;
         }
         Pass {
             written,
@@ -250,29 +281,63 @@ impl Refiner<'_, '_> {
         }
     }
 
+    /// The key at the middle of interval `i` of `keys`, if f32 times
+    /// leave room for one.
+    fn middle(&self, i: usize, keys: &[CubicKey]) -> Option<CubicKey> {
+        let (a, b) = (keys[i].0, keys[i + 1].0);
+        let mid = f32_round(0.5 * (a + b));
+        (mid > a && mid < b).then(|| {
+            let t = self.warp.original_time(mid);
+            (mid, cubic_key(self.path, self.warp, mid, t))
+        })
+    }
+
     /// The key at the middle of interval `i` of `keys` (`exact`: their
     /// values, `shown`: as written), when its two halves as they would be
-    /// written are better than the interval's error `err`.
+    /// written are better than the interval's error `err`; failing that,
+    /// the change at the interval's sharpest turn ([`Self::apex`]) where
+    /// that plays better.
     fn split(
         &self,
         keys: &[CubicKey],
         i: usize,
         (exact, shown): (&[DVec3], &[[DVec3; 3]]),
         err: f64,
-    ) -> Option<CubicKey> {
-        let (path, warp, mean) = (self.path, self.warp, self.mean);
+    ) -> Option<Change> {
         let (a, b) = (keys[i].0, keys[i + 1].0);
-        let (ka, kb) = (shown[i], shown[i + 1]);
         let mid = f32_round(0.5 * (a + b));
         if !(mid > a && mid < b) {
             return None;
         }
-        let km = cubic_key(path, warp, mid, warp.original_time(mid));
-        // f32 key values cap what a split can reach (a half of length h
-        // plays the rounding of its ends over its chord, about
-        // ulp(|p|)/(v·h) of the speed at worst): a split is made only where
-        // its halves, as they would be written, are better (their tangents
-        // capped by the halves' chords)
+        let km = (
+            mid,
+            cubic_key(self.path, self.warp, mid, self.warp.original_time(mid)),
+        );
+        let halves = self.halves(keys, i, (exact, shown), km);
+        if halves < err {
+            return Some(Change::Key(km));
+        }
+        self.apex(keys, i, (exact, shown))
+            .filter(|&(_, e)| e < err.min(halves))
+            .map(|(c, _)| c)
+    }
+
+    /// The worst of the two halves of interval `i` of `keys` split at key
+    /// `km`, as they would be written. f32 key values cap what a split can
+    /// reach (a half of length h plays the rounding of its ends over its
+    /// chord, about ulp(|p|)/(v·h) of the speed at worst): a split is made
+    /// only where its halves, as written (their tangents capped by the
+    /// halves' chords), are better.
+    fn halves(
+        &self,
+        keys: &[CubicKey],
+        i: usize,
+        (exact, shown): (&[DVec3], &[[DVec3; 3]]),
+        (mid, km): CubicKey,
+    ) -> f64 {
+        let (warp, mean) = (self.warp, self.mean);
+        let (a, b) = (keys[i].0, keys[i + 1].0);
+        let (ka, kb) = (shown[i], shown[i + 1]);
         let mid_value = round_between(
             km[1],
             (ka[1], (km[1] - exact[i]).length_squared()),
@@ -282,11 +347,259 @@ impl Refiner<'_, '_> {
         let written_mid = shown_key((mid, km), (at(Some(i)), at(Some(i + 1))), mid_value);
         let ka_half = shown_key(keys[i], (at(i.checked_sub(1)), Some((mid, km[1]))), ka[1]);
         let kb_half = shown_key(keys[i + 1], (Some((mid, km[1])), at(Some(i + 2))), kb[1]);
-        let halves = cubic_interval_error(warp, (a, &ka_half), (mid, &written_mid), mean).max(
+        cubic_interval_error(warp, (a, &ka_half), (mid, &written_mid), mean).max(
             cubic_interval_error(warp, (mid, &written_mid), (b, &kb_half), mean),
-        );
-        (halves < err).then_some((mid, km))
+        )
     }
+
+    /// A key at the sharpest turn of interval `i` of `keys` (largest
+    /// curvature, sampled then narrowed by golden section), its in- and
+    /// out-tangents along the chords to points on either side rather than
+    /// the curve's own direction: a turn tighter than a Hermite can follow
+    /// at the target speed is then played as a corner at full speed. Where
+    /// the turn is at one of the interval's keys, that key's tangent into
+    /// the interval takes the chord's direction instead. Of the chords at
+    /// 2⁻ᵏ of the way to the interval's ends, k < [`APEX_REACHES`], the one
+    /// that plays best is taken, with that error.
+    fn apex(
+        &self,
+        keys: &[CubicKey],
+        i: usize,
+        (exact, shown): (&[DVec3], &[[DVec3; 3]]),
+    ) -> Option<(Change, f64)> {
+        let (path, warp) = (self.path, self.warp);
+        let (a, b) = (keys[i].0, keys[i + 1].0);
+        let (pa, pb) = (warp.original_time(a), warp.original_time(b));
+        let t = sharpest(path, pa, pb)?;
+        let tau = f32_round(warp.output_time(t));
+        let (t0, t1) = warp.domain();
+        let chord = |from: f64, to: f64| {
+            let d = path.position(to) - path.position(from);
+            (d != DVec3::ZERO).then(|| d.normalize())
+        };
+        let reach = |k: u32| 0.5f64.powi(k as i32);
+        let err_with = |ka: &[DVec3; 3], kb: &[DVec3; 3]| {
+            cubic_interval_error(warp, (a, ka), (b, kb), self.mean)
+        };
+        let best = |c: Vec<(Change, f64)>| c.into_iter().min_by(|x, y| x.1.total_cmp(&y.1));
+        if tau >= b {
+            // the turn is at key b: its in-tangent along a chord
+            let v = one_sided_speed(warp, b, t0);
+            return best(
+                (0..APEX_REACHES)
+                    .filter_map(|k| chord(pb - reach(k) * (pb - pa), pb))
+                    .map(|dir| {
+                        let mut kb = shown[i + 1];
+                        kb[0] = dir * v;
+                        (Change::In(dir * v), err_with(&shown[i], &kb))
+                    })
+                    .collect(),
+            );
+        }
+        if tau <= a {
+            let v = one_sided_speed(warp, a, t1);
+            return best(
+                (0..APEX_REACHES)
+                    .filter_map(|k| chord(pa, pa + reach(k) * (pb - pa)))
+                    .map(|dir| {
+                        let mut ka = shown[i];
+                        ka[2] = dir * v;
+                        (Change::Out(dir * v), err_with(&ka, &shown[i + 1]))
+                    })
+                    .collect(),
+            );
+        }
+        let t = warp.original_time(tau).clamp(pa, pb);
+        let p = path.position(t);
+        let (v_in, v_out) = (
+            one_sided_speed(warp, tau, t0),
+            one_sided_speed(warp, tau, t1),
+        );
+        best(
+            (0..APEX_REACHES)
+                .filter_map(|k| {
+                    let before = chord(t - reach(k) * (t - pa), t)?;
+                    let after = chord(t, t + reach(k) * (pb - t))?;
+                    let km = (tau, [before * v_in, p, after * v_out]);
+                    Some((Change::Key(km), self.halves(keys, i, (exact, shown), km)))
+                })
+                .collect(),
+        )
+    }
+}
+
+/// What a refinement makes of one interval: a key inside it, or a new
+/// tangent into it at one of its ends.
+#[derive(Debug, Clone, Copy)]
+enum Change {
+    /// A new key.
+    Key(CubicKey),
+    /// The in-tangent of the interval's second key.
+    In(DVec3),
+    /// The out-tangent of the interval's first key.
+    Out(DVec3),
+}
+
+/// Chords tried on each side of an apex key by [`Refiner::apex`].
+const APEX_REACHES: u32 = 6;
+
+/// Samples of the curvature over an interval before the golden-section
+/// narrowing of [`sharpest`].
+const APEX_SAMPLES: usize = 64;
+
+/// The path time of the largest curvature |r′ × r″| / |r′|³ of `path`
+/// over `(ta, tb)`, if the curve moves there: the best of
+/// [`APEX_SAMPLES`] interior samples, narrowed by golden section between
+/// its neighbours.
+fn sharpest(path: &CubicPath, ta: f64, tb: f64) -> Option<f64> {
+    let kappa = |t: f64| {
+        let v = path.velocity(t);
+        let speed = v.length();
+        if speed > 0.0 {
+            v.cross(path.acceleration(t)).length() / (speed * speed * speed)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let step = (tb - ta) / (APEX_SAMPLES + 1) as f64;
+    if step.is_nan() || step <= 0.0 {
+        return None;
+    }
+    let (best, _) = (1..=APEX_SAMPLES)
+        .map(|j| (j, kappa(ta + step * j as f64)))
+        .max_by(|x, y| x.1.total_cmp(&y.1))?;
+    let (mut lo, mut hi) = (ta + step * (best - 1) as f64, ta + step * (best + 1) as f64);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if kappa(x1) >= kappa(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Most halvings of one Hermite and curve pair by [`hermite_bound`].
+const HERMITE_BOUND_DEPTH: u32 = 12;
+
+/// An upper bound on the distance of the Hermite a player plays from key
+/// `a` to key `b` (output time, `[in, value, out]` as written) from the
+/// curve (scene units), decided against `limit`: the Hermite is paired
+/// with the curve's arc over the same span, point for point by output
+/// time (the curve at `warp`'s original time), piece by piece between the
+/// curve's knots; the difference of two Bézier curves is the Bézier curve
+/// of the differences of their control points, so its largest control
+/// point bounds how far apart the pair is, and a pair above `limit` is
+/// halved until it is not. Any pairing bounds the distance to the curve.
+fn hermite_bound(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    (ta, ka): (f64, &[DVec3; 3]),
+    (tb, kb): (f64, &[DVec3; 3]),
+    limit: f64,
+) -> f64 {
+    let dt = tb - ta;
+    if dt <= 0.0 {
+        return 0.0;
+    }
+    let h = [
+        ka[1],
+        ka[1] + ka[2] * (dt / 3.0),
+        kb[1] - kb[0] * (dt / 3.0),
+        kb[1],
+    ];
+    let (pa, pb) = (warp.original_time(ta), warp.original_time(tb));
+    // the output time at each knot of the curve inside the span
+    let mut cuts: Vec<(f64, f64)> = vec![(ta, pa)];
+    let knots = path.knots();
+    let from = knots.partition_point(|&k| k <= pa);
+    for &k in knots[from..].iter().take_while(|&&k| k < pb) {
+        cuts.push((warp.output_time(k).clamp(ta, tb), k));
+    }
+    cuts.push((tb, pb));
+    let pair = Pair { path, warp, limit };
+    let mut worst = 0.0f64;
+    for w in cuts.windows(2) {
+        let ((a, t0), (b, t1)) = (w[0], w[1]);
+        let hp = bezier_span(&h, (a - ta) / dt, (b - ta) / dt);
+        worst = worst.max(pair.bound(&hp, (a, b), (t0, t1), 0));
+        if worst > limit {
+            break;
+        }
+    }
+    worst
+}
+
+/// path_err of the CUBICSPLINE `track` emitted from `path` under `warp`
+/// (scene units): the largest [`hermite_bound`] of its intervals as
+/// written, decided against `limit` (the stated bound). It is an upper
+/// bound: the played path is nowhere farther from the curve.
+pub(super) fn played_bound(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    track: &Track,
+    limit: f64,
+) -> f64 {
+    let key = |k: usize| -> [DVec3; 3] {
+        let v = &track.values[9 * k..9 * k + 9];
+        [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
+    };
+    (1..track.len())
+        .map(|k| {
+            let (a, b) = (key(k - 1), key(k));
+            hermite_bound(
+                path,
+                warp,
+                (track.times[k - 1], &a),
+                (track.times[k], &b),
+                limit,
+            )
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The curve, its warp and the limit of one [`hermite_bound`].
+struct Pair<'a, 'w> {
+    path: &'a CubicPath,
+    warp: &'a TimeWarp<'w>,
+    limit: f64,
+}
+
+impl Pair<'_, '_> {
+    /// The bound for the Hermite piece `h` (Bézier control points) over
+    /// output times `(a, b)` against the curve over path times `(t0, t1)`
+    /// (inside one segment), halved in output time while above the limit.
+    fn bound(&self, h: &[DVec3; 4], (a, b): (f64, f64), (t0, t1): (f64, f64), depth: u32) -> f64 {
+        let path = self.path;
+        let (i, u0) = path.locate(t0);
+        let seg = &path.segments()[i];
+        let u1 = if t1 >= path.knots()[i + 1] {
+            1.0
+        } else {
+            (t1 - path.knots()[i]) / path.segment_duration(i)
+        };
+        let s = crate::geometry::bezier_piece(seg, u0, u1.max(u0));
+        let off = (0..4).map(|j| (h[j] - s[j]).length()).fold(0.0, f64::max);
+        if off <= self.limit || depth >= HERMITE_BOUND_DEPTH {
+            return off;
+        }
+        // halves in output time, each paired with the curve where the
+        // warp is then
+        let m = 0.5 * (a + b);
+        let tm = self.warp.original_time(m).clamp(t0, t1);
+        let (left, right) = (bezier_span(h, 0.0, 0.5), bezier_span(h, 0.5, 1.0));
+        self.bound(&left, (a, m), (t0, tm), depth + 1)
+            .max(self.bound(&right, (m, b), (tm, t1), depth + 1))
+    }
+}
+
+/// The control points of the Bézier curve `b` over its parameters
+/// `[u0, u1]` (de Casteljau, twice).
+fn bezier_span(b: &[DVec3; 4], u0: f64, u1: f64) -> [DVec3; 4] {
+    let seg = CubicSegment::bezier(b[0], b[1], b[2], b[3]);
+    crate::geometry::bezier_piece(&seg, u0, u1)
 }
 
 /// The track of the kept round: the keys as written (f32), so that what is

@@ -68,22 +68,31 @@ mod chord;
 mod cubic;
 mod linear;
 mod quantize;
+mod reduce;
 mod schedule;
 mod stretches;
 pub(crate) mod targets;
 mod timing;
 
-use crate::curve::CubicPath;
+use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
 use crate::track::Track;
 
-/// Output key rate or count (`--fps` / `--samples`).
+/// How the output key times are chosen: a rate or a count (`--fps`,
+/// `--samples`), or as few keys as keep a stated bound (`--tolerance`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Timing {
     /// Keys at multiples of 1/F seconds from the first key, plus the end.
     Fps(f64),
     /// This many evenly spaced keys (at least 2).
     Samples(usize),
+    /// Keys where the path needs them: the played path stays within this
+    /// distance of the fitted curve (scene units: the node's own, its
+    /// parent's transform not applied), the speed targets held.
+    Tolerance(f64),
+    /// [`Timing::Tolerance`] as a fraction of the path's size (the
+    /// diagonal of its keys' bounding box).
+    RelativeTolerance(f64),
 }
 
 impl Default for Timing {
@@ -147,13 +156,55 @@ pub(crate) fn emit_keys_within(
     mode: Emit,
     max_keys: usize,
 ) -> (Track, Option<Vec<f64>>) {
-    match mode {
-        Emit::Linear => {
+    match (mode, tolerance(path, timing)) {
+        (Emit::Linear, Some(tol)) => {
+            let (track, path_times) = reduce::emit_reduced(path, warp, tol, max_keys);
+            (track, Some(path_times))
+        }
+        (Emit::Linear, None) => {
             let (track, path_times) = linear::emit_linear(path, warp, timing, max_keys);
             (track, Some(path_times))
         }
-        Emit::Cubic => (cubic::emit_cubic(path, warp, timing, max_keys), None),
+        (Emit::Cubic, _) => (cubic::emit_cubic(path, warp, timing, max_keys), None),
     }
+}
+
+/// path_err of a CUBICSPLINE `track` emitted from `path` under `warp`
+/// with the stated bound `limit` (scene units): an upper bound on the
+/// played path's distance from the curve, decided against `limit`.
+pub(crate) fn cubic_path_err(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    track: &Track,
+    limit: f64,
+) -> f64 {
+    cubic::played_bound(path, warp, track, limit)
+}
+
+/// The bound of `timing` for `path` in scene units, if it states one.
+pub(crate) fn tolerance(path: &CubicPath, timing: Timing) -> Option<f64> {
+    match timing {
+        Timing::Tolerance(d) => Some(d),
+        Timing::RelativeTolerance(f) => Some(f * size(path)),
+        Timing::Fps(_) | Timing::Samples(_) => None,
+    }
+}
+
+/// The diagonal of the bounding box of `path`'s knot points, scene units.
+fn size(path: &CubicPath) -> f64 {
+    let points = path
+        .segments()
+        .iter()
+        .map(|s| s.coeffs[0])
+        .chain(std::iter::once(path.position(path.domain().1)));
+    let (lo, hi) = points.fold(
+        (
+            glam::DVec3::splat(f64::INFINITY),
+            glam::DVec3::splat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    (hi - lo).length()
 }
 
 /// The keys the grid of `timing` holds over a clip of `duration` seconds,
@@ -163,5 +214,7 @@ pub(crate) fn grid_keys(timing: Timing, duration: f64) -> f64 {
     match timing {
         Timing::Fps(fps) => (duration * fps).floor() + 2.0,
         Timing::Samples(n) => n as f64,
+        // as many as the path needs, stopped at the limit by emission
+        Timing::Tolerance(_) | Timing::RelativeTolerance(_) => 2.0,
     }
 }

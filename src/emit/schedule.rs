@@ -36,6 +36,8 @@ pub(super) fn grid_step(warp: &TimeWarp<'_>, timing: Timing) -> f64 {
     match timing {
         Timing::Fps(fps) => 1.0 / fps,
         Timing::Samples(n) => (t1 - t0) / (n.max(2) - 1) as f64,
+        // no grid: one interval
+        Timing::Tolerance(_) | Timing::RelativeTolerance(_) => t1 - t0,
     }
 }
 
@@ -59,6 +61,7 @@ pub(super) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
             g
         }
         Timing::Samples(n) => (0..n.max(2) - 1).map(|k| t0 + k as f64 * step).collect(),
+        Timing::Tolerance(_) | Timing::RelativeTolerance(_) => vec![t0],
     };
     grid.push(t1);
     if !breaks.is_empty() {
@@ -130,7 +133,7 @@ pub(super) fn linear_grid(warp: &TimeWarp<'_>, timing: Timing, max_keys: usize) 
     let grid = merge_keys(warp, timing, &[]);
     let grid = match timing {
         Timing::Fps(_) => refine_for_ease(warp, &grid, step, max_keys),
-        Timing::Samples(_) => Refined::unrefined(&grid),
+        _ => Refined::unrefined(&grid),
     };
     (grid, step)
 }

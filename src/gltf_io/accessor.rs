@@ -454,6 +454,24 @@ impl Asset {
         Ok(self.decode_accessor(index, place)?.values)
     }
 
+    /// The bytes accessor `index`'s elements take, tightly packed
+    /// (count × element size; 0 when it cannot be read).
+    pub(crate) fn accessor_bytes(&self, index: usize) -> usize {
+        let Some(a) = self.root_array("accessors").get(index) else {
+            return 0;
+        };
+        let count = a.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let ty = a.get("type").and_then(Value::as_str).unwrap_or("SCALAR");
+        let ct = a
+            .get("componentType")
+            .and_then(Value::as_u64)
+            .and_then(ComponentType::from_code);
+        ct.map_or(0, |ct| {
+            let (cols, _, col_stride) = element_layout(ty, ct);
+            count.saturating_mul(cols * col_stride)
+        })
+    }
+
     /// Decodes accessor `index` with its layout; see [`Self::accessor_values`].
     pub(crate) fn decode_accessor(&self, index: usize, place: &str) -> Result<Decoded, IoError> {
         let file = &self.name;

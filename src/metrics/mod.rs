@@ -18,10 +18,12 @@
 //! Integrals over CUBICSPLINE intervals use 16-point Gauss–Legendre (the
 //! speed is the square root of a quartic, smooth on each interval).
 
+mod bound;
 mod ease;
 mod nearness;
 mod speed;
 
+pub(crate) use bound::path_err;
 pub use ease::ease_err;
 pub(crate) use ease::ease_err_with;
 pub use nearness::{keys_off, path_dev};

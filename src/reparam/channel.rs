@@ -8,9 +8,11 @@ use super::{Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Keys, SplineKind};
 use crate::ease::Ease;
-use crate::emit::{emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, Emit};
+use crate::emit::{
+    cubic_path_err, emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, tolerance, Emit,
+};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
-use crate::metrics::{ease_err_with, keys_off, path_dev, speed_stats};
+use crate::metrics::{ease_err_with, keys_off, path_dev, path_err, speed_stats};
 use crate::retime::{moving_clock_keys, TimeWarp};
 use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath, Track};
@@ -102,9 +104,15 @@ pub(super) struct Leader<'a> {
     pub ancestors_animated: bool,
 }
 
-/// The report of a channel before anything is done to it.
-pub(super) fn base_report(ch: &Channel) -> ChannelReport {
+/// The report of a channel before anything is done to it; `asset` holds
+/// its accessors, whose bytes it counts.
+pub(super) fn base_report(ch: &Channel, asset: Option<&Asset>) -> ChannelReport {
+    let bytes = asset.map_or(0, |a| {
+        a.accessor_bytes(ch.input_accessor) + a.accessor_bytes(ch.output_accessor)
+    });
     ChannelReport {
+        bytes_in: bytes,
+        bytes_out: bytes,
         animation: ch.info.animation,
         animation_name: ch.info.animation_name.clone(),
         channel: ch.info.channel,
@@ -145,6 +153,8 @@ fn track_report(track: &Track) -> ChannelReport {
         interpolation_in: track.interpolation.as_gltf(),
         keys_in: track.len(),
         keys_out: track.len(),
+        bytes_in: f32_bytes(track),
+        bytes_out: f32_bytes(track),
         duration: t1 - t0,
         length: None,
         speed_dev_before: before.map(|s| s.speed_dev),
@@ -154,12 +164,19 @@ fn track_report(track: &Track) -> ChannelReport {
         hold_time: None,
         keys_off: None,
         path_dev: None,
+        tolerance: None,
+        path_err: None,
         ease_err_before: None,
         ease_err: None,
         siblings: Vec::new(),
         descendants: Vec::new(),
         warped_by: None,
     }
+}
+
+/// The bytes of `track`'s keys as f32 times and values.
+pub(super) fn f32_bytes(track: &Track) -> usize {
+    4 * (track.times.len() + track.values.len())
 }
 
 /// The report of a channel that could not be decoded: left, reason fault.
@@ -175,7 +192,7 @@ pub(super) fn fault_report(info: &ChannelInfo, error: &str) -> ChannelReport {
             values: Vec::new(),
         },
     };
-    let mut rep = base_report(&empty);
+    let mut rep = base_report(&empty, None);
     rep.leave(Reason::Fault, format!("{error}; left as it is"));
     rep
 }
@@ -239,6 +256,8 @@ struct PieceOut {
     out: Track,
     length: f64,
     holds: Vec<(f64, f64)>,
+    /// Under a stated bound: (the bound, path_err), scene units.
+    bound: Option<(f64, f64)>,
 }
 
 /// Where a track being re-timed comes from, for its errors.
@@ -333,6 +352,7 @@ fn retime_piece<R>(
                     out,
                     length: 0.0,
                     holds,
+                    bound: None,
                 },
                 &clock,
             ),
@@ -358,6 +378,13 @@ fn retime_piece<R>(
     let warp =
         TimeWarp::new(&path, &map, &ease, opts.holds).map_err(|e| origin.keys(e.to_string()))?;
     let (out, path_times) = emit_keys_within(&path, &warp, opts.timing, opts.emit, opts.max_keys);
+    let bound = tolerance(&path, opts.timing).map(|d| {
+        let err = match &path_times {
+            Some(pt) => path_err(&path, &out, pt, d),
+            None => Some(cubic_path_err(&path, &warp, &out, d)),
+        };
+        (d, err.unwrap_or(f64::INFINITY))
+    });
     let length = map.total();
     let holds = warp
         .holds()
@@ -373,9 +400,25 @@ fn retime_piece<R>(
                 output: &output,
                 path: pt,
             };
-            then(PieceOut { out, length, holds }, &clock)
+            then(
+                PieceOut {
+                    out,
+                    length,
+                    holds,
+                    bound,
+                },
+                &clock,
+            )
         }
-        _ => then(PieceOut { out, length, holds }, &Clock::Warp(&warp)),
+        _ => then(
+            PieceOut {
+                out,
+                length,
+                holds,
+                bound,
+            },
+            &Clock::Warp(&warp),
+        ),
     };
     drop(warp);
     Ok((r, Some(ease)))
@@ -627,7 +670,11 @@ pub(super) fn retime_core(
             (holds, input_holds),
         );
     }
+    let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|(p, _)| p.bound).collect();
     drop(parts);
+    rep.tolerance = bounds.iter().map(|b| b.0).reduce(f64::min);
+    rep.path_err = bounds.iter().map(|b| b.1).reduce(f64::max);
+    rep.bytes_out = f32_bytes(&out);
     rep.spline = Some(kind.name().to_string());
     rep.length = Some(length);
     rep.status = Status::Retimed;
@@ -720,7 +767,7 @@ pub(super) fn retime_leader(
         Ok(c) => c,
         Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.to_string())))),
     };
-    let mut rep = base_report(&ch);
+    let mut rep = base_report(&ch, Some(asset));
     // siblings are decoded (and so checked) whatever happens below
     let mut siblings: Vec<Channel> = Vec::new();
     if opts.siblings == Siblings::Warp {

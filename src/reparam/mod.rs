@@ -649,7 +649,7 @@ fn run_task(
         Task::Left(info, reason, note, hint) => {
             let rep = match asset.decode_channel(info) {
                 Ok(ch) => {
-                    let mut rep = base_report(&ch);
+                    let mut rep = base_report(&ch, Some(asset));
                     rep.leave(*reason, note.clone());
                     rep.hint = *hint;
                     rep

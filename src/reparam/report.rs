@@ -98,6 +98,13 @@ pub enum Miss {
         /// Its target.
         target: f64,
     },
+    /// path_err above the stated bound (scene units).
+    PathErr {
+        /// The output's figure.
+        err: f64,
+        /// The bound.
+        target: f64,
+    },
 }
 
 impl std::fmt::Display for Miss {
@@ -114,6 +121,10 @@ impl std::fmt::Display for Miss {
             Miss::EaseErr { err, target } => write!(
                 f,
                 "follows the ease within {err:.2e}, above the {target:.0e} target"
+            ),
+            Miss::PathErr { err, target } => write!(
+                f,
+                "strays up to {err:.3e} from the fitted curve, above the {target:.3e} bound"
             ),
         }
     }
@@ -238,6 +249,12 @@ pub struct ChannelReport {
     pub keys_in: usize,
     /// Keys after (equal to `keys_in` when left).
     pub keys_out: usize,
+    /// Bytes of the keys before: the channel's time and value accessors,
+    /// tightly packed.
+    pub bytes_in: usize,
+    /// Bytes of the keys after (f32 times and values; `bytes_in` when
+    /// left).
+    pub bytes_out: usize,
     /// Duration in seconds (kept).
     pub duration: f64,
     /// Fitted path length in scene units.
@@ -257,6 +274,14 @@ pub struct ChannelReport {
     /// Largest distance between the played input and output paths,
     /// fraction of the input's played length.
     pub path_dev: Option<f64>,
+    /// Under a stated bound ([`crate::emit::Timing::Tolerance`]): the
+    /// bound, scene units.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Under a stated bound: the farthest the played path strays from the
+    /// fitted curve, scene units, by a bound that cannot miss.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_err: Option<f64>,
     /// The input's ease_err against the requested ease (moving clock).
     pub ease_err_before: Option<f64>,
     /// Largest gap between played and requested normalized distance, on
@@ -281,6 +306,9 @@ impl ChannelReport {
         self.miss_cause = None;
         self.hint = None;
         self.keys_out = self.keys_in;
+        self.bytes_out = self.bytes_in;
+        self.tolerance = None;
+        self.path_err = None;
         self.speed_dev_after = None;
         self.moving_speed_dev_after = None;
         self.hold_time = None;
@@ -348,11 +376,22 @@ pub(crate) fn misses(
             target: speed_target,
         });
     }
-    if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
-        missed.push(Miss::KeysOff {
-            off,
-            target: KEYS_OFF_TARGET,
-        });
+    // under a stated bound the input keys, on the curve, are within
+    // path_err of the played path: that bound is the target
+    match (rep.path_err, rep.tolerance) {
+        (Some(err), Some(target)) => {
+            if err.is_nan() || err > target {
+                missed.push(Miss::PathErr { err, target });
+            }
+        }
+        _ => {
+            if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
+                missed.push(Miss::KeysOff {
+                    off,
+                    target: KEYS_OFF_TARGET,
+                });
+            }
+        }
     }
     if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
         missed.push(Miss::EaseErr {
@@ -377,7 +416,7 @@ pub(crate) fn misses(
             step,
             fraction: step / interval,
         }
-    } else if 4 * keys_in >= keys_out {
+    } else if 4 * keys_in >= keys_out && rep.tolerance.is_none() {
         MissCause::DenseInput { keys_in, keys_out }
     } else if floor > speed_target {
         MissCause::CoarseCoordinates {

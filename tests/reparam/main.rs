@@ -13,3 +13,4 @@ mod emit;
 mod html;
 mod rules;
 mod safety;
+mod tolerance;

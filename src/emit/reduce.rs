@@ -1,0 +1,383 @@
+//! LINEAR keys for a stated bound ([`Timing::Tolerance`](super::Timing)):
+//! as few keys as a greedy walk along the path finds, every chord within
+//! the bound of the arc it stands for, timed by the chord lengths so that
+//! the played speed is constant, or follows the ease through keys placed
+//! where it bends.
+//!
+//! - **Keys.** The fixed keys (`anchors`: ends, corners, both ends of each
+//!   hold) and, under an ease, keys where the ease's straight
+//!   interpolation strays from it by more than [`EASE_KEY_TOL`]. Between
+//!   two of them (not a hold) each chord reaches as far along the curve as
+//!   the bound allows: the largest distance from the arc to the chord is
+//!   bounded from above by the farthest control point of the arc's Bézier
+//!   pieces, halved until decided (`geometry::arc_to_chord`), against the
+//!   chord between the key values as written in f32. A bound cannot miss:
+//!   it is not a sample.
+//! - **Times.** A key's eased distance is the polyline length up to it,
+//!   over the polyline's whole length, times the path length: its output
+//!   time is where the ease reaches that distance on the moving clock,
+//!   holds kept. Under constant speed each interval's duration is then its
+//!   chord over one speed, so the played speed is constant up to the f32
+//!   rounding of the times.
+//!
+//! Greedy farthest reach is what polyline simplification with a distance
+//! bound does along a curve (Imai & Iri, "Polygonal approximations of a
+//! curve", 1988, for the optimal form; the greedy one keeps within a few
+//! keys of it on smooth paths).
+
+use super::anchors::{initial_fixed, is_hold, Fixed, Kind};
+use super::targets::EASE_ERR_TARGET;
+use crate::curve::{CubicPath, Curve};
+use crate::geometry::{arc_to_chord, bezier_piece};
+use crate::numeric::f32::{f32_next, f32_round, f32_round3, f32_ulp};
+use crate::retime::TimeWarp;
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// The ease's keys keep its straight interpolation within this of the
+/// eased distance (fraction of the length): half the ease_err target, as
+/// a key placed between two of them can add as much again.
+const EASE_KEY_TOL: f64 = EASE_ERR_TARGET / 2.0;
+
+/// Interior points at which an interval's straight interpolation of the
+/// eased distance is compared with it.
+const EASE_POINTS: usize = 15;
+
+/// Deepest bisection of one interval for the ease (2⁻³⁰ of it is below
+/// f32 time resolution for any clip).
+const EASE_DEPTH: usize = 30;
+
+/// A chord's farthest reach is found to this fraction of its span
+/// (dimensionless): closer costs evaluations, not keys.
+const REACH_REL: f64 = 1e-3;
+
+/// One key: path time, value as written, the duration of the hold that
+/// ends at it (0 for any other key), and whether it is a fixed key (it
+/// does not slide, see [`slide`]).
+#[derive(Debug, Clone, Copy)]
+struct Key {
+    t: f64,
+    p: DVec3,
+    hold: f64,
+    fixed: bool,
+}
+
+/// LINEAR keys for `path` under `warp` whose played path stays within
+/// `tol` (scene units) of the curve (see the module docs), at most
+/// `max_keys` of them (past that the last chord of a stretch is left as
+/// it is, and the report's path_err shows it), and the path time of each.
+pub(super) fn emit_reduced(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    tol: f64,
+    max_keys: usize,
+) -> (Track, Vec<f64>) {
+    let mut fixed = initial_fixed(path, warp);
+    if !warp.is_constant_speed() {
+        fixed = with_ease_keys(path, warp, &fixed, max_keys);
+    }
+    // a key value rounds to f32 by up to half a step per coordinate: the
+    // chord between written values, within `limit` of the arc, plays
+    // within `limit + round` of it
+    // and under constant speed a key slides along the curve by up to the
+    // distance the speed covers in one f32 time step ([`slide`])
+    let round = 0.5 * 3f64.sqrt() * f32_ulp(magnitude(path));
+    let (t0, t1) = warp.domain();
+    let sliding = warp.is_constant_speed();
+    let step = if sliding {
+        2.0 * warp.length() / warp.moving_time().max(f64::MIN_POSITIVE)
+            * f32_ulp(t0.abs().max(t1.abs()))
+    } else {
+        0.0
+    };
+    let limit = if tol > 2.0 * (round + step) {
+        tol - round - step
+    } else {
+        0.5 * tol
+    };
+    let mut keys: Vec<Key> = Vec::new();
+    for (j, f) in fixed.iter().enumerate() {
+        let hold = if f.kind == Kind::HoldEnd { f.hold } else { 0.0 };
+        keys.push(Key {
+            t: f.t,
+            p: f.p,
+            hold,
+            fixed: true,
+        });
+        if let Some(next) = fixed.get(j + 1).filter(|n| !is_hold(f, n)) {
+            fill(path, (f, next), limit, &mut keys, max_keys);
+        }
+    }
+    let times = key_times(warp, &keys);
+    if sliding {
+        slide(path, warp, &mut keys, &times);
+    }
+    let track = Track {
+        times,
+        width: 3,
+        interpolation: Interpolation::Linear,
+        values: keys.iter().flat_map(|k| [k.p.x, k.p.y, k.p.z]).collect(),
+    };
+    (track, keys.iter().map(|k| k.t).collect())
+}
+
+/// The largest coordinate magnitude the curve reaches (bounded by its
+/// Bézier control points), scene units.
+fn magnitude(path: &CubicPath) -> f64 {
+    path.segments()
+        .iter()
+        .flat_map(|s| bezier_piece(s, 0.0, 1.0))
+        .fold(0.0, |m, q| m.max(q.abs().max_element()))
+}
+
+/// Adds to `keys` the keys between fixed keys `a` and `b`, each chord
+/// reaching as far as `limit` allows (see the module docs).
+fn fill(
+    path: &CubicPath,
+    (a, b): (&Fixed, &Fixed),
+    limit: f64,
+    keys: &mut Vec<Key>,
+    max_keys: usize,
+) {
+    let within = |(t0, p0): (f64, DVec3), (t1, p1): (f64, DVec3)| {
+        arc_to_chord(path, (t0, t1), (p0, p1), limit, 0.0).upper <= limit
+    };
+    let at = |t: f64| (t, f32_round3(path.position(t)));
+    let end = (b.t, b.p);
+    let mut from = (a.t, a.p);
+    // the last chord's span: the next one starts its search there
+    let mut span = b.t - a.t;
+    while !within(from, end) && keys.len() + 2 < max_keys {
+        let t = from.0;
+        // (lo, hi): a reach that holds and one that does not (the whole
+        // stretch does not); the search starts from the last chord's span
+        let (mut lo, mut hi) = (t, b.t);
+        let mut guess = (t + span).min(b.t);
+        if guess < b.t && within(from, at(guess)) {
+            lo = guess;
+            loop {
+                guess = (t + 2.0 * (guess - t)).min(b.t);
+                if guess >= hi {
+                    break;
+                }
+                if !within(from, at(guess)) {
+                    hi = guess;
+                    break;
+                }
+                lo = guess;
+            }
+        } else {
+            hi = guess;
+            while guess - t > f64::EPSILON * (b.t - a.t) {
+                guess = t + 0.5 * (guess - t);
+                if within(from, at(guess)) {
+                    lo = guess;
+                    break;
+                }
+                hi = guess;
+            }
+        }
+        while hi - lo > REACH_REL * (hi - t) {
+            let mid = 0.5 * (lo + hi);
+            if within(from, at(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo <= t {
+            // no reach at all is within the bound (a bound below what f64
+            // resolves): the smallest step that moves on
+            lo = t + (b.t - a.t) * f64::EPSILON.sqrt();
+            if lo >= b.t {
+                return;
+            }
+        }
+        span = lo - t;
+        from = at(lo);
+        keys.push(Key {
+            t: from.0,
+            p: from.1,
+            hold: 0.0,
+            fixed: false,
+        });
+    }
+    balance_last(path, (a, b), keys, &within);
+}
+
+/// The last chord of a stretch is what the greedy walk left over, and may
+/// be short: its f32 time and value rounding then weigh on its speed (an
+/// error of about ulp/length). Where it is under half the chord before
+/// it, the key between them moves to the middle of the two (path time) if
+/// both chords then keep the bound.
+fn balance_last(
+    path: &CubicPath,
+    (a, b): (&Fixed, &Fixed),
+    keys: &mut [Key],
+    within: &impl Fn((f64, DVec3), (f64, DVec3)) -> bool,
+) {
+    let n = keys.len();
+    // the last two keys placed in this stretch, and the one before them
+    if n < 2 || keys[n - 1].t <= a.t || keys[n - 2].t < a.t {
+        return;
+    }
+    let (prev, last) = (keys[n - 2], keys[n - 1]);
+    if (b.t - last.t) >= 0.5 * (last.t - prev.t) {
+        return;
+    }
+    let mid = 0.5 * (prev.t + b.t);
+    let m = (mid, f32_round3(path.position(mid)));
+    if within((prev.t, prev.p), m) && within(m, (b.t, b.p)) {
+        keys[n - 1] = Key {
+            t: m.0,
+            p: m.1,
+            hold: 0.0,
+            fixed: false,
+        };
+    }
+}
+
+/// The fixed keys `fixed` with a [`Kind::Ease`] key wherever the eased
+/// distance strays from its straight interpolation between two keys by
+/// more than [`EASE_KEY_TOL`] of the length (adaptive bisection in output
+/// time), at most `max_keys` in all.
+fn with_ease_keys(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    fixed: &[Fixed],
+    max_keys: usize,
+) -> Vec<Fixed> {
+    let tol = EASE_KEY_TOL * warp.length();
+    let stray = |a: f64, b: f64| {
+        let (sa, sb) = (warp.distance(a), warp.distance(b));
+        (1..=EASE_POINTS)
+            .map(|k| {
+                let u = k as f64 / (EASE_POINTS + 1) as f64;
+                (sa + (sb - sa) * u - warp.distance(a + (b - a) * u)).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut out: Vec<Fixed> = Vec::with_capacity(fixed.len());
+    for (j, f) in fixed.iter().enumerate() {
+        out.push(*f);
+        let Some(next) = fixed.get(j + 1).filter(|n| !is_hold(f, n)) else {
+            continue;
+        };
+        // (a, b, depth), left to right
+        let mut stack = vec![(f.base, next.base, 0)];
+        let mut added: Vec<f64> = Vec::new();
+        while let Some((a, b, depth)) = stack.pop() {
+            let mid = 0.5 * (a + b);
+            if depth >= EASE_DEPTH || out.len() + added.len() + 2 >= max_keys || stray(a, b) <= tol
+            {
+                continue;
+            }
+            added.push(mid);
+            stack.push((mid, b, depth + 1));
+            stack.push((a, mid, depth + 1));
+        }
+        added.sort_by(f64::total_cmp);
+        out.extend(
+            added
+                .into_iter()
+                .map(|tau| Fixed::at(path, Kind::Ease, warp.original_time(tau), tau, 0.0)),
+        );
+    }
+    out
+}
+
+/// Newton steps that slide one key by [`slide`].
+const SLIDE_STEPS: usize = 3;
+
+/// A key slides only while its chord from the key before is within 60°
+/// of the curve's direction there (cosine, dimensionless).
+const SLIDE_MIN_COS: f64 = 0.5;
+
+/// Slides each key that is not fixed along the curve so that the polyline
+/// length up to it is the share of the whole that its f32 `times` give
+/// under constant speed: rounding a time to f32 moves it by up to half a
+/// step, an error of step / duration in the speed of a short interval,
+/// which the slide takes out (to second order in the turn at the key).
+/// Newton's method on the chord length from the key before.
+fn slide(path: &CubicPath, warp: &TimeWarp<'_>, keys: &mut [Key], times: &[f64]) {
+    let total: f64 = keys.windows(2).map(|w| (w[1].p - w[0].p).length()).sum();
+    let length = warp.length();
+    if !(total > 0.0 && length > 0.0) {
+        return;
+    }
+    let mut along = 0.0;
+    for k in 1..keys.len() {
+        let q = keys[k - 1].p;
+        if !keys[k].fixed && k + 1 < keys.len() {
+            let want = total * warp.distance(times[k]) / length - along;
+            let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
+            let mut t = keys[k].t;
+            for _ in 0..SLIDE_STEPS {
+                let d = path.position(t) - q;
+                let (len, v) = (d.length(), path.velocity(t));
+                let slope = d.dot(v) / len;
+                // (a chord across the curve's direction: sliding would
+                // move the key far for little length; the next key makes
+                // up the difference instead)
+                if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
+                    break;
+                }
+                t = (t - (len - want) / slope).clamp(lo, hi);
+            }
+            keys[k].t = t;
+            keys[k].p = f32_round3(path.position(t));
+        }
+        along += (keys[k].p - q).length();
+    }
+}
+
+/// The output time of every key (see the module docs), f32, strictly
+/// increasing, the last at the warp's end.
+fn key_times(warp: &TimeWarp<'_>, keys: &[Key]) -> Vec<f64> {
+    let (t0, t1) = warp.domain();
+    let chords: Vec<f64> = keys
+        .windows(2)
+        .map(|w| (w[1].p - w[0].p).length())
+        .collect();
+    let total: f64 = chords.iter().sum();
+    let length = warp.length();
+    let mut times: Vec<f64> = Vec::with_capacity(keys.len());
+    let (mut along, mut held) = (0.0, 0.0);
+    for (k, key) in keys.iter().enumerate() {
+        if k > 0 {
+            along += chords[k - 1];
+        }
+        let tau = if k + 1 == keys.len() {
+            t1
+        } else if key.hold > 0.0 && k > 0 {
+            held += key.hold;
+            times[k - 1] + key.hold
+        } else {
+            let label = if total > 0.0 {
+                length * along / total
+            } else {
+                0.0
+            };
+            t0 + warp.moving_clock_at(label) + held
+        };
+        let mut tau = f32_round(tau);
+        if let Some(&prev) = times.last() {
+            if tau <= prev {
+                tau = f64::from(f32_next(prev as f32, true));
+            }
+        }
+        times.push(tau);
+    }
+    // the last key at the end, the keys before it strictly earlier
+    let end = f32_round(t1);
+    let n = times.len();
+    if n >= 2 {
+        times[n - 1] = end;
+        for k in (1..n - 1).rev() {
+            if times[k] >= times[k + 1] {
+                times[k] = f64::from(f32_next(times[k + 1] as f32, false));
+            }
+        }
+    }
+    times
+}

@@ -1,0 +1,52 @@
+//! `path_err`: how far the played output strays from the fitted curve it
+//! was emitted from, by a bound that cannot miss (not by samples).
+
+use crate::curve::{CubicPath, Curve};
+use crate::geometry::arc_to_chord;
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// The bound on each interval is tightened to within this fraction of the
+/// true distance (dimensionless): path_err may exceed the truth by as much.
+pub(crate) const PATH_ERR_REL: f64 = 1e-3;
+
+/// The farthest point of the played LINEAR `track` from `path`, and of
+/// the arc each interval plays from its chord (scene units): `on_path`
+/// are the path times of the keys. For each interval the arc's distance
+/// from the chord is bounded from above (`geometry::arc_to_chord`); a
+/// point of the chord is then within that plus its ends' distance from
+/// the curve points they stand for (f32 rounding) of the arc. An interval
+/// whose bound, measured to [`PATH_ERR_REL`], lands above `limit` (the
+/// stated bound) is decided against `limit` as well (halved until within
+/// it), and the smaller bound kept: both cannot miss. `None` for other interpolations or a
+/// mismatch of counts.
+pub(crate) fn path_err(
+    path: &CubicPath,
+    track: &Track,
+    on_path: &[f64],
+    limit: f64,
+) -> Option<f64> {
+    if track.interpolation != Interpolation::Linear || on_path.len() != track.len() {
+        return None;
+    }
+    let points = track.points()?;
+    let off: Vec<f64> = on_path
+        .iter()
+        .zip(&points)
+        .map(|(&t, &p)| (path.position(t) - p).length())
+        .collect();
+    let mut worst = 0.0f64;
+    for k in 1..points.len() {
+        let (a, b): (DVec3, DVec3) = (points[k - 1], points[k]);
+        let span = (on_path[k - 1], on_path[k]);
+        let arc = arc_to_chord(path, span, (a, b), f64::INFINITY, PATH_ERR_REL);
+        let ends = off[k - 1].max(off[k]);
+        let mut upper = arc.upper + ends;
+        if upper > limit && limit > ends {
+            let decided = arc_to_chord(path, span, (a, b), limit - ends, 0.0);
+            upper = upper.min(decided.upper + ends);
+        }
+        worst = worst.max(upper);
+    }
+    Some(worst)
+}
