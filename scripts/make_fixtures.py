@@ -8,6 +8,9 @@ camera_path.gltf + camera_path.bin
     extras and an unknown extension on the asset, a node and a channel.
 cubic_path.glb
     A CUBICSPLINE translation (6 keys) in a GLB with a BIN chunk.
+dolly.gltf
+    A straight 10-unit dolly along x keyed unevenly (5 LINEAR keys over
+    10 s), one data URI: at constant speed 2 keys play it exactly.
 embedded.gltf
     Data URIs only; rotation output as normalized signed shorts; a sparse
     translation output; an interleaved vertex buffer with byteStride 24.
@@ -157,6 +160,31 @@ def cubic_path():
     (OUT / "cubic_path.glb").write_bytes(glb)
 
 
+def dolly():
+    b = Bin()
+    times = [0.0, 0.4, 1.9, 2.2, 10.0]
+    pts = [[0, 1, 0], [1, 1, 0], [5, 1, 0], [6, 1, 0], [10, 1, 0]]
+    t = b.floats([[x] for x in times], "SCALAR", min_max=True)
+    tr = b.floats(pts, "VEC3")
+    uri = "data:application/octet-stream;base64," + base64.b64encode(bytes(b.data)).decode()
+    doc = {
+        "asset": {"version": "2.0", "generator": "gltf-pace fixtures"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "Camera", "camera": 0}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "animations": [{
+            "name": "Dolly",
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+            "samplers": [{"input": t, "output": tr, "interpolation": "LINEAR"}],
+        }],
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"uri": uri, "byteLength": len(b.data)}],
+    }
+    (OUT / "dolly.gltf").write_text(json.dumps(doc, indent=2) + "\n")
+
+
 def embedded():
     b = Bin()
     # Interleaved POSITION + NORMAL, byteStride 24.
@@ -210,5 +238,6 @@ if __name__ == "__main__":
     OUT.mkdir(exist_ok=True)
     camera_path()
     cubic_path()
+    dolly()
     embedded()
     pixel_png()

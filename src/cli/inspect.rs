@@ -45,12 +45,14 @@ struct ChannelReport {
     path: String,
     interpolation: &'static str,
     keys: usize,
+    /// Bytes of the channel's time and value accessors, tightly packed.
+    bytes: usize,
     time_start: f64,
     time_end: f64,
     speed: Option<SpeedStats>,
 }
 
-fn channel_report(c: &Channel) -> ChannelReport {
+fn channel_report(asset: &Asset, c: &Channel) -> ChannelReport {
     let (time_start, time_end) = c.track.time_range().unwrap_or((0.0, 0.0));
     let speed = (c.info.path == "translation")
         .then(|| speed_stats(&c.track))
@@ -63,6 +65,7 @@ fn channel_report(c: &Channel) -> ChannelReport {
         path: c.info.path.clone(),
         interpolation: c.track.interpolation.as_gltf(),
         keys: c.track.len(),
+        bytes: asset.accessor_bytes(c.input_accessor) + asset.accessor_bytes(c.output_accessor),
         time_start,
         time_end,
         speed,
@@ -76,7 +79,7 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
     let mut warnings = Vec::new();
     for info in asset.channel_infos()? {
         match asset.decode_channel(&info) {
-            Ok(c) => channels.push((c.info.animation, channel_report(&c))),
+            Ok(c) => channels.push((c.info.animation, channel_report(asset, &c))),
             Err(e) if info.target.is_none() => warnings.push(info.left_out(&e)),
             Err(e) => return Err(e.into()),
         }
@@ -130,12 +133,13 @@ fn print_table(r: &Report) {
                 .unwrap_or_default()
         );
         println!(
-            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
             "ch",
             "node",
             "path",
             "interp",
             "keys",
+            "bytes",
             "time [s]",
             "length",
             "v min",
@@ -167,8 +171,8 @@ fn print_table(r: &Report) {
                 None => String::new(),
             };
             println!(
-                "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>17} {}",
-                c.channel, node, c.path, c.interpolation, c.keys, times, speed
+                "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {}",
+                c.channel, node, c.path, c.interpolation, c.keys, c.bytes, times, speed
             );
         }
     }

@@ -536,6 +536,24 @@ fn summary(r: &FileReport, verbose: bool) -> String {
         if held >= 1e-3 {
             s.push_str(&format!(", holds kept (up to {held:.3} s)"));
         }
+        let done = r.channels.iter().filter(|c| c.status == Status::Retimed);
+        let (ki, ko, bi, bo) = done.fold((0, 0, 0, 0), |(ki, ko, bi, bo), c| {
+            (
+                ki + c.keys_in,
+                ko + c.keys_out,
+                bi + c.bytes_in,
+                bo + c.bytes_out,
+            )
+        });
+        s.push_str(&format!("; keys {ki} -> {ko} ({bi} -> {bo} bytes)"));
+        if let Some(err) = worst(r, |c| c.path_err) {
+            let bound = r
+                .channels
+                .iter()
+                .filter_map(|c| c.tolerance)
+                .fold(f64::INFINITY, f64::min);
+            s.push_str(&format!(", path_err {err:.3e} (bound {bound:.3e})"));
+        }
     }
     if r.faults > 0 {
         s.push_str(&format!(
@@ -556,19 +574,22 @@ fn summary(r: &FileReport, verbose: bool) -> String {
     if verbose {
         for c in &r.channels {
             s.push_str(&format!(
-                "\n  {} {}: {}{} keys {} -> {}, length {}, speed_dev while moving {} -> {} (holds {} s), keys_off {}, path_dev {}, ease_err {} -> {}{}",
+                "\n  {} {}: {}{} keys {} -> {} ({} -> {} bytes), length {}, speed_dev while moving {} -> {} (holds {} s), keys_off {}, path_dev {}{}, ease_err {} -> {}{}",
                 c.place(),
                 c.node_name.as_deref().map_or_else(|| format!("node {}", c.node.map_or("-".into(), |n| n.to_string())), |n| format!("node '{n}'")),
                 c.status.as_str(),
                 c.reason.map_or(String::new(), |r| format!(" ({})", r.as_str())),
                 c.keys_in,
                 c.keys_out,
+                c.bytes_in,
+                c.bytes_out,
                 fmt_opt(c.length),
                 fmt_opt(c.moving_speed_dev_before),
                 fmt_opt(c.moving_speed_dev_after),
                 c.hold_time.map_or("-".into(), |h| format!("{h:.3}")),
                 fmt_opt(c.keys_off),
                 fmt_opt(c.path_dev),
+                c.path_err.map_or(String::new(), |e| format!(", path_err {e:.3e}")),
                 fmt_opt(c.ease_err_before),
                 fmt_opt(c.ease_err),
                 {

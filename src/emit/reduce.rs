@@ -26,6 +26,7 @@
 //! keys of it on smooth paths).
 
 use super::anchors::{initial_fixed, is_hold, Fixed, Kind};
+use super::quantize::round_chain;
 use super::targets::EASE_ERR_TARGET;
 use crate::curve::{CubicPath, Curve};
 use crate::geometry::{arc_to_chord, bezier_piece};
@@ -76,33 +77,44 @@ pub(super) fn emit_reduced(
     if !warp.is_constant_speed() {
         fixed = with_ease_keys(path, warp, &fixed, max_keys);
     }
-    // a key value rounds to f32 by up to half a step per coordinate: the
-    // chord between written values, within `limit` of the arc, plays
-    // within `limit + round` of it
-    // and under constant speed a key slides along the curve by up to the
-    // distance the speed covers in one f32 time step ([`slide`])
-    let round = 0.5 * 3f64.sqrt() * f32_ulp(magnitude(path));
+    // the chords are checked between values rounded to nearest f32; the
+    // values written differ from those by the slide of a key along the
+    // curve under constant speed (up to the distance the speed covers in
+    // one f32 time step, [`slide`]) and by the chain rounding that keeps
+    // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
+    // the chord by as much, and its ends from the curve by as much again
+    let ulp = f32_ulp(magnitude(path));
     let (t0, t1) = warp.domain();
     let sliding = warp.is_constant_speed();
-    let step = if sliding {
-        2.0 * warp.length() / warp.moving_time().max(f64::MIN_POSITIVE)
-            * f32_ulp(t0.abs().max(t1.abs()))
+    let (step, chain) = if sliding {
+        let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
+        (
+            2.0 * v * f32_ulp(t0.abs().max(t1.abs())),
+            CHAIN_ULPS * 3f64.sqrt() * ulp,
+        )
     } else {
-        0.0
+        (0.0, 0.0)
     };
-    let limit = if tol > 2.0 * (round + step) {
-        tol - round - step
+    let margin = 2.0 * (0.5 * 3f64.sqrt() * ulp + chain) + step;
+    let limit = if tol > 2.0 * margin {
+        tol - margin
     } else {
         0.5 * tol
     };
     let mut keys: Vec<Key> = Vec::new();
     for (j, f) in fixed.iter().enumerate() {
         let hold = if f.kind == Kind::HoldEnd { f.hold } else { 0.0 };
+        // (an apex, an input key's point or an ease key may slide by a
+        // hair; ends, corners and holds stay where they are)
+        let stays = matches!(
+            f.kind,
+            Kind::End | Kind::Corner | Kind::HoldStart | Kind::HoldEnd
+        );
         keys.push(Key {
             t: f.t,
             p: f.p,
             hold,
-            fixed: true,
+            fixed: stays,
         });
         if let Some(next) = fixed.get(j + 1).filter(|n| !is_hold(f, n)) {
             fill(path, (f, next), limit, &mut keys, max_keys);
@@ -110,7 +122,7 @@ pub(super) fn emit_reduced(
     }
     let times = key_times(warp, &keys);
     if sliding {
-        slide(path, warp, &mut keys, &times);
+        slide(path, warp, &mut keys, &times, (step, chain));
     }
     let track = Track {
         times,
@@ -289,45 +301,92 @@ fn with_ease_keys(
 /// Newton steps that slide one key by [`slide`].
 const SLIDE_STEPS: usize = 3;
 
+/// Passes of [`slide`] over a stretch.
+const SLIDE_PASSES: usize = 3;
+
+/// The chain rounding of a slid stretch may move a value this many f32
+/// spacings a coordinate from its place; a stretch it would move farther
+/// is rounded to nearest instead.
+const CHAIN_ULPS: f64 = 4.0;
+
 /// A key slides only while its chord from the key before is within 60°
 /// of the curve's direction there (cosine, dimensionless).
-const SLIDE_MIN_COS: f64 = 0.5;
+const SLIDE_MIN_COS: f64 = 0.1;
 
-/// Slides each key that is not fixed along the curve so that the polyline
-/// length up to it is the share of the whole that its f32 `times` give
-/// under constant speed: rounding a time to f32 moves it by up to half a
-/// step, an error of step / duration in the speed of a short interval,
-/// which the slide takes out (to second order in the turn at the key).
-/// Newton's method on the chord length from the key before.
-fn slide(path: &CubicPath, warp: &TimeWarp<'_>, keys: &mut [Key], times: &[f64]) {
-    let total: f64 = keys.windows(2).map(|w| (w[1].p - w[0].p).length()).sum();
-    let length = warp.length();
-    if !(total > 0.0 && length > 0.0) {
-        return;
-    }
-    let mut along = 0.0;
-    for k in 1..keys.len() {
-        let q = keys[k - 1].p;
-        if !keys[k].fixed && k + 1 < keys.len() {
-            let want = total * warp.distance(times[k]) / length - along;
-            let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
-            let mut t = keys[k].t;
-            for _ in 0..SLIDE_STEPS {
-                let d = path.position(t) - q;
-                let (len, v) = (d.length(), path.velocity(t));
-                let slope = d.dot(v) / len;
-                // (a chord across the curve's direction: sliding would
-                // move the key far for little length; the next key makes
-                // up the difference instead)
-                if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
-                    break;
-                }
-                t = (t - (len - want) / slope).clamp(lo, hi);
+/// Slides each key that is not fixed along the curve so that, within its
+/// stretch between fixed keys, the polyline length up to it is the share
+/// of the stretch's that its f32 `times` give under constant speed:
+/// rounding a time to f32 moves it by up to half a step, an error of
+/// step / duration in the speed of a short interval, which the slide
+/// takes out (to second order in the turn at the key). Newton's method on
+/// the chord length from the key before; a key moves at most `reach`
+/// (scene units) from where it was placed, the reserve its bound keeps.
+/// The stretch's values are then rounded to f32 along the chain
+/// (`quantize::round_chain`), within `chain` of their places, or to
+/// nearest.
+fn slide(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    keys: &mut [Key],
+    times: &[f64],
+    (reach, chain): (f64, f64),
+) {
+    let n = keys.len();
+    let placed: Vec<Key> = keys.to_vec();
+    let mut a = 0;
+    while a + 1 < n {
+        let b = (a + 1..n).find(|&j| keys[j].fixed).unwrap_or(n - 1);
+        let (da, db) = (warp.distance(times[a]), warp.distance(times[b]));
+        // each pass measures the stretch as the last left it: what the
+        // slides change in its length would otherwise fall on its last
+        // interval
+        for _ in 0..SLIDE_PASSES {
+            let stretch: f64 = keys[a..=b]
+                .windows(2)
+                .map(|w| (w[1].p - w[0].p).length())
+                .sum();
+            if !(stretch > 0.0 && db > da) {
+                break;
             }
-            keys[k].t = t;
-            keys[k].p = f32_round3(path.position(t));
+            let mut along = 0.0;
+            for k in a + 1..b {
+                let q = keys[k - 1].p;
+                let want = stretch * (warp.distance(times[k]) - da) / (db - da) - along;
+                let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
+                let mut t = keys[k].t;
+                for _ in 0..SLIDE_STEPS {
+                    let d = path.position(t) - q;
+                    let (len, v) = (d.length(), path.velocity(t));
+                    let slope = d.dot(v) / len;
+                    // (a chord across the curve's direction: sliding would
+                    // move the key far for little length; the next key
+                    // makes up the difference instead)
+                    if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
+                        break;
+                    }
+                    t = (t - (len - want) / slope).clamp(lo, hi);
+                }
+                // (no farther than the bound keeps in reserve)
+                let p = path.position(t);
+                keys[k] = if (p - path.position(placed[k].t)).length() <= reach {
+                    Key { t, p, ..keys[k] }
+                } else {
+                    placed[k]
+                };
+                along += (keys[k].p - q).length();
+            }
         }
-        along += (keys[k].p - q).length();
+        // the exact places to f32, keeping the chords' lengths
+        let exact: Vec<DVec3> = keys[a..=b].iter().map(|k| k.p).collect();
+        let rounded = round_chain(&exact);
+        let near = rounded
+            .iter()
+            .zip(&exact)
+            .all(|(r, e)| (*r - *e).length() <= chain);
+        for (key, (r, e)) in keys[a..=b].iter_mut().zip(rounded.iter().zip(&exact)) {
+            key.p = if near { *r } else { f32_round3(*e) };
+        }
+        a = b;
     }
 }
 
