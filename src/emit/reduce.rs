@@ -61,6 +61,8 @@ struct Key {
     p: DVec3,
     hold: f64,
     fixed: bool,
+    /// How far it stands off the curve (see [`place`]), scene units.
+    off: f64,
 }
 
 /// LINEAR keys for `path` under `warp` whose played path stays within
@@ -115,6 +117,7 @@ pub(super) fn emit_reduced(
             p: f.p,
             hold,
             fixed: stays,
+            off: 0.0,
         });
         if let Some(next) = fixed.get(j + 1).filter(|n| !is_hold(f, n)) {
             fill(path, (f, next), limit, &mut keys, max_keys);
@@ -154,7 +157,7 @@ fn fill(
     let within = |(t0, p0): (f64, DVec3), (t1, p1): (f64, DVec3)| {
         arc_to_chord(path, (t0, t1), (p0, p1), limit, 0.0).upper <= limit
     };
-    let at = |t: f64| (t, f32_round3(path.position(t)));
+    let at = |t: f64| (t, f32_round3(place(path, t, OFFSET_SHARE * limit)));
     let end = (b.t, b.p);
     let mut from = (a.t, a.p);
     // the last chord's span: the next one starts its search there
@@ -212,9 +215,45 @@ fn fill(
             p: from.1,
             hold: 0.0,
             fixed: false,
+            off: OFFSET_SHARE * limit,
         });
     }
-    balance_last(path, (a, b), keys, &within);
+    balance_last(path, (a, b), keys, (&within, OFFSET_SHARE * limit));
+}
+
+/// A key between fixed keys stands this share of the bound off the curve,
+/// on the outer side of its bend (dimensionless): a chord between two
+/// such keys may then sag by the bound inside the bend as well, and
+/// reaches about √2 times as far as a chord between points of the curve
+/// (a polygon whose vertices straddle the curve, as a best fit does; the
+/// band of ±D about the curve is what a bound allows). Under 1 so the arc
+/// near a key stays within the bound of the chord.
+const OFFSET_SHARE: f64 = 0.9;
+
+/// Curvature below which a point counts as straight and its key stays on
+/// the curve, as a fraction of 1 / bound: there the side of the bend is
+/// not defined, and a chord sags by under 1e-6 of the bound over a reach
+/// of one bound anyway.
+const STRAIGHT_CURVATURE: f64 = 1e-6;
+
+/// The curve's point at path time `t`, moved `off` scene units to the outer
+/// side of its bend (away from the centre of curvature); on the curve where
+/// it is straight.
+fn place(path: &CubicPath, t: f64, off: f64) -> DVec3 {
+    let p = path.position(t);
+    let (v, acc) = (path.velocity(t), path.acceleration(t));
+    let speed2 = v.length_squared();
+    if off <= 0.0 || speed2 <= 0.0 {
+        return p;
+    }
+    // the acceleration across the direction of travel points to the
+    // centre of curvature; its size over the speed squared is the curvature
+    let across = acc - v * (acc.dot(v) / speed2);
+    let kappa = across.length() / speed2;
+    if kappa * off <= STRAIGHT_CURVATURE || !kappa.is_finite() {
+        return p;
+    }
+    p - across.normalize() * off
 }
 
 /// The last chord of a stretch is what the greedy walk left over, and may
@@ -226,7 +265,7 @@ fn balance_last(
     path: &CubicPath,
     (a, b): (&Fixed, &Fixed),
     keys: &mut [Key],
-    within: &impl Fn((f64, DVec3), (f64, DVec3)) -> bool,
+    (within, off): (&impl Fn((f64, DVec3), (f64, DVec3)) -> bool, f64),
 ) {
     let n = keys.len();
     // the last two keys placed in this stretch, and the one before them
@@ -238,13 +277,14 @@ fn balance_last(
         return;
     }
     let mid = 0.5 * (prev.t + b.t);
-    let m = (mid, f32_round3(path.position(mid)));
+    let m = (mid, f32_round3(place(path, mid, off)));
     if within((prev.t, prev.p), m) && within(m, (b.t, b.p)) {
         keys[n - 1] = Key {
             t: m.0,
             p: m.1,
             hold: 0.0,
             fixed: false,
+            off,
         };
     }
 }
@@ -301,6 +341,10 @@ fn with_ease_keys(
 /// Newton steps that slide one key by [`slide`].
 const SLIDE_STEPS: usize = 3;
 
+/// Step of the central difference for a sliding key's velocity, as a
+/// fraction of the span it may slide in (dimensionless).
+const SLIDE_DIFF: f64 = 1e-6;
+
 /// Passes of [`slide`] over a stretch.
 const SLIDE_PASSES: usize = 3;
 
@@ -355,8 +399,13 @@ fn slide(
                 let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
                 let mut t = keys[k].t;
                 for _ in 0..SLIDE_STEPS {
-                    let d = path.position(t) - q;
-                    let (len, v) = (d.length(), path.velocity(t));
+                    let off = keys[k].off;
+                    let d = place(path, t, off) - q;
+                    // the key's own velocity (a key off the curve moves
+                    // faster or slower than the curve), by central difference
+                    let h = SLIDE_DIFF * (hi - lo);
+                    let v = (place(path, t + h, off) - place(path, t - h, off)) / (2.0 * h);
+                    let len = d.length();
                     let slope = d.dot(v) / len;
                     // (a chord across the curve's direction: sliding would
                     // move the key far for little length; the next key
@@ -367,8 +416,8 @@ fn slide(
                     t = (t - (len - want) / slope).clamp(lo, hi);
                 }
                 // (no farther than the bound keeps in reserve)
-                let p = path.position(t);
-                keys[k] = if (p - path.position(placed[k].t)).length() <= reach {
+                let p = place(path, t, keys[k].off);
+                keys[k] = if (p - place(path, placed[k].t, keys[k].off)).length() <= reach {
                     Key { t, p, ..keys[k] }
                 } else {
                     placed[k]

@@ -13,9 +13,11 @@ pub(crate) const PATH_ERR_REL: f64 = 1e-3;
 /// The farthest point of the played LINEAR `track` from `path`, and of
 /// the arc each interval plays from its chord (scene units): `on_path`
 /// are the path times of the keys. For each interval the arc's distance
-/// from the chord is bounded from above (`geometry::arc_to_chord`); a
-/// point of the chord is then within that plus its ends' distance from
-/// the curve points they stand for (f32 rounding) of the arc. An interval
+/// U from the chord is bounded from above (`geometry::arc_to_chord`). A
+/// point of the chord is within U of the arc where an arc point projects
+/// onto it (the arc's projection covers the chord between its ends'),
+/// and elsewhere, beside an end, within that end's distance from the
+/// curve point it stands for: the bound is the larger of the two. An interval
 /// whose bound, measured to [`PATH_ERR_REL`], lands above `limit` (the
 /// stated bound) is decided against `limit` as well (halved until within
 /// it), and the smaller bound kept: both cannot miss. `None` for other interpolations or a
@@ -41,12 +43,11 @@ pub(crate) fn path_err(
         let span = (on_path[k - 1], on_path[k]);
         let arc = arc_to_chord(path, span, (a, b), f64::INFINITY, PATH_ERR_REL);
         let ends = off[k - 1].max(off[k]);
-        let mut upper = arc.upper + ends;
-        if upper > limit && limit > ends {
-            let decided = arc_to_chord(path, span, (a, b), limit - ends, 0.0);
-            upper = upper.min(decided.upper + ends);
+        let mut upper = arc.upper;
+        if upper > limit {
+            upper = upper.min(arc_to_chord(path, span, (a, b), limit, 0.0).upper);
         }
-        worst = worst.max(upper);
+        worst = worst.max(upper.max(ends));
     }
     Some(worst)
 }
