@@ -82,7 +82,7 @@ pub(super) fn emit_reduced(
     // the chords are checked between values rounded to nearest f32; the
     // values written differ from those by the slide of a key along the
     // curve under constant speed (up to the distance the speed covers in
-    // one f32 time step, [`slide`]) and by the chain rounding that keeps
+    // SLIDE_STEPS_OF_TIME f32 time steps, [`slide`]) and by the chain rounding that keeps
     // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
     // the chord by as much, and its ends from the curve by as much again
     let ulp = f32_ulp(magnitude(path));
@@ -91,7 +91,7 @@ pub(super) fn emit_reduced(
     let (step, chain) = if sliding {
         let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
         (
-            2.0 * v * f32_ulp(t0.abs().max(t1.abs())),
+            SLIDE_STEPS_OF_TIME * v * f32_ulp(t0.abs().max(t1.abs())),
             CHAIN_ULPS * 3f64.sqrt() * ulp,
         )
     } else {
@@ -338,15 +338,23 @@ fn with_ease_keys(
     out
 }
 
+/// How far a key may slide, in f32 time steps of travel at the mean
+/// speed (dimensionless): the rounding of its time needs half a step; a
+/// key off the curve on a tight bend moves up to a few times faster than
+/// the curve, and the bound keeps this much in reserve.
+const SLIDE_STEPS_OF_TIME: f64 = 8.0;
+
+/// Passes of [`slide`] over a stretch: the second measures the stretch as
+/// the first left it, so that what the slides changed in its length does
+/// not fall on its last interval.
+const SLIDE_PASSES: usize = 2;
+
 /// Newton steps that slide one key by [`slide`].
 const SLIDE_STEPS: usize = 3;
 
 /// Step of the central difference for a sliding key's velocity, as a
 /// fraction of the span it may slide in (dimensionless).
 const SLIDE_DIFF: f64 = 1e-6;
-
-/// Passes of [`slide`] over a stretch.
-const SLIDE_PASSES: usize = 3;
 
 /// The chain rounding of a slid stretch may move a value this many f32
 /// spacings a coordinate from its place; a stretch it would move farther
@@ -381,48 +389,52 @@ fn slide(
     while a + 1 < n {
         let b = (a + 1..n).find(|&j| keys[j].fixed).unwrap_or(n - 1);
         let (da, db) = (warp.distance(times[a]), warp.distance(times[b]));
-        // each pass measures the stretch as the last left it: what the
-        // slides change in its length would otherwise fall on its last
-        // interval
-        for _ in 0..SLIDE_PASSES {
-            let stretch: f64 = keys[a..=b]
-                .windows(2)
-                .map(|w| (w[1].p - w[0].p).length())
-                .sum();
-            if !(stretch > 0.0 && db > da) {
-                break;
+        // the stretch as placed: its keys' times came from its lengths,
+        // so each target differs from where the key was placed only by the
+        // rounding of its time (measuring the stretch again after a slide
+        // would shift every later target by what the slides changed)
+        for pass in 0..SLIDE_PASSES {
+            let stretch: f64 = if pass == 0 {
+                &placed[a..=b]
+            } else {
+                &keys[a..=b]
             }
-            let mut along = 0.0;
-            for k in a + 1..b {
-                let q = keys[k - 1].p;
-                let want = stretch * (warp.distance(times[k]) - da) / (db - da) - along;
-                let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
-                let mut t = keys[k].t;
-                for _ in 0..SLIDE_STEPS {
-                    let off = keys[k].off;
-                    let d = place(path, t, off) - q;
-                    // the key's own velocity (a key off the curve moves
-                    // faster or slower than the curve), by central difference
-                    let h = SLIDE_DIFF * (hi - lo);
-                    let v = (place(path, t + h, off) - place(path, t - h, off)) / (2.0 * h);
-                    let len = d.length();
-                    let slope = d.dot(v) / len;
-                    // (a chord across the curve's direction: sliding would
-                    // move the key far for little length; the next key
-                    // makes up the difference instead)
-                    if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
-                        break;
+            .windows(2)
+            .map(|w| (w[1].p - w[0].p).length())
+            .sum();
+            if stretch > 0.0 && db > da {
+                let mut along = 0.0;
+                for k in a + 1..b {
+                    let q = keys[k - 1].p;
+                    let want = stretch * (warp.distance(times[k]) - da) / (db - da) - along;
+                    let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
+                    let mut t = keys[k].t;
+                    for _ in 0..SLIDE_STEPS {
+                        let off = keys[k].off;
+                        let d = place(path, t, off) - q;
+                        // the key's own velocity (a key off the curve moves
+                        // faster or slower than the curve), by central difference
+                        let h = SLIDE_DIFF * (hi - lo);
+                        let v = (place(path, t + h, off) - place(path, t - h, off)) / (2.0 * h);
+                        let len = d.length();
+                        let slope = d.dot(v) / len;
+                        // (a chord across the curve's direction: sliding would
+                        // move the key far for little length; the next key
+                        // makes up the difference instead)
+                        if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
+                            break;
+                        }
+                        t = (t - (len - want) / slope).clamp(lo, hi);
                     }
-                    t = (t - (len - want) / slope).clamp(lo, hi);
+                    // (no farther than the bound keeps in reserve)
+                    let p = place(path, t, keys[k].off);
+                    keys[k] = if (p - place(path, placed[k].t, keys[k].off)).length() <= reach {
+                        Key { t, p, ..keys[k] }
+                    } else {
+                        placed[k]
+                    };
+                    along += (keys[k].p - q).length();
                 }
-                // (no farther than the bound keeps in reserve)
-                let p = place(path, t, keys[k].off);
-                keys[k] = if (p - place(path, placed[k].t, keys[k].off)).length() <= reach {
-                    Key { t, p, ..keys[k] }
-                } else {
-                    placed[k]
-                };
-                along += (keys[k].p - q).length();
             }
         }
         // the exact places to f32, keeping the chords' lengths
