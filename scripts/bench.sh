@@ -199,4 +199,17 @@ echo "| --samples 100000000 | usage error (exit 2) before any work | - | - |" >>
 timed long "$pace" reparam "$work/long.glb" -o "$work/long_out.glb"
 echo "| 1 channel of 10^6 keys ($(mb "$work/long.glb") MB) | re-timed | $wall | $rss |" >>"$table"
 
+# Keys and bytes: the grid and --tolerance against the peers (writes
+# $work/keys.md; the README's table with BENCH_README=1)
+echo "keys and bytes (scripts/bench_keys.py)" >&2
+readme_flag=()
+[ "${BENCH_README:-0}" = 1 ] && readme_flag=(--readme "$root/README.md")
+python3 "$root/scripts/bench_keys.py" "$work" "${readme_flag[@]}" >/dev/null
+{
+    echo
+    echo "Keys and bytes of the re-timed translation channels (scripts/bench_keys.py):"
+    echo
+    cat "$work/keys.md"
+} >>"$table"
+
 cat "$table"
