@@ -113,26 +113,10 @@ def main():
         inputs.append(("benchmark 200 x 10,000", bench))
     real = sorted(p for p in REAL.rglob("*") if p.suffix in (".gltf", ".glb")) if REAL.is_dir() else []
 
-    lines = ["| input | channels | tool | keys | file bytes | worst speed_dev while moving |", "|---|---:|---|---:|---:|---:|"]
-    totals = {}
-    def add(label, inp, stem, into_table):
-        names = retimed_names(inp, work, stem)
-        if not names:
-            return
-        keys_in = measure_input(inp, names)
-        if into_table:
-            lines.append(f"| {label} | {len(names)} | input | {keys_in[0]} | {keys_in[1]} | {keys_in[2]:.2e} |")
-        for tool, cmd, out in tools(inp, work, stem):
-            r = run(cmd)
-            m = measure(out, names) if r.returncode == 0 else None
-            t = totals.setdefault(tool, [0, 0, 0.0, 0])
-            if m is None:
-                if into_table:
-                    lines.append(f"| {label} | {len(names)} | {tool} | - | - | failed |")
-                continue
-            t[0] += m[0]; t[1] += m[1]; t[2] = max(t[2], m[2]); t[3] += 1
-            if into_table:
-                lines.append(f"| {label} | {len(names)} | {tool} | {m[0]} | {m[1]} | {m[2]:.2e} |")
+    # one row per input (the real corpus summed), one column per output:
+    # keys, then bytes, then the worst played speed_dev while moving
+    columns = ["input"] + [t[0] for t in tools(Path("x"), work, "x")]
+    rows = []
 
     def measure_input(inp, names):
         seen = inspect(inp) or {}
@@ -141,16 +125,61 @@ def main():
         extra = sum(size(p) for p in inp.parent.glob(inp.stem + "*.bin")) if inp.suffix == ".gltf" else 0
         return keys, size(inp) + extra, dev
 
+    def cells(inp, stem):
+        """{column: (keys, bytes, dev)} for one input, or None."""
+        names = retimed_names(inp, work, stem)
+        if not names:
+            return None
+        out = {"input": measure_input(inp, names)}
+        for tool, cmd, path in tools(inp, work, stem):
+            r = run(cmd)
+            out[tool] = measure(path, names) if r.returncode == 0 else None
+        return len(names), out
+
+    def add_row(label, got):
+        n, out = got
+        rows.append((label, n, out))
+
     for label, inp in inputs:
         print(f"bench_keys: {label}", file=sys.stderr)
-        add(label, inp, label.split()[0], True)
-    totals.clear()
+        got = cells(inp, label.split()[0])
+        if got:
+            add_row(label, got)
+    summed, files, channels = {}, 0, 0
     for i, inp in enumerate(real):
         print(f"bench_keys: {inp.relative_to(REAL)}", file=sys.stderr)
-        add(str(inp.relative_to(REAL)), inp, f"real{i}", False)
-    if totals:
-        for tool, (k, b, dev, n) in totals.items():
-            lines.append(f"| real corpus (files with re-timed paths, all tools) | - | {tool} ({n} files) | {k} | {b} | {dev:.2e} |")
+        got = cells(inp, f"real{i}")
+        # (files that some tool fails on, or whose output cannot be
+        # measured, are left out of the sum for every tool alike)
+        if not got or any(m is None for m in got[1].values()):
+            continue
+        files += 1
+        channels += got[0]
+        for col, m in got[1].items():
+            if m is None:
+                continue
+            k, b, d, n = summed.get(col) or (0, 0, 0.0, 0)
+            summed[col] = (k + m[0], b + m[1], max(d, m[2]), n + 1)
+    if files:
+        rows.append((f"real corpus, {files} files", channels, summed))
+
+    def fmt(m):
+        if m is None:
+            return "failed"
+        cell = f"{m[0]:,} · {m[1] / 1e3:,.1f} kB · {m[2]:.1e}"
+        # (a tool that failed on some files of the corpus: over the rest)
+        if len(m) > 3 and m[3] < files:
+            cell += f" ({m[3]} files)"
+        return cell
+
+    lines = [
+        "| input (re-timed channels) | " + " | ".join(columns) + " |",
+        "|---|" + "---:|" * len(columns),
+    ]
+    for label, n, out in rows:
+        lines.append(f"| {label} ({n}) | " + " | ".join(fmt(out.get(c)) for c in columns) + " |")
+    lines.append("")
+    lines.append("Each cell: keys · file size · worst speed_dev while moving.")
     table = "\n".join(lines) + "\n"
     (work / "keys.md").write_text(table)
     print(table)
