@@ -344,10 +344,8 @@ fn with_ease_keys(
 /// the curve, and the bound keeps this much in reserve.
 const SLIDE_STEPS_OF_TIME: f64 = 8.0;
 
-/// Passes of [`slide`] over a stretch: the second measures the stretch as
-/// the first left it, so that what the slides changed in its length does
-/// not fall on its last interval.
-const SLIDE_PASSES: usize = 2;
+/// Secant steps on the scale of a stretch's targets in [`slide`].
+const SLIDE_SHOTS: usize = 4;
 
 /// Newton steps that slide one key by [`slide`].
 const SLIDE_STEPS: usize = 3;
@@ -389,52 +387,58 @@ fn slide(
     while a + 1 < n {
         let b = (a + 1..n).find(|&j| keys[j].fixed).unwrap_or(n - 1);
         let (da, db) = (warp.distance(times[a]), warp.distance(times[b]));
-        // the stretch as placed: its keys' times came from its lengths,
-        // so each target differs from where the key was placed only by the
-        // rounding of its time (measuring the stretch again after a slide
-        // would shift every later target by what the slides changed)
-        for pass in 0..SLIDE_PASSES {
-            let stretch: f64 = if pass == 0 {
-                &placed[a..=b]
-            } else {
-                &keys[a..=b]
-            }
+        // the stretch as placed: its keys' times came from its lengths, so
+        // each target differs from where the key was placed only by the
+        // rounding of its time; what the slides change in the geometry
+        // would still fall on the last chord, so the targets are scaled
+        // (secant steps on the scale) until the last chord meets its own
+        let stretch: f64 = placed[a..=b]
             .windows(2)
             .map(|w| (w[1].p - w[0].p).length())
             .sum();
-            if stretch > 0.0 && db > da {
+        if stretch > 0.0 && db > da && b > a + 1 {
+            let share = |k: usize| (warp.distance(times[k]) - da) / (db - da);
+            // the last chord's miss with targets scaled by `scale`, the
+            // keys slid from where they were placed, and the worst speed of
+            // the stretch's intervals against the stretch's own (relative)
+            let shoot = |scale: f64, keys: &mut [Key]| -> (f64, f64) {
+                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
+                let total = scale * stretch;
                 let mut along = 0.0;
                 for k in a + 1..b {
                     let q = keys[k - 1].p;
-                    let want = stretch * (warp.distance(times[k]) - da) / (db - da) - along;
-                    let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
-                    let mut t = keys[k].t;
-                    for _ in 0..SLIDE_STEPS {
-                        let off = keys[k].off;
-                        let d = place(path, t, off) - q;
-                        // the key's own velocity (a key off the curve moves
-                        // faster or slower than the curve), by central difference
-                        let h = SLIDE_DIFF * (hi - lo);
-                        let v = (place(path, t + h, off) - place(path, t - h, off)) / (2.0 * h);
-                        let len = d.length();
-                        let slope = d.dot(v) / len;
-                        // (a chord across the curve's direction: sliding would
-                        // move the key far for little length; the next key
-                        // makes up the difference instead)
-                        if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
-                            break;
-                        }
-                        t = (t - (len - want) / slope).clamp(lo, hi);
-                    }
-                    // (no farther than the bound keeps in reserve)
-                    let p = place(path, t, keys[k].off);
-                    keys[k] = if (p - place(path, placed[k].t, keys[k].off)).length() <= reach {
-                        Key { t, p, ..keys[k] }
-                    } else {
-                        placed[k]
-                    };
+                    slide_one(path, keys, k, (total * share(k) - along, reach), &placed[k]);
                     along += (keys[k].p - q).length();
                 }
+                let last = (keys[b].p - keys[b - 1].p).length();
+                (
+                    last - (total - along),
+                    unevenness(&keys[a..=b], &times[a..=b]),
+                )
+            };
+            // (the scale whose stretch plays most evenly is kept)
+            let (mut s0, (mut r0, w0)) = (1.0, shoot(1.0, keys));
+            let mut best = (w0, s0);
+            let mut s1 = 1.0 + r0 / stretch;
+            for _ in 0..SLIDE_SHOTS {
+                let (r1, w1) = shoot(s1, keys);
+                if w1 < best.0 {
+                    best = (w1, s1);
+                }
+                if r1 == r0 || r1.abs() <= f64::EPSILON * stretch {
+                    break;
+                }
+                let next = s1 - r1 * (s1 - s0) / (r1 - r0);
+                (s0, r0, s1) = (s1, r1, next);
+            }
+            shoot(best.1, keys);
+            balance_end(path, keys, (a, b), times, (reach, &placed[b - 1]));
+            // (near a tight turn a chord's length need not grow with the
+            // slide, and Newton can cross to the turn's other side: the
+            // stretch is kept as placed where that plays more evenly)
+            if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b])
+            {
+                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
             }
         }
         // the exact places to f32, keeping the chords' lengths
@@ -448,6 +452,100 @@ fn slide(
             key.p = if near { *r } else { f32_round3(*e) };
         }
         a = b;
+    }
+}
+
+/// The largest relative miss of an interval's speed from the mean speed
+/// of the run of `keys` at `times` (dimensionless).
+fn unevenness(keys: &[Key], times: &[f64]) -> f64 {
+    let n = keys.len();
+    let total: f64 = keys.windows(2).map(|w| (w[1].p - w[0].p).length()).sum();
+    let mean = total / (times[n - 1] - times[0]);
+    (1..n)
+        .map(|k| {
+            let chord = (keys[k].p - keys[k - 1].p).length();
+            (chord / (times[k] - times[k - 1]) / mean - 1.0).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Bisection steps of [`balance_end`].
+const BALANCE_STEPS: usize = 60;
+
+/// Moves the last key before `b` along the curve (bisection) so that its
+/// two chords play at one speed, where that plays better than it does
+/// now: what no slide before it could take out is then shared by the last
+/// two intervals instead of falling on the last one.
+fn balance_end(
+    path: &CubicPath,
+    keys: &mut [Key],
+    (a, b): (usize, usize),
+    times: &[f64],
+    (reach, placed): (f64, &Key),
+) {
+    let m = b - 1;
+    if m <= a || keys[m].fixed {
+        return;
+    }
+    let (q, r) = (keys[m - 1].p, keys[b].p);
+    let (d1, d2) = (times[m] - times[m - 1], times[b] - times[m]);
+    let off = keys[m].off;
+    // the larger speed miss of the two intervals with the key at `p`,
+    // against their common speed, and which side is the faster
+    let miss = |p: DVec3| {
+        let (v1, v2) = ((p - q).length() / d1, (r - p).length() / d2);
+        let v = ((p - q).length() + (r - p).length()) / (d1 + d2);
+        ((v1 / v - 1.0).abs().max((v2 / v - 1.0).abs()), v1 - v2)
+    };
+    let (now, _) = miss(keys[m].p);
+    let (mut lo, mut hi) = (keys[m - 1].t, keys[b].t);
+    for _ in 0..BALANCE_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if miss(place(path, mid, off)).1 < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let t = 0.5 * (lo + hi);
+    let p = place(path, t, off);
+    if miss(p).0 < now && (p - place(path, placed.t, off)).length() <= reach {
+        keys[m] = Key { t, p, ..keys[m] };
+    }
+}
+
+/// Slides key `k` of `keys` along the curve so that its chord from the
+/// key before is `want` long (Newton's method, the key's own velocity by
+/// central difference), unless that moves it more than `reach` from
+/// `placed`, where it was placed.
+fn slide_one(
+    path: &CubicPath,
+    keys: &mut [Key],
+    k: usize,
+    (want, reach): (f64, f64),
+    placed: &Key,
+) {
+    let q = keys[k - 1].p;
+    let (lo, hi) = (keys[k - 1].t, keys[k + 1].t);
+    let off = keys[k].off;
+    let mut t = keys[k].t;
+    for _ in 0..SLIDE_STEPS {
+        let d = place(path, t, off) - q;
+        let h = SLIDE_DIFF * (hi - lo);
+        let v = (place(path, t + h, off) - place(path, t - h, off)) / (2.0 * h);
+        let len = d.length();
+        let slope = d.dot(v) / len;
+        // (a chord across the curve's direction: sliding would move the
+        // key far for little length; the next key makes up the difference)
+        if !(len > 0.0 && slope >= SLIDE_MIN_COS * v.length()) {
+            break;
+        }
+        t = (t - (len - want) / slope).clamp(lo, hi);
+    }
+    let p = place(path, t, off);
+    // (no farther than the bound keeps in reserve)
+    if (p - place(path, placed.t, off)).length() <= reach {
+        keys[k] = Key { t, p, ..keys[k] };
     }
 }
 
