@@ -434,8 +434,29 @@ fn slide(
             shoot(best.1, keys);
             balance_end(path, keys, (a, b), times, (reach, &placed[b - 1]));
             // (near a tight turn a chord's length need not grow with the
-            // slide, and Newton can cross to the turn's other side: the
-            // stretch is kept as placed where that plays more evenly)
+            // slide, and Newton can cross to the turn's other side: a key
+            // goes back to where it was placed where its two intervals play
+            // more evenly there; then the stretch as a whole, likewise)
+            let total: f64 = keys[a..=b]
+                .windows(2)
+                .map(|w| (w[1].p - w[0].p).length())
+                .sum();
+            let mean = total / (times[b] - times[a]);
+            let local = |keys: &[Key], k: usize| {
+                let miss = |j: usize| {
+                    let chord = (keys[j].p - keys[j - 1].p).length();
+                    (chord / (times[j] - times[j - 1]) / mean - 1.0).abs()
+                };
+                miss(k).max(miss(k + 1))
+            };
+            for k in a + 1..b {
+                let slid = keys[k];
+                let now = local(keys, k);
+                keys[k] = placed[k];
+                if local(keys, k) >= now {
+                    keys[k] = slid;
+                }
+            }
             if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b])
             {
                 keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
