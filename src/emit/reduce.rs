@@ -18,7 +18,9 @@
 //!   time is where the ease reaches that distance on the moving clock,
 //!   holds kept. Under constant speed each interval's duration is then its
 //!   chord over one speed, so the played speed is constant up to the f32
-//!   rounding of the times.
+//!   rounding of the times, which [`slide`] takes out where it can.
+//! - **Off the curve.** A key between fixed keys stands [`OFFSET_SHARE`] of
+//!   the bound off the curve on the outer side of its bend ([`place`]).
 //!
 //! Greedy farthest reach is what polyline simplification with a distance
 //! bound does along a curve (Imai & Iri, "Polygonal approximations of a
@@ -368,12 +370,14 @@ const SLIDE_MIN_COS: f64 = 0.1;
 /// of the stretch's that its f32 `times` give under constant speed:
 /// rounding a time to f32 moves it by up to half a step, an error of
 /// step / duration in the speed of a short interval, which the slide
-/// takes out (to second order in the turn at the key). Newton's method on
-/// the chord length from the key before; a key moves at most `reach`
-/// (scene units) from where it was placed, the reserve its bound keeps.
-/// The stretch's values are then rounded to f32 along the chain
-/// (`quantize::round_chain`), within `chain` of their places, or to
-/// nearest.
+/// takes out (to second order in the turn at the key). Each key slides
+/// by [`slide_one`], no more than `reach` (scene units, the reserve its
+/// bound keeps); the stretch's targets are scaled by secant steps so that
+/// its last chord meets its own, the most even scale kept, its last key
+/// balanced ([`balance_end`]), and a key whose slide plays worse than its
+/// place goes back. The stretch's values are then rounded to f32 along
+/// the chain (`quantize::round_chain`), within `chain` of their places,
+/// or to nearest.
 fn slide(
     path: &CubicPath,
     warp: &TimeWarp<'_>,
