@@ -127,7 +127,9 @@ pub(super) fn emit_reduced(
     }
     let times = key_times(warp, &keys);
     if sliding {
-        slide(path, warp, &mut keys, &times, (step, chain));
+        // (a bound too tight for the full reserve keeps what is left of it)
+        let reach = (tol - limit - (margin - step)).clamp(0.0, step);
+        slide(path, warp, &mut keys, &times, (reach, chain));
     }
     let track = Track {
         times,
@@ -239,20 +241,20 @@ const OFFSET_SHARE: f64 = 0.9;
 const STRAIGHT_CURVATURE: f64 = 1e-6;
 
 /// The curve's point at path time `t`, moved `off` scene units to the outer
-/// side of its bend (away from the centre of curvature); on the curve where
-/// it is straight.
+/// side of its bend (away from the centre of curvature; a negative `off`
+/// to the inner side); on the curve where it is straight.
 fn place(path: &CubicPath, t: f64, off: f64) -> DVec3 {
     let p = path.position(t);
     let (v, acc) = (path.velocity(t), path.acceleration(t));
     let speed2 = v.length_squared();
-    if off <= 0.0 || speed2 <= 0.0 {
+    if off == 0.0 || speed2 <= 0.0 {
         return p;
     }
     // the acceleration across the direction of travel points to the
     // centre of curvature; its size over the speed squared is the curvature
     let across = acc - v * (acc.dot(v) / speed2);
     let kappa = across.length() / speed2;
-    if kappa * off <= STRAIGHT_CURVATURE || !kappa.is_finite() {
+    if kappa * off.abs() <= STRAIGHT_CURVATURE || !kappa.is_finite() {
         return p;
     }
     p - across.normalize() * off
@@ -494,6 +496,15 @@ fn unevenness(keys: &[Key], times: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Whether a key moved to path time `t` and place `p` stays within
+/// `reach` of where it was `placed`, both as a point and along the curve:
+/// near the centre of a tight bend a key off the curve barely moves while
+/// its path time swings, and the arc its chords stand for with it.
+fn moved_within(path: &CubicPath, (t, p): (f64, DVec3), placed: &Key, reach: f64) -> bool {
+    (p - placed.p).length() <= reach
+        && (path.position(t) - path.position(placed.t)).length() <= reach
+}
+
 /// Bisection steps of [`balance_end`].
 const BALANCE_STEPS: usize = 60;
 
@@ -534,7 +545,7 @@ fn balance_end(
     }
     let t = 0.5 * (lo + hi);
     let p = place(path, t, off);
-    if miss(p).0 < now && (p - place(path, placed.t, off)).length() <= reach {
+    if miss(p).0 < now && moved_within(path, (t, p), placed, reach) {
         keys[m] = Key { t, p, ..keys[m] };
     }
 }
@@ -567,10 +578,30 @@ fn slide_one(
         }
         t = (t - (len - want) / slope).clamp(lo, hi);
     }
+    // where sliding cannot make the chord's length (the tip of a tight
+    // turn, where the chord runs across the curve), moving the key along
+    // its bend's normal can: Newton's method on the offset
+    let mut off = off;
+    for _ in 0..SLIDE_STEPS {
+        let d = place(path, t, off) - q;
+        let len = d.length();
+        let eps = SLIDE_DIFF * (1.0 + off.abs() + len);
+        let n = (place(path, t, off + eps) - place(path, t, off - eps)) / (2.0 * eps);
+        let slope = if len > 0.0 { d.dot(n) / len } else { 0.0 };
+        if (len - want).abs() <= f64::EPSILON * len || slope.abs() < SLIDE_MIN_COS {
+            break;
+        }
+        off -= (len - want) / slope;
+    }
     let p = place(path, t, off);
     // (no farther than the bound keeps in reserve)
-    if (p - place(path, placed.t, off)).length() <= reach {
-        keys[k] = Key { t, p, ..keys[k] };
+    if moved_within(path, (t, p), placed, reach) {
+        keys[k] = Key {
+            t,
+            p,
+            off,
+            ..keys[k]
+        };
     }
 }
 
