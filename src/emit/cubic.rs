@@ -304,15 +304,7 @@ impl Refiner<'_, '_> {
         (exact, shown): (&[DVec3], &[[DVec3; 3]]),
         err: f64,
     ) -> Option<Change> {
-        let (a, b) = (keys[i].0, keys[i + 1].0);
-        let mid = f32_round(0.5 * (a + b));
-        if !(mid > a && mid < b) {
-            return None;
-        }
-        let km = (
-            mid,
-            cubic_key(self.path, self.warp, mid, self.warp.original_time(mid)),
-        );
+        let km = self.middle(i, keys)?;
         let halves = self.halves(keys, i, (exact, shown), km);
         if halves < err {
             return Some(Change::Key(km));

@@ -363,8 +363,9 @@ const SLIDE_DIFF: f64 = 1e-6;
 /// is rounded to nearest instead.
 const CHAIN_ULPS: f64 = 4.0;
 
-/// A key slides only while its chord from the key before is within 60°
-/// of the curve's direction there (cosine, dimensionless).
+/// A key slides only while its chord from the key before is within about
+/// 84° of the key's own direction of motion (cosine, dimensionless):
+/// nearer square, a slide moves the key far for little length.
 const SLIDE_MIN_COS: f64 = 0.1;
 
 /// Slides each key that is not fixed along the curve so that, within its

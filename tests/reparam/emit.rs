@@ -16,7 +16,7 @@ fn constant() -> gltf_pace::ease::Ease {
 }
 
 /// A centripetal Catmull-Rom through `points` at `times`.
-fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
+pub(super) fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
     let keys = Keys {
         times,
         points,

@@ -2,9 +2,10 @@
 //! by an independent dense measure: the played output and the fitted curve
 //! are both sampled finely and compared point to polyline, both ways.
 
+use super::emit::centripetal;
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
-use gltf_pace::curve::{CubicPath, Curve, Keys, SplineKind};
+use gltf_pace::curve::{CubicPath, Curve, SplineKind};
 use gltf_pace::emit::{emit, Emit, Timing};
 use gltf_pace::metrics::{ease_err, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
@@ -135,16 +136,6 @@ fn dense_distance(track: &Track, path: &CubicPath, d: f64) -> (f64, f64, f64) {
         .into_iter()
         .fold(0.0, f64::max);
     (far_out, far_curve, 4.0 * sag + 1e-12)
-}
-
-/// A centripetal Catmull–Rom through `points` at `times`.
-fn centripetal(times: &[f64], points: &[DVec3]) -> CubicPath {
-    let keys = Keys {
-        times,
-        points,
-        tangents: None,
-    };
-    CubicPath::fit(&keys, &SplineKind::Centripetal).unwrap()
 }
 
 /// Emits `path` under `ease` within `tol` scene units.
