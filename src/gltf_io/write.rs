@@ -401,8 +401,13 @@ impl Asset {
                 use std::os::unix::fs::PermissionsExt as _;
                 builder.permissions(std::fs::Permissions::from_mode(0o666));
             }
-            // listed from its creation, so a signal handler can remove it
-            let tmp = Temporary::register(builder.tempfile_in(&folder).map_err(werr)?);
+            // listed from its creation, so a signal handler can remove it,
+            // and created and listed as one step, so another worker's scan
+            // of the folder never takes it for a stale one
+            let tmp = {
+                let _creating = temporaries::creating();
+                Temporary::register(builder.tempfile_in(&folder).map_err(werr)?)
+            };
             {
                 let file = tmp.file.as_file();
                 let mut out = FileSink(BufWriter::with_capacity(WRITE_BUFFER_BYTES, file));
@@ -566,6 +571,7 @@ fn sync_folder(target: &Path) {
 
 /// Warnings for temporary files that an interrupted run left in `dir`.
 fn stale_temporaries(dir: &Path) -> Vec<String> {
+    let _creating = temporaries::creating();
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
@@ -574,6 +580,9 @@ fn stale_temporaries(dir: &Path) -> Vec<String> {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with(".gltf-pace-") && n.ends_with(".tmp"))
         .filter(|n| !temporaries::is_ours(&dir.join(n)))
+        // (a listing may still hold one this process has just renamed into
+        // place and unlisted: it is gone by now)
+        .filter(|n| dir.join(n).symlink_metadata().is_ok())
         .collect();
     stale.sort();
     if stale.is_empty() {
@@ -618,9 +627,18 @@ pub mod temporaries {
     //! ([`remove_all`]).
 
     use std::path::{Path, PathBuf};
-    use std::sync::Mutex;
+    use std::sync::{Mutex, MutexGuard};
 
     static LISTED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+    /// Held while a temporary file is created and listed, and while a
+    /// folder is scanned for stale ones.
+    static CREATING: Mutex<()> = Mutex::new(());
+
+    /// The guard of [`CREATING`] (a poisoned lock still serializes).
+    pub(super) fn creating() -> MutexGuard<'static, ()> {
+        CREATING.lock().unwrap_or_else(|e| e.into_inner())
+    }
 
     /// Keeps a path listed while it lives.
     pub(super) struct Listed(PathBuf);
@@ -908,6 +926,27 @@ mod tests {
             .save(&out, &opts)
             .expect("save");
         assert!(dir.path().join("x.bin").exists());
+    }
+
+    #[test]
+    fn parallel_saves_into_one_folder_warn_of_nothing() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let input = camera_in(dir.path());
+        let asset = Asset::load(&input).unwrap();
+        let out = dir.path().join("out");
+        std::thread::scope(|s| {
+            for w in 0..4 {
+                let (asset, out) = (&asset, &out);
+                s.spawn(move || {
+                    for k in 0..25 {
+                        let saved = asset
+                            .save(&out.join(format!("o{w}_{k}.glb")), &SaveOptions::default())
+                            .unwrap();
+                        assert!(saved.warnings.is_empty(), "{:?}", saved.warnings);
+                    }
+                });
+            }
+        });
     }
 
     #[test]
