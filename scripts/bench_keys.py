@@ -7,8 +7,11 @@ Inputs: fixtures/dolly.gltf, fixtures/camera_path.gltf, the benchmark file
 (examples/gen_bench_asset, 200 channels x 10,000 keys; BENCH_KEYS_BENCH=0
 leaves it out) and, when present, every file of ../shared/corpus/real-assets.
 Tools: gltf-pace reparam on its 30 fps grid and with --tolerance 1%, 0.1%
-and 0.01% of each path's size; gltfpack -af 30 (the native build on PATH);
-glTF-Transform resample (bench/node_modules). Every output is a GLB.
+and 0.01% of each path's size; gltfpack -af 30 (the native Debian build,
+/usr/bin/gltfpack; its column is left out when that is missing);
+glTF-Transform resample (bench/node_modules). Every output is a GLB. The
+gltf-pace binaries are taken from $CARGO_TARGET_DIR/release when that is
+set, else from target/release.
 
 For each input the channels counted are the translation channels that
 gltf-pace re-times by default (found by node name in every output); for
@@ -19,14 +22,15 @@ table between the README's "keys-table" markers.
 """
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-PACE = ROOT / "target" / "release" / "gltf-pace"
-GEN = ROOT / "target" / "release" / "examples" / "gen_bench_asset"
+TARGET = Path(os.environ.get("CARGO_TARGET_DIR") or ROOT / "target").resolve()
+PACE = TARGET / "release" / "gltf-pace"
+GEN = TARGET / "release" / "examples" / "gen_bench_asset"
+GLTFPACK = Path("/usr/bin/gltfpack")
 GT = ROOT / "bench" / "node_modules" / ".bin" / "gltf-transform"
 REAL = ROOT.parent / "shared" / "corpus" / "real-assets"
 TOLERANCES = ["1%", "0.1%", "0.01%"]
@@ -77,8 +81,8 @@ def tools(inp, work, stem):
         rows.append(
             (f"gltf-pace --tolerance {d}", [PACE, "reparam", inp, "-o", out(tag), "--tolerance", d, "-q"], out(tag))
         )
-    if shutil.which("gltfpack"):
-        rows.append(("gltfpack -af 30", ["gltfpack", "-i", inp, "-o", out("gltfpack"), "-af", "30", "-kn"], out("gltfpack")))
+    if GLTFPACK.exists():
+        rows.append(("gltfpack -af 30", [GLTFPACK, "-i", inp, "-o", out("gltfpack"), "-af", "30", "-kn"], out("gltfpack")))
     if GT.exists():
         rows.append(("glTF-Transform resample", [GT, "resample", inp, out("gt")], out("gt")))
     return rows
