@@ -26,6 +26,7 @@ mod speed;
 pub(crate) use bound::path_err;
 pub use ease::ease_err;
 pub(crate) use ease::ease_err_with;
+pub(crate) use nearness::nearness;
 pub use nearness::{keys_off, path_dev};
 pub use speed::{speed_stats, SpeedStats};
 

@@ -3,7 +3,7 @@
 //! per interval and searched through a linear bounding-volume hierarchy
 //! over runs of consecutive intervals (`PathTree`).
 
-use super::{pieces, played_length, Piece, CUBIC_SAMPLES_PER_INTERVAL};
+use super::{piece_iter, pieces, played_length, Piece, CUBIC_SAMPLES_PER_INTERVAL};
 use crate::curve::CubicSegment;
 use crate::geometry::distance_to_segment;
 use crate::numeric::golden::golden_min;
@@ -47,9 +47,26 @@ pub(crate) const PATH_DEV_SPACING: f64 = 1e-3;
 /// played length. A STEP input counts as the polyline through its keys.
 /// `None` unless both are width-3 tracks of positive length.
 ///
-/// Each path's intervals, keys and `PathTree` are built once and serve
-/// both its samples and the search from the other path's samples.
 pub fn path_dev(input: &Track, output: &Track) -> Option<f64> {
+    nearness(input, output, None).1
+}
+
+/// [`keys_off`] of `points` (when given) and [`path_dev`] of `input`
+/// against `output`, the values those give, with the output's `Path`
+/// built once for both and never two paths alive at once: the input's
+/// samples are taken from its track, and the output's samples are kept
+/// while the input's `Path` is built for the search back.
+pub(crate) fn nearness(
+    input: &Track,
+    output: &Track,
+    points: Option<&[DVec3]>,
+) -> (Option<f64>, Option<f64>) {
+    let Some(to) = Path::new(output) else {
+        return (None, None);
+    };
+    let keys_off = points
+        .filter(|_| to.length > 0.0)
+        .map(|p| to.farthest(p) / to.length);
     let as_polyline;
     let input = if input.interpolation == Interpolation::Step {
         as_polyline = Track {
@@ -60,14 +77,53 @@ pub fn path_dev(input: &Track, output: &Track) -> Option<f64> {
     } else {
         input
     };
-    let from = Path::new(input)?;
-    let to = Path::new(output)?;
-    if from.length <= 0.0 || to.length <= 0.0 {
-        return None;
+    let Some((in_samples, in_length)) = track_samples(input) else {
+        return (keys_off, None);
+    };
+    if in_length <= 0.0 || to.length <= 0.0 {
+        return (keys_off, None);
     }
-    let away = to.farthest(&from.samples());
-    let back = from.farthest(&to.samples());
-    Some(away.max(back) / from.length)
+    let away = to.farthest(&in_samples);
+    drop(in_samples);
+    let out_samples = to.samples();
+    drop(to);
+    let Some(from) = Path::new(input) else {
+        return (keys_off, None);
+    };
+    let back = from.farthest(&out_samples);
+    (keys_off, Some(away.max(back) / from.length))
+}
+
+/// The samples of [`Path::samples`] and the played length, from the
+/// track's intervals one at a time (no `Path`); `None` where
+/// [`Path::new`] is.
+fn track_samples(track: &Track) -> Option<(Vec<DVec3>, f64)> {
+    let length = played_length(track, piece_iter(track)?)?;
+    let n = track.len() - 1;
+    Some((samples(piece_iter(track)?, n, length), length))
+}
+
+/// Points along a path of `n` intervals `pieces` and played length
+/// `length` ([`path_dev`] takes a STEP track as LINEAR, the shape its keys
+/// outline): every key, and each interval cut into equal parameter steps
+/// of at most [`PATH_DEV_SPACING`] of the length, up to
+/// [`CUBIC_SAMPLES_PER_INTERVAL`] parts.
+fn samples(pieces: impl Iterator<Item = (Piece, f64)>, n: usize, length: f64) -> Vec<DVec3> {
+    let step = PATH_DEV_SPACING * length;
+    let mut out = Vec::with_capacity(n + 1 + (1.0 / PATH_DEV_SPACING) as usize);
+    let mut last = None;
+    for (piece, _) in pieces {
+        let len = piece.length_to(1.0);
+        let parts = if step > 0.0 {
+            ((len / step).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL)
+        } else {
+            1
+        };
+        out.extend((0..parts).map(|k| piece.eval(k as f64 / parts as f64)));
+        last = Some(piece);
+    }
+    out.extend(last.map(|p| p.eval(1.0)));
+    out
 }
 
 /// Keys ahead of the current one that [`Path::walk_nearest`] looks at
@@ -111,24 +167,9 @@ impl Path {
         })
     }
 
-    /// Points along the path ([`path_dev`] takes a STEP track as LINEAR,
-    /// the shape its keys outline): every key, and each interval cut into equal parameter steps of at
-    /// most [`PATH_DEV_SPACING`] of the length, up to
-    /// [`CUBIC_SAMPLES_PER_INTERVAL`] parts.
+    /// Points along the path ([`samples`]).
     fn samples(&self) -> Vec<DVec3> {
-        let step = PATH_DEV_SPACING * self.length;
-        let mut out = Vec::with_capacity(self.pieces.len() + 1 + (1.0 / PATH_DEV_SPACING) as usize);
-        for (piece, _) in &self.pieces {
-            let len = piece.length_to(1.0);
-            let parts = if step > 0.0 {
-                ((len / step).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL)
-            } else {
-                1
-            };
-            out.extend((0..parts).map(|k| piece.eval(k as f64 / parts as f64)));
-        }
-        out.extend(self.pieces.last().map(|(p, _)| p.eval(1.0)));
-        out
+        samples(self.pieces.iter().copied(), self.pieces.len(), self.length)
     }
 
     /// The farthest distance of `points` from the path (scene units; 0

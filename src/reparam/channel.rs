@@ -12,7 +12,7 @@ use crate::emit::{
     cubic_path_err, emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, tolerance, Emit,
 };
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
-use crate::metrics::{ease_err_with, keys_off, path_dev, path_err, speed_stats};
+use crate::metrics::{ease_err_with, nearness, path_err, speed_stats};
 use crate::retime::{moving_clock_keys, TimeWarp};
 use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath, Track};
@@ -487,11 +487,11 @@ impl Measured {
             self.moving = max_opt(self.moving, Some(s.moving_speed_dev));
             self.hold_time += s.hold_time;
         }
-        if interpolating {
-            let points = input.points().unwrap_or_default();
-            self.keys_off = max_opt(self.keys_off, keys_off(out, &points));
-        }
-        self.path_dev = max_opt(self.path_dev, path_dev(input, out));
+        let points = interpolating.then(|| input.points().unwrap_or_default());
+        let (keys_off, path_dev) = nearness(input, out, points.as_deref());
+        drop(points);
+        self.keys_off = max_opt(self.keys_off, keys_off);
+        self.path_dev = max_opt(self.path_dev, path_dev);
         if let Some(e) = ease {
             let held = |t: f64| holds.iter().any(|&(a, b)| t > a && t < b);
             let after = ease_err_with(out, |t| e.distance(t), held);
