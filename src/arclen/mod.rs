@@ -212,6 +212,13 @@ impl ArcLengthMap {
             let i = map.speeds.len();
             map.cusps
                 .extend(scratch.interior_cusps().iter().map(|&u| (i, u)));
+            // past the reserve, grow by a sixteenth, not by doubling: the
+            // tables are the map's largest part
+            if map.node_u.capacity() - map.node_u.len() < us.len() {
+                let extra = (map.node_u.capacity() / 16).max(us.len());
+                map.node_u.reserve_exact(extra);
+                map.node_s.reserve_exact(extra);
+            }
             map.offsets.push(map.node_u.len());
             map.node_u.push(0.0);
             map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));

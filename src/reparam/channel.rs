@@ -212,6 +212,16 @@ fn pieces(track: &Track) -> Vec<std::ops::Range<usize>> {
 
 /// True when another channel of the same animation uses `ch`'s sampler:
 /// editing it would re-time that channel too.
+/// The keys `r` of `track`: the track itself when `r` holds them all (a
+/// channel without jumps is one piece; no copy), else a copy.
+fn range_of(track: &Track, r: std::ops::Range<usize>) -> std::borrow::Cow<'_, Track> {
+    if r.start == 0 && r.end == track.len() {
+        std::borrow::Cow::Borrowed(track)
+    } else {
+        std::borrow::Cow::Owned(track.slice(r))
+    }
+}
+
 pub(super) fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
     all.iter()
         .any(|o| o.animation == c.animation && o.sampler == c.sampler && o.channel != c.channel)
@@ -366,6 +376,8 @@ fn retime_piece<R>(
         tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
     };
     let path = CubicPath::fit(&keys, kind).map_err(|e| origin.keys(e.to_string()))?;
+    // (the fitted path holds what the rest needs)
+    drop((points, tangents));
     let map = ArcLengthMap::new(&path, &opts.arc_length);
     let key_profile = opts
         .ease
@@ -608,7 +620,7 @@ pub(super) fn retime_core(
     // one piece: the siblings are warped while its warp is alive
     let mut sibling_tracks: Option<Vec<Track>> = None;
     for r in &ranges {
-        let input = track.slice(r.clone());
+        let input = range_of(track, r.clone());
         let (part, ease) = retime_piece(origin, &input, &kind, opts, |p, clock| {
             let grid = &p.out.times;
             if single {
@@ -644,7 +656,7 @@ pub(super) fn retime_core(
         3
     };
     let mut starts = Vec::with_capacity(parts.len() + 1);
-    for (PieceOut { out: part, .. }, _) in &parts {
+    for (PieceOut { out: part, .. }, _) in &mut parts {
         starts.push(out.times.len());
         for (k, &t) in part.times.iter().enumerate() {
             let t = match out.times.last() {
@@ -655,12 +667,14 @@ pub(super) fn retime_core(
             out.values
                 .extend_from_slice(&part.values[k * per_key..(k + 1) * per_key]);
         }
+        // (copied: its keys are not needed again)
+        (part.times, part.values) = (Vec::new(), Vec::new());
     }
     starts.push(out.times.len());
     let mut measured = Measured::default();
     for (j, r) in ranges.iter().enumerate() {
-        let input = track.slice(r.clone());
-        let played = out.slice(starts[j]..starts[j + 1]);
+        let input = range_of(track, r.clone());
+        let played = range_of(&out, starts[j]..starts[j + 1]);
         let (PieceOut { holds, .. }, ease) = &parts[j];
         let input_holds = opts.holds == crate::retime::Holds::Keep;
         measured.add(
