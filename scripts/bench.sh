@@ -19,7 +19,7 @@
 #   BENCH_CAMERAS      files in the batch case (default 100)
 #   BENCH_LONG_KEYS    keys of the one-long-channel case (default 1000000)
 #   BENCH_KEYS_BENCH=0 leaves the 200 x 10,000 file out of the keys table
-#   BENCH_README=1     also rewrites the keys table in README.md
+#   BENCH_README=1     also rewrites the keys and timing tables in README.md
 # A quick smoke run: BENCH_CHANNELS=20 BENCH_KEYS="500 1000" BENCH_CAMERAS=20
 #   BENCH_LONG_KEYS=50000 BENCH_KEYS_BENCH=0 BENCH_VALIDATE=0 bash scripts/bench.sh DIR
 #
@@ -389,5 +389,31 @@ else wall_verdict=MISSED; fi
     echo "- batch of $cameras camera files >= 5x faster than a gltfpack loop: ${b_speedup}x, $(verdict "$(le 5 "$b_speedup")")"
     echo "- 1 channel of $long_keys keys: peak RSS <= 8x its f32 data ($(awk -v d="$l_data" 'BEGIN { printf "%g", d * 8 }') MB): ${l_ratio}x, $(verdict "$(le "$l_ratio" 8)")"
 } >>"$table"
+
+# The README's timing table (BENCH_README=1 writes it between the
+# timing-table markers): the largest file, the batch and the long channel.
+readme_table=$work/readme_timing.md
+{
+    echo "| input | gltf-pace wall s | CPU s | peak MB | gltfpack -af 30 wall s | peak MB | glTF-Transform wall s | peak MB |"
+    echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+    echo "| $channels x $last keys ($last_mb MB) | $last_pw | $p_cpu | $last_rss | $last_gw | $g_rss | $t_wall | $t_rss |"
+    echo "| $cameras camera files | $b_pw | $b_pc | $b_pr | $b_gw (a loop) | $b_gr | - | - |"
+    echo "| 1 channel of $long_keys keys | $l_wall | $l_cpu | $l_rss | - | - | - | - |"
+} >"$readme_table"
+if [ "${BENCH_README:-0}" = 1 ]; then
+    python3 - "$root/README.md" "$readme_table" "$(date -u +%Y-%m-%d)" "$(cd "$root" && git rev-parse --short HEAD 2>/dev/null || echo '?')" <<'PY'
+import sys
+readme, table, day, rev = sys.argv[1:]
+text = open(readme).read()
+start, end = "<!-- timing-table:start -->", "<!-- timing-table:end -->"
+if start not in text or end not in text:
+    sys.exit("bench.sh: README.md has no timing-table markers")
+head, rest = text.split(start, 1)
+_, tail = rest.split(end, 1)
+body = open(table).read()
+note = f"(scripts/bench.sh at {rev}, {day}; wall and peak resident memory.)\n"
+open(readme, "w").write(head + start + "\n" + body + note + end + tail)
+PY
+fi
 
 cat "$table"
