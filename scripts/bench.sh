@@ -411,7 +411,7 @@ if start not in text or end not in text:
 head, rest = text.split(start, 1)
 _, tail = rest.split(end, 1)
 body = open(table).read()
-note = f"(scripts/bench.sh at {rev}, {day}; wall and peak resident memory.)\n"
+note = f"\n(scripts/bench.sh at {rev}, {day}; wall and peak resident memory.)\n"
 open(readme, "w").write(head + start + "\n" + body + note + end + tail)
 PY
 fi
