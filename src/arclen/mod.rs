@@ -52,7 +52,7 @@ pub use options::{
 use crate::curve::{CubicPath, CubicSegment};
 use glam::DVec3;
 use segment::{measure_segment, Rule, Scratch};
-use speed::Speed;
+use speed::{Integrand, Speed};
 
 /// Accepted |s(u(s)) − s| of the Newton inverse, relative to s
 /// (dimensionless): 64 ulp.
@@ -73,7 +73,8 @@ pub(crate) const INVERSE_TOLERANCE_REL: f64 = 64.0 * f64::EPSILON;
 #[derive(Debug)]
 pub struct ArcLengthMap {
     knots: Vec<f64>,
-    speeds: Vec<Speed>,
+    /// Each segment's speed integrand.
+    speeds: Vec<Integrand>,
     rule: Rule,
     inverse: InverseMethod,
     /// Segment i owns table entries `offsets[i]..offsets[i + 1]` (u from 0 to 1).
@@ -236,7 +237,7 @@ impl ArcLengthMap {
             map.seg_end.push(map.node_s.last().copied().unwrap_or(0.0));
             map.bound += stats.bound;
             map.evals += stats.evals;
-            map.speeds.push(sp);
+            map.speeds.push(sp.integrand());
         }
         map.offsets.push(map.node_u.len());
         map.total = map.seg_end.last().copied().unwrap_or(0.0);
@@ -316,15 +317,17 @@ impl ArcLengthMap {
             return s_b;
         }
         let sp = &self.speeds[i];
+        let mut evals = 0;
         let part = if sp.is_closed() {
             sp.antiderivative(u) - sp.antiderivative(a)
-        } else if let Rule::Chord = self.rule {
-            (s_b - s_a) * ((u - a) / (b - a))
-        } else {
-            let mut evals = 0;
-            let ea = self.rule.end(sp, a, &mut evals);
-            let eu = self.rule.end(sp, u, &mut evals);
+        } else if let (Some(ea), Some(eu)) = (
+            self.rule.integrand_end(sp, a, &mut evals),
+            self.rule.integrand_end(sp, u, &mut evals),
+        ) {
             self.rule.panel(sp, a, u, ea, eu, &mut evals)
+        } else {
+            // a chord table: linear between its entries
+            (s_b - s_a) * ((u - a) / (b - a))
         };
         (s_a + part).max(s_a).min(s_b)
     }

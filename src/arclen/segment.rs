@@ -37,7 +37,7 @@
 //! smooth integrand.
 
 use super::options::{ArcLengthOptions, Method};
-use super::speed::Speed;
+use super::speed::{Integrand, Speed};
 use crate::numeric::gauss::GaussLegendre;
 use glam::DVec3;
 
@@ -81,16 +81,9 @@ impl Rule {
 
     /// End data at `u`; counts the evaluations in `evals`.
     pub fn end(self, sp: &Speed, u: f64, evals: &mut usize) -> End {
-        match self {
-            Rule::Gauss(_) => End::default(),
-            Rule::Simpson | Rule::Trapezoid => {
-                *evals += 1;
-                End {
-                    f: sp.at(u),
-                    p: DVec3::ZERO,
-                }
-            }
-            Rule::Chord => {
+        match self.integrand_end(sp, u, evals) {
+            Some(end) => end,
+            None => {
                 *evals += 1;
                 End {
                     f: 0.0,
@@ -100,9 +93,26 @@ impl Rule {
         }
     }
 
+    /// [`Rule::end`] from the integrand alone: `None` for [`Rule::Chord`],
+    /// whose ends are points of the segment (a chord table's queries
+    /// interpolate between its entries instead).
+    pub fn integrand_end(self, sp: &Integrand, u: f64, evals: &mut usize) -> Option<End> {
+        match self {
+            Rule::Gauss(_) => Some(End::default()),
+            Rule::Simpson | Rule::Trapezoid => {
+                *evals += 1;
+                Some(End {
+                    f: sp.at(u),
+                    p: DVec3::ZERO,
+                })
+            }
+            Rule::Chord => None,
+        }
+    }
+
     /// The rule's value over [a, b]; the same call answers queries, so a
     /// query at a table entry reproduces the stored step exactly.
-    pub fn panel(self, sp: &Speed, a: f64, b: f64, ea: End, eb: End, evals: &mut usize) -> f64 {
+    pub fn panel(self, sp: &Integrand, a: f64, b: f64, ea: End, eb: End, evals: &mut usize) -> f64 {
         match self {
             Rule::Gauss(g) => {
                 *evals += g.len();

@@ -48,14 +48,31 @@ pub enum Form {
     General,
 }
 
-/// The speed integrand of one segment.
+/// The speed integrand of one segment, with the segment: what measuring
+/// it needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Speed {
     seg: CubicSegment,
+    integrand: Integrand,
+}
+
+/// The speed integrand alone, 80 bytes a segment: what the map keeps for
+/// its queries, which never evaluate a position (chord tables
+/// interpolate between their entries).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integrand {
     poly: [f64; 5],
     form: Form,
     /// Upper bound (scene units) on the length change from dropped coefficients.
     neglected: f64,
+}
+
+impl std::ops::Deref for Speed {
+    type Target = Integrand;
+
+    fn deref(&self) -> &Integrand {
+        &self.integrand
+    }
 }
 
 impl Speed {
@@ -64,19 +81,22 @@ impl Speed {
     pub fn new(seg: &CubicSegment, closed_forms: bool) -> Self {
         let [_, c1, c2, c3] = seg.coeffs;
         let (l1, l2, l3) = (c1.length(), c2.length(), c3.length());
-        let mut speed = Speed {
-            seg: *seg,
+        let mut speed = Integrand {
             poly: seg.speed_squared_poly(),
             form: Form::General,
             neglected: 0.0,
         };
+        let with = |integrand| Speed {
+            seg: *seg,
+            integrand,
+        };
         if l1 == 0.0 && l2 == 0.0 && l3 == 0.0 {
             speed.form = Form::Zero;
             speed.poly = [0.0; 5];
-            return speed;
+            return with(speed);
         }
         if !closed_forms || !(l1 + l2 + l3).is_finite() {
-            return speed;
+            return with(speed);
         }
         let negligible3 = l3 <= NEGLIGIBLE_COEFF_REL * (l1 + l2);
         let negligible2 = l2 <= NEGLIGIBLE_COEFF_REL * l1;
@@ -89,9 +109,27 @@ impl Speed {
                 speed.neglected = l3;
             }
         }
-        speed
+        with(speed)
     }
 
+    /// The integrand alone (what [`ArcLengthMap`](super::ArcLengthMap)
+    /// keeps).
+    pub fn integrand(&self) -> Integrand {
+        self.integrand
+    }
+
+    /// Power-form coefficients `[c0, c1, c2, c3]` of the segment.
+    pub fn coeffs(&self) -> [DVec3; 4] {
+        self.seg.coeffs
+    }
+
+    /// Position P(u) (for the chord tables).
+    pub fn point(&self, u: f64) -> DVec3 {
+        self.seg.eval(u)
+    }
+}
+
+impl Integrand {
     /// The closed form in use (or `General`).
     #[cfg(test)]
     pub fn form(&self) -> Form {
@@ -126,16 +164,6 @@ impl Speed {
         } else {
             (0.0, 0.0)
         }
-    }
-
-    /// Power-form coefficients `[c0, c1, c2, c3]` of the segment.
-    pub fn coeffs(&self) -> [DVec3; 4] {
-        self.seg.coeffs
-    }
-
-    /// Position P(u) (for the chord tables).
-    pub fn point(&self, u: f64) -> DVec3 {
-        self.seg.eval(u)
     }
 
     /// The exact antiderivative F(u) with F′ = |P′| (closed forms only;
