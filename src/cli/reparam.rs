@@ -59,7 +59,8 @@ pub struct ReparamArgs {
     /// Accept eases that back up along the path (back, elastic, bounce).
     #[arg(long = "allow-backtrack")]
     pub allow_backtrack: bool,
-    /// Output keys per second [default: 30].
+    /// Output keys per second [default: 30, raised to 60, 120 or 240 on a
+    /// channel whose input is keyed too densely for 30 to follow].
     #[arg(long, conflicts_with = "samples")]
     pub fps: Option<f64>,
     /// Output key count per channel, evenly spaced (instead of --fps).

@@ -84,6 +84,10 @@ use crate::track::Track;
 pub enum Timing {
     /// Keys at multiples of 1/F seconds from the first key, plus the end.
     Fps(f64),
+    /// [`Timing::Fps`], raised by [`reparam`](crate::reparam) to 2F, 4F or
+    /// 8F on a channel keyed too densely for F to follow (the default, at
+    /// 30 keys per second).
+    AutoFps(f64),
     /// This many evenly spaced keys (at least 2).
     Samples(usize),
     /// Keys where the path needs them: the played path stays within this
@@ -97,7 +101,7 @@ pub enum Timing {
 
 impl Default for Timing {
     fn default() -> Self {
-        Timing::Fps(30.0)
+        Timing::AutoFps(30.0)
     }
 }
 
@@ -186,7 +190,7 @@ pub(crate) fn tolerance(path: &CubicPath, timing: Timing) -> Option<f64> {
     match timing {
         Timing::Tolerance(d) => Some(d),
         Timing::RelativeTolerance(f) => Some(f * size(path)),
-        Timing::Fps(_) | Timing::Samples(_) => None,
+        Timing::Fps(_) | Timing::AutoFps(_) | Timing::Samples(_) => None,
     }
 }
 
@@ -212,7 +216,7 @@ fn size(path: &CubicPath) -> f64 {
 /// 1e30 s).
 pub(crate) fn grid_keys(timing: Timing, duration: f64) -> f64 {
     match timing {
-        Timing::Fps(fps) => (duration * fps).floor() + 2.0,
+        Timing::Fps(fps) | Timing::AutoFps(fps) => (duration * fps).floor() + 2.0,
         Timing::Samples(n) => n as f64,
         // as many as the path needs, stopped at the limit by emission
         Timing::Tolerance(_) | Timing::RelativeTolerance(_) => 2.0,

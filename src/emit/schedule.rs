@@ -34,7 +34,7 @@ const EASE_REFINE_DEPTH: usize = 30;
 pub(super) fn grid_step(warp: &TimeWarp<'_>, timing: Timing) -> f64 {
     let (t0, t1) = warp.domain();
     match timing {
-        Timing::Fps(fps) => 1.0 / fps,
+        Timing::Fps(fps) | Timing::AutoFps(fps) => 1.0 / fps,
         Timing::Samples(n) => (t1 - t0) / (n.max(2) - 1) as f64,
         // no grid: one interval
         Timing::Tolerance(_) | Timing::RelativeTolerance(_) => t1 - t0,
@@ -49,7 +49,7 @@ pub(super) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) ->
     let duration = t1 - t0;
     let step = grid_step(warp, timing);
     let mut grid = match timing {
-        Timing::Fps(fps) => {
+        Timing::Fps(fps) | Timing::AutoFps(fps) => {
             let count = (duration * fps).floor() as usize;
             let mut g: Vec<f64> = (0..=count)
                 .map(|k| t0 + k as f64 * step)
@@ -132,7 +132,7 @@ pub(super) fn linear_grid(warp: &TimeWarp<'_>, timing: Timing, max_keys: usize) 
     let step = grid_step(warp, timing);
     let grid = merge_keys(warp, timing, &[]);
     let grid = match timing {
-        Timing::Fps(_) => refine_for_ease(warp, &grid, step, max_keys),
+        Timing::Fps(_) | Timing::AutoFps(_) => refine_for_ease(warp, &grid, step, max_keys),
         _ => Refined::unrefined(&grid),
     };
     (grid, step)
@@ -148,7 +148,7 @@ pub(super) fn cubic_times(
     max_keys: usize,
 ) -> Vec<f64> {
     let mut times = merge_keys(warp, timing, breaks);
-    if let Timing::Fps(_) = timing {
+    if let Timing::Fps(_) | Timing::AutoFps(_) = timing {
         let inner = refine_for_ease(warp, &times, grid_step(warp, timing), max_keys).times;
         let (first, last) = (times[0], times[times.len() - 1]);
         times = std::iter::once(first)

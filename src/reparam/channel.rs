@@ -541,7 +541,7 @@ pub(super) struct Ask {
 /// Re-times `track` (a translation) and, by its clock, `siblings` (each
 /// with whether it is a rotation), or leaves it (see the module docs);
 /// `rep` is its report so far.
-pub(super) fn retime_core(
+pub(super) fn retime_once(
     track: &Track,
     siblings: &[(&Track, bool)],
     opts: &Options,
@@ -808,7 +808,7 @@ pub(super) fn retime_leader(
         keep_clock: leader.keep_clock,
         ancestors_animated: leader.ancestors_animated,
     };
-    let core = retime_core(
+    let core = super::rate::retime_core(
         &ch.track,
         &tracks,
         opts,
@@ -842,14 +842,14 @@ pub(super) fn retime_leader(
     Ok(Done::Retimed(Box::new(rep), staged, clock))
 }
 
-/// [`retime_core`] for a track outside any asset (see
+/// [`super::rate::retime_core`] for a track outside any asset (see
 /// [`super::retime_track`]).
 pub(super) fn retime_alone(
     track: &Track,
     siblings: &[(&Track, bool)],
     opts: &Options,
 ) -> Result<Core, ReparamError> {
-    retime_core(
+    super::rate::retime_core(
         track,
         siblings,
         opts,

@@ -59,6 +59,7 @@
 //! ```
 
 mod channel;
+mod rate;
 mod report;
 
 pub use report::{ChannelReport, Hint, Miss, MissCause, Reason, Report, Status};

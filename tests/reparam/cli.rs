@@ -11,7 +11,7 @@ use gltf_pace::ease::EaseSpec;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::metrics::{keys_off, speed_stats};
-use gltf_pace::reparam::{reparam, Miss, MissCause, Options, Reason};
+use gltf_pace::reparam::{reparam, Miss, MissCause, Options, Reason, Status};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
 
@@ -824,6 +824,21 @@ fn a_missed_target_is_reported_with_its_cause() {
         timing: Timing::Fps(30.0),
         ..Options::default()
     };
+    // by default the rate is raised until the zigzag meets every target,
+    // and a note says to what and why
+    let (raised, notes) = missed(&zigzag, &[]);
+    assert!(raised.is_empty(), "{raised:?}");
+    let note = notes.join("; ");
+    assert!(
+        note.contains("keyed at") && note.contains("not 30"),
+        "{note}"
+    );
+    let c = typed(&zigzag, &Options::default());
+    eprintln!("default rate: {} keys, {:?}", c.keys_out, c.notes);
+    assert_eq!((c.status, c.reason), (Status::Retimed, None), "{c:?}");
+    assert!(c.missed.is_empty() && c.keys_out > 29, "{c:?}");
+    assert!(c.moving_speed_dev_after.unwrap() <= 1e-4, "{c:?}");
+    assert!(c.keys_off.unwrap() <= 1e-4, "{c:?}");
     let c = typed(&zigzag, &at_30);
     assert_eq!(c.reason, Some(Reason::NoImprovement));
     assert_eq!(

@@ -476,7 +476,7 @@ fn errors_say_what_is_wrong_once() {
     let help = bin().args(["reparam", "--help"]).output().unwrap();
     let help = stdout(&help);
     assert!(
-        help.contains("[default: 30]") && help.contains("Examples:"),
+        help.contains("[default: 30, raised") && help.contains("Examples:"),
         "{help}"
     );
     let version = bin().arg("--version").output().unwrap();
