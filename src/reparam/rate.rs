@@ -1,11 +1,13 @@
-//! The default key rate, raised where it cannot follow the input: a
+//! The default key rate, raised where it cannot follow the path: a
 //! channel keyed about as densely as a 30 keys/s output resamples its path
-//! between the input keys, cuts their corners and misses the targets
-//! (speed up to 0.5 off, input keys up to 9 % of the length off on random
-//! paths of 3 to 80 keys); at twice the rate nearly all of them meet every
-//! target. Under [`Timing::AutoFps`] such a channel is keyed again at 2F,
-//! 4F and 8F, and the first rate that meets every target is kept, else the
-//! one nearest to them. An explicit `--fps` is never changed.
+//! between the input keys and cuts their corners, and between tight turns
+//! a stretch can be too short for its keys to be equalized; both miss the
+//! targets by far more than f32 allows (speed up to 0.7 off, input keys up
+//! to 9 % of the length off on random paths of 3 to 80 keys), and at twice
+//! the rate or more nearly all meet them. Under [`Timing::AutoFps`] such a
+//! channel is keyed again at 2F, 4F and 8F, and the first rate that meets
+//! every target is kept, else the one nearest to them. An explicit
+//! `--fps` is never changed.
 
 use super::channel::{retime_once, Ask, Core, Origin};
 use super::report::{ChannelReport, Miss, MissCause, Reason, Status};
@@ -18,8 +20,13 @@ use crate::track::Track;
 /// every random path of the sweep that a higher rate helps is helped.
 const RAISES: [f64; 3] = [2.0, 4.0, 8.0];
 
+/// A speed miss counts as the f32 floor its cause names while it is within
+/// this many times that floor (dimensionless): the floor is a bound on one
+/// interval's rounding, and more keys only raise it.
+const FLOOR_MARGIN: f64 = 10.0;
+
 /// Re-times `track` as [`retime_once`] does, raising an
-/// [`Timing::AutoFps`] rate when the input is too dense for it.
+/// [`Timing::AutoFps`] rate where a higher one may meet the targets.
 pub(super) fn retime_core(
     track: &Track,
     siblings: &[(&Track, bool)],
@@ -31,7 +38,7 @@ pub(super) fn retime_core(
         return retime_once(track, siblings, opts, (origin, ask), rep);
     };
     let first = retime_once(track, siblings, opts, (origin, ask), rep.clone())?;
-    if !matches!(first.report.miss_cause, Some(MissCause::DenseInput { .. })) {
+    if !worth_raising(&first.report) {
         return Ok(first);
     }
     let first_misses = shortfall_text(&first.report);
@@ -55,14 +62,45 @@ pub(super) fn retime_core(
             break;
         }
     }
-    let (rate, _, mut core) = best;
+    let (rate, score, mut core) = best;
     if rate != fps {
-        let keys_in = core.report.keys_in;
+        let rates: Vec<String> = RAISES.iter().map(|k| format!("{}", k * fps)).collect();
+        let which = if score <= 1.0 {
+            "the first that meets every target"
+        } else {
+            "the nearest to the targets"
+        };
         core.report.notes.push(format!(
-            "keyed at {rate} keys/s, not {fps}: its {keys_in} input keys are too dense for {fps} keys/s to follow ({first_misses})"
+            "keyed at {rate} keys/s, not {fps}: of {} keys/s, {which}; at {fps} keys/s{first_misses}",
+            rates.join(", ")
         ));
     }
     Ok(core)
+}
+
+/// Whether a higher rate may meet the targets that `rep` misses: its
+/// input is too dense for the rate, or no cause is known, or a speed miss
+/// is over [`FLOOR_MARGIN`] times the f32 floor its cause names.
+fn worth_raising(rep: &ChannelReport) -> bool {
+    let beyond = |fraction: f64| {
+        rep.missed
+            .iter()
+            .any(|m| matches!(*m, Miss::Speed { dev, .. } if dev > FLOOR_MARGIN * fraction))
+    };
+    let missed = rep.status != Status::Retimed || !rep.missed.is_empty();
+    let left_for_nothing =
+        rep.status != Status::Retimed && rep.reason != Some(Reason::NoImprovement);
+    if !missed || left_for_nothing {
+        return false;
+    }
+    match rep.miss_cause {
+        None | Some(MissCause::DenseInput { .. }) => true,
+        Some(MissCause::CoarseTimes { fraction, .. })
+        | Some(MissCause::CoarseCoordinates { fraction, .. }) => {
+            rep.status == Status::Retimed && beyond(fraction)
+        }
+        Some(MissCause::TightTurn) => false,
+    }
 }
 
 /// How far a report is from its targets: the largest measure over its
@@ -90,8 +128,8 @@ fn shortfall_text(rep: &ChannelReport) -> String {
     if rep.status != Status::Retimed {
         let why = rep.notes.last().map_or("", String::as_str);
         let why = why.trim_end_matches("; left as it is");
-        return format!("at that rate {why}, so it would be left");
+        return format!(": {why}, so it would be left");
     }
     let misses: Vec<String> = rep.missed.iter().map(ToString::to_string).collect();
-    format!("at that rate it {}", misses.join("; "))
+    format!(": {}", misses.join("; "))
 }

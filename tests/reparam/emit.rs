@@ -673,6 +673,215 @@ fn knots_far_from_the_origin_are_kept_where_the_chain_rounding_allows() {
     assert_on_path_at_one_speed(&out, &pts);
 }
 
+#[test]
+fn a_hold_to_the_end_leaves_the_last_stretch_at_speed() {
+    // CUBICSPLINE keys (tangents from the neighbours, as
+    // examples/gen_random_assets writes them) with a hold in the middle
+    // and one from 1.68 s to the end: the march's miss is measured where
+    // the last hold starts, so the ratio is shot for it and the last
+    // stretch before it is not left 2.8 % fast (it was, at 1.56e-3)
+    let times = [
+        0.0,
+        0.844_704_449,
+        1.279_908_54,
+        1.344_801_31,
+        1.480_211_14,
+        1.677_314_4,
+        1.823_383_45,
+        2.296_461_34,
+    ];
+    let hold = [0.000_844_870_403, 0.112_192_631, 0.052_084_937_7];
+    let mut values: Vec<f64> = vec![
+        0.00358433975,
+        -0.00441845832,
+        -0.00671133678,
+        0.000881820335,
+        0.116384603,
+        0.0550989285,
+        0.00358433975,
+        -0.00441845832,
+        -0.00671133678,
+        0.00236556586,
+        -0.00291606109,
+        -0.00442929799,
+        0.00390952826,
+        0.112652317,
+        0.0494298302,
+        0.00236556586,
+        -0.00291606109,
+        -0.00442929799,
+        -0.00222984748,
+        -0.00650413148,
+        0.0147323143,
+        0.00390952826,
+        0.112652317,
+        0.0494298302,
+        -0.00222984748,
+        -0.00650413148,
+        0.0147323143,
+        -0.0153001389,
+        -0.00229495554,
+        0.0132554844,
+        0.00279438845,
+        0.109399617,
+        0.056797415,
+        -0.0153001389,
+        -0.00229495554,
+        0.0132554844,
+        -0.00586298201,
+        0.00839970168,
+        -0.0141723063,
+        0.000844870403,
+        0.112192631,
+        0.0520849377,
+        -0.00586298201,
+        0.00839970168,
+        -0.0141723063,
+    ];
+    for _ in 0..3 {
+        values.extend([0.0; 3].iter().chain(&hold).chain(&[0.0; 3]));
+    }
+    let track = gltf_pace::Track {
+        times: times.to_vec(),
+        width: 3,
+        interpolation: gltf_pace::Interpolation::CubicSpline,
+        values,
+    };
+    let opts = gltf_pace::Options {
+        timing: Timing::Fps(30.0),
+        ..gltf_pace::Options::default()
+    };
+    let done = gltf_pace::retime_track(&track, &[], &opts).unwrap();
+    let rep = &done.report;
+    let out = done.track.expect("re-timed");
+    let speed = rep.moving_speed_dev_after.unwrap();
+    assert!(speed <= 1e-4, "speed_dev while moving {speed:.3e}");
+    assert!(rep.missed.is_empty(), "{:?}", rep.missed);
+    // no keys inside the last hold, as inside any hold
+    let start = out
+        .times
+        .iter()
+        .position(|&t| (t - 1.677_314_4).abs() < 1e-6)
+        .expect("a key where the hold starts");
+    assert_eq!(out.len(), start + 2, "{:?}", &out.times[start..]);
+}
+
+#[test]
+fn the_default_rate_is_raised_where_30_keys_per_second_miss() {
+    // 8 CUBICSPLINE keys over 2.5 s (tangents from the neighbours, as
+    // examples/gen_random_assets writes them), 76 keys at 30 keys/s: far
+    // from the dense-input cause, but an input key is left 1.3e-3 of the
+    // length off; the default rate is raised until every target holds, a
+    // given --fps is kept
+    let times = [
+        0.0, 1.04768074, 1.1691066, 1.54010153, 1.56089699, 1.66101134, 2.38736629, 2.50278592,
+    ];
+    let values: Vec<f64> = vec![
+        -0.0035110719,
+        -0.00676331669,
+        -0.0130894762,
+        0.154751047,
+        0.0206118785,
+        0.0422839634,
+        -0.0035110719,
+        -0.00676331669,
+        -0.0130894762,
+        -0.00314640487,
+        -0.00606086478,
+        -0.0117299762,
+        0.151072562,
+        0.0135260811,
+        0.0285703707,
+        -0.00314640487,
+        -0.00606086478,
+        -0.0117299762,
+        0.0269074161,
+        0.041720394,
+        0.0258075409,
+        0.151072562,
+        0.0135260811,
+        0.0285703707,
+        0.0269074161,
+        0.041720394,
+        0.0258075409,
+        0.0306150056,
+        0.0275832415,
+        0.0293297879,
+        0.164322332,
+        0.0340700708,
+        0.0412785411,
+        0.0306150056,
+        0.0275832415,
+        0.0293297879,
+        0.0350480787,
+        -0.0236948635,
+        -0.134536803,
+        0.163067237,
+        0.0243329313,
+        0.0400614999,
+        0.0350480787,
+        -0.0236948635,
+        -0.134536803,
+        0.00126459938,
+        -0.00561361806,
+        -0.00727286516,
+        0.168559998,
+        0.0312051307,
+        0.0250117276,
+        0.00126459938,
+        -0.00561361806,
+        -0.00727286516,
+        0.00594198471,
+        -0.0142220343,
+        0.0239772331,
+        0.164112389,
+        0.0196934473,
+        0.034050703,
+        0.00594198471,
+        -0.0142220343,
+        0.0239772331,
+        0.0818700641,
+        -0.00398601731,
+        0.0965558961,
+        0.173561797,
+        0.0192333832,
+        0.0451951548,
+        0.0818700641,
+        -0.00398601731,
+        0.0965558961,
+    ];
+    let track = gltf_pace::Track {
+        times: times.to_vec(),
+        width: 3,
+        interpolation: gltf_pace::Interpolation::CubicSpline,
+        values,
+    };
+    let at = |timing: Timing| {
+        let opts = gltf_pace::Options {
+            timing,
+            ..gltf_pace::Options::default()
+        };
+        gltf_pace::retime_track(&track, &[], &opts).unwrap().report
+    };
+    let given = at(Timing::Fps(30.0));
+    let off = given.keys_off.unwrap();
+    assert!(off > 1e-3, "keys_off at 30 keys/s {off:.3e}");
+    assert!(
+        !given.notes.iter().any(|n| n.contains("keyed at")),
+        "{:?}",
+        given.notes
+    );
+    let auto = at(Timing::default());
+    assert!(auto.missed.is_empty(), "{:?}", auto.missed);
+    assert!(auto.keys_off.unwrap() <= 1e-4 && auto.moving_speed_dev_after.unwrap() <= 1e-4);
+    let note = auto.notes.join("; ");
+    assert!(
+        note.contains("keyed at 60 keys/s, not 30") && note.contains("an input key is 1.34e-3"),
+        "{note}"
+    );
+    assert!(auto.keys_out > given.keys_out, "{} keys", auto.keys_out);
+}
+
 /// Asserts that `out` plays through `pts` (keys_off) and at one speed while
 /// moving, both within 1e-4 (the LINEAR targets).
 fn assert_on_path_at_one_speed(out: &gltf_pace::track::Track, pts: &[DVec3]) {

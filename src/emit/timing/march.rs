@@ -246,6 +246,10 @@ impl FreeMarch<'_, '_, '_> {
         let grid = self.ch.grid;
         loop {
             let f = self.fixed[self.j];
+            if f.kind == Kind::End && self.c.fixed && self.fixed[self.j - 1].kind == Kind::HoldStart
+            {
+                return self.reach_end_after_hold();
+            }
             if self.c.fixed {
                 self.leave_out_after_fixed();
             }
@@ -379,6 +383,19 @@ impl FreeMarch<'_, '_, '_> {
         self.c = k;
         self.mem.seq.push(Item::Grid(k.gi - 1));
         self.mem.memo[k.gi - 1] = k.at.t;
+    }
+
+    /// Ends a march whose last hold lasts to the end: nothing moves after
+    /// the hold's start, so the miss is its label's, and the grid keys
+    /// inside the hold are left out as inside any hold (marching them
+    /// would clamp their distance at the path length and hide the miss).
+    fn reach_end_after_hold(&mut self) -> f64 {
+        let j = self.j;
+        self.mem.sticky[j].before = Some(false);
+        self.fixed[j].label = self.c.at.sigma;
+        self.fixed[j].tau = self.fixed[j].base;
+        self.mem.seq.push(Item::Fixed(j));
+        self.c.at.sigma - self.ch.warp.length()
     }
 
     /// Moves on to fixed key `f` (through the hold it starts); `replaced`:
