@@ -4,7 +4,7 @@
 //! a stretch can be too short for its keys to be equalized; both miss the
 //! targets by far more than f32 allows (speed up to 0.7 off, input keys up
 //! to 9 % of the length off on random paths of 3 to 80 keys), and at twice
-//! the rate or more nearly all meet them. Under [`Timing::AutoFps`] such a
+//! the rate or more most meet them. Under [`Timing::AutoFps`] such a
 //! channel is keyed again at 2F, 4F and 8F, and the first rate that meets
 //! every target is kept, else the one nearest to them. An explicit
 //! `--fps` is never changed.
@@ -79,13 +79,16 @@ pub(super) fn retime_core(
 }
 
 /// Whether a higher rate may meet the targets that `rep` misses: its
-/// input is too dense for the rate, or no cause is known, or a speed miss
-/// is over [`FLOOR_MARGIN`] times the f32 floor its cause names.
+/// input is too dense for the rate, or no cause is known, or it misses a
+/// target that an f32 floor does not bound (keys_off, ease_err, or a
+/// speed miss over [`FLOOR_MARGIN`] times the floor its cause names).
 fn worth_raising(rep: &ChannelReport) -> bool {
     let beyond = |fraction: f64| {
-        rep.missed
-            .iter()
-            .any(|m| matches!(*m, Miss::Speed { dev, .. } if dev > FLOOR_MARGIN * fraction))
+        rep.missed.iter().any(|m| match *m {
+            Miss::Speed { dev, .. } => dev > FLOOR_MARGIN * fraction,
+            Miss::KeysOff { .. } | Miss::EaseErr { .. } => true,
+            Miss::PathErr { .. } => false,
+        })
     };
     let missed = rep.status != Status::Retimed || !rep.missed.is_empty();
     let left_for_nothing =
