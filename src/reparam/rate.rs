@@ -7,12 +7,12 @@
 //! the rate or more most meet them. Under [`Timing::AutoFps`] such a
 //! channel is keyed again at 2F, 4F and 8F, and the first rate that meets
 //! every target is kept, else the one nearest to them. An explicit
-//! `--fps` is never changed.
+//! `--fps` is never changed, nor the rate of CUBICSPLINE output.
 
 use super::channel::{retime_once, Ask, Core, Origin};
 use super::report::{ChannelReport, Miss, MissCause, Reason, Status};
 use super::{Options, ReparamError};
-use crate::emit::Timing;
+use crate::emit::{Emit, Timing};
 use crate::track::Track;
 
 /// Factors the rate is raised by, in turn: up to 8×, where the output has
@@ -34,7 +34,9 @@ pub(super) fn retime_core(
     (origin, ask): (&Origin<'_>, Ask),
     rep: ChannelReport,
 ) -> Result<Core, ReparamError> {
-    let Timing::AutoFps(fps) = opts.timing else {
+    // CUBICSPLINE emission adds its own keys where the speed strays: on
+    // the random sweep a higher rate met no target more, at 2.6× the time
+    let (Timing::AutoFps(fps), Emit::Linear) = (opts.timing, opts.emit) else {
         return retime_once(track, siblings, opts, (origin, ask), rep);
     };
     let first = retime_once(track, siblings, opts, (origin, ask), rep.clone())?;
