@@ -84,7 +84,7 @@ use crate::track::Track;
 pub enum Timing {
     /// Keys at multiples of 1/F seconds from the first key, plus the end.
     Fps(f64),
-    /// [`Timing::Fps`], raised by [`reparam`](crate::reparam) to 2F, 4F or
+    /// [`Timing::Fps`], raised by [`reparam`](crate::reparam()) to 2F, 4F or
     /// 8F on a LINEAR channel that misses a target at F where more keys
     /// can help (the default, at 30 keys per second).
     AutoFps(f64),
