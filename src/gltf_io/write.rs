@@ -11,8 +11,10 @@ use super::uri::encode_relative;
 use super::{Asset, ImageSource, IoError};
 use base64::Engine as _;
 use serde_json::{json, Value};
+use std::collections::BTreeSet;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// How [`Asset::save`] writes.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -569,9 +571,19 @@ fn sync_folder(target: &Path) {
     let _ = target;
 }
 
-/// Warnings for temporary files that an interrupted run left in `dir`.
+/// Warnings for temporary files that an interrupted run left in `dir`,
+/// scanned once per folder per process: a batch into one folder of n
+/// files would otherwise read it n times (quadratic in n).
 fn stale_temporaries(dir: &Path) -> Vec<String> {
+    static SCANNED: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
     let _creating = temporaries::creating();
+    {
+        let key = resolved(dir);
+        let mut scanned = SCANNED.lock().unwrap_or_else(|e| e.into_inner());
+        if !scanned.insert(key) {
+            return Vec::new();
+        }
+    }
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
@@ -947,6 +959,20 @@ mod tests {
                 });
             }
         });
+    }
+
+    #[test]
+    fn a_folder_is_scanned_for_stale_temporaries_once() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let input = camera_in(dir.path());
+        let asset = Asset::load(&input).unwrap();
+        let out = dir.path().join("out");
+        let first = asset.save(&out.join("a.glb"), &SaveOptions::default());
+        assert!(first.unwrap().warnings.is_empty());
+        // one that appears later is not looked for again by this process
+        std::fs::write(out.join(".gltf-pace-late.tmp"), b"x").unwrap();
+        let second = asset.save(&out.join("b.glb"), &SaveOptions::default());
+        assert!(second.unwrap().warnings.is_empty());
     }
 
     #[test]
