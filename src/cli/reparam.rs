@@ -117,8 +117,9 @@ pub struct ReparamArgs {
     #[arg(long = "dry-run")]
     pub dry_run: bool,
     /// Files processed at once (capped at the number of inputs and at four
-    /// per core; 0 or absent: one per core). The channels inside a file
-    /// run on one worker per core either way.
+    /// per core; 0 or absent: two per core, so that reading and writing
+    /// overlap the computing). The computing, the channels inside a file
+    /// included, runs on one worker per core either way.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Print only errors.
@@ -367,7 +368,13 @@ struct RunMode {
     single: bool,
 }
 
-fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> FileReport {
+fn run_one(
+    job: &Job,
+    opts: &Options,
+    args: &ReparamArgs,
+    mode: RunMode,
+    pool: &rayon::ThreadPool,
+) -> FileReport {
     let mut unmatched_here = Vec::new();
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
@@ -377,7 +384,7 @@ fn run_one(job: &Job, opts: &Options, args: &ReparamArgs, mode: RunMode) -> File
             return Ok(None);
         }
         let original = args.html.is_some().then(|| asset.clone());
-        let mut report = reparam(&mut asset, opts)?;
+        let mut report = pool.install(|| reparam(&mut asset, opts))?;
         if let Some(before) = &original {
             let title = format!(
                 "{} → {}",
@@ -684,9 +691,10 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     }
     let jobs = plan.jobs;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    // files at once: --jobs, at most one per input and four per core
+    // files at once: --jobs, at most one per input and four per core; by
+    // default two per core, so one reads or writes while one computes
     let files_at_once = match args.jobs {
-        None | Some(0) => cores,
+        None | Some(0) => 2 * cores,
         Some(n) => n,
     }
     .min(jobs.len())
@@ -716,7 +724,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(job) = jobs.get(i) else { break };
-                let r = pool.install(|| run_one(job, &opts, &args, mode));
+                let r = run_one(job, &opts, &args, mode, &pool);
                 *slots[i].lock().expect("a report slot") = Some(r);
                 bar.inc(1);
             });
