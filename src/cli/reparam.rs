@@ -373,7 +373,7 @@ fn run_one(
     opts: &Options,
     args: &ReparamArgs,
     mode: RunMode,
-    pool: &rayon::ThreadPool,
+    pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
     let mut unmatched_here = Vec::new();
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
@@ -384,7 +384,10 @@ fn run_one(
             return Ok(None);
         }
         let original = args.html.is_some().then(|| asset.clone());
-        let mut report = pool.install(|| reparam(&mut asset, opts))?;
+        let mut report = match pool {
+            Some(pool) => pool.install(|| reparam(&mut asset, opts))?,
+            None => reparam(&mut asset, opts)?,
+        };
         if let Some(before) = &original {
             let title = format!(
                 "{} → {}",
@@ -724,7 +727,13 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(job) = jobs.get(i) else { break };
-                let r = run_one(job, &opts, &args, mode, &pool);
+                // one file at a time: all of it on the pool (nothing to
+                // overlap, and one thread's allocations stay in one arena)
+                let r = if files_at_once == 1 {
+                    pool.install(|| run_one(job, &opts, &args, mode, None))
+                } else {
+                    run_one(job, &opts, &args, mode, Some(&pool))
+                };
                 *slots[i].lock().expect("a report slot") = Some(r);
                 bar.inc(1);
             });
