@@ -592,6 +592,8 @@ pub(super) fn retime_once(
     if let Some(note) = jitter(track, &points) {
         return left(rep, Reason::Jitter, note);
     }
+    // (24 bytes a key: rebuilt for the miss causes, not held meanwhile)
+    drop(points);
     let ranges = pieces(track);
     // bounded work: the keys this channel would be given, before any is
     // computed (a clip of a few keys may span 1e30 s)
@@ -655,6 +657,9 @@ pub(super) fn retime_once(
     } else {
         3
     };
+    let keys: usize = parts.iter().map(|(p, _)| p.out.times.len()).sum();
+    out.times.reserve_exact(keys);
+    out.values.reserve_exact(keys * per_key);
     let mut starts = Vec::with_capacity(parts.len() + 1);
     for (PieceOut { out: part, .. }, _) in &mut parts {
         starts.push(out.times.len());
@@ -730,6 +735,7 @@ pub(super) fn retime_once(
                 out.len(),
                 out.times.last().copied().unwrap_or(0.0),
             );
+            let points = track.points().unwrap_or_default();
             let cause = misses(&rep, constant, density, &points).1;
             rep.leave(Reason::NoImprovement, note);
             rep.miss_cause = cause;
@@ -751,6 +757,7 @@ pub(super) fn retime_once(
         out.len(),
         out.times.last().copied().unwrap_or(0.0),
     );
+    let points = track.points().unwrap_or_default();
     (rep.missed, rep.miss_cause) = misses(&rep, constant, density, &points);
     let sibling_tracks = match sibling_tracks {
         Some(t) => t,
