@@ -17,6 +17,8 @@
 #   BENCH_VALIDATE=0   skips the glTF-Validator checks of the inputs and of
 #                      gltf-pace's outputs
 #   BENCH_CAMERAS      files in the batch case (default 100)
+#   BENCH_RUNS         runs of each timed command; the median wall is kept
+#                      (default 3)
 #   BENCH_LONG_KEYS    keys of the one-long-channel case (default 1000000)
 #   BENCH_KEYS_BENCH=0 leaves the 200 x 10,000 file out of the keys table
 #   BENCH_README=1     also rewrites the keys and timing tables in README.md
@@ -38,7 +40,8 @@
 # gltfpack; installed with apt-get when missing and running as root);
 # glTF-Transform comes pinned from bench/package-lock.json. Every tool runs
 # under /usr/bin/time -v (CPU time, user + system, and peak resident set
-# size); wall time is taken around it with date +%s%N. Prints a markdown
+# size); wall time is taken around it with date +%s%N, and each figure is
+# that of the median of BENCH_RUNS runs. Prints a markdown
 # report, ending with the targets, and writes it to WORKDIR/results.md; the
 # raw /usr/bin/time logs and each run's output stay in WORKDIR.
 set -euo pipefail
@@ -60,6 +63,8 @@ sizes=${BENCH_KEYS:-2500 5000 10000}
 seed=${BENCH_SEED:-1}
 validate=${BENCH_VALIDATE:-1}
 cameras=${BENCH_CAMERAS:-100}
+bench_runs=${BENCH_RUNS:-3}
+case $bench_runs in '' | *[!0-9]* | 0) echo "bench.sh: BENCH_RUNS must be a positive whole number" >&2; exit 2 ;; esac
 long_keys=${BENCH_LONG_KEYS:-1000000}
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
@@ -109,20 +114,32 @@ check_valid() {
         process.exit(bad);'
 }
 
-# timed NAME CMD...: runs CMD under /usr/bin/time -v into $work/NAME.time and
+# timed NAME CMD...: runs CMD $bench_runs times under /usr/bin/time -v and
 # sets $wall (seconds, from date around it), $cpu (user + system seconds)
-# and $rss (peak resident set size, MB of 10^6 bytes)
+# and $rss (peak resident set size, MB of 10^6 bytes) from the run of median
+# wall time, whose /usr/bin/time report is kept as $work/NAME.time. When
+# $reset is set, it is evaluated before each run (to empty an output folder).
 timed() {
-    local name=$1 t0 t1
+    local name=$1 t0 t1 i
     shift
-    t0=$(date +%s%N)
-    if ! /usr/bin/time -v -o "$work/$name.time" "$@" >"$work/$name.log" 2>&1; then
-        echo "bench.sh: $name failed; see $work/$name.log" >&2
-        cat "$work/$name.log" >&2
-        exit 1
-    fi
-    t1=$(date +%s%N)
-    wall=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e9 }')
+    local -a walls=()
+    for ((i = 0; i < bench_runs; i++)); do
+        if [ -n "${reset:-}" ]; then eval "$reset"; fi
+        t0=$(date +%s%N)
+        if ! /usr/bin/time -v -o "$work/$name.$i.time" "$@" >"$work/$name.log" 2>&1; then
+            echo "bench.sh: $name failed; see $work/$name.log" >&2
+            cat "$work/$name.log" >&2
+            exit 1
+        fi
+        t1=$(date +%s%N)
+        walls+=("$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", (b - a) / 1e9 }') $i")
+    done
+    local median
+    median=$(printf '%s\n' "${walls[@]}" | sort -n | sed -n "$(((bench_runs + 1) / 2))p")
+    wall=${median% *}
+    i=${median#* }
+    mv "$work/$name.$i.time" "$work/$name.time"
+    rm -f "$work/$name".[0-9]*.time
     cpu=$(awk -F': ' '/User time \(seconds\)|System time \(seconds\)/ { s += $2 } END { printf "%.2f", s }' "$work/$name.time")
     rss=$(awk -F': ' '/Maximum resident set size/ { printf "%.0f", $2 * 1024 / 1e6 }' "$work/$name.time")
 }
@@ -271,7 +288,7 @@ cam_keys=$(python3 -c '
 import json, sys
 print(sum(json.load(open(f))["accessors"][0]["count"] for f in sys.argv[1:]))' "${cams[@]}")
 echo "timing the batch of $cameras camera files" >&2
-timed batch_pace "$pace" reparam "$work/cameras" --out-dir "$work/cameras_pace"
+reset='rm -rf "$work/cameras_pace"' timed batch_pace "$pace" reparam "$work/cameras" --out-dir "$work/cameras_pace"
 b_pw=$wall b_pc=$cpu b_pr=$rss
 shopt -s nullglob
 cams_out=("$work"/cameras_pace/*.gltf)
