@@ -348,13 +348,14 @@ pub struct Report {
 }
 
 /// The measures of `rep` above their targets ([`ChannelReport::missed`])
-/// and their likely cause: f32 key times late in a long clip (`density`'s
-/// last output time), whose step is a large part of a key interval; input
-/// keyed about as densely as the output (`density`: input and output key
-/// counts); coordinates (of the input keys `points`) whose f32 steps are
-/// a large part of a key interval's chord (`2·ulp/chord`, the floor of
-/// nearest rounding); or, for CUBICSPLINE output, a turn sharper than one
-/// Hermite interval can follow.
+/// and their likely cause. For a speed miss, the larger of two f32 floors
+/// where one is high: key times late in a long clip (`density`'s last
+/// output time), whose step is a large part of a key interval, or
+/// coordinates (of the input keys `points`) whose steps are a large part
+/// of a key interval's chord (`2·ulp/chord`, the floor of nearest
+/// rounding). Otherwise input keyed about as densely as the output
+/// (`density`: input and output key counts) or, for CUBICSPLINE output, a
+/// turn sharper than one Hermite interval can follow.
 pub(crate) fn misses(
     rep: &ChannelReport,
     constant_speed: bool,
@@ -410,20 +411,26 @@ pub(crate) fn misses(
     // an interval's duration rounds by up to one f32 step of its times
     let interval = rep.duration / keys_out.saturating_sub(1).max(1) as f64;
     let step = f32_ulp(last_time);
-    let cause = if step / interval > 0.5 * speed_target {
+    // a floor explains a speed miss only, and where both are high the
+    // larger one is named
+    let speed_missed = missed.iter().any(|m| matches!(m, Miss::Speed { .. }));
+    let (times, coordinates) = (step / interval, 0.5 * floor);
+    let coarse = |fraction: f64| speed_missed && fraction > 0.5 * speed_target;
+    let dense = 4 * keys_in >= keys_out && rep.tolerance.is_none();
+    let cause = if coarse(times) && times >= coordinates {
         MissCause::CoarseTimes {
             last_time,
             step,
-            fraction: step / interval,
+            fraction: times,
         }
-    } else if 4 * keys_in >= keys_out && rep.tolerance.is_none() {
-        MissCause::DenseInput { keys_in, keys_out }
-    } else if floor > speed_target {
+    } else if coarse(coordinates) && (coarse(times) || !dense) {
         MissCause::CoarseCoordinates {
             scale,
-            fraction: 0.5 * floor,
+            fraction: coordinates,
             chord,
         }
+    } else if dense {
+        MissCause::DenseInput { keys_in, keys_out }
     } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
         MissCause::TightTurn
     } else {

@@ -748,6 +748,45 @@ fn outputs_are_ordinary_readable_files() {
 }
 
 #[test]
+fn a_speed_miss_names_the_f32_floor_that_explains_it() {
+    // a slow zigzag far from the origin: 0.52 units over 21 s at x near
+    // −6.4, so a 30 keys/s chord (8.2e-4) is 1.7e3 f32 steps of x long,
+    // while the times' steps are 5.7e-5 of a key interval
+    let dir = tempfile::tempdir().unwrap();
+    let f = |x: f32| f64::from(x);
+    let zigzag = write_camera(
+        dir.path(),
+        "slow.gltf",
+        (
+            &[0.0, f(11.557_91), f(21.102_854)],
+            &[
+                DVec3::new(f(-6.380_927_6), f(-0.077_944_41), f(1.107_920_5)),
+                DVec3::new(f(-6.140_521_5), f(0.018_218_078), f(1.107_920_5)),
+                DVec3::new(f(-5.900_115_5), f(-0.077_944_41), f(1.107_920_5)),
+            ],
+            None,
+        ),
+        &[[0.0, 0.0, 0.0, 1.0]; 3],
+    );
+    let mut asset = Asset::load(&zigzag).unwrap();
+    let c = reparam(&mut asset, &Options::default())
+        .unwrap()
+        .channels
+        .remove(0);
+    let Some(&Miss::Speed { dev, .. }) = c.missed.first() else {
+        panic!("{c:?}")
+    };
+    // a chord's two ends round by up to a step each: the floor named
+    // must reach the miss
+    match c.miss_cause {
+        Some(MissCause::CoarseCoordinates { fraction, .. }) => {
+            assert!(2.0 * fraction >= dev, "{dev:e} {c:?}")
+        }
+        other => panic!("{other:?}: {c:?}"),
+    }
+}
+
+#[test]
 fn a_missed_target_is_reported_with_its_cause() {
     // a zigzag of 15 keys unevenly in 1 s: at 30 fps the output has about
     // two keys per turn, and resamples the path between them
