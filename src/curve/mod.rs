@@ -441,7 +441,10 @@ fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
     }
 
     let segments = match given {
-        Some((ins, outs)) => hermite::given(keys.times, keys.points, ins, outs),
+        Some((ins, outs)) => still_holds(
+            keys.points,
+            hermite::given(keys.times, keys.points, ins, outs),
+        ),
         None => {
             let mut segments = Vec::with_capacity(n - 1);
             for range in stretches(keys.points) {
@@ -466,6 +469,37 @@ fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
         return Err(CurveError::Overflow(i));
     }
     CubicPath::new(keys.times.to_vec(), segments)
+}
+
+/// A given-tangent segment between two equal keys whose Bézier control
+/// polygon is shorter than this fraction of the keys' polyline stands
+/// still (dimensionless): its excursion, at most half the polygon, stays
+/// within half the keys_off target (1e-4 of the length), below what that
+/// measure sees, while keying it at constant speed would take an interval
+/// of a hair.
+const HOLD_WIGGLE_REL: f64 = 1e-4;
+
+/// `segments` with each one between two equal `points` that barely leaves
+/// their point ([`HOLD_WIGGLE_REL`]) made a hold: the keys say the object
+/// stands still, and only tangents that are not zero there (an unclamped
+/// spline's overshoot) move it.
+fn still_holds(points: &[DVec3], mut segments: Vec<CubicSegment>) -> Vec<CubicSegment> {
+    let polyline: f64 = points.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+    let limit = HOLD_WIGGLE_REL * polyline;
+    for (i, seg) in segments.iter_mut().enumerate() {
+        if points[i] != points[i + 1] {
+            continue;
+        }
+        // derivatives in u at both ends; the polygon's legs are a third of
+        // the first, of their sum and of the second
+        let [_, c1, c2, c3] = seg.coeffs;
+        let d1 = c1 + 2.0 * c2 + 3.0 * c3;
+        let polygon = (c1.length() + (c1 + d1).length() + d1.length()) / 3.0;
+        if polygon <= limit {
+            *seg = CubicSegment::constant(points[i]);
+        }
+    }
+    segments
 }
 
 /// Checks a tension, continuity or bias: finite and in `[−1, 1]`.
@@ -509,6 +543,33 @@ fn fit_stretch(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hold_that_barely_moves_stands_still_and_a_real_loop_stays() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X * 10.0, DVec3::new(10.0, 10.0, 0.0));
+        let fitted = |dt: f64| {
+            let times = [0.0, 2.0, 2.0 + dt, 4.0];
+            let m = [
+                DVec3::X * 5.0,
+                DVec3::new(2.5, 2.5, 0.0),
+                DVec3::new(2.5, 2.5, 0.0),
+                DVec3::Y * 5.0,
+            ];
+            let keys = Keys {
+                times: &times,
+                points: &[a, b, b, c],
+                tangents: Some((&m, &m)),
+            };
+            CubicPath::fit(&keys, &SplineKind::Hermite).unwrap()
+        };
+        // a polygon of 4/3 · |m| · dt against 1e-4 of the 20-unit polyline
+        let still = fitted(3e-4);
+        assert_eq!(still.segments()[1], CubicSegment::constant(b));
+        let looping = fitted(0.2);
+        // (furthest out at a fifth of the interval: 0.096 · |m| · dt)
+        assert!(looping.position(2.042).distance(b) > 0.05);
+        assert_eq!(looping.segments()[0], still.segments()[0]);
+    }
 
     #[test]
     fn stretches_split_at_holds() {

@@ -748,6 +748,42 @@ fn outputs_are_ordinary_readable_files() {
 }
 
 #[test]
+fn a_hold_whose_tangents_barely_move_it_is_played_as_a_hold() {
+    // CUBICSPLINE keys A, B, B, C: the two B keys 0.3 ms apart hold, but
+    // their tangents (from the neighbours, as an unclamped spline gives)
+    // take the curve 4e-4 out and back between them; played at constant
+    // speed that wiggle would be an interval of a few microseconds
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        DVec3::ZERO,
+        DVec3::new(10.0, 0.0, 0.0),
+        DVec3::new(10.0, 10.0, 0.0),
+    );
+    let m = [
+        DVec3::new(5.0, 0.0, 0.0),
+        DVec3::new(2.5, 2.5, 0.0),
+        DVec3::new(2.5, 2.5, 0.0),
+        DVec3::new(0.0, 5.0, 0.0),
+    ];
+    let input = write_camera(
+        dir.path(),
+        "wiggle.gltf",
+        (&[0.0, 2.0, 2.0003, 4.0], &[a, b, b, c], Some(&m)),
+        &[[0.0, 0.0, 0.0, 1.0]; 4],
+    );
+    let mut asset = Asset::load(&input).unwrap();
+    let c = reparam(&mut asset, &Options::default())
+        .unwrap()
+        .channels
+        .remove(0);
+    assert_eq!(c.status, Status::Retimed, "{c:?}");
+    assert!(c.missed.is_empty(), "{:?}", c.missed);
+    assert!(c.moving_speed_dev_after.unwrap() <= 1e-4, "{c:?}");
+    // the hold's 0.3 ms are kept, standing still at B
+    assert!(c.hold_time.unwrap() > 2.9e-4, "{c:?}");
+}
+
+#[test]
 fn a_speed_miss_names_the_f32_floor_that_explains_it() {
     // a slow zigzag far from the origin: 0.52 units over 21 s at x near
     // −6.4, so a 30 keys/s chord (8.2e-4) is 1.7e3 f32 steps of x long,
