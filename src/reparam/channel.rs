@@ -13,7 +13,7 @@ use crate::emit::{
 };
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
 use crate::metrics::{ease_err_with, nearness, path_err, speed_stats};
-use crate::retime::{moving_clock_keys, TimeWarp};
+use crate::retime::{moving_clock_keys, Hold, TimeWarp};
 use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath, Track};
 use glam::DVec3;
@@ -398,11 +398,14 @@ fn retime_piece<R>(
         (d, err.unwrap_or(f64::INFINITY))
     });
     let length = map.total();
-    let holds = warp
-        .holds()
-        .iter()
-        .map(|h| (h.start, h.start + h.duration))
-        .collect();
+    let holds = match &path_times {
+        Some(pt) => held_intervals(&out, pt, warp.holds()),
+        None => warp
+            .holds()
+            .iter()
+            .map(|h| (h.start, h.start + h.duration))
+            .collect(),
+    };
     // the siblings follow the translation's keys where they sit off the
     // warp (LINEAR), as long as those move forward along the path
     let r = match &path_times {
@@ -434,6 +437,30 @@ fn retime_piece<R>(
     };
     drop(warp);
     Ok((r, Some(ease)))
+}
+
+/// The output intervals of `out` (output seconds, start and end) that
+/// play a hold of the warp: both keys at path times `path_times` within
+/// its path-time span. LINEAR emission starts a hold where the march
+/// reaches it, up to a frame from the warp's own output time, so the
+/// warp's times would count part of a hold as motion (and a frame of
+/// motion as held) when the ease is measured.
+fn held_intervals(out: &Track, path_times: &[f64], holds: &[Hold]) -> Vec<(f64, f64)> {
+    let spans: Vec<(f64, f64)> = holds
+        .iter()
+        .map(|h| (h.original_start, h.original_start + h.duration))
+        .collect();
+    let within = |t: f64, (a, b): (f64, f64)| {
+        let slack = 1e-12 * a.abs().max(b.abs()).max(1.0);
+        t >= a - slack && t <= b + slack
+    };
+    (0..out.len().saturating_sub(1))
+        .filter(|&k| {
+            let (t0, t1) = (path_times[k], path_times[k + 1]);
+            t1 > t0 && spans.iter().any(|&s| within(t0, s) && within(t1, s))
+        })
+        .map(|k| (out.times[k], out.times[k + 1]))
+        .collect()
 }
 
 /// The table of `clock` for followers: its own table for

@@ -10,7 +10,7 @@ use glam::DVec3;
 use gltf_pace::ease::EaseSpec;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
-use gltf_pace::metrics::{keys_off, speed_stats};
+use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, Miss, MissCause, Options, Reason, Status};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
@@ -745,6 +745,60 @@ fn outputs_are_ordinary_readable_files() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
+}
+
+#[test]
+fn ease_err_leaves_out_the_holds_as_they_are_played() {
+    // two holds of 1 ms and 10 ms: the march starts each where it reaches
+    // it, some way from the warp's own output time, and ease_err must
+    // leave out the output's standing intervals, not the warp's times
+    let dir = tempfile::tempdir().unwrap();
+    let f = |x: f32| f64::from(x);
+    let times = [
+        0.0,
+        f(0.810_451_6),
+        f(1.706_227_4),
+        f(1.707_227_5),
+        f(2.084_779_5),
+        f(2.405_824_4),
+        f(2.415_824_4),
+        f(3.125_346),
+    ];
+    let p = |x: f32, y: f32, z: f32| DVec3::new(f(x), f(y), f(z));
+    let points = [
+        DVec3::ZERO,
+        p(1.583_861_2, -2.154_868_6, -0.913_463_6),
+        p(2.852_923_2, -4.317_319, 0.049_965_53),
+        p(2.852_923_2, -4.317_319, 0.049_965_53),
+        p(3.066_893_8, -4.630_813, -0.124_894_3),
+        p(0.189_092_5, -1.992_001_7, -0.319_002_7),
+        p(0.189_092_5, -1.992_001_7, -0.319_002_7),
+        p(1.189_092_5, -1.992_001_7, -0.319_002_7),
+    ];
+    let input = write_camera(
+        dir.path(),
+        "holds.gltf",
+        (&times, &points, None),
+        &[[0.0, 0.0, 0.0, 1.0]; 8],
+    );
+    for fps in [30.0, 60.0] {
+        let mut asset = Asset::load(&input).unwrap();
+        let opts = Options {
+            timing: Timing::Fps(fps),
+            ..Options::default()
+        };
+        let c = reparam(&mut asset, &opts).unwrap().channels.remove(0);
+        let out = dir.path().join("out.gltf");
+        asset.save(&out, &Default::default()).unwrap();
+        // constant speed, and every standing interval is a hold
+        let played = ease_err(&translation(&out), |t| t).unwrap();
+        let reported = c.ease_err.unwrap();
+        assert!(
+            reported < 1e-6,
+            "{fps} fps: {reported:e} ({played:e} played)"
+        );
+        assert!((reported - played).abs() < 1e-9, "{reported:e} {played:e}");
+    }
 }
 
 #[test]
