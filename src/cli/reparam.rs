@@ -60,7 +60,8 @@ pub struct ReparamArgs {
     #[arg(long = "allow-backtrack")]
     pub allow_backtrack: bool,
     /// Output keys per second [default: 30, raised to 60, 120 or 240 on a
-    /// LINEAR channel that misses a target at 30 where more keys can help].
+    /// LINEAR channel that misses a target at 30 where more keys can help,
+    /// lowered to 20, 15 or 10 where fewer keys lower the f32 floor].
     #[arg(long, conflicts_with = "samples")]
     pub fps: Option<f64>,
     /// Output key count per channel, evenly spaced (instead of --fps).

@@ -6,8 +6,12 @@
 //! to 9 % of the length off on random paths of 3 to 80 keys), and at twice
 //! the rate or more most meet them. Under [`Timing::AutoFps`] such a
 //! channel is keyed again at 2F, 4F and 8F, and the first rate that meets
-//! every target is kept, else the one nearest to them. An explicit
-//! `--fps` is never changed, nor the rate of CUBICSPLINE output.
+//! every target is kept, else the one nearest to them. A channel that
+//! misses only on speed, by the f32 floor of its key times or coordinates
+//! (a slow mover, a long clip), is keyed at 2F/3, F/2 and F/3 instead:
+//! longer intervals lower both floors, and the first of those rates that
+//! meets every target is kept. An explicit `--fps` is never changed, nor
+//! the rate of CUBICSPLINE output.
 
 use super::channel::{retime_once, Ask, Core, Origin};
 use super::report::{ChannelReport, Miss, MissCause, Reason, Status};
@@ -19,6 +23,24 @@ use crate::track::Track;
 /// 32 keys per input key (the dense-input cause needs fewer than 4) and
 /// every random path of the sweep that a higher rate helps is helped.
 const RAISES: [f64; 3] = [2.0, 4.0, 8.0];
+
+/// Factors the rate is lowered by, in turn, where an f32 floor makes it
+/// miss: down to a third (10 keys/s from 30), where the floors are a
+/// third; on the random sweep most such channels that meet the targets at
+/// any rate do by then.
+const LOWERS: [f64; 3] = [2.0 / 3.0, 0.5, 1.0 / 3.0];
+
+/// A lower rate is tried only where its factor times the speed miss (over
+/// its target) is at most this (dimensionless): the floor falls in
+/// proportion, and on the random sweeps every channel a lower rate brought
+/// within the targets had at most 1.85 there.
+const LOWER_REACH: f64 = 2.0;
+
+/// A lower rate's played path may stray from the keyed one by as much as
+/// the first rate's, or by this fraction of the length (half the keys_off
+/// target), whichever is more: fewer keys must not cut the path's corners
+/// more than the first rate did.
+const PATH_DEV_SLACK: f64 = 5e-5;
 
 /// A speed miss counts as the f32 floor its cause names while it is within
 /// this many times that floor (dimensionless): the floor is a bound on one
@@ -40,6 +62,9 @@ pub(super) fn retime_core(
         return retime_once(track, siblings, opts, (origin, ask), rep);
     };
     let first = retime_once(track, siblings, opts, (origin, ask), rep.clone())?;
+    if worth_lowering(&first.report) {
+        return lowered(track, siblings, opts, (origin, ask), rep, (fps, first));
+    }
     if !worth_raising(&first.report) {
         return Ok(first);
     }
@@ -78,6 +103,66 @@ pub(super) fn retime_core(
         ));
     }
     Ok(core)
+}
+
+/// Keys `track` at `fps` times each of [`LOWERS`] in turn, for a channel
+/// whose speed miss an f32 floor explains (`first`, keyed at `fps`), and
+/// keeps the first rate that meets every target without its played path
+/// straying farther from the keyed one ([`PATH_DEV_SLACK`]); else `first`.
+fn lowered(
+    track: &Track,
+    siblings: &[(&Track, bool)],
+    opts: &Options,
+    (origin, ask): (&Origin<'_>, Ask),
+    rep: ChannelReport,
+    (fps, first): (f64, Core),
+) -> Result<Core, ReparamError> {
+    let stray = first.report.path_dev.unwrap_or(0.0).max(PATH_DEV_SLACK);
+    // (the floor falls with the rate: a rate it cannot bring near the
+    // target is not tried, nor, on a long clip far above it, any)
+    let over = first.report.missed.iter().fold(0.0f64, |a, m| match *m {
+        Miss::Speed { dev, target } => a.max(dev / target),
+        _ => a,
+    });
+    for factor in LOWERS {
+        if over * factor > LOWER_REACH {
+            continue;
+        }
+        let rate = fps * factor;
+        let lower = Options {
+            timing: Timing::Fps(rate),
+            ..opts.clone()
+        };
+        let mut next = retime_once(track, siblings, &lower, (origin, ask), rep.clone())?;
+        let meets = next.report.status == Status::Retimed && next.report.missed.is_empty();
+        if meets && next.report.path_dev.is_some_and(|d| d <= stray) {
+            let rates: Vec<String> = LOWERS.iter().map(|k| format!("{}", k * fps)).collect();
+            next.report.notes.push(format!(
+                "keyed at {rate} keys/s, not {fps}: of {} keys/s, the first that meets every target (longer key intervals lower the f32 floor); at {fps} keys/s{}",
+                rates.join(", "),
+                shortfall_text(&first.report)
+            ));
+            return Ok(next);
+        }
+    }
+    Ok(first)
+}
+
+/// Whether a lower rate may meet the targets that `rep` misses: it misses
+/// only on speed, within [`FLOOR_MARGIN`] of the f32 floor of times or
+/// coordinates that its cause names, which longer intervals lower.
+fn worth_lowering(rep: &ChannelReport) -> bool {
+    let fraction = match rep.miss_cause {
+        Some(MissCause::CoarseTimes { fraction, .. })
+        | Some(MissCause::CoarseCoordinates { fraction, .. }) => fraction,
+        _ => return false,
+    };
+    rep.status == Status::Retimed
+        && !rep.missed.is_empty()
+        && rep.missed.iter().all(|m| match *m {
+            Miss::Speed { dev, .. } => dev <= FLOOR_MARGIN * fraction,
+            _ => false,
+        })
 }
 
 /// Whether a higher rate may meet the targets that `rep` misses: its

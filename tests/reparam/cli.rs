@@ -858,11 +858,15 @@ fn a_speed_miss_names_the_f32_floor_that_explains_it() {
         ),
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
-    let mut asset = Asset::load(&zigzag).unwrap();
-    let c = reparam(&mut asset, &Options::default())
-        .unwrap()
-        .channels
-        .remove(0);
+    let retimed = |timing| {
+        let mut asset = Asset::load(&zigzag).unwrap();
+        let opts = Options {
+            timing,
+            ..Options::default()
+        };
+        reparam(&mut asset, &opts).unwrap().channels.remove(0)
+    };
+    let c = retimed(Timing::Fps(30.0));
     let Some(&Miss::Speed { dev, .. }) = c.missed.first() else {
         panic!("{c:?}")
     };
@@ -874,6 +878,25 @@ fn a_speed_miss_names_the_f32_floor_that_explains_it() {
         }
         other => panic!("{other:?}: {c:?}"),
     }
+    // by default the rate is lowered until the longer chords bring the
+    // floor within the target, the path straying no farther
+    let low = retimed(Timing::default());
+    assert!(low.missed.is_empty(), "{low:?}");
+    assert!(
+        low.keys_out * 2 < c.keys_out,
+        "{} {}",
+        low.keys_out,
+        c.keys_out
+    );
+    assert!(
+        low.path_dev.unwrap() <= c.path_dev.unwrap().max(5e-5),
+        "{low:?}"
+    );
+    let note = low.notes.join("; ");
+    assert!(
+        note.contains("not 30") && note.contains("f32 floor"),
+        "{note}"
+    );
 }
 
 #[test]
