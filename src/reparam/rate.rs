@@ -108,7 +108,8 @@ pub(super) fn retime_core(
 /// Keys `track` at `fps` times each of [`LOWERS`] in turn, for a channel
 /// whose speed miss an f32 floor explains (`first`, keyed at `fps`), and
 /// keeps the first rate that meets every target without its played path
-/// straying farther from the keyed one ([`PATH_DEV_SLACK`]); else `first`.
+/// straying farther from the keyed one ([`PATH_DEV_SLACK`]); else `first`,
+/// once a rate plays no closer to constant speed than the one before.
 fn lowered(
     track: &Track,
     siblings: &[(&Track, bool)],
@@ -124,6 +125,7 @@ fn lowered(
         Miss::Speed { dev, target } => a.max(dev / target),
         _ => a,
     });
+    let mut best = first.report.moving_speed_dev_after.unwrap_or(f64::INFINITY);
     for factor in LOWERS {
         if over * factor > LOWER_REACH {
             continue;
@@ -143,6 +145,12 @@ fn lowered(
                 shortfall_text(&first.report)
             ));
             return Ok(next);
+        }
+        // a rate that plays no closer to constant speed than a higher one
+        // shows rounding noise, not the floor, setting the miss: stop
+        match next.report.moving_speed_dev_after {
+            Some(dev) if dev < best => best = dev,
+            _ => break,
         }
     }
     Ok(first)
