@@ -86,7 +86,8 @@ pub enum Timing {
     Fps(f64),
     /// [`Timing::Fps`], raised by [`reparam`](crate::reparam()) to 2F, 4F or
     /// 8F on a LINEAR channel that misses a target at F where more keys
-    /// can help (the default, at 30 keys per second).
+    /// can help, or lowered to 2F/3, F/2 or F/3 where an f32 floor of its
+    /// times or coordinates sets the miss (the default, at 30 keys/s).
     AutoFps(f64),
     /// This many evenly spaced keys (at least 2).
     Samples(usize),

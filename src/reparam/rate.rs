@@ -47,8 +47,8 @@ const PATH_DEV_SLACK: f64 = 5e-5;
 /// interval's rounding, and more keys only raise it.
 const FLOOR_MARGIN: f64 = 10.0;
 
-/// Re-times `track` as [`retime_once`] does, raising an
-/// [`Timing::AutoFps`] rate where a higher one may meet the targets.
+/// Re-times `track` as [`retime_once`] does, raising or lowering an
+/// [`Timing::AutoFps`] rate where another may meet the targets.
 pub(super) fn retime_core(
     track: &Track,
     siblings: &[(&Track, bool)],
@@ -62,8 +62,15 @@ pub(super) fn retime_core(
         return retime_once(track, siblings, opts, (origin, ask), rep);
     };
     let first = retime_once(track, siblings, opts, (origin, ask), rep.clone())?;
+    let keyed_at = |rate: f64| {
+        let at = Options {
+            timing: Timing::Fps(rate),
+            ..opts.clone()
+        };
+        retime_once(track, siblings, &at, (origin, ask), rep.clone())
+    };
     if worth_lowering(&first.report) {
-        return lowered(track, siblings, opts, (origin, ask), rep, (fps, first));
+        return lowered(keyed_at, (fps, first));
     }
     if !worth_raising(&first.report) {
         return Ok(first);
@@ -72,11 +79,7 @@ pub(super) fn retime_core(
     let mut best = (fps, shortfall(&first.report), first);
     for factor in RAISES {
         let rate = fps * factor;
-        let raised = Options {
-            timing: Timing::Fps(rate),
-            ..opts.clone()
-        };
-        let next = retime_once(track, siblings, &raised, (origin, ask), rep.clone())?;
+        let next = keyed_at(rate)?;
         // past --max-keys (or another fault): no higher rate either
         if next.report.reason == Some(Reason::Fault) {
             break;
@@ -91,7 +94,6 @@ pub(super) fn retime_core(
     }
     let (rate, score, mut core) = best;
     if rate != fps {
-        let rates: Vec<String> = RAISES.iter().map(|k| format!("{}", k * fps)).collect();
         let which = if score <= 1.0 {
             "the first that meets every target"
         } else {
@@ -99,23 +101,36 @@ pub(super) fn retime_core(
         };
         core.report.notes.push(format!(
             "keyed at {rate} keys/s, not {fps}: of {} keys/s, {which}; at {fps} keys/s{first_misses}",
-            rates.join(", ")
+            rates(&RAISES, fps)
         ));
     }
     Ok(core)
 }
 
-/// Keys `track` at `fps` times each of [`LOWERS`] in turn, for a channel
-/// whose speed miss an f32 floor explains (`first`, keyed at `fps`), and
-/// keeps the first rate that meets every target without its played path
-/// straying farther from the keyed one ([`PATH_DEV_SLACK`]); else `first`,
-/// once a rate plays no closer to constant speed than the one before.
+/// `fps` times each of `factors`, as a list for a note.
+fn rates(factors: &[f64], fps: f64) -> String {
+    let rates: Vec<String> = factors.iter().map(|k| format!("{}", k * fps)).collect();
+    rates.join(", ")
+}
+
+/// The share of a key interval that the f32 floor named by `cause` is,
+/// if it names one.
+fn floor_fraction(cause: Option<MissCause>) -> Option<f64> {
+    match cause {
+        Some(MissCause::CoarseTimes { fraction, .. })
+        | Some(MissCause::CoarseCoordinates { fraction, .. }) => Some(fraction),
+        _ => None,
+    }
+}
+
+/// Keys the channel (`keyed_at` a rate) at `fps` times each of [`LOWERS`]
+/// in turn, for a channel whose speed miss an f32 floor explains (`first`,
+/// keyed at `fps`), and keeps the first rate that meets every target
+/// without its played path straying farther from the keyed one
+/// ([`PATH_DEV_SLACK`]); else `first`, once a rate plays no closer to
+/// constant speed than the one before.
 fn lowered(
-    track: &Track,
-    siblings: &[(&Track, bool)],
-    opts: &Options,
-    (origin, ask): (&Origin<'_>, Ask),
-    rep: ChannelReport,
+    keyed_at: impl Fn(f64) -> Result<Core, ReparamError>,
     (fps, first): (f64, Core),
 ) -> Result<Core, ReparamError> {
     let stray = first.report.path_dev.unwrap_or(0.0).max(PATH_DEV_SLACK);
@@ -131,17 +146,12 @@ fn lowered(
             continue;
         }
         let rate = fps * factor;
-        let lower = Options {
-            timing: Timing::Fps(rate),
-            ..opts.clone()
-        };
-        let mut next = retime_once(track, siblings, &lower, (origin, ask), rep.clone())?;
+        let mut next = keyed_at(rate)?;
         let meets = next.report.status == Status::Retimed && next.report.missed.is_empty();
         if meets && next.report.path_dev.is_some_and(|d| d <= stray) {
-            let rates: Vec<String> = LOWERS.iter().map(|k| format!("{}", k * fps)).collect();
             next.report.notes.push(format!(
                 "keyed at {rate} keys/s, not {fps}: of {} keys/s, the first that meets every target (longer key intervals lower the f32 floor); at {fps} keys/s{}",
-                rates.join(", "),
+                rates(&LOWERS, fps),
                 shortfall_text(&first.report)
             ));
             return Ok(next);
@@ -160,10 +170,8 @@ fn lowered(
 /// only on speed, within [`FLOOR_MARGIN`] of the f32 floor of times or
 /// coordinates that its cause names, which longer intervals lower.
 fn worth_lowering(rep: &ChannelReport) -> bool {
-    let fraction = match rep.miss_cause {
-        Some(MissCause::CoarseTimes { fraction, .. })
-        | Some(MissCause::CoarseCoordinates { fraction, .. }) => fraction,
-        _ => return false,
+    let Some(fraction) = floor_fraction(rep.miss_cause) else {
+        return false;
     };
     rep.status == Status::Retimed
         && !rep.missed.is_empty()
@@ -191,13 +199,10 @@ fn worth_raising(rep: &ChannelReport) -> bool {
     if !missed || left_for_nothing {
         return false;
     }
-    match rep.miss_cause {
-        None | Some(MissCause::DenseInput { .. }) => true,
-        Some(MissCause::CoarseTimes { fraction, .. })
-        | Some(MissCause::CoarseCoordinates { fraction, .. }) => {
-            rep.status == Status::Retimed && beyond(fraction)
-        }
-        Some(MissCause::TightTurn) => false,
+    match (rep.miss_cause, floor_fraction(rep.miss_cause)) {
+        (None | Some(MissCause::DenseInput { .. }), _) => true,
+        (_, Some(fraction)) => rep.status == Status::Retimed && beyond(fraction),
+        _ => false,
     }
 }
 
