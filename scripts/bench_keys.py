@@ -75,7 +75,7 @@ def measure(output, names):
 def tools(inp, work, stem):
     """(label, command, output) for every tool on `inp`."""
     out = lambda tag: work / f"{stem}.{tag}.glb"
-    rows = [("gltf-pace grid (30 fps)", [PACE, "reparam", inp, "-o", out("grid"), "-q"], out("grid"))]
+    rows = [("gltf-pace default rate (30 fps, raised or lowered)", [PACE, "reparam", inp, "-o", out("grid"), "-q"], out("grid"))]
     for d in TOLERANCES:
         tag = "tol" + d.rstrip("%").replace(".", "_")
         rows.append(
