@@ -11,7 +11,7 @@ use gltf_pace::ease::EaseSpec;
 use gltf_pace::emit::{Emit, Timing};
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
-use gltf_pace::reparam::{reparam, Miss, MissCause, Options, Reason, Status};
+use gltf_pace::reparam::{reparam, ChannelReport, Miss, MissCause, Options, Reason, Status};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use std::path::{Path, PathBuf};
 
@@ -122,6 +122,13 @@ fn translation(path: &Path) -> Track {
         .find(|c| c.info.target == Some(TargetPath::Translation))
         .expect("a translation channel")
         .track
+}
+
+/// The report of the first translation channel of `input` re-timed with
+/// `opts` (the library, no file written).
+fn first_channel(input: &Path, opts: &Options) -> ChannelReport {
+    let mut asset = Asset::load(input).unwrap();
+    reparam(&mut asset, opts).unwrap().channels.remove(0)
 }
 
 /// The JSON document in `path`.
@@ -825,11 +832,7 @@ fn a_hold_whose_tangents_barely_move_it_is_played_as_a_hold() {
         (&[0.0, 2.0, 2.0003, 4.0], &[a, b, b, c], Some(&m)),
         &[[0.0, 0.0, 0.0, 1.0]; 4],
     );
-    let mut asset = Asset::load(&input).unwrap();
-    let c = reparam(&mut asset, &Options::default())
-        .unwrap()
-        .channels
-        .remove(0);
+    let c = first_channel(&input, &Options::default());
     assert_eq!(c.status, Status::Retimed, "{c:?}");
     assert!(c.missed.is_empty(), "{:?}", c.missed);
     assert!(c.moving_speed_dev_after.unwrap() <= 1e-4, "{c:?}");
@@ -859,12 +862,11 @@ fn a_speed_miss_names_the_f32_floor_that_explains_it() {
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
     let retimed = |timing| {
-        let mut asset = Asset::load(&zigzag).unwrap();
         let opts = Options {
             timing,
             ..Options::default()
         };
-        reparam(&mut asset, &opts).unwrap().channels.remove(0)
+        first_channel(&zigzag, &opts)
     };
     let c = retimed(Timing::Fps(30.0));
     let Some(&Miss::Speed { dev, .. }) = c.missed.first() else {
@@ -968,10 +970,6 @@ fn a_missed_target_is_reported_with_its_cause() {
     );
     assert!(note.contains("15 keys for 29 output keys"), "{note}");
     // the library's report holds the same as types, in its own words
-    let typed = |input: &Path, opts: &Options| {
-        let mut asset = Asset::load(input).unwrap();
-        reparam(&mut asset, opts).unwrap().channels.remove(0)
-    };
     let at_30 = Options {
         timing: Timing::Fps(30.0),
         ..Options::default()
@@ -985,13 +983,13 @@ fn a_missed_target_is_reported_with_its_cause() {
         note.contains("keyed at") && note.contains("not 30"),
         "{note}"
     );
-    let c = typed(&zigzag, &Options::default());
+    let c = first_channel(&zigzag, &Options::default());
     eprintln!("default rate: {} keys, {:?}", c.keys_out, c.notes);
     assert_eq!((c.status, c.reason), (Status::Retimed, None), "{c:?}");
     assert!(c.missed.is_empty() && c.keys_out > 29, "{c:?}");
     assert!(c.moving_speed_dev_after.unwrap() <= 1e-4, "{c:?}");
     assert!(c.keys_off.unwrap() <= 1e-4, "{c:?}");
-    let c = typed(&zigzag, &at_30);
+    let c = first_channel(&zigzag, &at_30);
     assert_eq!(c.reason, Some(Reason::NoImprovement));
     assert_eq!(
         c.miss_cause,
@@ -1037,7 +1035,7 @@ fn a_missed_target_is_reported_with_its_cause() {
         emit: Emit::Cubic,
         ..Options::default()
     };
-    let c = typed(&turn, &cubic_opts);
+    let c = first_channel(&turn, &cubic_opts);
     assert!(
         matches!(c.missed[..], [Miss::Speed { dev, target }] if dev > target && target == 3e-4),
         "{c:?}"
