@@ -297,6 +297,32 @@ impl<'a> TimeWarp<'a> {
         Ok((tau - self.t0 - held).clamp(0.0, self.moving_time))
     }
 
+    /// True when the ease backs up somewhere: the distance falls, and may
+    /// leave [0, L] (the path is then extended along its end tangents).
+    pub fn backs_up(&self) -> bool {
+        self.ease.backs_up()
+    }
+
+    /// Path (original) time at which arc length `s` is reached, seconds;
+    /// `s` is clamped to [0, L].
+    pub fn path_time_at(&self, s: f64) -> f64 {
+        self.map.time_at(s)
+    }
+
+    /// Output time at moving-clock time `m` (seconds from t0, holds not
+    /// counted): `m` plus the holds that begin before it.
+    pub fn output_time_of_clock(&self, m: f64) -> f64 {
+        let mut held = 0.0;
+        for h in &self.holds {
+            if h.start - self.t0 - held < m {
+                held += h.duration;
+            } else {
+                break;
+            }
+        }
+        self.t0 + m + held
+    }
+
     /// True when the ease is constant speed (E(t) = t), so the target
     /// distance is linear in the moving clock.
     pub fn is_constant_speed(&self) -> bool {

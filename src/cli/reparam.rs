@@ -88,6 +88,10 @@ pub struct ReparamArgs {
     /// Zero-length stretches: keep | drop.
     #[arg(long, default_value = "keep")]
     pub holds: String,
+    /// A path whose last key is its first: auto (fitted as a closed loop,
+    /// seamless when looped) | no (fitted open).
+    #[arg(long = "loop", default_value = "auto")]
+    pub loops: String,
     /// Only this node (name or index); repeatable.
     #[arg(long)]
     pub node: Vec<String>,
@@ -235,6 +239,10 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             .siblings
             .parse::<Siblings>()
             .map_err(|e| format!("--siblings: {e}"))?,
+        loops: args
+            .loops
+            .parse::<crate::reparam::Loops>()
+            .map_err(|e| format!("--loop: {e}"))?,
         holds: args
             .holds
             .parse::<Holds>()

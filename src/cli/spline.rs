@@ -27,6 +27,7 @@ pub(super) fn kind(
         "hermite" => SplineKind::Hermite,
         "catmull-rom" => SplineKind::CatmullRom,
         "centripetal" => SplineKind::Centripetal,
+        "shape-preserving" => SplineKind::ShapePreserving,
         "chordal" => SplineKind::Chordal,
         "cardinal" => SplineKind::Cardinal { tension },
         "tcb" => SplineKind::Tcb(Tcb {

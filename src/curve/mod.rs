@@ -40,6 +40,7 @@ mod kochanek_bartels;
 mod linear;
 mod natural;
 mod poly;
+mod shape_preserving;
 
 pub use cubic::{CubicPath, CubicSegment, Curve};
 pub use kochanek_bartels::Tcb;
@@ -108,6 +109,23 @@ pub enum SplineKind {
     ///   Keyser, "Parameterization and applications of Catmull–Rom curves",
     ///   Computer-Aided Design 43(7), 2011.
     Centripetal,
+    /// Centripetal Catmull–Rom that keeps keyed straight runs straight and
+    /// keyed corners sharp: what `--spline auto` fits through LINEAR keys.
+    ///
+    /// - Interpolation: through every key.
+    /// - Tangents: [`SplineKind::Centripetal`]'s, except that three keys on
+    ///   one line (to a few f32 steps) make both their segments that line,
+    ///   a run's end key gives the curve beside it the run's direction, and
+    ///   at a corner (two straight segments meeting at an angle, or a run
+    ///   turning by over 20° into a curve that turns less than half as much)
+    ///   each side ends as a stretch does (on its chord).
+    /// - Continuity: G1 in time, except G0 at corners.
+    /// - Parametrization: as [`SplineKind::Centripetal`]; straight segments
+    ///   are linear in time.
+    /// - Reference: Yuksel, Schaefer & Keyser 2011 for the curve; the
+    ///   no-overshoot rule of auto-clamped handles (Blender's default),
+    ///   made independent of the axes.
+    ShapePreserving,
     /// Chordal Catmull–Rom (α = 1): as [`SplineKind::Centripetal`] with knot
     /// spacing equal to the chord length.
     ///
@@ -220,11 +238,12 @@ pub enum SplineKind {
 }
 
 /// The families' names, in the order the documentation lists them.
-const NAMES: [&str; 12] = [
+const NAMES: [&str; 13] = [
     "linear",
     "hermite",
     "catmull-rom",
     "centripetal",
+    "shape-preserving",
     "chordal",
     "cardinal",
     "tcb",
@@ -250,6 +269,7 @@ impl SplineKind {
             SplineKind::Hermite => "hermite",
             SplineKind::CatmullRom => "catmull-rom",
             SplineKind::Centripetal => "centripetal",
+            SplineKind::ShapePreserving => "shape-preserving",
             SplineKind::Chordal => "chordal",
             SplineKind::Cardinal { .. } => "cardinal",
             SplineKind::Tcb(_) | SplineKind::TcbPerKey(_) => "tcb",
@@ -388,6 +408,80 @@ impl CubicPath {
     pub fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
         fit(keys, kind)
     }
+
+    /// [`CubicPath::fit`] for a closed loop, whose last key is its first:
+    /// each end gets its tangent from the keys on both sides of the seam,
+    /// so the path is as smooth across it as between any two keys. The
+    /// keys are wrapped ([`LOOP_WRAP`] past each end, at the loop's own
+    /// intervals), fitted, and the wrapped segments dropped: exact for the
+    /// families whose tangents come from neighbouring keys, and within a
+    /// few percent of the periodic spline for [`SplineKind::Natural`].
+    /// [`SplineKind::Linear`], given tangents and fewer than four keys are
+    /// fitted as [`CubicPath::fit`] does.
+    ///
+    /// ```
+    /// use gltf_pace::curve::{CubicPath, Curve, Keys, SplineKind};
+    /// use glam::DVec3;
+    ///
+    /// let times: Vec<f64> = (0..9).map(f64::from).collect();
+    /// let points: Vec<DVec3> = (0..9)
+    ///     .map(|i| {
+    ///         let a = std::f64::consts::TAU * f64::from(i) / 8.0;
+    ///         DVec3::new(a.cos(), 0.0, a.sin())
+    ///     })
+    ///     .collect();
+    /// let keys = Keys { times: &times, points: &points, tangents: None };
+    /// let path = CubicPath::fit_loop(&keys, &SplineKind::Centripetal).unwrap();
+    /// let (start, end) = (path.velocity(0.0), path.velocity(8.0));
+    /// assert!(start.angle_between(end) < 1e-9);
+    /// ```
+    pub fn fit_loop(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+        fit_loop(keys, kind)
+    }
+}
+
+/// Keys wrapped past each end of a closed loop by [`CubicPath::fit_loop`]:
+/// three, the widest reach of a family's tangent rule (four-point uses two
+/// neighbours; the rest but natural use one).
+const LOOP_WRAP: usize = 3;
+
+/// [`CubicPath::fit_loop`].
+fn fit_loop(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+    let open = fit(keys, kind)?;
+    let n = keys.times.len();
+    let given = matches!(kind, SplineKind::Hermite) && keys.tangents.is_some();
+    if n < 4 || given || matches!(kind, SplineKind::Linear) {
+        return Ok(open);
+    }
+    let w = LOOP_WRAP.min(n - 2);
+    let (t0, t1) = (keys.times[0], keys.times[n - 1]);
+    let before = (1..=w).rev().map(|j| n - 1 - j);
+    let after = 1..=w;
+    let times: Vec<f64> = before
+        .clone()
+        .map(|i| t0 - (t1 - keys.times[i]))
+        .chain(keys.times.iter().copied())
+        .chain(after.clone().map(|i| t1 + (keys.times[i] - t0)))
+        .collect();
+    let points: Vec<DVec3> = before
+        .clone()
+        .chain(0..n)
+        .chain(after.clone())
+        .map(|i| keys.points[i])
+        .collect();
+    let wrapped_kind = match kind {
+        SplineKind::TcbPerKey(v) => {
+            SplineKind::TcbPerKey(before.chain(0..n).chain(after).map(|i| v[i]).collect())
+        }
+        k => k.clone(),
+    };
+    let wrapped = Keys {
+        times: &times,
+        points: &points,
+        tangents: None,
+    };
+    let path = fit(&wrapped, &wrapped_kind)?;
+    CubicPath::new(keys.times.to_vec(), path.segments()[w..w + n - 1].to_vec())
 }
 
 /// [`CubicPath::fit`].
@@ -526,6 +620,7 @@ fn fit_stretch(
         SplineKind::Linear => linear::segments(points),
         SplineKind::Hermite | SplineKind::CatmullRom => catmull_rom::uniform(times, points),
         SplineKind::Centripetal => catmull_rom::barry_goldman(points, 0.5),
+        SplineKind::ShapePreserving => shape_preserving::segments(points),
         SplineKind::Chordal => catmull_rom::barry_goldman(points, 1.0),
         SplineKind::Cardinal { tension } => cardinal::segments(times, points, *tension),
         SplineKind::Tcb(t) => {

@@ -124,15 +124,17 @@ impl EaseSpec {
             name: self.name.as_str().into(),
             kind,
             constant: false,
+            backs_up: false,
         };
         ease.constant = ease.reduces_to_constant();
-        if !allow_backtrack {
-            if let Some(at) = ease.backtrack() {
+        if let Some(at) = ease.backtrack() {
+            if !allow_backtrack {
                 return Err(EaseError::BacksUp {
                     name: self.name.clone(),
                     at,
                 });
             }
+            ease.backs_up = true;
         }
         Ok(ease)
     }
@@ -215,6 +217,8 @@ pub struct Ease {
     kind: Kind,
     /// E(t) = t identically: evaluated as such, exactly.
     constant: bool,
+    /// The distance falls somewhere ([`Ease::backtrack`] finds where).
+    backs_up: bool,
 }
 
 impl Ease {
@@ -260,6 +264,13 @@ impl Ease {
     /// velocity keys).
     pub fn is_constant(&self) -> bool {
         self.constant
+    }
+
+    /// True when the distance falls somewhere (back, elastic, bounce, and
+    /// other specs built with backtracking allowed): the path is then
+    /// travelled back and forth, and extended past its ends.
+    pub fn backs_up(&self) -> bool {
+        self.backs_up
     }
 
     fn reduces_to_constant(&self) -> bool {

@@ -64,6 +64,7 @@
 //! written, so the measures see what a player plays.
 
 mod anchors;
+mod backtrack;
 mod chord;
 mod cubic;
 mod linear;
@@ -161,6 +162,9 @@ pub(crate) fn emit_keys_within(
     mode: Emit,
     max_keys: usize,
 ) -> (Track, Option<Vec<f64>>) {
+    if warp.backs_up() {
+        return backtrack::emit_backtrack(path, warp, timing, mode, max_keys);
+    }
     match (mode, tolerance(path, timing)) {
         (Emit::Linear, Some(tol)) => {
             let (track, path_times) = reduce::emit_reduced(path, warp, tol, max_keys);

@@ -36,10 +36,31 @@ pub fn ease_err_with(
     ease: impl Fn(f64) -> f64,
     held: impl Fn(f64) -> bool,
 ) -> Option<f64> {
+    ease_err_signed(track, ease, held, &[])
+}
+
+/// [`ease_err_with`] for motion that backs up along the path: interval `k`
+/// travels backwards where `signs[k]` is negative, so s(t) is the signed
+/// distance along the path and L its value at the end (every interval
+/// forwards where `signs` is shorter).
+pub(crate) fn ease_err_signed(
+    track: &Track,
+    ease: impl Fn(f64) -> f64,
+    held: impl Fn(f64) -> bool,
+    signs: &[f64],
+) -> Option<f64> {
+    let sign = |i: usize| signs.get(i).copied().unwrap_or(1.0);
     let is_held = |i: usize, piece: &Piece, dt: f64| {
         dt > 0.0 && piece.is_hold() && held(track.times[i] + 0.5 * dt)
     };
-    let length = played_length(track, piece_iter(track)?)?;
+    let length = if signs.is_empty() {
+        played_length(track, piece_iter(track)?)?
+    } else {
+        piece_iter(track)?
+            .enumerate()
+            .map(|(i, (p, _))| sign(i) * p.length_to(1.0))
+            .sum()
+    };
     if length <= 0.0 {
         return None;
     }
@@ -61,13 +82,13 @@ pub fn ease_err_with(
             held_before += dt;
             continue;
         }
-        let whole = piece.length_to(1.0);
+        let whole = sign(i) * piece.length_to(1.0);
         let start = track.times[i] - held_before;
         // the gap at local parameter u of this interval
         let gap = |u: f64| {
             let along = match piece {
                 Piece::Line(..) => whole * u,
-                Piece::Hermite(_) => piece.length_to(u),
+                Piece::Hermite(_) => sign(i) * piece.length_to(u),
             };
             let t = (start + u * dt - t0) / duration;
             (travelled + along) / length - ease(t)

@@ -25,13 +25,26 @@ mod speed;
 
 pub(crate) use bound::path_err;
 pub use ease::ease_err;
-pub(crate) use ease::ease_err_with;
+pub(crate) use ease::{ease_err_signed, ease_err_with};
 pub(crate) use nearness::nearness;
 pub use nearness::{keys_off, path_dev};
+pub(crate) use speed::speed_stats_cut;
 pub use speed::{speed_stats, SpeedStats};
 
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
+
+/// A key interval at most this many f32 steps of its end time long is a
+/// jump to [`speed_stats`] (dimensionless): a cut that a player shows at
+/// once, which a re-timed output writes one f32 step after the key it
+/// leaves. Jumps are left out of the length, duration and speeds.
+pub(crate) const JUMP_STEPS: f64 = 4.0;
+
+/// True when the key interval from `a` to `b` (seconds) is a jump
+/// ([`JUMP_STEPS`]).
+pub(crate) fn is_jump(a: f64, b: f64) -> bool {
+    b - a <= JUMP_STEPS * crate::numeric::f32::f32_ulp(a.abs().max(b.abs()))
+}
 
 /// Samples per CUBICSPLINE key interval of the nearest-point search of
 /// [`keys_off`], and the most parts [`ease_err`] splits an interval into.

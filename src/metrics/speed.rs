@@ -10,7 +10,7 @@ use glam::DVec3;
 pub struct SpeedStats {
     /// Played path length in scene units.
     pub length: f64,
-    /// Last minus first key time, in seconds.
+    /// Last minus first key time, jumps left out, in seconds.
     pub duration: f64,
     /// Smallest played speed, scene units per second.
     pub min_speed: f64,
@@ -45,6 +45,8 @@ struct SpeedSums {
     /// Slowest and fastest speed outside holds, scene units per second.
     moving_min: f64,
     moving_max: f64,
+    /// Time spent in jumps, seconds (left out of the duration).
+    jump_time: f64,
 }
 
 impl Default for SpeedSums {
@@ -57,16 +59,26 @@ impl Default for SpeedSums {
             hold_time: 0.0,
             moving_min: f64::INFINITY,
             moving_max: 0.0,
+            jump_time: 0.0,
         }
     }
 }
 
 impl SpeedSums {
-    /// Adds an interval of duration `dt` (seconds; none if not positive)
-    /// with its (length, ∫|P′|² du, slowest and fastest |P′| per unit u);
-    /// `hold`: it stands still.
-    fn add(&mut self, dt: f64, (len, sq, slow, fast): (f64, f64, f64, f64), hold: bool) {
+    /// Adds an interval of `dt` seconds (none if not positive, only its
+    /// time if a `jump`) with its (length, ∫|P′|² du, slowest and fastest
+    /// |P′| per unit u); `hold`: it stands still.
+    fn add(
+        &mut self,
+        (dt, jump): (f64, bool),
+        (len, sq, slow, fast): (f64, f64, f64, f64),
+        hold: bool,
+    ) {
         if dt <= 0.0 {
+            return;
+        }
+        if jump {
+            self.jump_time += dt;
             return;
         }
         if hold {
@@ -85,8 +97,23 @@ impl SpeedSums {
 }
 
 /// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
-/// width 3, at least two keys, positive duration); `None` otherwise.
+/// width 3, at least two keys, positive duration); `None` otherwise. Key
+/// intervals of at most [`JUMP_STEPS`](super::JUMP_STEPS) f32 steps are
+/// jumps, left out.
 pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
+    let t = &track.times;
+    stats(track, &|k| super::is_jump(t[k], t[k + 1]))
+}
+
+/// [`speed_stats`] with exactly the key intervals `cuts` (interval `k`
+/// runs from key `k` to `k + 1`) left out as jumps, as for an output whose
+/// jumps are known.
+pub(crate) fn speed_stats_cut(track: &Track, cuts: &[usize]) -> Option<SpeedStats> {
+    stats(track, &|k| cuts.contains(&k))
+}
+
+/// [`speed_stats`] with `jump` saying which key intervals are jumps.
+fn stats(track: &Track, jump: &dyn Fn(usize) -> bool) -> Option<SpeedStats> {
     let pieces = piece_iter(track)?;
     let (t0, t1) = track.time_range()?;
     let duration = t1 - t0;
@@ -98,14 +125,15 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         // straight chords, read straight from the keys (this runs twice
         // per channel on every re-timing)
         let pts = track.values.chunks_exact(3);
-        for ((w, a), b) in track.times.windows(2).zip(pts.clone()).zip(pts.skip(1)) {
+        let intervals = track.times.windows(2).zip(pts.clone()).zip(pts.skip(1));
+        for (k, ((w, a), b)) in intervals.enumerate() {
             let (a, b) = (DVec3::from_slice(a), DVec3::from_slice(b));
             let d2 = (b - a).length_squared();
             let d = d2.sqrt();
-            sums.add(w[1] - w[0], (d, d2, d, d), a == b);
+            sums.add((w[1] - w[0], jump(k)), (d, d2, d, d), a == b);
         }
     } else {
-        for (piece, dt) in pieces {
+        for (k, (piece, dt)) in pieces.enumerate() {
             // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
             let measured = match piece {
                 Piece::Line(a, b) => {
@@ -118,7 +146,7 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
                     (piece.length_to(1.0), sq, slow, fast)
                 }
             };
-            sums.add(dt, measured, piece.is_hold());
+            sums.add((dt, jump(k)), measured, piece.is_hold());
         }
     }
     let SpeedSums {
@@ -129,7 +157,12 @@ pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
         hold_time,
         moving_min,
         moving_max,
+        jump_time,
     } = sums;
+    let duration = duration - jump_time;
+    if duration <= 0.0 {
+        return None;
+    }
     let moving_time = duration - hold_time;
     let moving_speed_dev = if length > 0.0 && moving_time > 0.0 {
         let m = length / moving_time;

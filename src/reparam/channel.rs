@@ -3,16 +3,17 @@
 //! the measures of the output as a player plays its f32 keys, and the rule
 //! that a channel is changed only when that clearly improves it.
 
-use super::report::{misses, ChannelReport, Hint, Reason, Status, PATH_DEV_WARN};
-use super::{Options, ReparamError, Siblings, SplineChoice};
+use super::report::{misses, ChannelReport, Hint, Miss, MissCause, Reason, Status, PATH_DEV_WARN};
+use super::{Loops, Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
-use crate::curve::{CubicPath, Keys, SplineKind};
+use crate::curve::{CubicPath, Curve, Keys, SplineKind};
 use crate::ease::Ease;
 use crate::emit::{
     cubic_path_err, emit_keys_within, f32_next, f32_round, f32_ulp, grid_keys, tolerance, Emit,
 };
+use crate::geometry::{one_sided_direction, Side};
 use crate::gltf_io::{Asset, Channel, ChannelInfo, StagedKeys};
-use crate::metrics::{ease_err_with, nearness, path_err, speed_stats};
+use crate::metrics::{ease_err_signed, ease_err_with, nearness, path_err, speed_stats_cut};
 use crate::retime::{moving_clock_keys, Hold, TimeWarp};
 use crate::siblings::{warp_sibling, Clock};
 use crate::track::{Interpolation, TargetPath, Track};
@@ -126,15 +127,8 @@ pub(super) fn base_report(ch: &Channel, asset: Option<&Asset>) -> ChannelReport 
 /// it: its place is animation 0, channel 0, no node.
 fn track_report(track: &Track) -> ChannelReport {
     let (t0, t1) = track.time_range().unwrap_or((0.0, 0.0));
-    let before = pieces(track)
-        .into_iter()
-        .filter_map(|r| speed_stats(&track.slice(r)))
-        .reduce(|a, b| if b.speed_dev > a.speed_dev { b } else { a });
-    let moving_before = pieces(track)
-        .into_iter()
-        .filter_map(|r| speed_stats(&track.slice(r)))
-        .map(|s| s.moving_speed_dev)
-        .reduce(f64::max);
+    // the whole channel as a player plays it (jumps left out)
+    let before = stats_of(track);
     ChannelReport {
         animation: 0,
         animation_name: None,
@@ -158,7 +152,7 @@ fn track_report(track: &Track) -> ChannelReport {
         duration: t1 - t0,
         length: None,
         speed_dev_before: before.map(|s| s.speed_dev),
-        moving_speed_dev_before: moving_before,
+        moving_speed_dev_before: before.map(|s| s.moving_speed_dev),
         speed_dev_after: None,
         moving_speed_dev_after: None,
         hold_time: None,
@@ -172,6 +166,12 @@ fn track_report(track: &Track) -> ChannelReport {
         descendants: Vec::new(),
         warped_by: None,
     }
+}
+
+/// The played speed of an input track or of one piece of an output: its
+/// jumps repeat a key time, and every interval of positive duration plays.
+fn stats_of(track: &Track) -> Option<crate::metrics::SpeedStats> {
+    speed_stats_cut(track, &[])
 }
 
 /// The bytes of `track`'s keys as f32 times and values.
@@ -260,6 +260,22 @@ fn jitter(track: &Track, points: &[DVec3]) -> Option<String> {
     })
 }
 
+/// True when `track` is a closed loop: at least four keys, not all on
+/// one point, the last within [`JITTER_STEPS`] f32 steps of the first.
+fn is_loop(track: &Track) -> bool {
+    let Some(points) = track.points() else {
+        return false;
+    };
+    let n = points.len();
+    if n < 4 || track.interpolation == Interpolation::Step {
+        return false;
+    }
+    let magnitude = points
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+    (points[n - 1] - points[0]).abs().max_element() <= JITTER_STEPS * f32_ulp(magnitude)
+}
+
 /// One piece's output keys, fitted length (scene units) and the holds
 /// its warp kept (output seconds, start and end).
 struct PieceOut {
@@ -268,6 +284,51 @@ struct PieceOut {
     holds: Vec<(f64, f64)>,
     /// Under a stated bound: (the bound, path_err), scene units.
     bound: Option<(f64, f64)>,
+    /// Under an ease that backs up, each key interval's direction along
+    /// the path (−1 backwards); empty otherwise.
+    signs: Vec<f64>,
+    /// Under an ease that leaves [0, 1], the input with its ends extended
+    /// along the path's end tangents as far as the ease takes the object:
+    /// the shape its output is measured against (path_dev).
+    reach: Option<Track>,
+}
+
+/// `piece` with a straight key added before its first key, `below` scene
+/// units back along `path`'s starting direction, and one after its last,
+/// `above` units on along its final direction (each only when positive).
+fn extended(piece: &Track, path: &CubicPath, (below, above): (f64, f64)) -> Track {
+    let (t0, t1) = path.domain();
+    let cubic = piece.interpolation == Interpolation::CubicSpline;
+    let per_key = if cubic { 9 } else { 3 };
+    let key = |p: DVec3| -> Vec<f64> {
+        let v = [p.x, p.y, p.z];
+        if cubic {
+            [[0.0; 3], v, [0.0; 3]].concat()
+        } else {
+            v.to_vec()
+        }
+    };
+    let mut out = piece.clone();
+    if cubic {
+        // the ends' outer tangents play no part in the input; straight
+        // extensions need them zero
+        let n = out.len();
+        out.values[..3].fill(0.0);
+        out.values[(n - 1) * per_key + 6..].fill(0.0);
+    }
+    if below > 0.0 {
+        let dir = one_sided_direction(path, t0, Side::After);
+        let p = path.position(t0) - dir * below;
+        out.times.insert(0, t0 - 1.0);
+        out.values.splice(0..0, key(p));
+    }
+    if above > 0.0 {
+        let dir = one_sided_direction(path, t1, Side::Before);
+        let p = path.position(t1) + dir * above;
+        out.times.push(t1 + 1.0);
+        out.values.extend(key(p));
+    }
+    out
 }
 
 /// Where a track being re-timed comes from, for its errors.
@@ -311,7 +372,7 @@ impl Origin<'_> {
 /// is written as it stands (one key, or a hold of two), with no ease.
 fn retime_piece<R>(
     origin: &Origin<'_>,
-    piece: &Track,
+    (piece, closed): (&Track, bool),
     kind: &SplineKind,
     opts: &Options,
     then: impl FnOnce(PieceOut, &Clock<'_>) -> R,
@@ -363,6 +424,8 @@ fn retime_piece<R>(
                     length: 0.0,
                     holds,
                     bound: None,
+                    signs: Vec::new(),
+                    reach: None,
                 },
                 &clock,
             ),
@@ -375,7 +438,12 @@ fn retime_piece<R>(
         points: &points,
         tangents: tangents.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
     };
-    let path = CubicPath::fit(&keys, kind).map_err(|e| origin.keys(e.to_string()))?;
+    let fitted = if closed {
+        CubicPath::fit_loop(&keys, kind)
+    } else {
+        CubicPath::fit(&keys, kind)
+    };
+    let path = fitted.map_err(|e| origin.keys(e.to_string()))?;
     // (the fitted path holds what the rest needs)
     drop((points, tangents));
     let map = ArcLengthMap::new(&path, &opts.arc_length);
@@ -398,6 +466,21 @@ fn retime_piece<R>(
         (d, err.unwrap_or(f64::INFINITY))
     });
     let length = map.total();
+    // each interval's direction along the path: its keys sit at the eased
+    // distance of their times
+    let signs: Vec<f64> = if warp.backs_up() {
+        out.times
+            .windows(2)
+            .map(|w| (warp.distance(w[1]) - warp.distance(w[0])).signum())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let reach = warp.backs_up().then(|| {
+        let sigma = out.times.iter().map(|&t| warp.distance(t));
+        let (lo, hi) = sigma.fold((0.0f64, length), |(a, b), s| (a.min(s), b.max(s)));
+        extended(piece, &path, (-lo, hi - length))
+    });
     let holds = match &path_times {
         Some(pt) => held_intervals(&out, pt, warp.holds()),
         None => warp
@@ -421,6 +504,8 @@ fn retime_piece<R>(
                     length,
                     holds,
                     bound,
+                    signs,
+                    reach,
                 },
                 &clock,
             )
@@ -431,6 +516,8 @@ fn retime_piece<R>(
                 length,
                 holds,
                 bound,
+                signs,
+                reach,
             },
             &Clock::Warp(&warp),
         ),
@@ -489,8 +576,10 @@ fn table_of(clock: &Clock<'_>, grid: &[f64], input_times: &[f64]) -> (Vec<f64>, 
     }
 }
 
-/// The played measures of the output, piece by piece (jumps cut the
-/// played path; each piece is measured on its own and the worst kept).
+/// The played measures of the output over the whole channel: speeds with
+/// one mean over every interval that is not a jump, the farthest keys and
+/// path over the whole length; ease_err piece by piece (each piece between
+/// jumps is eased over its own time), the worst kept.
 #[derive(Default)]
 struct Measured {
     speed_dev: Option<f64>,
@@ -500,6 +589,12 @@ struct Measured {
     path_dev: Option<f64>,
     ease_err: Option<f64>,
     ease_err_before: Option<f64>,
+    /// The worst piece's moving speed_dev on its own mean (a channel with
+    /// jumps: each piece keeps its duration, so pieces may differ in speed).
+    piece_moving: Option<f64>,
+    /// Farthest input key and path distances so far, scene units.
+    keys_off_abs: Option<f64>,
+    path_dev_abs: Option<f64>,
 }
 
 fn max_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
@@ -516,30 +611,47 @@ impl Measured {
     /// `input_holds`).
     fn add(
         &mut self,
-        (input, out): (&Track, &Track),
+        (input, reach, out): (&Track, &Track, &Track),
         interpolating: bool,
-        ease: Option<&Ease>,
+        (ease, signs): (Option<&Ease>, &[f64]),
         (holds, input_holds): (&[(f64, f64)], bool),
     ) {
-        if let Some(s) = speed_stats(out) {
-            self.speed_dev = max_opt(self.speed_dev, Some(s.speed_dev));
-            self.moving = max_opt(self.moving, Some(s.moving_speed_dev));
-            self.hold_time += s.hold_time;
-        }
+        let out_length = stats_of(out).map(|s| {
+            self.piece_moving = max_opt(self.piece_moving, Some(s.moving_speed_dev));
+            s.length
+        });
+        let in_length = stats_of(reach).map(|s| s.length);
         let points = interpolating.then(|| input.points().unwrap_or_default());
-        let (keys_off, path_dev) = nearness(input, out, points.as_deref());
+        let (keys_off, path_dev) = nearness(reach, out, points.as_deref());
         drop(points);
-        self.keys_off = max_opt(self.keys_off, keys_off);
-        self.path_dev = max_opt(self.path_dev, path_dev);
+        let scaled = |f: Option<f64>, l: Option<f64>| f.zip(l).map(|(f, l)| f * l);
+        self.keys_off_abs = max_opt(self.keys_off_abs, scaled(keys_off, out_length));
+        self.path_dev_abs = max_opt(self.path_dev_abs, scaled(path_dev, in_length));
         if let Some(e) = ease {
             let held = |t: f64| holds.iter().any(|&(a, b)| t > a && t < b);
-            let after = ease_err_with(out, |t| e.distance(t), held);
+            let after = ease_err_signed(out, |t| e.distance(t), held, signs);
             self.ease_err = max_opt(self.ease_err, after);
             if input.interpolation != Interpolation::Step {
                 let before = ease_err_with(input, |t| e.distance(t), |_| input_holds);
                 self.ease_err_before = max_opt(self.ease_err_before, before);
             }
         }
+    }
+
+    /// Measures the whole output `out` (whose intervals `cuts` are its
+    /// jumps) against the whole input `input` once every piece is added.
+    fn finish(&mut self, input: &Track, (out, cuts): (&Track, &[usize])) {
+        let whole = speed_stats_cut(out, cuts);
+        if let Some(s) = whole {
+            self.speed_dev = Some(s.speed_dev);
+            self.moving = Some(s.moving_speed_dev);
+            self.hold_time = s.hold_time;
+        }
+        let of = |abs: Option<f64>, length: Option<f64>| {
+            abs.zip(length.filter(|&l| l > 0.0)).map(|(a, l)| a / l)
+        };
+        self.keys_off = of(self.keys_off_abs, whole.map(|s| s.length));
+        self.path_dev = of(self.path_dev_abs, stats_of(input).map(|s| s.length));
     }
 }
 
@@ -592,7 +704,7 @@ pub(super) fn retime_once(
     let kind = match (&opts.spline, track.interpolation) {
         (SplineChoice::Kind(k), _) => k.clone(),
         (SplineChoice::Auto, Interpolation::CubicSpline) => SplineKind::Hermite,
-        (SplineChoice::Auto, Interpolation::Linear) => SplineKind::Centripetal,
+        (SplineChoice::Auto, Interpolation::Linear) => SplineKind::ShapePreserving,
         (SplineChoice::Auto, Interpolation::Step) => {
             let note = "STEP channel left alone".to_string();
             return left(rep, Reason::Step, note);
@@ -621,6 +733,11 @@ pub(super) fn retime_once(
     }
     // (24 bytes a key: rebuilt for the miss causes, not held meanwhile)
     drop(points);
+    let merged = super::doubled::merge_doubled(track);
+    let (track, doubled_note) = match &merged {
+        Some((t, note)) => (t, Some(note.clone())),
+        None => (track, None),
+    };
     let ranges = pieces(track);
     // bounded work: the keys this channel would be given, before any is
     // computed (a clip of a few keys may span 1e30 s)
@@ -643,6 +760,7 @@ pub(super) fn retime_once(
         return left_as(rep);
     }
     let single = ranges.len() == 1;
+    let closed = single && opts.loops == Loops::Auto && is_loop(track);
     let mut table = ClockTable::default();
     let mut parts: Vec<(PieceOut, Option<Ease>)> = Vec::with_capacity(ranges.len());
     let mut length = 0.0;
@@ -650,7 +768,7 @@ pub(super) fn retime_once(
     let mut sibling_tracks: Option<Vec<Track>> = None;
     for r in &ranges {
         let input = range_of(track, r.clone());
-        let (part, ease) = retime_piece(origin, &input, &kind, opts, |p, clock| {
+        let (part, ease) = retime_piece(origin, (&input, closed), &kind, opts, |p, clock| {
             let grid = &p.out.times;
             if single {
                 let warped = siblings
@@ -707,15 +825,26 @@ pub(super) fn retime_once(
     for (j, r) in ranges.iter().enumerate() {
         let input = range_of(track, r.clone());
         let played = range_of(&out, starts[j]..starts[j + 1]);
-        let (PieceOut { holds, .. }, ease) = &parts[j];
+        let (
+            PieceOut {
+                holds,
+                signs,
+                reach,
+                ..
+            },
+            ease,
+        ) = &parts[j];
+        let reach = reach.as_ref().unwrap_or(&input);
         let input_holds = opts.holds == crate::retime::Holds::Keep;
         measured.add(
-            (&input, &played),
+            (&input, reach, &played),
             kind.is_interpolating(),
-            ease.as_ref(),
+            (ease.as_ref(), signs),
             (holds, input_holds),
         );
     }
+    let cuts: Vec<usize> = starts[1..starts.len() - 1].iter().map(|&s| s - 1).collect();
+    measured.finish(track, (&out, &cuts));
     let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|(p, _)| p.bound).collect();
     drop(parts);
     rep.tolerance = bounds.iter().map(|b| b.0).reduce(f64::min);
@@ -734,8 +863,20 @@ pub(super) fn retime_once(
     rep.path_dev = measured.path_dev;
     rep.ease_err = measured.ease_err;
     rep.ease_err_before = measured.ease_err_before;
-    // improve clearly, or leave it
-    let (what, before, after) = if constant {
+    // improve clearly, or leave it (a channel with jumps: each piece keeps
+    // its duration, so each is judged on its own mean speed)
+    let (what, before, after) = if constant && !single {
+        let before = ranges
+            .iter()
+            .filter_map(|r| stats_of(&range_of(track, r.clone())))
+            .map(|s| s.moving_speed_dev)
+            .reduce(f64::max);
+        (
+            "off constant speed while moving (the worst piece between jumps)",
+            before,
+            measured.piece_moving,
+        )
+    } else if constant {
         (
             "off constant speed while moving",
             rep.moving_speed_dev_before,
@@ -769,6 +910,14 @@ pub(super) fn retime_once(
             return left_as(rep);
         }
     }
+    if let Some(note) = doubled_note {
+        rep.notes.push(note);
+    }
+    if closed {
+        rep.notes.push(
+            "closed loop: its last key is its first, so it is fitted across the seam and plays seamlessly when looped (--loop no fits it open)".into(),
+        );
+    }
     if ask.ancestors_animated {
         rep.notes.push(
             "an ancestor of its node is animated too: its speed is constant in its parent's space, not in the world".into(),
@@ -786,6 +935,25 @@ pub(super) fn retime_once(
     );
     let points = track.points().unwrap_or_default();
     (rep.missed, rep.miss_cause) = misses(&rep, constant, density, &points);
+    if !single {
+        // each piece keeps its duration: their speeds differ across a jump
+        let speeds: Vec<f64> = (0..ranges.len())
+            .filter_map(|j| stats_of(&range_of(&out, starts[j]..starts[j + 1])))
+            .filter(|s| s.duration > s.hold_time && s.length > 0.0)
+            .map(|s| s.length / (s.duration - s.hold_time))
+            .collect();
+        let even = rep.missed.iter().any(|m| match *m {
+            Miss::Speed { target, .. } => measured.piece_moving.is_some_and(|p| p <= target),
+            _ => false,
+        });
+        if even && speeds.len() > 1 {
+            rep.miss_cause = Some(MissCause::Jumps {
+                jumps: ranges.len() - 1,
+                slowest: speeds.iter().copied().fold(f64::INFINITY, f64::min),
+                fastest: speeds.iter().copied().fold(0.0, f64::max),
+            });
+        }
+    }
     let sibling_tracks = match sibling_tracks {
         Some(t) => t,
         None => siblings

@@ -166,6 +166,17 @@ pub enum MissCause {
     /// which one CUBICSPLINE interval cannot follow at the target speed;
     /// LINEAR output keys its apex.
     TightTurn,
+    /// The channel has jumps (cuts) that keep their times, so each piece
+    /// between them keeps its duration and plays at its own constant
+    /// speed, from `slowest` to `fastest` (scene units per second).
+    Jumps {
+        /// Jumps in the channel.
+        jumps: usize,
+        /// The slowest piece's moving speed.
+        slowest: f64,
+        /// The fastest piece's moving speed.
+        fastest: f64,
+    },
 }
 
 impl std::fmt::Display for MissCause {
@@ -175,6 +186,7 @@ impl std::fmt::Display for MissCause {
             MissCause::DenseInput { keys_in, keys_out } => write!(f, "the input has {keys_in} keys for {keys_out} output keys: the output resamples the path between its keys, and more keys follow it more closely"),
             MissCause::CoarseCoordinates { scale, fraction, chord } => write!(f, "one f32 step of coordinates near {scale:.2e} is {fraction:.1e} of a key interval's chord ({chord:.2e}), and a chord's two ends round by up to a step each"),
             MissCause::TightTurn => f.write_str("where the path turns within a small part of a frame (a tight turn or near-cusp) one CUBICSPLINE interval cannot follow it at the target speed; LINEAR output puts a key at such a turn's apex"),
+            MissCause::Jumps { jumps, slowest, fastest } => write!(f, "its {jumps} jump(s) keep their times, so each piece between them keeps its duration and plays at its own constant speed, from {slowest:.3e} to {fastest:.3e} units/s"),
         }
     }
 }

@@ -2,6 +2,8 @@
 //! `node tests/js/validate.mjs` (installed by `npm ci --prefix tests/js`).
 #![allow(dead_code)]
 
+pub mod played;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -11,6 +11,7 @@ mod cli;
 mod corpus;
 mod emit;
 mod html;
+mod promises;
 mod rules;
 mod safety;
 mod tolerance;

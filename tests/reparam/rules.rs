@@ -526,7 +526,20 @@ fn a_jump_is_kept_and_each_side_is_re_timed_on_its_own() {
     let (out, report, _) = run(dir.path(), &input, &[]);
     let e = entry(&report, 0, 0);
     assert_eq!(e["status"], "retimed", "{e}");
-    assert!(e["moving_speed_dev_after"].as_f64().unwrap() < 1e-4, "{e}");
+    // the whole channel as played: each side keeps its 1 s, so the speed
+    // steps at the cut (2.7 to 3.0 units/s), which the report says, with
+    // the cause
+    let moving = e["moving_speed_dev_after"].as_f64().unwrap();
+    assert!(moving > 0.03 && moving < 0.1, "{e}");
+    let missed = e["missed"].to_string();
+    assert!(missed.contains("jump(s) keep their times"), "{e}");
+    let played = common::played::translation(&out, 0, n);
+    let (_, whole) = common::played::speed_devs(&played);
+    assert!((whole / moving - 1.0).abs() < 1e-6, "{whole} {moving}");
+    for (a, b) in [(0.0, 1.0), (1.0, 2.0)] {
+        let (_, dev) = common::played::speed_devs_between(&played, a, b);
+        assert!(dev < 1e-4, "the piece from {a} s to {b} s: {dev}");
+    }
     for c in [0, 1] {
         let t = track(&out, 0, c);
         assert!(

@@ -1,0 +1,335 @@
+//! Emission for eases that back up (back, elastic, bounce, and any spec
+//! whose distance falls somewhere): the object moves back along the path,
+//! and where the eased distance leaves [0, L] it leaves the path along the
+//! end's tangent, by the distance the ease asks for (the curve extended as
+//! a straight line).
+//!
+//! Keys sit on that extended path at the eased distance σ(τ), at the grid
+//! times, at every turn of the motion (a local extreme of σ, smooth or a
+//! bounce's kink), where σ crosses a corner or an end of the path, and
+//! wherever an interval's played motion strays from σ by more than
+//! [`STRAY_REL`] of the length, or cuts an input key by more than the
+//! keys_off allowance (adaptive bisection, as [`super::schedule`] refines
+//! for fast eases). Between two keys σ is monotone, so each interval plays
+//! one way along the path. Chords are not equalized: the speed varies by
+//! design, and the ease's distance is the target.
+
+use super::schedule::merge_keys;
+use super::targets::{EASE_ERR_TARGET, KNOT_OFF_REL};
+use super::{Emit, Timing};
+use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::geometry::{distance_to_segment, one_sided_direction, Side};
+use crate::numeric::f32::f32_round;
+use crate::numeric::golden::golden_min;
+use crate::retime::TimeWarp;
+use crate::track::{Interpolation, Track};
+use glam::DVec3;
+
+/// An interval is split while its played position strays from the eased
+/// one by more than this fraction of the path length (dimensionless): a
+/// quarter of the ease_err target, the rest left to the f32 rounding and
+/// the chords' shortfall against the arcs.
+const STRAY_REL: f64 = EASE_ERR_TARGET / 4.0;
+
+/// Samples of the moving clock on which turns and crossings are looked
+/// for (elastic's fastest swing spans over a hundred of them).
+const SCAN: usize = 8192;
+
+/// Deepest bisection of one interval (2⁻³⁰ of a frame is below f32 time
+/// resolution for any clip).
+const DEPTH: usize = 30;
+
+/// Golden-section steps that place a turn (80: 2e-17 of two scan steps).
+const TURN_STEPS: usize = 80;
+
+/// The extended path and its warp: position at output time τ.
+struct Played<'p, 'w> {
+    path: &'p CubicPath,
+    warp: &'p TimeWarp<'w>,
+    start: DVec3,
+    end: DVec3,
+    /// Unit directions of motion leaving the start, and arriving at the end.
+    ahead: DVec3,
+    behind: DVec3,
+}
+
+impl Played<'_, '_> {
+    fn new<'p, 'w>(path: &'p CubicPath, warp: &'p TimeWarp<'w>) -> Played<'p, 'w> {
+        let (t0, t1) = path.domain();
+        Played {
+            path,
+            warp,
+            start: path.position(t0),
+            end: path.position(t1),
+            ahead: one_sided_direction(path, t0, Side::After),
+            behind: one_sided_direction(path, t1, Side::Before),
+        }
+    }
+
+    /// The point at signed distance `sigma` along the extended path.
+    fn at_distance(&self, sigma: f64, tau: f64) -> DVec3 {
+        let length = self.warp.length();
+        if sigma < 0.0 {
+            self.start + self.ahead * sigma
+        } else if sigma > length {
+            self.end + self.behind * (sigma - length)
+        } else {
+            self.path.position(self.warp.original_time(tau))
+        }
+    }
+
+    /// Position at output time `tau`.
+    fn at(&self, tau: f64) -> DVec3 {
+        self.at_distance(self.warp.distance(tau), tau)
+    }
+
+    /// Velocity at output time `tau`, per second, from the side `side`
+    /// (the two differ at a bounce's kink).
+    fn velocity(&self, tau: f64, side: Side) -> DVec3 {
+        let (t0, t1) = self.warp.domain();
+        let h = 1e-9 * (t1 - t0);
+        let probe = match side {
+            Side::Before => (tau - h).max(t0),
+            Side::After => (tau + h).min(t1),
+        };
+        let speed = self.warp.speed(probe);
+        let sigma = self.warp.distance(probe);
+        let length = self.warp.length();
+        let dir = if sigma < 0.0 {
+            self.ahead
+        } else if sigma > length {
+            self.behind
+        } else {
+            let t = self.warp.original_time(probe);
+            let v = self.path.velocity(t);
+            if v.length() > 0.0 {
+                v.normalize()
+            } else {
+                one_sided_direction(self.path, t, Side::After)
+            }
+        };
+        dir * speed
+    }
+}
+
+/// Emits keys for `path` under `warp`, whose ease backs up (see the
+/// module docs), and the path time of each LINEAR key (the end's on the
+/// extensions); `None` for CUBICSPLINE.
+pub(super) fn emit_backtrack(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    timing: Timing,
+    mode: Emit,
+    max_keys: usize,
+) -> (Track, Option<Vec<f64>>) {
+    let played = Played::new(path, warp);
+    let mut times = key_times(path, warp, timing);
+    let length = warp.length();
+    let mut tol = STRAY_REL * length;
+    if let Some(d) = super::tolerance(path, timing) {
+        tol = tol.min(d);
+    }
+    let refine = Refine {
+        played: &played,
+        cubic: mode == Emit::Cubic,
+        tol,
+        knots: knot_distances(path, warp),
+        knot_tol: KNOT_OFF_REL * length,
+    };
+    let mut out = vec![times[0]];
+    let mut spare = max_keys.saturating_sub(times.len());
+    for w in times.windows(2) {
+        refine.split(w[0], w[1], 0, &mut spare, &mut out);
+        out.push(w[1]);
+    }
+    times = out;
+    let cubic = mode == Emit::Cubic;
+    let mut values = Vec::with_capacity(times.len() * if cubic { 9 } else { 3 });
+    for &tau in &times {
+        let p = played.at(tau);
+        if cubic {
+            let vin = played.velocity(tau, Side::Before);
+            values.extend([vin.x, vin.y, vin.z].map(f32_round));
+        }
+        values.extend([p.x, p.y, p.z].map(f32_round));
+        if cubic {
+            let vout = played.velocity(tau, Side::After);
+            values.extend([vout.x, vout.y, vout.z].map(f32_round));
+        }
+    }
+    let path_times = (!cubic).then(|| times.iter().map(|&t| warp.original_time(t)).collect());
+    let track = Track {
+        times,
+        width: 3,
+        interpolation: if cubic {
+            Interpolation::CubicSpline
+        } else {
+            Interpolation::Linear
+        },
+        values,
+    };
+    (track, path_times)
+}
+
+/// The arc length at each inner knot of `path`, increasing.
+fn knot_distances(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<f64> {
+    let knots = path.knots();
+    knots[1..knots.len().saturating_sub(1)]
+        .iter()
+        .map(|&t| warp.arc_length_at(t))
+        .collect()
+}
+
+/// The grid of `timing` with every turn of the motion, and every crossing
+/// of a corner or an end of the path, merged in (f32, increasing).
+fn key_times(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
+    let moving = warp.moving_time();
+    let f = |m: f64| warp.distance_on_clock(m);
+    let clock: Vec<f64> = (0..=SCAN)
+        .map(|i| moving * i as f64 / SCAN as f64)
+        .collect();
+    let values: Vec<f64> = clock.iter().map(|&m| f(m)).collect();
+    let mut events: Vec<f64> = Vec::new();
+    // turns: local extremes of the distance, placed by golden section
+    for i in 1..SCAN {
+        let (a, b) = (values[i] - values[i - 1], values[i + 1] - values[i]);
+        if a * b < 0.0 {
+            let sign = if a > 0.0 { -1.0 } else { 1.0 };
+            let m = golden_min(|m| sign * f(m), clock[i - 1], clock[i + 1], TURN_STEPS);
+            events.push(m);
+        }
+    }
+    // crossings of the ends and of corners, by bisection
+    let mut levels = vec![0.0, warp.length()];
+    levels.extend(warp.corners().iter().map(|&t| warp.arc_length_at(t)));
+    for level in levels {
+        for i in 0..SCAN {
+            let (a, b) = (values[i] - level, values[i + 1] - level);
+            if a * b < 0.0 {
+                let (mut lo, mut hi) = (clock[i], clock[i + 1]);
+                for _ in 0..64 {
+                    let mid = 0.5 * (lo + hi);
+                    if (f(mid) - level) * a > 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                events.push(0.5 * (lo + hi));
+            }
+        }
+    }
+    let mut breaks: Vec<f64> = events
+        .into_iter()
+        .map(|m| warp.output_time_of_clock(m))
+        .chain(
+            warp.holds()
+                .iter()
+                .flat_map(|h| [h.start, h.start + h.duration]),
+        )
+        .collect();
+    let (t0, t1) = path.domain();
+    breaks.retain(|&t| t > t0 && t < t1);
+    breaks.sort_by(f64::total_cmp);
+    merge_keys(warp, timing, &breaks)
+}
+
+/// The adaptive bisection that keeps each interval's motion on the eased
+/// one and its chord on the input keys.
+struct Refine<'r, 'p, 'w> {
+    played: &'r Played<'p, 'w>,
+    cubic: bool,
+    /// Largest stray of the played position (scene units).
+    tol: f64,
+    /// Arc length of each inner knot, increasing.
+    knots: Vec<f64>,
+    /// Largest distance of a knot from a LINEAR chord (scene units).
+    knot_tol: f64,
+}
+
+impl Refine<'_, '_, '_> {
+    /// Appends to `out` the keys that the interval from `a` to `b` needs
+    /// inside it, in order (`spare`: how many may still be added).
+    fn split(&self, a: f64, b: f64, depth: usize, spare: &mut usize, out: &mut Vec<f64>) {
+        if *spare == 0 || depth >= DEPTH {
+            return;
+        }
+        let Some(at) = self.needs_key(a, b) else {
+            return;
+        };
+        let mid = f32_round(at);
+        if mid <= a || mid >= b {
+            return;
+        }
+        *spare -= 1;
+        self.split(a, mid, depth + 1, spare, out);
+        out.push(mid);
+        self.split(mid, b, depth + 1, spare, out);
+    }
+
+    /// Where the interval from `a` to `b` needs a key, if it does: at an
+    /// input key its chord cuts, else at its middle when it strays.
+    fn needs_key(&self, a: f64, b: f64) -> Option<f64> {
+        let p = self.played;
+        let (pa, pb) = (p.at(a), p.at(b));
+        if !self.cubic {
+            if let Some(t) = self.cut_knot(a, b, pa, pb) {
+                return Some(t);
+            }
+        }
+        let (va, vb) = if self.cubic {
+            let dt = b - a;
+            (
+                p.velocity(a, Side::After) * dt,
+                p.velocity(b, Side::Before) * dt,
+            )
+        } else {
+            (DVec3::ZERO, DVec3::ZERO)
+        };
+        let strays = [0.25, 0.5, 0.75].into_iter().any(|u| {
+            let shown = if self.cubic {
+                CubicSegment::hermite(pa, va, pb, vb).eval(u)
+            } else {
+                pa.lerp(pb, u)
+            };
+            shown.distance(p.at(a + (b - a) * u)) > self.tol
+        });
+        strays.then_some(0.5 * (a + b))
+    }
+
+    /// The output time at which the interval from `a` to `b` (playing the
+    /// chord `pa`–`pb`) passes the input key it cuts by the most, if it
+    /// cuts one by more than the allowance.
+    fn cut_knot(&self, a: f64, b: f64, pa: DVec3, pb: DVec3) -> Option<f64> {
+        let warp = self.played.warp;
+        let (sa, sb) = (warp.distance(a), warp.distance(b));
+        let (lo, hi) = (sa.min(sb), sa.max(sb));
+        let first = self.knots.partition_point(|&s| s <= lo);
+        let last = self.knots.partition_point(|&s| s < hi);
+        if first >= last {
+            return None;
+        }
+        let path = self.played.path;
+        let (level, off) = self.knots[first..last]
+            .iter()
+            .map(|&s| {
+                let q = path.position(warp.path_time_at(s));
+                (s, distance_to_segment(q, pa, pb))
+            })
+            .fold((0.0, 0.0f64), |best, x| if x.1 > best.1 { x } else { best });
+        if off <= self.knot_tol {
+            return None;
+        }
+        // σ is monotone between the two keys: bisect for the crossing
+        let (mut x, mut y) = (a, b);
+        for _ in 0..64 {
+            let mid = 0.5 * (x + y);
+            if (warp.distance(mid) - level) * (sa - level) > 0.0 {
+                x = mid;
+            } else {
+                y = mid;
+            }
+        }
+        Some(0.5 * (x + y))
+    }
+}
