@@ -67,6 +67,7 @@ mod anchors;
 mod backtrack;
 mod chord;
 mod cubic;
+mod cusps;
 mod linear;
 mod quantize;
 mod reduce;
@@ -188,6 +189,24 @@ pub(crate) fn cubic_path_err(
     limit: f64,
 ) -> f64 {
     cubic::played_bound(path, warp, track, limit)
+}
+
+pub(crate) use cusps::corner_cusps;
+
+/// A frame's travel at the mean speed (scene units) under a key rate or
+/// count; `None` under a stated bound.
+pub(crate) fn frame_travel(
+    path: &CubicPath,
+    map: &crate::arclen::ArcLengthMap,
+    timing: Timing,
+) -> Option<f64> {
+    let (t0, t1) = path.domain();
+    let frames = match timing {
+        Timing::Fps(f) | Timing::AutoFps(f) => (t1 - t0) * f,
+        Timing::Samples(n) => (n.max(2) - 1) as f64,
+        Timing::Tolerance(_) | Timing::RelativeTolerance(_) => return None,
+    };
+    (frames > 0.0).then(|| map.total() / frames)
 }
 
 /// The bound of `timing` for `path` in scene units, if it states one.

@@ -291,6 +291,8 @@ struct PieceOut {
     /// along the path's end tangents as far as the ease takes the object:
     /// the shape its output is measured against (path_dev).
     reach: Option<Track>,
+    /// Near-cusps that CUBICSPLINE output takes as corners.
+    cusps: usize,
 }
 
 /// `piece` with a straight key added before its first key, `below` scene
@@ -426,6 +428,7 @@ fn retime_piece<R>(
                     bound: None,
                     signs: Vec::new(),
                     reach: None,
+                    cusps: 0,
                 },
                 &clock,
             ),
@@ -455,6 +458,19 @@ fn retime_piece<R>(
         .ease
         .build(key_profile.as_deref(), opts.allow_backtrack)
         .map_err(|source| origin.ease(source))?;
+    // CUBICSPLINE at constant speed takes near-cusps as corners
+    let cornered = (opts.emit == Emit::Cubic && ease.is_constant())
+        .then(|| crate::emit::frame_travel(&path, &map, opts.timing))
+        .flatten()
+        .and_then(|reach| crate::emit::corner_cusps(&path, &map, reach));
+    let cusps = cornered.as_ref().map_or(0, |c| c.1);
+    let (path, map) = match cornered {
+        Some((p, _)) => {
+            let m = ArcLengthMap::new(&p, &opts.arc_length);
+            (p, m)
+        }
+        None => (path, map),
+    };
     let warp =
         TimeWarp::new(&path, &map, &ease, opts.holds).map_err(|e| origin.keys(e.to_string()))?;
     let (out, path_times) = emit_keys_within(&path, &warp, opts.timing, opts.emit, opts.max_keys);
@@ -506,6 +522,7 @@ fn retime_piece<R>(
                     bound,
                     signs,
                     reach,
+                    cusps,
                 },
                 &clock,
             )
@@ -518,6 +535,7 @@ fn retime_piece<R>(
                 bound,
                 signs,
                 reach,
+                cusps,
             },
             &Clock::Warp(&warp),
         ),
@@ -846,6 +864,7 @@ pub(super) fn retime_once(
     let cuts: Vec<usize> = starts[1..starts.len() - 1].iter().map(|&s| s - 1).collect();
     measured.finish(track, (&out, &cuts));
     let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|(p, _)| p.bound).collect();
+    let cusps: usize = parts.iter().map(|(p, _)| p.cusps).sum();
     drop(parts);
     rep.tolerance = bounds.iter().map(|b| b.0).reduce(f64::min);
     rep.path_err = bounds.iter().map(|b| b.1).reduce(f64::max);
@@ -912,6 +931,11 @@ pub(super) fn retime_once(
     }
     if let Some(note) = doubled_note {
         rep.notes.push(note);
+    }
+    if cusps > 0 {
+        rep.notes.push(format!(
+            "{cusps} near-cusp(s) taken as corners: the direction reverses within a frame's travel, which no CUBICSPLINE interval follows at constant speed, so the path runs straight to the turn's tip and out again"
+        ));
     }
     if closed {
         rep.notes.push(

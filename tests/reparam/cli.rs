@@ -144,6 +144,25 @@ fn run(args: &[&str]) -> std::process::Output {
         .expect("run gltf-pace")
 }
 
+/// A semicircle of radius 3 about x = 500, keyed at 9 uneven times over
+/// 100 s: at 30 keys/s a chord is 3e-3, and one f32 step of its
+/// coordinates 6e-5 (CUBICSPLINE output misses 3e-4 by that floor).
+pub(super) fn coarse_semicircle(dir: &Path) -> PathBuf {
+    let times = [0.0, 1.0, 2.0, 3.0, 60.0, 70.0, 80.0, 90.0, 100.0];
+    let points: Vec<DVec3> = (0..9)
+        .map(|k| {
+            let a = std::f64::consts::PI * k as f64 / 8.0;
+            DVec3::new(500.0 + 3.0 * a.cos(), 3.0 * a.sin(), 0.0)
+        })
+        .collect();
+    write_camera(
+        dir,
+        "far.gltf",
+        (&times, &points, None),
+        &[[0.0, 0.0, 0.0, 1.0]; 9],
+    )
+}
+
 #[test]
 fn helix_linear_and_cubic_meet_the_speed_targets_and_validate() {
     let dir = tempfile::tempdir().unwrap();
@@ -1005,7 +1024,7 @@ fn a_missed_target_is_reported_with_its_cause() {
         "{c:?}"
     );
     // three keys whose curve turns sharply within a few ms: CUBICSPLINE
-    // output misses 3e-4 there, and the report points to LINEAR output
+    // output takes the near-cusp as a corner and meets 3e-4, with a note
     let f = |x: f32| f64::from(x);
     let turn = write_camera(
         dir.path(),
@@ -1021,31 +1040,49 @@ fn a_missed_target_is_reported_with_its_cause() {
         ),
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
-    let (cubic, _) = missed(&turn, &["--emit", "cubic"]);
-    eprintln!("{cubic:?}");
+    let (cubic, notes) = missed(&turn, &["--emit", "cubic"]);
+    assert!(cubic.is_empty(), "{cubic:?}");
     assert!(
-        cubic.iter().any(|n| n.contains("above the 3e-4 target")),
-        "{cubic:?}"
-    );
-    assert!(
-        cubic.iter().any(|n| n.contains("--emit linear")),
-        "{cubic:?}"
+        notes
+            .iter()
+            .any(|n| n.contains("1 near-cusp(s) taken as corners")),
+        "{notes:?}"
     );
     let cubic_opts = Options {
         emit: Emit::Cubic,
         ..Options::default()
     };
     let c = first_channel(&turn, &cubic_opts);
+    assert!(c.moving_speed_dev_after.unwrap() <= 3e-4, "{c:?}");
+    assert_eq!(c.keys_off, Some(0.0), "{c:?}");
+    // a slow semicircle 500 units from the origin: one f32 step of its
+    // coordinates is 1 % of a frame's chord, which the report names
+    let far = coarse_semicircle(dir.path());
+    let (cubic, _) = missed(&far, &["--emit", "cubic"]);
+    eprintln!("{cubic:?}");
+    assert!(
+        cubic.iter().any(|n| n.contains("above the 3e-4 target")),
+        "{cubic:?}"
+    );
+    assert!(
+        cubic
+            .iter()
+            .any(|n| n.contains("one f32 step of coordinates")),
+        "{cubic:?}"
+    );
+    let c = first_channel(&far, &cubic_opts);
     assert!(
         matches!(c.missed[..], [Miss::Speed { dev, target }] if dev > target && target == 3e-4),
         "{c:?}"
     );
-    assert_eq!(c.miss_cause, Some(MissCause::TightTurn));
-    assert!(!c.miss_cause.unwrap().to_string().contains("--"));
+    assert!(matches!(
+        c.miss_cause,
+        Some(MissCause::CoarseCoordinates { .. })
+    ));
     assert_eq!(c.missed[0].to_string(), cubic[0]);
     // without -v the summary counts it
     let o = run(&[
-        turn.to_str().unwrap(),
+        far.to_str().unwrap(),
         "-o",
         dir.path().join("y.glb").to_str().unwrap(),
         "--emit",

@@ -413,29 +413,18 @@ fn standard_input_and_output_carry_an_asset_through_a_pipeline() {
 #[test]
 fn fail_on_miss_gates_a_run_whose_channels_miss_a_target() {
     let dir = tempfile::tempdir().unwrap();
-    // three keys whose curve turns within a few ms: CUBICSPLINE output
-    // misses 3e-4 there
-    let f = |x: f32| f64::from(x);
-    let keys = [
-        f(2.086_151_4),
-        2.0,
-        f(2.050_773_4),
-        f(1.861_318_5),
-        2.0,
-        f(1.942_838_4),
-        f(2.193_813_8),
-        2.0,
-        f(2.049_358_4),
-    ];
+    // a slow semicircle 500 units from the origin over 100 s: CUBICSPLINE
+    // output misses 3e-4 by the f32 floor of its coordinates
+    let times = [0.0, 1.0, 2.0, 3.0, 60.0, 70.0, 80.0, 90.0, 100.0];
+    let keys: Vec<f64> = (0..9)
+        .flat_map(|k| {
+            let a = std::f64::consts::PI * k as f64 / 8.0;
+            [500.0 + 3.0 * a.cos(), 3.0 * a.sin(), 0.0]
+        })
+        .collect();
     let mut g = Gltf::new();
-    let n = g.node("Turn", &[], true);
-    g.node_channel(
-        0,
-        n,
-        "translation",
-        (&[0.0, f(0.307_449_2), 1.0], &keys),
-        "LINEAR",
-    );
+    let n = g.node("Far", &[], true);
+    g.node_channel(0, n, "translation", (&times, &keys), "LINEAR");
     let input = g.write(dir.path(), "turn.gltf");
     let out = dir.path().join("o.glb");
     let o = reparam_cli(&[
@@ -452,8 +441,17 @@ fn fail_on_miss_gates_a_run_whose_channels_miss_a_target() {
         "{}",
         stderr(&o)
     );
+    // a path that meets every target passes the gate
+    let mut g = Gltf::new();
+    let n = g.node("Near", &[], true);
+    let near: Vec<f64> = keys
+        .chunks(3)
+        .flat_map(|p| [p[0] - 500.0, p[1], p[2]])
+        .collect();
+    g.node_channel(0, n, "translation", (&times, &near), "LINEAR");
+    let input = g.write(dir.path(), "near.gltf");
     let o = reparam_cli(&[s(&input), "-o", s(&out), "--fail-on-miss"]);
-    assert!(o.status.success(), "LINEAR keys the apex: {}", stderr(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]
