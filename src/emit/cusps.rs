@@ -65,7 +65,9 @@ pub(crate) fn corner_cusps(
     if tips.is_empty() {
         return None;
     }
-    // the tip on the input key nearest it, where one lies within reach
+    // the tip on the input key nearest it, where one lies within reach;
+    // each side ends a frame's travel away, or short of the next input
+    // key, which stays on the played path
     let knots = path.knots();
     let cuts: Vec<(f64, f64, f64)> = tips
         .iter()
@@ -78,7 +80,15 @@ pub(crate) fn corner_cusps(
                 .filter(|&x| x > t0 && x < t1 && (map.length_at(x) - s).abs() < reach)
                 .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()));
             let (tip, s) = near.map_or((t, s), |x| (x, map.length_at(x)));
-            (map.time_at(s - reach), tip, map.time_at(s + reach))
+            let j = knots.partition_point(|&x| x < tip);
+            let before = knots[..j].last().map_or(0.0, |&x| map.length_at(x));
+            let after = knots[j..]
+                .iter()
+                .find(|&&x| x > tip)
+                .map_or(length, |&x| map.length_at(x));
+            let a = (s - reach).max(before);
+            let b = (s + reach).min(after);
+            (map.time_at(a), tip, map.time_at(b))
         })
         .collect();
     cornered(path, &cuts)
