@@ -78,9 +78,34 @@ impl Played<'_, '_> {
         }
     }
 
-    /// Position at output time `tau`.
+    /// Position at output time `tau`; a time within a hold's span as its
+    /// ends are written (f32) stands at the hold's point, so the written
+    /// hold stands exactly still.
     fn at(&self, tau: f64) -> DVec3 {
-        self.at_distance(self.warp.distance(tau), tau)
+        match self.held(tau) {
+            Some(t) => self.path.position(t),
+            None => self.at_distance(self.warp.distance(tau), tau),
+        }
+    }
+
+    /// The original time at output time `tau` when it falls in a hold's
+    /// span as its ends are written (f32): the hold's own clock, clamped
+    /// to it.
+    fn held(&self, tau: f64) -> Option<f64> {
+        self.warp.holds().iter().find_map(|h| {
+            let end = h.start + h.duration;
+            let (a, b) = (f32_round(h.start).min(h.start), f32_round(end).max(end));
+            (tau >= a && tau <= b).then(|| {
+                (h.original_start + (tau - h.start))
+                    .clamp(h.original_start, h.original_start + h.duration)
+            })
+        })
+    }
+
+    /// The original (path) time shown at output time `tau`.
+    fn original_time(&self, tau: f64) -> f64 {
+        self.held(tau)
+            .unwrap_or_else(|| self.warp.original_time(tau))
     }
 
     /// Velocity at output time `tau`, per second, from the side `side`
@@ -125,16 +150,16 @@ pub(super) fn emit_backtrack(
     let played = Played::new(path, warp);
     let mut times = key_times(path, warp, timing);
     let length = warp.length();
-    let mut tol = STRAY_REL * length;
-    if let Some(d) = super::tolerance(path, timing) {
-        tol = tol.min(d);
-    }
+    // under a stated bound the played path keeps within it (path_err),
+    // which stands for keys_off; else the input keys within half the
+    // keys_off target
+    let bound = super::tolerance(path, timing);
     let refine = Refine {
         played: &played,
         cubic: mode == Emit::Cubic,
-        tol,
+        tol: bound.map_or(STRAY_REL * length, |d| d.min(STRAY_REL * length)),
         knots: knot_distances(path, warp),
-        knot_tol: KNOT_OFF_REL * length,
+        knot_tol: bound.unwrap_or(KNOT_OFF_REL * length),
     };
     let mut out = vec![times[0]];
     let mut spare = max_keys.saturating_sub(times.len());
@@ -157,7 +182,7 @@ pub(super) fn emit_backtrack(
             values.extend([vout.x, vout.y, vout.z].map(f32_round));
         }
     }
-    let path_times = (!cubic).then(|| times.iter().map(|&t| warp.original_time(t)).collect());
+    let path_times = (!cubic).then(|| times.iter().map(|&t| played.original_time(t)).collect());
     let track = Track {
         times,
         width: 3,
@@ -272,11 +297,6 @@ impl Refine<'_, '_, '_> {
     fn needs_key(&self, a: f64, b: f64) -> Option<f64> {
         let p = self.played;
         let (pa, pb) = (p.at(a), p.at(b));
-        if !self.cubic {
-            if let Some(t) = self.cut_knot(a, b, pa, pb) {
-                return Some(t);
-            }
-        }
         let (va, vb) = if self.cubic {
             let dt = b - a;
             (
@@ -286,21 +306,34 @@ impl Refine<'_, '_, '_> {
         } else {
             (DVec3::ZERO, DVec3::ZERO)
         };
-        let strays = [0.25, 0.5, 0.75].into_iter().any(|u| {
-            let shown = if self.cubic {
-                CubicSegment::hermite(pa, va, pb, vb).eval(u)
+        let hermite = CubicSegment::hermite(pa, va, pb, vb);
+        let shown = |u: f64| {
+            if self.cubic {
+                hermite.eval(u)
             } else {
                 pa.lerp(pb, u)
-            };
-            shown.distance(p.at(a + (b - a) * u)) > self.tol
-        });
+            }
+        };
+        if let Some(t) = self.cut_knot((a, b), (pa, pb), &shown) {
+            return Some(t);
+        }
+        let strays = [0.25, 0.5, 0.75]
+            .into_iter()
+            .any(|u| shown(u).distance(p.at(a + (b - a) * u)) > self.tol);
         strays.then_some(0.5 * (a + b))
     }
 
-    /// The output time at which the interval from `a` to `b` (playing the
-    /// chord `pa`–`pb`) passes the input key it cuts by the most, if it
-    /// cuts one by more than the allowance.
-    fn cut_knot(&self, a: f64, b: f64, pa: DVec3, pb: DVec3) -> Option<f64> {
+    /// The output time at which the interval from `a` to `b` (playing
+    /// `shown(u)`, from `pa` to `pb`) passes the input key it cuts by the
+    /// most, if it cuts one by more than the allowance: LINEAR measures
+    /// each key's distance from the chord, CUBICSPLINE from the point
+    /// played when the eased motion passes the key.
+    fn cut_knot(
+        &self,
+        (a, b): (f64, f64),
+        (pa, pb): (DVec3, DVec3),
+        shown: &dyn Fn(f64) -> DVec3,
+    ) -> Option<f64> {
         let warp = self.played.warp;
         let (sa, sb) = (warp.distance(a), warp.distance(b));
         let (lo, hi) = (sa.min(sb), sa.max(sb));
@@ -310,26 +343,107 @@ impl Refine<'_, '_, '_> {
             return None;
         }
         let path = self.played.path;
+        // σ is monotone between the two keys: bisection for a crossing
+        let crossing = |level: f64| {
+            let (mut x, mut y) = (a, b);
+            for _ in 0..64 {
+                let mid = 0.5 * (x + y);
+                if (warp.distance(mid) - level) * (sa - level) > 0.0 {
+                    x = mid;
+                } else {
+                    y = mid;
+                }
+            }
+            0.5 * (x + y)
+        };
         let (level, off) = self.knots[first..last]
             .iter()
             .map(|&s| {
                 let q = path.position(warp.path_time_at(s));
-                (s, distance_to_segment(q, pa, pb))
+                let off = if self.cubic {
+                    shown((crossing(s) - a) / (b - a)).distance(q)
+                } else {
+                    distance_to_segment(q, pa, pb)
+                };
+                (s, off)
             })
             .fold((0.0, 0.0f64), |best, x| if x.1 > best.1 { x } else { best });
-        if off <= self.knot_tol {
-            return None;
-        }
-        // σ is monotone between the two keys: bisect for the crossing
-        let (mut x, mut y) = (a, b);
-        for _ in 0..64 {
-            let mid = 0.5 * (x + y);
-            if (warp.distance(mid) - level) * (sa - level) > 0.0 {
-                x = mid;
-            } else {
-                y = mid;
+        (off > self.knot_tol).then(|| crossing(level))
+    }
+}
+
+/// Samples per CUBICSPLINE interval at which [`backtrack_path_err`]
+/// compares the played Hermite with the extended path.
+const ERR_SAMPLES: usize = 32;
+
+/// path_err of `track`, emitted by [`emit_backtrack`] from `path` under
+/// `warp` with the stated bound `limit` (scene units): the farthest the
+/// played path strays from the path extended along its end tangents as
+/// far as the ease takes it. LINEAR: the bound of
+/// [`crate::metrics::path_err`] on the extended path (proved);
+/// CUBICSPLINE: the distance of the played Hermite from the eased point
+/// at [`ERR_SAMPLES`] times per interval (sampled).
+pub(crate) fn backtrack_path_err(
+    path: &CubicPath,
+    warp: &TimeWarp<'_>,
+    track: &Track,
+    limit: f64,
+) -> f64 {
+    let played = Played::new(path, warp);
+    let length = warp.length();
+    if track.interpolation == Interpolation::CubicSpline {
+        let key = |k: usize| -> [DVec3; 3] {
+            let v = &track.values[9 * k..9 * k + 9];
+            [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
+        };
+        let mut worst = 0.0f64;
+        for k in 1..track.len() {
+            let (a, b) = (track.times[k - 1], track.times[k]);
+            let (ka, kb) = (key(k - 1), key(k));
+            let seg = CubicSegment::hermite(ka[1], ka[2] * (b - a), kb[1], kb[0] * (b - a));
+            for j in 0..=ERR_SAMPLES {
+                let u = j as f64 / ERR_SAMPLES as f64;
+                worst = worst.max(seg.eval(u).distance(played.at(a + u * (b - a))));
             }
         }
-        Some(0.5 * (x + y))
+        return worst;
     }
+    let sigma: Vec<f64> = track.times.iter().map(|&t| warp.distance(t)).collect();
+    let below = -sigma.iter().copied().fold(0.0, f64::min);
+    let above = sigma.iter().copied().fold(length, f64::max) - length;
+    let (t0, t1) = path.domain();
+    let mut knots = path.knots().to_vec();
+    let mut segments = path.segments().to_vec();
+    if below > 0.0 {
+        knots.insert(0, t0 - 1.0);
+        segments.insert(
+            0,
+            CubicSegment::line(played.start - played.ahead * below, played.start),
+        );
+    }
+    if above > 0.0 {
+        knots.push(t1 + 1.0);
+        segments.push(CubicSegment::line(
+            played.end,
+            played.end + played.behind * above,
+        ));
+    }
+    let Ok(extended) = CubicPath::new(knots, segments) else {
+        return f64::INFINITY;
+    };
+    let times: Vec<f64> = track
+        .times
+        .iter()
+        .zip(&sigma)
+        .map(|(&tau, &s)| {
+            if s < 0.0 {
+                t0 + s / below
+            } else if s > length {
+                t1 + (s - length) / above
+            } else {
+                played.original_time(tau)
+            }
+        })
+        .collect();
+    crate::metrics::path_err(&extended, track, &times, limit).unwrap_or(f64::INFINITY)
 }

@@ -191,6 +191,7 @@ pub(crate) fn cubic_path_err(
     cubic::played_bound(path, warp, track, limit)
 }
 
+pub(crate) use backtrack::backtrack_path_err;
 pub(crate) use cusps::corner_cusps;
 
 /// A frame's travel at the mean speed (scene units) under a key rate or

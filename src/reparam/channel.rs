@@ -476,6 +476,7 @@ fn retime_piece<R>(
     let (out, path_times) = emit_keys_within(&path, &warp, opts.timing, opts.emit, opts.max_keys);
     let bound = tolerance(&path, opts.timing).map(|d| {
         let err = match &path_times {
+            _ if warp.backs_up() => Some(crate::emit::backtrack_path_err(&path, &warp, &out, d)),
             Some(pt) => path_err(&path, &out, pt, d),
             None => Some(cubic_path_err(&path, &warp, &out, d)),
         };

@@ -363,3 +363,72 @@ fn eases_that_back_up_follow_their_curve_off_the_ends_of_the_path() {
         }
     }
 }
+
+#[test]
+fn eases_that_back_up_keep_holds_bounds_and_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let camera = common::fixture("camera_path.gltf");
+    let backing = [
+        "ease-in-back",
+        "ease-out-back",
+        "ease-in-out-back",
+        "ease-in-elastic",
+        "ease-out-elastic",
+        "ease-in-out-elastic",
+        "ease-in-bounce",
+        "ease-out-bounce",
+        "ease-in-out-bounce",
+    ];
+    // the quick-start camera, with its 0.1 s hold: every one re-timed,
+    // meeting every target, the hold kept
+    for name in backing {
+        let out = dir.path().join("cam.glb");
+        let report = dir.path().join("cam.json");
+        let o = reparam_cli(&[
+            camera.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+            "--ease",
+            name,
+            "--allow-backtrack",
+        ]);
+        assert!(o.status.success(), "{name}");
+        let e = read_json(&report)["files"][0]["channels"][0].clone();
+        assert_eq!(e["status"], "retimed", "{name}: {e}");
+        assert_eq!(e["missed"], serde_json::json!([]), "{name}: {e}");
+        assert!((figure(&e, "hold_time") - 0.1).abs() < 1e-6, "{name}: {e}");
+    }
+    // under a stated bound the played path stays within it of the path
+    // extended past its ends; CUBICSPLINE output keeps the input keys
+    let (helix, _, _) = helix(dir.path());
+    for (name, args) in [
+        ("ease-in-back", vec!["--tolerance", "1%"]),
+        (
+            "ease-out-elastic",
+            vec!["--tolerance", "0.1%", "--emit", "cubic"],
+        ),
+        ("ease-out-elastic", vec!["--emit", "cubic"]),
+    ] {
+        let mut all = vec!["--ease", name, "--allow-backtrack"];
+        all.extend(args.iter().copied());
+        let out = dir.path().join("h.glb");
+        let report = dir.path().join("h.json");
+        let mut cmd = vec![
+            helix.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ];
+        cmd.extend(all.iter().copied());
+        assert!(reparam_cli(&cmd).status.success());
+        let e = read_json(&report)["files"][0]["channels"][0].clone();
+        eprintln!(
+            "{name} {args:?}: {} keys, missed {}",
+            e["keys_out"], e["missed"]
+        );
+        assert_eq!(e["missed"], serde_json::json!([]), "{name} {args:?}: {e}");
+    }
+}
