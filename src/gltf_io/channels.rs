@@ -64,6 +64,8 @@ pub(crate) enum Owner {
 pub(crate) struct ChannelFault {
     /// Index of the animation.
     pub animation: usize,
+    /// Index of the channel within its animation.
+    pub channel: usize,
     /// `target.node`, when that much could be read.
     pub node: Option<usize>,
     /// What is wrong, naming the place.
@@ -103,7 +105,12 @@ impl ChannelInfo {
     /// The warning [`Asset::channels_with_warnings`] gives for a channel
     /// with a non-core path whose keys failed to decode with `error`.
     pub fn left_out(&self, error: &IoError) -> String {
-        format!("{} (path {:?}) left out: {error}", self.place(), self.path)
+        format!(
+            "{} (path {:?}) left out: {}",
+            self.place(),
+            self.path,
+            error.detail()
+        )
     }
 }
 
@@ -176,6 +183,7 @@ impl Asset {
                     }
                     Err(error) => faults.push(ChannelFault {
                         animation: a,
+                        channel: c,
                         node,
                         error,
                     }),
@@ -324,7 +332,8 @@ impl Asset {
                 return Err(IoError::invalid(
                     file,
                     &iplace,
-                    format!("accessor {input}: time {} at key {} does not follow {} (times must increase)", w[1], k + 1, w[0]),
+                    // the f32 values the file holds, shortest
+                    format!("accessor {input}: time {} at key {} does not follow {} (times must increase)", w[1] as f32, k + 1, w[0] as f32),
                 ));
             }
         }

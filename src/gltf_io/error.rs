@@ -6,31 +6,44 @@ use std::path::PathBuf;
 ///
 /// Every variant names the file (`file`, as given by the caller) and, where
 /// it applies, the place inside the document as a glTF JSON path such as
-/// `animations[0].samplers[2].output`.
+/// `animations[0].samplers[2].output`. The message names the file once:
+/// `file: what is wrong` ([`IoError::detail`] is the part after it).
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// Reading a file (the asset itself, a buffer or an image) failed at
     /// the operating-system level, e.g. it does not exist.
-    #[error("{file}: cannot read {path}: {source}", path = path.display())]
+    #[error("{}", Self::said(self))]
     Read {
         /// The asset being loaded.
         file: String,
         /// The file that could not be read.
         path: PathBuf,
         /// The cause.
+        #[source]
         source: std::io::Error,
     },
     /// Writing an output file (or creating its temporary file) failed.
-    #[error("cannot write {path}: {source}", path = path.display())]
+    #[error("{}", Self::said(self))]
     Write {
         /// The file that could not be written.
         path: PathBuf,
         /// The cause.
+        #[source]
         source: std::io::Error,
     },
-    /// The GLB container framing is broken: bad magic, version, header
-    /// length, or a chunk running past the end of the file.
-    #[error("{file}: GLB: {reason}")]
+    /// The file is neither a GLB (it does not start with the magic
+    /// `glTF`) nor glTF JSON (its text does not open a JSON object).
+    #[error("{}", Self::said(self))]
+    NotGltf {
+        /// The asset being loaded.
+        file: String,
+        /// What it starts with instead: a few characters of text, or its
+        /// first bytes in hexadecimal.
+        found: String,
+    },
+    /// The GLB container framing is broken: bad version, header length,
+    /// or a chunk running past the end of the file.
+    #[error("{}", Self::said(self))]
     Glb {
         /// The asset being loaded.
         file: String,
@@ -38,7 +51,7 @@ pub enum IoError {
         reason: String,
     },
     /// The JSON text does not parse, or its root is not an object.
-    #[error("{file}: JSON: {reason}")]
+    #[error("{}", Self::said(self))]
     Json {
         /// The asset being loaded.
         file: String,
@@ -48,7 +61,7 @@ pub enum IoError {
     /// A URI of a buffer or image is refused: absolute, with a scheme
     /// (`file:` included), leaving the asset's folder, badly
     /// percent-encoded, or naming something that is not a regular file.
-    #[error("{file}: {place}: URI {uri:?} refused: {reason}")]
+    #[error("{}", Self::said(self))]
     Uri {
         /// The asset being loaded.
         file: String,
@@ -62,7 +75,7 @@ pub enum IoError {
     /// The document breaks a structural rule of glTF 2.0 that this crate
     /// relies on: an index out of range, a missing required member, an
     /// accessor past the end of its buffer view, a bad animation key.
-    #[error("{file}: {place}: {reason}")]
+    #[error("{}", Self::said(self))]
     Invalid {
         /// The asset being loaded or edited.
         file: String,
@@ -72,14 +85,14 @@ pub enum IoError {
         reason: String,
     },
     /// The output name ends neither in `.gltf` nor in `.glb`.
-    #[error("{path}: output must end in .gltf or .glb", path = path.display())]
+    #[error("{}", Self::said(self))]
     UnknownContainer {
         /// The output path.
         path: PathBuf,
     },
     /// Saving would replace the input or one of its resources and
     /// `in_place` was not set.
-    #[error("{path} is an input of {file}; refusing to overwrite it unless saving in place", path = path.display())]
+    #[error("{}", Self::said(self))]
     WouldOverwrite {
         /// The asset that was loaded.
         file: String,
@@ -95,6 +108,58 @@ impl IoError {
             file: file.to_string(),
             place: place.into(),
             reason: reason.into(),
+        }
+    }
+
+    /// The asset the message is about, when it names one first.
+    fn file(&self) -> Option<&str> {
+        match self {
+            IoError::Read { file, .. }
+            | IoError::NotGltf { file, .. }
+            | IoError::Glb { file, .. }
+            | IoError::Json { file, .. }
+            | IoError::Uri { file, .. }
+            | IoError::Invalid { file, .. } => Some(file),
+            IoError::Write { .. }
+            | IoError::UnknownContainer { .. }
+            | IoError::WouldOverwrite { .. } => None,
+        }
+    }
+
+    /// The message without the file it starts with: what a report that
+    /// names the file already shows under it (the whole message for an
+    /// error that names no asset first).
+    pub(crate) fn detail(&self) -> String {
+        match self {
+            IoError::Read { file, path, source } if path.display().to_string() == *file => {
+                source.to_string()
+            }
+            IoError::Read { path, source, .. } => {
+                format!("cannot read {}: {source}", path.display())
+            }
+            IoError::Write { path, source } => format!("cannot write {}: {source}", path.display()),
+            IoError::NotGltf { found, .. } => format!("not a glTF or GLB file: {found}"),
+            IoError::Glb { reason, .. } => format!("GLB: {reason}"),
+            IoError::Json { reason, .. } => format!("JSON: {reason}"),
+            IoError::Uri {
+                place, uri, reason, ..
+            } => format!("{place}: URI {uri:?} refused: {reason}"),
+            IoError::Invalid { place, reason, .. } => format!("{place}: {reason}"),
+            IoError::UnknownContainer { path } => {
+                format!("{}: output must end in .gltf or .glb", path.display())
+            }
+            IoError::WouldOverwrite { file, path } => format!(
+                "{} is an input of {file}; refusing to overwrite it unless saving in place",
+                path.display()
+            ),
+        }
+    }
+
+    /// The whole message: the file, then [`IoError::detail`].
+    fn said(&self) -> String {
+        match self.file() {
+            Some(file) => format!("{file}: {}", self.detail()),
+            None => self.detail(),
         }
     }
 }

@@ -22,6 +22,47 @@ fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
     Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
 }
 
+/// Bytes read from the start of a file that is not a GLB to tell JSON
+/// text from anything else.
+const SNIFF_BYTES: u64 = 64;
+
+/// Refuses `head`, the first bytes of a file without the GLB magic, when
+/// it is not the start of a JSON object: [`IoError::NotGltf`] says what it
+/// starts with. An empty or blank start, or one with a byte order mark,
+/// is left to the JSON reader, whose messages name those.
+fn not_json(file: &str, head: &[u8]) -> Result<(), IoError> {
+    let text = head.trim_ascii_start();
+    if text.is_empty() || text[0] == b'{' || head.starts_with(b"\xEF\xBB\xBF") {
+        return Ok(());
+    }
+    // text as text (up to a cut character), anything else as bytes
+    let valid = match std::str::from_utf8(text) {
+        Ok(t) => Some(t),
+        Err(e) if e.error_len().is_none() => std::str::from_utf8(&text[..e.valid_up_to()]).ok(),
+        Err(_) => None,
+    };
+    let found = match valid.filter(|t| !t.chars().any(|c| c.is_control() && !c.is_whitespace())) {
+        Some(t) => {
+            let start: String = t.chars().take(24).collect();
+            format!(
+                "text that is not a JSON object: it starts with {:?}",
+                start.trim_end()
+            )
+        }
+        None => {
+            let bytes: Vec<String> = head.iter().take(8).map(|b| format!("{b:02x}")).collect();
+            format!(
+                "no GLB magic (\"glTF\") and no JSON text: it starts with bytes {}",
+                bytes.join(" ")
+            )
+        }
+    };
+    Err(IoError::NotGltf {
+        file: file.to_string(),
+        found,
+    })
+}
+
 /// Reads `len` bytes of the container at `offset`; the caller keeps
 /// `offset + len` within the container's length.
 type ReadAt<'a> = dyn FnMut(u64, usize) -> Result<Vec<u8>, IoError> + 'a;
@@ -230,6 +271,11 @@ impl Asset {
             });
             Asset::from_parts(&parts.json, bin, base, &name)?
         } else {
+            // a few bytes say whether it is JSON text before all is read
+            let head = window
+                .read(0, size.min(SNIFF_BYTES) as usize)
+                .map_err(read_err)?;
+            not_json(&name, &head)?;
             let mut text = vec![0; size as usize];
             src.read_at(&mut text, 0).map_err(read_err)?;
             Asset::from_parts(&text, None, base, &name)?
@@ -256,6 +302,7 @@ impl Asset {
                 .map(|(o, l)| Bin::Memory(&bytes[o as usize..(o + l) as usize]));
             Asset::from_parts(&parts.json, bin, base_dir, name)
         } else {
+            not_json(name, &bytes[..bytes.len().min(SNIFF_BYTES as usize)])?;
             Asset::from_parts(bytes, None, base_dir, name)
         }
     }

@@ -813,7 +813,7 @@ pub(super) fn retime_leader(
     let info = leader.info;
     let ch = match asset.decode_channel(info) {
         Ok(c) => c,
-        Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.to_string())))),
+        Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.detail())))),
     };
     let mut rep = base_report(&ch, Some(asset));
     // siblings are decoded (and so checked) whatever happens below
@@ -824,8 +824,9 @@ pub(super) fn retime_leader(
                 Ok(c) => siblings.push(c),
                 Err(e) => {
                     let note = format!(
-                        "{} moves with it and is broken: {e}; left as it is",
-                        s.place()
+                        "{} moves with it and is broken: {}; left as it is",
+                        s.place(),
+                        e.detail()
                     );
                     rep.leave(Reason::Fault, note);
                     return Ok(Done::Left(Box::new(rep)));

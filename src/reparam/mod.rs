@@ -352,7 +352,6 @@ impl Scene<'_> {
 /// keys are then written into the document and orphans pruned.
 pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError> {
     let (infos, mut structural) = asset.channel_survey()?;
-    let file = asset.name().to_string();
     let mut report = Report::default();
     report
         .warnings
@@ -361,10 +360,9 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         return Err(structural.swap_remove(0).error.into());
     }
     for f in &structural {
-        let e = f.error.to_string();
         report
             .warnings
-            .push(format!("{}; left as it is", without_file(&file, &e)));
+            .push(format!("{}; left as it is", f.error.detail()));
     }
     report.faults += structural.len();
     let rig = asset.rig();
@@ -418,7 +416,6 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         .par_iter()
         .map(|task| run_task(shared, task, &infos, opts))
         .collect();
-    let name = |e: String| without_file(&file, &e).to_string();
     let mut results: Vec<Outcome> = Vec::with_capacity(outcomes.len());
     for o in outcomes {
         results.push(o?);
@@ -427,7 +424,7 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
     let mut broken: HashSet<usize> = HashSet::new();
     for (task, outcome) in tasks.iter().zip(&results) {
         let fault = match (task, outcome) {
-            (Task::Check(info), Outcome::Checked(Some(e))) => Some((info, name(e.clone()))),
+            (Task::Check(info), Outcome::Checked(Some(e))) => Some((info, e.clone())),
             (Task::Leader(l), Outcome::Done(Done::Left(r)))
                 if r.reason == Some(report::Reason::Fault) =>
             {
@@ -442,16 +439,14 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
         };
         if let Some((info, message)) = fault {
             if opts.strict {
-                return Err(IoError::invalid(&file, info.place(), message).into());
+                return Err(strict_error(asset, task, info, &message));
             }
             broken.insert(index_of(&infos, info));
         }
     }
     for outcome in &results {
         if let Outcome::Checked(Some(e)) = outcome {
-            report
-                .warnings
-                .push(format!("{}; left as it is", name(e.clone())));
+            report.warnings.push(format!("{e}; left as it is"));
             report.faults += 1;
         }
     }
@@ -477,9 +472,8 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
             }
             Outcome::Done(Done::Left(rep)) => {
                 if rep.reason == Some(report::Reason::Fault) {
-                    let notes = name(rep.notes.join("; "));
+                    let notes = rep.notes.join("; ");
                     report.warnings.push(format!("{}: {notes}", rep.place()));
-                    report.faults += 1;
                 }
                 channels.push(*rep);
             }
@@ -544,13 +538,23 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
     Ok(report)
 }
 
-/// `message` without the leading `"<file>: "` that errors put first (a
-/// report names the file once).
-fn without_file<'m>(file: &str, message: &'m str) -> &'m str {
-    message
-        .strip_prefix(file)
-        .and_then(|m| m.strip_prefix(": "))
-        .unwrap_or(message)
+/// The error `--strict` makes of the fault `message` of `task`'s channel
+/// `info`: a channel's own decoding error as it is (it names the file
+/// once), else the note, which says no more that the channel is left (the
+/// file fails and nothing is written).
+fn strict_error(asset: &Asset, task: &Task<'_>, info: &ChannelInfo, message: &str) -> ReparamError {
+    let siblings = match task {
+        Task::Leader(l) => &l.siblings[..],
+        _ => &[],
+    };
+    let decoded = std::iter::once(info)
+        .chain(siblings.iter().copied())
+        .find_map(|c| asset.decode_channel(c).err());
+    let error = decoded.unwrap_or_else(|| {
+        let what = message.trim_end_matches("; left as it is");
+        IoError::invalid(asset.name(), info.place(), what)
+    });
+    error.into()
 }
 
 /// The index of `info` in `infos` (they are the same values).
@@ -655,13 +659,11 @@ fn run_task(
                     rep.hint = *hint;
                     rep
                 }
-                Err(e) => fault_report(info, &e.to_string()),
+                Err(e) => fault_report(info, &e.detail()),
             };
             Outcome::Done(Done::Left(Box::new(rep)))
         }
-        Task::Check(info) => {
-            Outcome::Checked(asset.decode_channel(info).err().map(|e| e.to_string()))
-        }
+        Task::Check(info) => Outcome::Checked(asset.decode_channel(info).err().map(|e| e.detail())),
     })
 }
 
