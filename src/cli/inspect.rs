@@ -11,7 +11,7 @@ use std::process::ExitCode;
 /// Arguments of `gltf-pace inspect`.
 #[derive(Debug, clap::Args)]
 pub struct InspectArgs {
-    /// Input asset (.gltf or .glb).
+    /// Input asset (.gltf or .glb), or - for standard input.
     pub input: PathBuf,
     /// Print JSON (schema in docs/io.md) instead of a table.
     #[arg(long)]
@@ -26,7 +26,12 @@ struct Report {
     schema: u32,
     file: String,
     animations: Vec<AnimationReport>,
+    /// What loading passed over, then the channels of other paths left
+    /// out (also in their entries).
     warnings: Vec<String>,
+    /// How many of `warnings` loading gave.
+    #[serde(skip)]
+    loaded: usize,
 }
 
 #[derive(Serialize)]
@@ -39,17 +44,21 @@ struct AnimationReport {
 #[derive(Serialize)]
 struct ChannelReport {
     channel: usize,
-    sampler: usize,
+    sampler: Option<usize>,
     node: Option<usize>,
     node_name: Option<String>,
-    path: String,
-    interpolation: &'static str,
-    keys: usize,
+    path: Option<String>,
+    interpolation: Option<&'static str>,
+    keys: Option<usize>,
     /// Bytes of the channel's time and value accessors, tightly packed.
-    bytes: usize,
-    time_start: f64,
-    time_end: f64,
+    bytes: Option<usize>,
+    time_start: Option<f64>,
+    time_end: Option<f64>,
     speed: Option<SpeedStats>,
+    /// What is wrong with a channel that cannot be read (then the figures
+    /// it would give are null).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fault: Option<String>,
 }
 
 fn channel_report(asset: &Asset, c: &Channel) -> ChannelReport {
@@ -59,31 +68,80 @@ fn channel_report(asset: &Asset, c: &Channel) -> ChannelReport {
         .flatten();
     ChannelReport {
         channel: c.info.channel,
-        sampler: c.info.sampler,
+        sampler: Some(c.info.sampler),
         node: c.info.node,
         node_name: c.info.node_name.clone(),
-        path: c.info.path.clone(),
-        interpolation: c.track.interpolation.as_gltf(),
-        keys: c.track.len(),
-        bytes: asset.accessor_bytes(c.input_accessor) + asset.accessor_bytes(c.output_accessor),
-        time_start,
-        time_end,
+        path: Some(c.info.path.clone()),
+        interpolation: Some(c.track.interpolation.as_gltf()),
+        keys: Some(c.track.len()),
+        bytes: Some(
+            asset.accessor_bytes(c.input_accessor) + asset.accessor_bytes(c.output_accessor),
+        ),
+        time_start: Some(time_start),
+        time_end: Some(time_end),
         speed,
+        fault: None,
     }
 }
 
+/// The entry of a channel that cannot be read: what is known of it and
+/// the fault.
+fn broken(asset: &Asset, (animation, channel): (usize, usize), fault: String) -> ChannelReport {
+    let at = |key: &str| {
+        asset
+            .document()
+            .pointer(&format!("/animations/{animation}/channels/{channel}/{key}"))
+    };
+    let node = at("target/node")
+        .and_then(serde_json::Value::as_u64)
+        .map(|n| n as usize);
+    ChannelReport {
+        channel,
+        sampler: at("sampler")
+            .and_then(serde_json::Value::as_u64)
+            .map(|s| s as usize),
+        node,
+        node_name: node
+            .and_then(|n| asset.document().pointer(&format!("/nodes/{n}/name")))
+            .and_then(serde_json::Value::as_str)
+            .map(String::from),
+        path: at("target/path")
+            .and_then(serde_json::Value::as_str)
+            .map(String::from),
+        interpolation: None,
+        keys: None,
+        bytes: None,
+        time_start: None,
+        time_end: None,
+        speed: None,
+        fault: Some(fault),
+    }
+}
+
+/// The report of `asset`: every channel, a broken one with its fault.
 fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
     // one channel decoded at a time, so memory holds one track, not all
-    // (as Asset::channels_with_warnings does, channel by channel)
+    let (infos, faults) = asset.channel_survey()?;
     let mut channels: Vec<(usize, ChannelReport)> = Vec::new();
-    let mut warnings = Vec::new();
-    for info in asset.channel_infos()? {
+    let mut warnings = asset.load_warnings().to_vec();
+    let loaded = warnings.len();
+    for f in faults {
+        let r = broken(asset, (f.animation, f.channel), f.error.detail());
+        channels.push((f.animation, r));
+    }
+    for info in infos {
         match asset.decode_channel(&info) {
             Ok(c) => channels.push((c.info.animation, channel_report(asset, &c))),
-            Err(e) if info.target.is_none() => warnings.push(info.left_out(&e)),
-            Err(e) => return Err(e.into()),
+            Err(e) => {
+                if info.target.is_none() {
+                    warnings.push(info.left_out(&e));
+                }
+                let r = broken(asset, (info.animation, info.channel), e.detail());
+                channels.push((info.animation, r));
+            }
         }
     }
+    channels.sort_by_key(|(a, r)| (*a, r.channel));
     let names = asset
         .document()
         .get("animations")
@@ -115,14 +173,19 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
         file,
         animations,
         warnings,
+        loaded,
     })
 }
+
+/// What the speed columns mean, printed under a table that has them.
+const LEGEND: &str = "speed_dev: the largest |v / v moving - 1| while moving (holds left out); holds: seconds standing still; v moving: length over the time moving (--json adds the whole-clip figures)";
 
 fn print_table(r: &Report) {
     println!("{}", r.file);
     if r.animations.is_empty() {
         println!("  no animations");
     }
+    let mut speeds = false;
     for a in &r.animations {
         println!(
             "animation {} {}",
@@ -133,7 +196,7 @@ fn print_table(r: &Report) {
                 .unwrap_or_default()
         );
         println!(
-            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+            "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}",
             "ch",
             "node",
             "path",
@@ -142,12 +205,11 @@ fn print_table(r: &Report) {
             "bytes",
             "time [s]",
             "length",
-            "v min",
-            "v max",
-            "v mean",
             "speed_dev",
-            "moving",
-            "cv"
+            "holds [s]",
+            "v moving",
+            "v min",
+            "v max"
         );
         for c in &a.channels {
             let node = match (c.node, &c.node_name) {
@@ -156,35 +218,60 @@ fn print_table(r: &Report) {
                 (None, _) => "-".to_string(),
             };
             let node: String = node.chars().take(20).collect();
-            let times = format!("{:.3}..{:.3}", c.time_start, c.time_end);
+            let path = c.path.as_deref().unwrap_or("-");
+            if let Some(fault) = &c.fault {
+                println!("  {:>3} {node:<20} {path:<12} fault: {fault}", c.channel);
+                continue;
+            }
+            let times = match (c.time_start, c.time_end) {
+                (Some(a), Some(b)) => format!("{a:.3}..{b:.3}"),
+                _ => "-".into(),
+            };
             let speed = match &c.speed {
-                Some(s) => format!(
-                    "{:>10.4} {:>9.4} {:>9.4} {:>9.4} {:>9.2e} {:>9.2e} {:>9.2e}",
-                    s.length,
-                    s.min_speed,
-                    s.max_speed,
-                    s.mean_speed,
-                    s.speed_dev,
-                    s.moving_speed_dev,
-                    s.cv
-                ),
+                Some(s) => {
+                    speeds = true;
+                    let moving = s.duration - s.hold_time;
+                    let v = if moving > 0.0 { s.length / moving } else { 0.0 };
+                    let holds = if s.hold_time > 0.0 {
+                        format!("{:.3}", s.hold_time)
+                    } else {
+                        "-".into()
+                    };
+                    format!(
+                        "{:>10.4} {:>9.2e} {holds:>9} {v:>9.4} {:>9.4} {:>9.4}",
+                        s.length, s.moving_speed_dev, s.min_speed, s.max_speed
+                    )
+                }
                 None => String::new(),
             };
             println!(
                 "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {}",
-                c.channel, node, c.path, c.interpolation, c.keys, c.bytes, times, speed
+                c.channel,
+                node,
+                path,
+                c.interpolation.unwrap_or("-"),
+                c.keys.map_or("-".into(), |k| k.to_string()),
+                c.bytes.map_or("-".into(), |b| b.to_string()),
+                times,
+                speed
             );
         }
     }
-    for w in &r.warnings {
+    if speeds {
+        println!("{LEGEND}");
+    }
+    // a channel's fault is in its row
+    for w in &r.warnings[..r.loaded] {
         println!("warning: {w}");
     }
 }
 
-/// Loads the input, decodes every channel and prints the table or JSON.
+/// Loads the input (a file, or `-` for standard input), decodes every
+/// channel and prints the table or JSON; a broken channel is listed with
+/// its fault (exit 0).
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
-    let asset = Asset::load(&args.input)?;
-    let report = build(&asset, args.input.display().to_string())?;
+    let asset = super::input::load(&args.input)?;
+    let report = build(&asset, asset.name().to_string())?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -36,9 +36,17 @@ pub struct Outputs<'a> {
 pub struct Plan {
     /// One per input file.
     pub jobs: Vec<Job>,
-    /// Notes on files and links passed over.
+    /// Notes on links passed over.
     pub notes: Vec<String>,
+    /// Per folder given, the files in it that are not `.gltf` or `.glb`:
+    /// (the folder, each file as (its path, its canonical path)). Those
+    /// the assets use are not worth a note ([`passed_over`]).
+    pub others: Vec<(PathBuf, Vec<Other>)>,
 }
+
+/// A file of a folder walked that is not `.gltf` or `.glb`: its path
+/// relative to the folder, and its canonical path.
+pub type Other = (PathBuf, PathBuf);
 
 /// True for a name ending in `.gltf` or `.glb` (any case).
 pub fn is_gltf(p: &Path) -> bool {
@@ -52,12 +60,13 @@ pub fn is_gltf(p: &Path) -> bool {
 }
 
 /// Every `.gltf`/`.glb` under `dir`, recursively, in order, as paths
-/// relative to `dir`; symbolic links to folders are followed once (a loop
-/// is passed over), other files are counted in `notes`.
-fn walk(dir: &Path, notes: &mut Vec<String>) -> Result<Vec<PathBuf>, String> {
+/// relative to `dir`, and the other files (relative, canonical);
+/// symbolic links to folders are followed once (a loop is passed over,
+/// with a note).
+fn walk(dir: &Path, notes: &mut Vec<String>) -> Result<(Vec<PathBuf>, Vec<Other>), String> {
     let mut out = Vec::new();
     let mut seen: HashSet<PathBuf> = HashSet::new();
-    let mut skipped = 0usize;
+    let mut others = Vec::new();
     let mut stack = vec![PathBuf::new()];
     if let Ok(c) = std::fs::canonicalize(dir) {
         seen.insert(c);
@@ -84,20 +93,55 @@ fn walk(dir: &Path, notes: &mut Vec<String>) -> Result<Vec<PathBuf>, String> {
             } else if path.is_file() && is_gltf(&path) {
                 out.push(rel_path);
             } else {
-                skipped += 1;
+                let canonical = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
+                others.push((rel_path, canonical));
             }
         }
         // depth first, in name order
         stack.extend(subdirs.into_iter().rev());
     }
-    if skipped > 0 {
-        notes.push(format!(
-            "{}: {skipped} file(s) that are not .gltf or .glb passed over",
+    out.sort();
+    others.sort();
+    Ok((out, others))
+}
+
+/// The note on the files of the folders walked that are not `.gltf` or
+/// `.glb` and that no asset uses (`used`: canonical paths of every file
+/// the assets read), one per folder, naming the first few.
+pub fn passed_over(
+    others: &[(PathBuf, Vec<(PathBuf, PathBuf)>)],
+    used: &HashSet<PathBuf>,
+) -> Vec<String> {
+    const NAMED: usize = 5;
+    let mut out = Vec::new();
+    for (dir, files) in others {
+        let unused: Vec<String> = files
+            .iter()
+            .filter(|(_, c)| !used.contains(c))
+            .map(|(rel, _)| rel.display().to_string())
+            .collect();
+        if unused.is_empty() {
+            continue;
+        }
+        let mut names = unused
+            .iter()
+            .take(NAMED)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        if unused.len() > NAMED {
+            names.push_str(&format!(" and {} more", unused.len() - NAMED));
+        }
+        let n = match unused.len() {
+            1 => "1 file that is".to_string(),
+            n => format!("{n} files that are"),
+        };
+        out.push(format!(
+            "{}: passed over {n} not .gltf or .glb and that no asset there uses: {names}",
             dir.display()
         ));
     }
-    out.sort();
-    Ok(out)
+    out
 }
 
 /// Errors unless a file can be created in `dir` (or, when it does not
@@ -158,13 +202,15 @@ fn comparable(path: &Path) -> PathBuf {
 /// output over another job's input, and unwritable folders.
 pub fn plan(inputs: &[PathBuf], outs: &Outputs<'_>) -> Result<Plan, String> {
     let mut notes = Vec::new();
+    let mut others = Vec::new();
     // (input, its path relative to the folder given, for --out-dir)
     let mut found: Vec<(PathBuf, PathBuf)> = Vec::new();
     for p in inputs {
         if p.as_os_str() == STDIO {
             found.push((p.clone(), PathBuf::from("stdin.glb")));
         } else if p.is_dir() {
-            let files = walk(p, &mut notes)?;
+            let (files, rest) = walk(p, &mut notes)?;
+            others.push((p.clone(), rest));
             if files.is_empty() {
                 return Err(format!(
                     "{}: no .gltf or .glb file in it or in its subfolders",
@@ -203,7 +249,11 @@ pub fn plan(inputs: &[PathBuf], outs: &Outputs<'_>) -> Result<Plan, String> {
         jobs.push(Job { input, output });
     }
     check_outputs(&jobs, outs)?;
-    Ok(Plan { jobs, notes })
+    Ok(Plan {
+        jobs,
+        notes,
+        others,
+    })
 }
 
 /// The checks of [`plan`] on the outputs.
@@ -222,10 +272,7 @@ fn check_outputs(jobs: &[Job], outs: &Outputs<'_>) -> Result<(), String> {
             continue;
         }
         if !is_gltf(out) {
-            return Err(format!(
-                "{}: an output must end in .gltf or .glb",
-                out.display()
-            ));
+            return Err(not_gltf_name(out, outs));
         }
         let main = comparable(out);
         if !outs.in_place && inputs.contains(&main) {
@@ -267,6 +314,30 @@ fn check_outputs(jobs: &[Job], outs: &Outputs<'_>) -> Result<(), String> {
     Ok(())
 }
 
+/// The usage error of an output not named `.gltf` or `.glb`, naming the
+/// flag that made it and, for `-o`, the `.glb` name nearest it.
+fn not_gltf_name(out: &Path, outs: &Outputs<'_>) -> String {
+    let what = "an output must end in .gltf or .glb";
+    if outs.output.is_some() {
+        let near = out.with_extension("glb");
+        format!(
+            "-o {}: {what}; did you mean {}?",
+            out.display(),
+            near.display()
+        )
+    } else if outs.in_place {
+        format!(
+            "--in-place: {}: {what}, and this input is written over itself",
+            out.display()
+        )
+    } else {
+        format!(
+            "--out-dir: {}: {what} (it takes its input's name)",
+            out.display()
+        )
+    }
+}
+
 /// Creates `path`'s folder if needed and checks a file can be written
 /// there (for `--report` and `--html`, named by `flag`), before any work.
 pub fn check_report(path: &Path, flag: &str) -> Result<(), String> {
@@ -274,56 +345,4 @@ pub fn check_report(path: &Path, flag: &str) -> Result<(), String> {
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("{flag}: cannot create {}: {e}", dir.display()))?;
     check_writable(dir, flag)
-}
-
-/// Levenshtein edit distance of two strings (characters), for suggestions.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diag = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let up = row[j + 1];
-            row[j + 1] = (up + 1).min(row[j] + 1).min(diag + usize::from(ca != cb));
-            diag = up;
-        }
-    }
-    row[b.len()]
-}
-
-/// The names of `known` closest to `name` (a case-insensitive match
-/// first), at most three, for "did you mean".
-pub fn closest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<&'a str> {
-    let lower = name.to_lowercase();
-    let mut scored: Vec<(usize, &str)> = known
-        .into_iter()
-        .map(|k| {
-            let d = if k.to_lowercase() == lower {
-                0
-            } else {
-                1 + edit_distance(&lower, &k.to_lowercase())
-            };
-            (d, k)
-        })
-        .filter(|&(d, _)| d <= 1 + name.chars().count().max(3) / 2)
-        .collect();
-    scored.sort();
-    scored.dedup_by(|a, b| a.1 == b.1);
-    scored.into_iter().take(3).map(|(_, k)| k).collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn suggestions_rank_case_then_edits() {
-        let known = ["Camera", "camera_rig", "Light", "Cube.001"];
-        assert_eq!(closest("camera", known), ["Camera"]);
-        assert_eq!(closest("camera_ri", known), ["camera_rig", "Camera"]);
-        assert_eq!(closest("Lihgt", known), ["Light"]);
-        assert!(closest("zzz", known).is_empty());
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-    }
 }

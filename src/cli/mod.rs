@@ -7,12 +7,15 @@ use std::process::ExitCode;
 mod convert;
 mod eases;
 mod html;
+mod input;
 mod inspect;
 mod jobs;
 mod plot;
 mod render;
 mod reparam;
 mod spline;
+mod summary;
+mod usage;
 
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
 #[derive(Debug, Parser)]

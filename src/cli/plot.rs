@@ -14,7 +14,7 @@ use std::process::ExitCode;
 /// Arguments of `gltf-pace plot`.
 #[derive(Debug, clap::Args)]
 pub struct PlotArgs {
-    /// The asset (before, when OUT is given).
+    /// The asset (before, when OUT is given), or - for standard input.
     pub input: PathBuf,
     /// The same asset after re-timing: its channels are drawn over the
     /// input's, paired by animation and channel index.
@@ -23,7 +23,7 @@ pub struct PlotArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// The distance-time function the distance is drawn against
-    /// (`gltf-pace eases` lists the names) [default: constant].
+    /// (`gltf-pace eases` lists the names).
     #[arg(long, default_value = "constant")]
     pub ease: String,
 }
@@ -80,12 +80,78 @@ fn panel<'a>(
     }
 }
 
+/// `e` naming its file when `two` files are plotted (the page and the
+/// command name the one file otherwise).
+fn said(e: &crate::gltf_io::IoError, two: bool) -> String {
+    if two {
+        e.to_string()
+    } else {
+        e.detail()
+    }
+}
+
+/// The channels of `asset` that can be listed; a channel whose own
+/// structure is broken is one of `faults`.
+fn survey(asset: &Asset, two: bool, faults: &mut Vec<String>) -> anyhow::Result<Vec<ChannelInfo>> {
+    let (infos, broken) = asset.channel_survey()?;
+    faults.extend(
+        broken
+            .iter()
+            .map(|f| format!("{}; not drawn", said(&f.error, two))),
+    );
+    Ok(infos)
+}
+
+/// Where the channels of two assets do not correspond when paired by
+/// animation and channel index: a count of channels, or a channel that
+/// moves another node or property. Empty for an asset and its re-timed
+/// copy.
+fn differences(a: &[ChannelInfo], b: &[ChannelInfo]) -> Vec<String> {
+    let mut out = Vec::new();
+    let count =
+        |infos: &[ChannelInfo], anim: usize| infos.iter().filter(|i| i.animation == anim).count();
+    let animations =
+        |infos: &[ChannelInfo]| infos.iter().map(|i| i.animation + 1).max().unwrap_or(0);
+    for anim in 0..animations(a).max(animations(b)) {
+        let (ca, cb) = (count(a, anim), count(b, anim));
+        if ca != cb {
+            out.push(format!(
+                "animations[{anim}] has {ca} channels in the first, {cb} in the second"
+            ));
+        }
+    }
+    let node = |i: &ChannelInfo| match (&i.node_name, i.node) {
+        (Some(n), _) => format!("node '{n}'"),
+        (None, Some(n)) => format!("node {n}"),
+        _ => i.pointer.clone().unwrap_or_else(|| "no node".into()),
+    };
+    for i in a {
+        let Some(j) = b
+            .iter()
+            .find(|j| j.animation == i.animation && j.channel == i.channel)
+        else {
+            continue;
+        };
+        if (node(i), &i.path) != (node(j), &j.path) {
+            out.push(format!(
+                "{} moves the {} of {} in the first, the {} of {} in the second",
+                i.place(),
+                i.path,
+                node(i),
+                j.path,
+                node(j)
+            ));
+        }
+    }
+    out
+}
+
 /// Runs `gltf-pace plot`.
 pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     let ease = match crate::ease::EaseSpec::parse(&args.ease).and_then(|e| e.build(None, true)) {
         Ok(e) => e,
         Err(e) => {
-            eprintln!("error: --ease: {e}");
+            eprintln!("error: {}", super::usage::ease_error(e, &args.ease));
             return Ok(ExitCode::from(super::EXIT_USAGE));
         }
     };
@@ -95,13 +161,19 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         .is_none_or(|e| !e.eq_ignore_ascii_case("html"))
     {
         eprintln!(
-            "error: {}: the page must end in .html",
-            args.output.display()
+            "error: -o {}: the page must end in .html; did you mean {}?",
+            args.output.display(),
+            args.output.with_extension("html").display()
         );
         return Ok(ExitCode::from(super::EXIT_USAGE));
     }
-    let first = Asset::load(&args.input)?;
-    let second = args.after.as_deref().map(Asset::load).transpose()?;
+    let stdin = std::path::Path::new(super::jobs::STDIO);
+    if args.after.as_deref() == Some(stdin) && args.input == stdin {
+        eprintln!("error: standard input (-) can be read once");
+        return Ok(ExitCode::from(super::EXIT_USAGE));
+    }
+    let first = super::input::load(&args.input)?;
+    let second = args.after.as_deref().map(super::input::load).transpose()?;
     let title = match &args.after {
         Some(a) => format!("{} → {}", args.input.display(), a.display()),
         None => args.input.display().to_string(),
@@ -110,8 +182,27 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         title: title.clone(),
         ..Section::default()
     };
-    let infos = first.channel_infos()?;
-    let others = second.as_ref().map(|s| s.channel_infos()).transpose()?;
+    // faults confined to a channel: not drawn, said on the page and here
+    let mut faults = Vec::new();
+    let two = second.is_some();
+    let infos = survey(&first, two, &mut faults)?;
+    let others = match &second {
+        Some(s) => Some(survey(s, two, &mut faults)?),
+        None => None,
+    };
+    if let Some(o) = &others {
+        let differ = differences(&infos, o);
+        if let Some(first) = differ.first() {
+            let more = match differ.len() {
+                1 => String::new(),
+                n => format!("; and {} more (on the page)", n - 1),
+            };
+            eprintln!(
+                "warning: the two files do not correspond (channels are paired by animation and channel index): {first}{more}"
+            );
+        }
+        section.warnings.extend(differ);
+    }
     let translations = infos
         .iter()
         .filter(|i| i.target == Some(TargetPath::Translation))
@@ -120,16 +211,18 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .filter(|i| i.target == Some(TargetPath::Translation))
     {
-        let Ok(before) = first.decode_channel(info) else {
-            section
-                .warnings
-                .push(format!("{}: cannot be decoded; not drawn", info.place()));
-            continue;
+        let before = match first.decode_channel(info) {
+            Ok(c) => c,
+            Err(e) => {
+                faults.push(format!("{}; not drawn", said(&e, two)));
+                continue;
+            }
         };
         let after = match (&second, &others) {
             (Some(s), Some(o)) => o
                 .iter()
                 .find(|j| j.animation == info.animation && j.channel == info.channel)
+                .filter(|j| j.target == Some(TargetPath::Translation))
                 .and_then(|j| s.decode_channel(j).ok())
                 .map(|c| c.track),
             _ => None,
@@ -138,6 +231,10 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         p.column = crate::plot::column_for(translations);
         section.add(&p);
     }
+    for f in &faults {
+        eprintln!("warning: {f}");
+    }
+    section.warnings.extend(faults);
     let bytes = super::html::write(&args.output, &format!("gltf-pace plot {title}"), &[section])?;
     println!(
         "plots: {} ({:.1} MB)",

@@ -43,7 +43,9 @@ fn hint(h: Hint) -> &'static str {
     match h {
         Hint::Joints => "--joints re-times it",
         Hint::JointsAndSkeleton => "--joints re-times it and warps the skeleton with it",
-        Hint::Spline => "give --spline to re-time it",
+        Hint::Spline => {
+            "--spline linear re-times it, moving in straight lines between its keys instead of jumping"
+        }
         Hint::MaxKeys => "--max-keys raises the limit",
     }
 }
@@ -68,4 +70,51 @@ pub(super) fn channels<S: serde::Serializer>(
         out.push(v);
     }
     out.serialize(s)
+}
+
+/// `x` short for a message: three significant digits, without an
+/// exponent from 0.001 to 99,999 (`15.0`, `0.1`, `99.7`), with one beyond
+/// (`1.13e-6`).
+pub(super) fn short(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if !(1e-3..1e5).contains(&a) {
+        return format!("{x:.2e}");
+    }
+    let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// `n thing` or `n things`.
+pub(super) fn plural(n: usize, thing: &str) -> String {
+    if n == 1 {
+        format!("1 {thing}")
+    } else {
+        format!("{n} {thing}s")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_keeps_three_digits_and_drops_trailing_zeros() {
+        assert_eq!(short(15.0393), "15");
+        assert_eq!(short(0.1), "0.1");
+        assert_eq!(short(99.72), "99.7");
+        assert_eq!(short(0.30000001192092896), "0.3");
+        assert_eq!(short(1234.5), "1235");
+        assert_eq!(short(1.13e-6), "1.13e-6");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(plural(1, "key"), "1 key");
+        assert_eq!(plural(3, "key"), "3 keys");
+    }
 }

@@ -2,19 +2,16 @@
 //! one file at a time or a batch in parallel.
 
 use crate::arclen::{ArcLengthOptions, InverseMethod, Method};
-use crate::ease::EaseError;
 use crate::emit::{Emit, Timing};
 use crate::gltf_io::{Asset, SaveOptions};
-use crate::reparam::{
-    reparam, ChannelReport, Options, Reason, Selector, Siblings, SplineChoice, Status,
-};
-use crate::retime::Holds;
+use crate::reparam::{reparam, ChannelReport, Options, Selector, SplineChoice, Status};
 use anyhow::Context as _;
 use serde::Serialize;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 
 use super::jobs::{self, Job};
+use super::usage;
 use std::process::ExitCode;
 
 /// Arguments of `gltf-pace reparam` (the README's command-line reference).
@@ -70,7 +67,7 @@ pub struct ReparamArgs {
     /// Fewest keys that keep the played path within D of the fitted
     /// curve: D in the node's own units, or P% of the path's bounding-box
     /// diagonal (instead of --fps).
-    #[arg(long, value_name = "D|P%", conflicts_with_all = ["fps", "samples"])]
+    #[arg(long, value_name = "D|P%", conflicts_with_all = ["fps", "samples"], allow_negative_numbers = true)]
     pub tolerance: Option<String>,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
@@ -141,30 +138,13 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(super::EXIT_USAGE))
 }
 
-/// An `--ease` error as the user's flags name it, with a suggestion for a
-/// near-miss name and the flag that accepts an ease that backs up.
-fn ease_error(e: EaseError, spec: &str) -> String {
-    match &e {
-        EaseError::Unknown { .. } => {
-            let names = crate::ease::EaseSpec::catalogue();
-            let near = super::jobs::closest(spec, names.iter().map(|(n, _)| n.as_str()));
-            match near.first() {
-                Some(n) => format!(
-                    "--ease {spec}: unknown ease; did you mean {n}? (gltf-pace eases lists them)"
-                ),
-                None => format!("--ease: {e}"),
-            }
-        }
-        EaseError::BacksUp { .. } => {
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or_default();
-            let first = first.replace(" (allow backtracking to accept it)", "");
-            format!("--ease {spec}: {first}; --allow-backtrack accepts it")
-        }
-        _ => format!("--ease: {e}"),
-    }
-}
+/// The values `--emit`, `--siblings` and `--holds` accept.
+const EMITS: [&str; 2] = ["linear", "cubic"];
+const SIBLINGS: [&str; 2] = ["warp", "keep"];
+const HOLDS: [&str; 2] = ["keep", "drop"];
 
+/// The flags checked and turned into the library's [`Options`], or the
+/// usage error that names the flag.
 fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = if args.spline == "auto" {
         for (name, value) in [
@@ -187,19 +167,31 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             args.bias,
         )?)
     };
-    let ease = crate::ease::EaseSpec::parse(&args.ease).map_err(|e| ease_error(e, &args.ease))?;
+    let ease =
+        crate::ease::EaseSpec::parse(&args.ease).map_err(|e| usage::ease_error(e, &args.ease))?;
     // eases that need no key profile can be checked now, before any file is read
     if !ease.needs_keys() {
         ease.build(None, args.allow_backtrack)
-            .map_err(|e| ease_error(e, &args.ease))?;
+            .map_err(|e| usage::ease_error(e, &args.ease))?;
+    }
+    if args.max_keys < 2 {
+        return Err(format!(
+            "--max-keys {}: must be at least 2 (a channel that moves has two keys)",
+            args.max_keys
+        ));
     }
     let timing = match (args.fps, args.samples) {
         _ if args.tolerance.is_some() => tolerance(args.tolerance.as_deref().unwrap_or_default())?,
         (Some(f), _) if !(f.is_finite() && f > 0.0 && f <= 10_000.0) => {
-            return Err(format!("--fps must be a number in (0, 10000], got {f}"))
+            let near = if f > 10_000.0 {
+                "; 10000 is the most"
+            } else {
+                ""
+            };
+            return Err(format!("--fps {f}: must be a number in (0, 10000]{near}"));
         }
         (Some(f), _) => Timing::Fps(f),
-        (_, Some(n)) if n < 2 => return Err(format!("--samples must be at least 2, got {n}")),
+        (_, Some(n)) if n < 2 => return Err(format!("--samples {n}: must be at least 2")),
         (_, Some(n)) if n > args.max_keys => {
             return Err(format!(
                 "--samples {n} is more than --max-keys {} allows per channel",
@@ -209,36 +201,23 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
         (_, Some(n)) => Timing::Samples(n),
         _ => Timing::default(),
     };
-    let method: Method = args
-        .arc_length
-        .parse()
-        .map_err(|e| format!("--arc-length: {e}"))?;
-    let inverse: InverseMethod = args
-        .inverse
-        .parse()
-        .map_err(|e| format!("--inverse: {e}"))?;
+    let methods = Method::ALL.map(Method::name);
+    let method: Method = usage::pick("--arc-length", &args.arc_length, &methods)?;
+    let inverses = InverseMethod::ALL.map(InverseMethod::name);
+    let inverse: InverseMethod = usage::pick("--inverse", &args.inverse, &inverses)?;
     Ok(Options {
         spline,
         ease,
         allow_backtrack: args.allow_backtrack,
         timing,
-        emit: args
-            .emit
-            .parse::<Emit>()
-            .map_err(|e| format!("--emit: {e}"))?,
+        emit: usage::pick("--emit", &args.emit, &EMITS)?,
         arc_length: ArcLengthOptions {
             method,
             inverse,
             ..ArcLengthOptions::default()
         },
-        siblings: args
-            .siblings
-            .parse::<Siblings>()
-            .map_err(|e| format!("--siblings: {e}"))?,
-        holds: args
-            .holds
-            .parse::<Holds>()
-            .map_err(|e| format!("--holds: {e}"))?,
+        siblings: usage::pick("--siblings", &args.siblings, &SIBLINGS)?,
+        holds: usage::pick("--holds", &args.holds, &HOLDS)?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
         joints: args.joints,
@@ -247,27 +226,35 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
     })
 }
 
+/// What became of one input: the `--report` entry and what the summary
+/// says.
 #[derive(Debug, Serialize)]
-struct FileReport {
-    input: PathBuf,
-    output: Option<PathBuf>,
+pub(super) struct FileReport {
+    pub input: PathBuf,
+    pub output: Option<PathBuf>,
     status: &'static str,
     error: Option<String>,
-    warnings: Vec<String>,
-    faults: usize,
+    pub warnings: Vec<String>,
+    /// Channels outside the translations with a fault, left.
+    pub faults: usize,
     /// `--node` / `--animation` selectors that match nothing in this file.
     unmatched: Vec<String>,
     #[serde(serialize_with = "super::render::channels")]
-    channels: Vec<ChannelReport>,
+    pub channels: Vec<ChannelReport>,
     /// Its part of the plots page, with `--html`.
     #[serde(skip)]
     html: Option<crate::plot::Section>,
+    /// The files it read (canonical paths), for the note on the files of
+    /// a folder that no asset uses.
+    #[serde(skip)]
+    read: Vec<PathBuf>,
 }
 
 /// `--tolerance D` (scene units) or `--tolerance P%` (of the path's size).
 fn tolerance(text: &str) -> Result<Timing, String> {
-    let bad =
-        || format!("--tolerance must be a positive number or a percentage in (0, 100], got {text}");
+    let bad = || {
+        format!("--tolerance {text}: must be a distance D > 0 (scene units) or a percentage P% in (0, 100]")
+    };
     match text.strip_suffix('%') {
         Some(p) => match p.trim().parse::<f64>() {
             Ok(p) if p > 0.0 && p <= 100.0 => Ok(Timing::RelativeTolerance(p / 100.0)),
@@ -284,78 +271,80 @@ fn tolerance(text: &str) -> Result<Timing, String> {
 /// meaning or goes, not when one is added.
 const REPORT_SCHEMA: u32 = 1;
 
-/// The largest input read from standard input (GLB frames at most
-/// 4 GiB; a pipe can be endless).
-const STDIN_LIMIT: u64 = 4 << 30;
-
-/// Loads a job's input: a file, or standard input (`-`; only data URIs
-/// and a GLB's own chunk resolve then).
-fn load(input: &Path) -> anyhow::Result<Asset> {
-    if input.as_os_str() != jobs::STDIO {
-        return Ok(Asset::load(input)?);
-    }
-    use std::io::Read as _;
-    let mut bytes = Vec::new();
-    std::io::stdin()
-        .take(STDIN_LIMIT + 1)
-        .read_to_end(&mut bytes)
-        .context("cannot read standard input")?;
-    anyhow::ensure!(
-        bytes.len() as u64 <= STDIN_LIMIT,
-        "standard input: more than 4 GiB"
-    );
-    Ok(Asset::from_slice(&bytes, None, "<stdin>")?)
-}
-
 /// The selectors of `opts` that match no node or animation of `asset`,
 /// each with what exists that is closest (for the message).
 fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
-    let names = |key: &str| -> Vec<String> {
+    let names = |key: &str| -> Vec<Option<String>> {
         asset.document()[key]
             .as_array()
             .map(|a| {
                 a.iter()
-                    .map(|n| n["name"].as_str().unwrap_or("").to_string())
+                    .map(|n| n["name"].as_str().map(String::from))
                     .collect()
             })
             .unwrap_or_default()
     };
     let mut out = Vec::new();
-    for (flag, sels, given, key) in [
-        ("--node", &opts.nodes, &args.node, "nodes"),
+    for (flag, sels, given, (key, one)) in [
+        ("--node", &opts.nodes, &args.node, ("nodes", "node")),
         (
             "--animation",
             &opts.animations,
             &args.animation,
-            "animations",
+            ("animations", "animation"),
         ),
     ] {
         let known = names(key);
         for (sel, text) in sels.iter().zip(given) {
-            if (0..known.len()).any(|i| sel.matches(Some(i), Some(known[i].as_str()))) {
+            if (0..known.len()).any(|i| sel.matches(Some(i), known[i].as_deref())) {
                 continue;
             }
-            let what = if let Selector::Index(i) = sel {
-                format!("{flag} {i}: there are {} {key}", known.len())
-            } else {
-                let near = jobs::closest(
-                    text,
-                    known.iter().map(String::as_str).filter(|n| !n.is_empty()),
-                );
-                if near.is_empty() {
-                    format!("{flag} {text}: no {} of that name", &key[..key.len() - 1])
-                } else {
+            let what = match (sel, known.len()) {
+                (_, 0) => format!("{flag} {text}: the file has no {key}"),
+                (Selector::Index(_), 1) => {
+                    format!("{flag} {text}: the file has 1 {one}; its index is 0")
+                }
+                (Selector::Index(_), n) => {
                     format!(
-                        "{flag} {text}: no {} of that name (closest: {})",
-                        &key[..key.len() - 1],
-                        near.join(", ")
+                        "{flag} {text}: the file has {n} {key}, indices 0 to {}",
+                        n - 1
                     )
                 }
+                (Selector::Name(_), _) => format!(
+                    "{flag} {text}: no {one} of that name; {}",
+                    nearest(text, &known, (key, one))
+                ),
             };
             out.push(what);
         }
     }
     out
+}
+
+/// What to suggest for a `name` that matches none of `known` (the names
+/// of the file's `key`, one of them a `one`): the closest names, or all
+/// of them when few, or where to look.
+fn nearest(name: &str, known: &[Option<String>], (key, one): (&str, &str)) -> String {
+    let named: Vec<&str> = known.iter().flatten().map(String::as_str).collect();
+    let near = usage::closest(name, named.iter().copied());
+    if !near.is_empty() {
+        return format!("did you mean {}?", usage::one_of(&near));
+    }
+    let quoted: Vec<String> = named.iter().map(|n| format!("'{n}'")).collect();
+    let unnamed = known.len() - named.len();
+    match (quoted.len(), unnamed) {
+        (0, n) => format!(
+            "no {one} has a name; give an index from 0 to {}",
+            n.saturating_sub(1)
+        ),
+        (1, 0) => format!("the only {one} is {}", quoted[0]),
+        (2..=8, 0) => format!("the {key} are {}", quoted.join(", ")),
+        (1..=8, u) => format!(
+            "the {key} are {} and {u} without a name (give an index)",
+            quoted.join(", ")
+        ),
+        (n, _) => format!("none of the {n} names is near it (gltf-pace inspect lists them)"),
+    }
 }
 
 /// How one job runs: a dry run, and how its output is saved.
@@ -377,9 +366,11 @@ fn run_one(
     pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
     let mut unmatched_here = Vec::new();
+    let mut read = Vec::new();
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
-        let mut asset = load(&job.input)?;
+        let mut asset = super::input::load(&job.input)?;
+        read.clone_from(&asset.input_files);
         unmatched_here = unmatched(&asset, opts, args);
         if mode.single && !unmatched_here.is_empty() {
             return Ok(None);
@@ -433,6 +424,7 @@ fn run_one(
         unmatched: unmatched_here.clone(),
         channels: Vec::new(),
         html: html_here.into_inner().expect("html slot"),
+        read,
     };
     match result {
         Ok(Some(report)) => FileReport {
@@ -470,183 +462,6 @@ impl RunMode {
     }
 }
 
-fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("-".into(), |v| format!("{v:.2e}"))
-}
-
-/// The largest of `f` over the re-timed channels of `r`.
-fn worst(r: &FileReport, f: impl Fn(&ChannelReport) -> Option<f64>) -> Option<f64> {
-    r.channels
-        .iter()
-        .filter(|c| c.status == Status::Retimed)
-        .filter_map(f)
-        .reduce(f64::max)
-}
-
-/// `what of node 'name'` for messages.
-fn channel_name(c: &ChannelReport) -> String {
-    match (&c.node_name, c.node) {
-        (Some(n), _) => format!("{} (node '{n}')", c.place()),
-        (None, Some(n)) => format!("{} (node {n})", c.place()),
-        _ => c.place(),
-    }
-}
-
-/// The one-line summary of a file, then its warnings (and with `verbose`
-/// a line per channel).
-fn summary(r: &FileReport, verbose: bool) -> String {
-    let count = |s: Status| r.channels.iter().filter(|c| c.status == s).count();
-    let (retimed, left, warped) = (
-        count(Status::Retimed),
-        count(Status::Left),
-        count(Status::Warped),
-    );
-    let mut reasons: std::collections::BTreeMap<Reason, usize> = Default::default();
-    for c in r.channels.iter().filter(|c| c.status == Status::Left) {
-        if let Some(reason) = c.reason {
-            *reasons.entry(reason).or_default() += 1;
-        }
-    }
-    let by_reason = reasons
-        .iter()
-        .map(|(k, n)| format!("{} {n}", k.as_str()))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let mut s = format!(
-        "{} -> {}: {retimed} of {} translation channels re-timed",
-        r.input.display(),
-        r.output
-            .as_ref()
-            .map_or("(not written)".into(), |o| o.display().to_string()),
-        r.channels.len(),
-    );
-    if left > 0 {
-        s.push_str(&format!(", {left} left ({by_reason})"));
-    }
-    if warped > 0 {
-        s.push_str(&format!(", {warped} moved with an ancestor"));
-    }
-    let eased = r
-        .channels
-        .iter()
-        .any(|c| c.status == Status::Retimed && c.ease.as_deref().is_some_and(|e| e != "constant"));
-    if retimed > 0 {
-        if eased {
-            s.push_str(&format!(
-                "; ease_err {} (input {})",
-                fmt_opt(worst(r, |c| c.ease_err)),
-                fmt_opt(worst(r, |c| c.ease_err_before))
-            ));
-        } else {
-            s.push_str(&format!(
-                "; speed_dev while moving {} (input {})",
-                fmt_opt(worst(r, |c| c.moving_speed_dev_after)),
-                fmt_opt(worst(r, |c| c.moving_speed_dev_before))
-            ));
-        }
-        let held = worst(r, |c| c.hold_time).unwrap_or(0.0);
-        if held >= 1e-3 {
-            s.push_str(&format!(", holds kept (up to {held:.3} s)"));
-        }
-        let done = r.channels.iter().filter(|c| c.status == Status::Retimed);
-        let (ki, ko, bi, bo) = done.fold((0, 0, 0, 0), |(ki, ko, bi, bo), c| {
-            (
-                ki + c.keys_in,
-                ko + c.keys_out,
-                bi + c.bytes_in,
-                bo + c.bytes_out,
-            )
-        });
-        s.push_str(&format!("; keys {ki} -> {ko} ({bi} -> {bo} bytes)"));
-        if let Some(err) = worst(r, |c| c.path_err) {
-            let bound = r
-                .channels
-                .iter()
-                .filter_map(|c| c.tolerance)
-                .fold(f64::INFINITY, f64::min);
-            s.push_str(&format!(", path_err {err:.3e} (bound {bound:.3e})"));
-        }
-    }
-    if r.faults > 0 {
-        s.push_str(&format!(
-            "; {} channel(s) with a fault left as they are",
-            r.faults
-        ));
-    }
-    let too_long = r
-        .channels
-        .iter()
-        .filter(|c| c.hint == Some(crate::reparam::Hint::MaxKeys))
-        .count();
-    if too_long > 0 {
-        s.push_str(&format!(
-            "\n  note: {too_long} channel(s) need more keys than --max-keys allows; a higher --max-keys re-times them"
-        ));
-    }
-    if verbose {
-        for c in &r.channels {
-            s.push_str(&format!(
-                "\n  {} {}: {}{} keys {} -> {} ({} -> {} bytes), length {}, speed_dev while moving {} -> {} (holds {} s), keys_off {}, path_dev {}{}, ease_err {} -> {}{}",
-                c.place(),
-                c.node_name.as_deref().map_or_else(|| format!("node {}", c.node.map_or("-".into(), |n| n.to_string())), |n| format!("node '{n}'")),
-                c.status.as_str(),
-                c.reason.map_or(String::new(), |r| format!(" ({})", r.as_str())),
-                c.keys_in,
-                c.keys_out,
-                c.bytes_in,
-                c.bytes_out,
-                fmt_opt(c.length),
-                fmt_opt(c.moving_speed_dev_before),
-                fmt_opt(c.moving_speed_dev_after),
-                c.hold_time.map_or("-".into(), |h| format!("{h:.3}")),
-                fmt_opt(c.keys_off),
-                fmt_opt(c.path_dev),
-                c.path_err.map_or(String::new(), |e| format!(", path_err {e:.3e}")),
-                fmt_opt(c.ease_err_before),
-                fmt_opt(c.ease_err),
-                {
-                    let said = [super::render::notes(c), super::render::missed(c)].concat();
-                    if said.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" ({})", said.join("; "))
-                    }
-                }
-            ));
-            if !c.siblings.is_empty() || !c.descendants.is_empty() {
-                s.push_str(&format!(
-                    "\n    with it: {}",
-                    c.siblings
-                        .iter()
-                        .chain(&c.descendants)
-                        .cloned()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
-            }
-        }
-    } else {
-        let missed = r.channels.iter().filter(|c| !c.missed.is_empty()).count();
-        if missed > 0 {
-            s.push_str(&format!(
-                "\n  note: {missed} of {retimed} re-timed channels miss a target (-v or --report says which and why)"
-            ));
-        }
-    }
-    for c in r.channels.iter().filter(|c| c.status == Status::Retimed) {
-        if let Some(d) = c.path_dev.filter(|_| c.strays()) {
-            s.push_str(&format!(
-                "\n  warning: {}: the new path strays up to {d:.2e} of its length from the keyed one (--spline linear keeps the keyed shape)",
-                channel_name(c)
-            ));
-        }
-    }
-    for w in &r.warnings {
-        s.push_str(&format!("\n  warning: {w}"));
-    }
-    s
-}
-
 /// Runs `gltf-pace reparam`.
 pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     let opts = match options(&args) {
@@ -660,7 +475,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         dry_run: args.dry_run,
         external: args.buffers.buffers() != crate::gltf_io::Buffers::Embed,
     };
-    let plan = match jobs::plan(&args.input, &outs) {
+    let mut plan = match jobs::plan(&args.input, &outs) {
         Ok(p) => p,
         Err(e) => return usage(e),
     };
@@ -693,7 +508,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
             say("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");
         }
     }
-    let jobs = plan.jobs;
+    let jobs = std::mem::take(&mut plan.jobs);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     // files at once: --jobs, at most one per input and four per core; by
     // default two per core, so one reads or writes while one computes
@@ -761,8 +576,17 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
                 failed += 1;
                 eprintln!("error: {e}");
             }
-            _ if !args.quiet => say(&summary(r, args.verbose)),
+            _ if !args.quiet => say(&super::summary::summary(r, args.verbose)),
             _ => {}
+        }
+    }
+    if !args.quiet {
+        let used: std::collections::HashSet<PathBuf> = reports
+            .iter()
+            .flat_map(|r| r.read.iter().cloned())
+            .collect();
+        for n in jobs::passed_over(&plan.others, &used) {
+            say(&format!("note: {n}"));
         }
     }
     // a selector that matched in no file of a batch is a usage error too

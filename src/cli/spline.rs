@@ -1,7 +1,6 @@
 //! `--spline KIND` with `--tension`, `--continuity` and `--bias`: the
 //! family a name stands for, or the usage error that names the flag.
 
-use super::jobs::closest;
 use crate::curve::{SplineKind, Tcb};
 
 /// The family for a `--spline` name (not `auto`) and the `--tension`,
@@ -19,7 +18,7 @@ pub(super) fn kind(
         ("bias", bias),
     ] {
         if !(value.is_finite() && (-1.0..=1.0).contains(&value)) {
-            return Err(format!("--{flag} must be a number in [-1, 1], got {value}"));
+            return Err(format!("--{flag} {value}: must be a number in [-1, 1]"));
         }
     }
     let kind = match name {
@@ -40,14 +39,14 @@ pub(super) fn kind(
         "bspline" => SplineKind::BSpline,
         "natural" => SplineKind::Natural,
         other => {
-            let names = SplineKind::names();
-            let hint = closest(other, names.iter().copied())
-                .first()
-                .map_or(String::new(), |n| format!(" (did you mean {n}?)"));
-            return Err(format!(
-                "--spline {other}: unknown spline '{other}' (expected one of: {}){hint}",
-                names.join(", ")
-            ));
+            let names: Vec<&str> = std::iter::once("auto")
+                .chain(SplineKind::names().iter().copied())
+                .collect();
+            let mut e = super::usage::unknown("--spline", other, &names);
+            if other == "cubic" || other == "cubicspline" {
+                e.push_str("; CUBICSPLINE output is --emit cubic");
+            }
+            return Err(e);
         }
     };
     let uses_tension = matches!(kind, SplineKind::Cardinal { .. } | SplineKind::Tcb(_));
@@ -78,14 +77,18 @@ mod tests {
             assert_eq!(k.name(), name);
             assert_eq!(k.is_interpolating(), name != "bspline");
         }
-        let e = kind("auto", 0.0, 0.0, 0.0).unwrap_err();
-        assert!(e.starts_with("--spline auto: unknown spline 'auto'"), "{e}");
         let e = kind("centripetl", 0.0, 0.0, 0.0).unwrap_err();
-        assert!(e.ends_with("(did you mean centripetal?)"), "{e}");
+        assert!(
+            e.starts_with("--spline centripetl: unknown value; did you mean centripetal?"),
+            "{e}"
+        );
+        let e = kind("cubic", 0.0, 0.0, 0.0).unwrap_err();
+        assert!(e.contains("(expected auto, linear, "), "{e}");
+        assert!(e.ends_with("; CUBICSPLINE output is --emit cubic"), "{e}");
         let e = kind("cardinal", f64::NAN, 0.0, 0.0).unwrap_err();
-        assert!(e.starts_with("--tension must be"), "{e}");
+        assert!(e.starts_with("--tension NaN: must be"), "{e}");
         let e = kind("tcb", 0.0, 1.5, 0.0).unwrap_err();
-        assert!(e.starts_with("--continuity must be"), "{e}");
+        assert!(e.starts_with("--continuity 1.5: must be"), "{e}");
         let e = kind("natural", 0.5, 0.0, 0.0).unwrap_err();
         assert!(
             e.starts_with("--tension 0.5 has no effect on --spline natural"),

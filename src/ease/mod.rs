@@ -45,7 +45,7 @@ pub use error::{Backtrack, EaseError};
 
 use bezier::CubicBezier;
 use hermite::Hermite;
-use penner::{Direction, Penner, DIRECTIONS, FAMILIES};
+use penner::{Penner, DIRECTIONS, FAMILIES};
 use ramps::{Parabolic, SineRamps};
 use spec::{Form, CSS_KEYWORDS};
 use std::sync::Arc;
@@ -304,14 +304,20 @@ impl EaseSpec {
             ),
             (
                 "smoothstep".into(),
-                "-2t^3 + 3t^2: starts and stops gently".into(),
+                "slow start and finish, fastest at the middle (3t^2 - 2t^3)".into(),
             ),
         ];
         for (name, p) in CSS_KEYWORDS {
+            let how = match name {
+                "ease" => "slow start, speeds up early, slow finish",
+                "ease-in" => "slow start, fast finish",
+                "ease-out" => "fast start, slow finish",
+                _ => "slow start and finish",
+            };
             out.push((
                 name.into(),
                 format!(
-                    "CSS keyword, cubic-bezier({},{},{},{})",
+                    "{how} (the CSS keyword, cubic-bezier({},{},{},{}))",
                     p[0], p[1], p[2], p[3]
                 ),
             ));
@@ -319,27 +325,10 @@ impl EaseSpec {
         for (f, fname) in FAMILIES {
             for (d, dname) in DIRECTIONS {
                 let p = Penner::new(f, d);
-                let shape = match fname {
-                    "quad" => "t^2",
-                    "cubic" => "t^3",
-                    "quart" => "t^4",
-                    "quint" => "t^5",
-                    "sine" => "quarter sine wave",
-                    "expo" => "exponential 2^(10t-10), made continuous",
-                    "circ" => "quarter circle",
-                    "back" => "overshoots by 10% first",
-                    "elastic" => "damped spring oscillation",
-                    _ => "bouncing ball",
-                };
-                let how = match d {
-                    Direction::In => "slow start",
-                    Direction::Out => "slow finish",
-                    Direction::InOut => "slow start and finish",
-                };
                 let warn = if p.backs_up() { "; backs up" } else { "" };
                 out.push((
                     format!("{dname}-{fname}"),
-                    format!("Penner {fname}, {how} ({shape}){warn}"),
+                    format!("Penner {fname}: {}{warn}", p.describe()),
                 ));
             }
         }

@@ -210,6 +210,64 @@ impl Penner {
         }
     }
 
+    /// What the preset does, in one line, with its formula or its figures
+    /// (percentages of the path's length, of the clip's duration): the
+    /// `gltf-pace eases` description, checked against the formula by a
+    /// test.
+    pub fn describe(&self) -> &'static str {
+        use Direction::{In, InOut, Out};
+        match (self.family, self.direction) {
+            (Family::Quad, In) => "slow start, fast finish (t^2)",
+            (Family::Quad, Out) => "fast start, slow finish (1-(1-t)^2)",
+            (Family::Quad, InOut) => "slow start and finish, fastest at the middle (t^2 mirrored)",
+            (Family::Cubic, In) => "slow start, fast finish (t^3)",
+            (Family::Cubic, Out) => "fast start, slow finish (1-(1-t)^3)",
+            (Family::Cubic, InOut) => "slow start and finish, fastest at the middle (t^3 mirrored)",
+            (Family::Quart, In) => "slow start, fast finish (t^4)",
+            (Family::Quart, Out) => "fast start, slow finish (1-(1-t)^4)",
+            (Family::Quart, InOut) => "slow start and finish, fastest at the middle (t^4 mirrored)",
+            (Family::Quint, In) => "slow start, fast finish (t^5)",
+            (Family::Quint, Out) => "fast start, slow finish (1-(1-t)^5)",
+            (Family::Quint, InOut) => "slow start and finish, fastest at the middle (t^5 mirrored)",
+            (Family::Sine, In) => "slow start, fast finish (1-cos(t*pi/2))",
+            (Family::Sine, Out) => "fast start, slow finish (sin(t*pi/2))",
+            (Family::Sine, InOut) => {
+                "slow start and finish, fastest at the middle ((1-cos(t*pi))/2)"
+            }
+            (Family::Expo, In) => "very slow start, fast finish (2^(10t-10), made continuous)",
+            (Family::Expo, Out) => "fast start, very slow finish (1-2^(-10t), made continuous)",
+            (Family::Expo, InOut) => {
+                "very slow start and finish, fastest at the middle (2^(10t-10) mirrored, made continuous)"
+            }
+            (Family::Circ, In) => "slow start, unbounded speed at the end (1-sqrt(1-t^2))",
+            (Family::Circ, Out) => "unbounded speed at the start, slow finish (sqrt(1-(1-t)^2))",
+            (Family::Circ, InOut) => {
+                "slow start and finish, unbounded speed at the middle (quarter circles)"
+            }
+            (Family::Back, In) => "backs up 10% of the path first, fast finish",
+            (Family::Back, Out) => "fast start, overshoots the end by 10% of the path and comes back",
+            (Family::Back, InOut) => "backs up 10% of the path first, overshoots the end by 10%",
+            (Family::Elastic, In) => {
+                "swings about the start, backing up to 37% of the path, then springs to the end"
+            }
+            (Family::Elastic, Out) => {
+                "springs past the end by up to 37% of the path, then swings to rest on it"
+            }
+            (Family::Elastic, InOut) => {
+                "swings about the start (backing up to 12% of the path), then past the end (by up to 12%)"
+            }
+            (Family::Bounce, In) => {
+                "hops off the start three times (up to 25% of the path), then falls to the end"
+            }
+            (Family::Bounce, Out) => {
+                "reaches the end at 36% of the time, then bounces back off it three times (up to 25% of the path)"
+            }
+            (Family::Bounce, InOut) => {
+                "hops off the start, then bounces off the end (up to 12.5% of the path each time)"
+            }
+        }
+    }
+
     /// Times where the speed changes sign or has a kink (for the backtrack
     /// witness): back's undershoot extremum, bounce's knots and vertices.
     pub fn critical_points(&self) -> Vec<f64> {

@@ -137,7 +137,7 @@ fn summary(sections: &[Section]) -> String {
             let _ = write!(out, ", <span data-count=\"{st}\">{n}</span> {what}");
         }
     }
-    out.push_str(".</p><table class=\"worst\"><tr><th>worst over the channels</th>");
+    out.push_str(".</p><table class=\"worst\"><tr><th>measure</th>");
     let keys: Vec<(&str, &str)> = panels
         .iter()
         .flat_map(|p| p.measures.iter().map(|m| (m.0, m.1)))
@@ -150,7 +150,12 @@ fn summary(sections: &[Section]) -> String {
     for (_, label) in &keys {
         let _ = write!(out, "<th>{}</th>", esc(label));
     }
-    out.push_str("</tr><tr><td></td>");
+    let measured = panels.iter().filter(|p| p.status != "left").count();
+    let _ = write!(
+        out,
+        "</tr><tr><th>worst over the {measured} channel{} measured</th>",
+        if measured == 1 { "" } else { "s" }
+    );
     for (key, _) in &keys {
         let worst = panels
             .iter()

@@ -440,8 +440,15 @@ pub(super) fn distance(
         ("s", "1"),
         "distance",
     );
+    if let Some((pts, _)) = &b {
+        s.push_str(&polyline("before", "before", &thin((&f, &r, k), pts)));
+    }
+    if let Some((pts, _)) = &a {
+        s.push_str(&polyline("after", "after", &thin((&f, &r, k), pts)));
+    }
     // the requested distance on the moving clock of the output (or the
-    // input, when there is none)
+    // input, when there is none), drawn last: dotted, it shows over an
+    // output that follows it
     if let Some((pts, holds)) = a.as_ref().or(b.as_ref()) {
         let (t0, t1) = (
             pts.first().map_or(0.0, |p| p.0),
@@ -460,12 +467,6 @@ pub(super) fn distance(
             curve.push((r.px(&f, t), r.py(&f, e)));
         }
         s.push_str(&polyline("ease", "ease", &curve));
-    }
-    if let Some((pts, _)) = &b {
-        s.push_str(&polyline("before", "before", &thin((&f, &r, k), pts)));
-    }
-    if let Some((pts, _)) = &a {
-        s.push_str(&polyline("after", "after", &thin((&f, &r, k), pts)));
     }
     s.push_str("</svg>");
     s
@@ -492,6 +493,23 @@ fn path_points(track: &Track) -> (Vec<DVec3>, Vec<DVec3>) {
     }
     out.extend(keys.last());
     (out, keys)
+}
+
+/// The keys of `keys` where the direction of travel turns by over 20°
+/// (a stand of equal keys counted once, at its first key, so a corner
+/// held still is one too).
+fn turns(keys: &[DVec3]) -> Vec<usize> {
+    let cos20 = 20f64.to_radians().cos();
+    let at: Vec<usize> = (0..keys.len())
+        .filter(|&k| k == 0 || keys[k] != keys[k - 1])
+        .collect();
+    at.windows(3)
+        .filter(|w| {
+            let (d0, d1) = (keys[w[1]] - keys[w[0]], keys[w[2]] - keys[w[1]]);
+            d0.normalize().dot(d1.normalize()) < cos20
+        })
+        .map(|w| w[1])
+        .collect()
 }
 
 /// Most points of a path's polyline: a few per pixel of the plot's width
@@ -594,6 +612,13 @@ pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> Str
             );
         }
     }
+    // holds and turns share one budget of cells: a hold or turn is drawn
+    // once, where it is keyed
+    let mut marks: std::collections::HashSet<(i64, i64)> = Default::default();
+    let mut near = |q: (f64, f64)| {
+        marks.len() < marks_cap
+            && marks.insert(((q.0 / MARK_CELL) as i64, (q.1 / MARK_CELL) as i64))
+    };
     if let (Some((_, keys)), Some(track)) = (&a, after) {
         for (x, y) in markers(keys) {
             let _ = write!(
@@ -601,15 +626,10 @@ pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> Str
                 "<circle class=\"key-out\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"1.6\"/>"
             );
         }
-        let mut marks: std::collections::HashSet<(i64, i64)> = Default::default();
-        let near = |q: (f64, f64), marks: &mut std::collections::HashSet<(i64, i64)>| {
-            marks.len() < marks_cap
-                && marks.insert(((q.0 / MARK_CELL) as i64, (q.1 / MARK_CELL) as i64))
-        };
         for k in 1..keys.len() {
             if keys[k] == keys[k - 1] && track.times[k] > track.times[k - 1] {
                 let (x, y) = to_px(&keys[k]);
-                if near((x, y), &mut marks) {
+                if near((x, y)) {
                     let _ = write!(
                         s,
                         "<rect class=\"hold\" x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\"/>",
@@ -619,25 +639,22 @@ pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> Str
                 }
             }
         }
-        // turns: keys where the played direction changes by over 20°
-        let cos20 = 20f64.to_radians().cos();
-        for k in 1..keys.len().saturating_sub(1) {
-            let (d0, d1) = (keys[k] - keys[k - 1], keys[k + 1] - keys[k]);
-            if d0.length() > 0.0 && d1.length() > 0.0 && d0.normalize().dot(d1.normalize()) < cos20
-            {
-                let (x, y) = to_px(&keys[k]);
-                if near((x, y), &mut marks) {
-                    let _ = write!(
-                        s,
-                        "<path class=\"turn\" d=\"M{:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z\"/>",
-                        x,
-                        y - 5.0,
-                        x + 5.0,
-                        y + 4.0,
-                        x - 5.0,
-                        y + 4.0
-                    );
-                }
+    }
+    // turns over 20°: the input's keyed corners, then the output's apexes
+    for (_, keys) in b.iter().chain(&a) {
+        for k in turns(keys) {
+            let (x, y) = to_px(&keys[k]);
+            if near((x, y)) {
+                let _ = write!(
+                    s,
+                    "<path class=\"turn\" d=\"M{:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z\"/>",
+                    x,
+                    y - 5.0,
+                    x + 5.0,
+                    y + 4.0,
+                    x - 5.0,
+                    y + 4.0
+                );
             }
         }
     }
