@@ -11,6 +11,7 @@ use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 
 use super::jobs::{self, Job};
+use super::render;
 use super::usage;
 use std::process::ExitCode;
 
@@ -248,6 +249,10 @@ pub(super) struct FileReport {
     /// a folder that no asset uses.
     #[serde(skip)]
     read: Vec<PathBuf>,
+    /// The names of its nodes and animations, for a selector that matches
+    /// in no file of a batch.
+    #[serde(skip)]
+    names: [Vec<Option<String>>; 2],
 }
 
 /// `--tolerance D` (scene units) or `--tolerance P%` (of the path's size).
@@ -271,19 +276,22 @@ fn tolerance(text: &str) -> Result<Timing, String> {
 /// meaning or goes, not when one is added.
 const REPORT_SCHEMA: u32 = 1;
 
+/// The names of the file's `key` (`nodes`, `animations`), `None` for one
+/// without a name.
+fn names(asset: &Asset, key: &str) -> Vec<Option<String>> {
+    asset.document()[key]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|n| n["name"].as_str().map(String::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 /// The selectors of `opts` that match no node or animation of `asset`,
 /// each with what exists that is closest (for the message).
 fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
-    let names = |key: &str| -> Vec<Option<String>> {
-        asset.document()[key]
-            .as_array()
-            .map(|a| {
-                a.iter()
-                    .map(|n| n["name"].as_str().map(String::from))
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
     let mut out = Vec::new();
     for (flag, sels, given, (key, one)) in [
         ("--node", &opts.nodes, &args.node, ("nodes", "node")),
@@ -294,7 +302,7 @@ fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
             ("animations", "animation"),
         ),
     ] {
-        let known = names(key);
+        let known = names(asset, key);
         for (sel, text) in sels.iter().zip(given) {
             if (0..known.len()).any(|i| sel.matches(Some(i), known[i].as_deref())) {
                 continue;
@@ -347,6 +355,49 @@ fn nearest(name: &str, known: &[Option<String>], (key, one): (&str, &str)) -> St
     }
 }
 
+/// The selectors that match nothing in any of the `ok` files of a batch,
+/// each with the closest names over them all.
+fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
+    let mut out = Vec::new();
+    if ok.is_empty() {
+        return out;
+    }
+    let selectors = args
+        .node
+        .iter()
+        .map(|n| ("--node", n, 0))
+        .chain(args.animation.iter().map(|a| ("--animation", a, 1)));
+    for (flag, text, which) in selectors {
+        let sel = format!("{flag} {text}:");
+        if !ok
+            .iter()
+            .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
+        {
+            continue;
+        }
+        let (key, one) = [("nodes", "node"), ("animations", "animation")][which];
+        let mut all: Vec<Option<String>> = ok
+            .iter()
+            .flat_map(|r| r.names[which].iter().flatten().cloned().map(Some))
+            .collect();
+        all.sort();
+        all.dedup();
+        let hint = match Selector::parse(text) {
+            Selector::Index(_) => {
+                let most = ok.iter().map(|r| r.names[which].len()).max().unwrap_or(0);
+                format!("no file has more than {}", render::plural(most, one))
+            }
+            Selector::Name(_) if all.is_empty() => format!("no {one} in them has a name"),
+            Selector::Name(_) => nearest(text, &all, (key, one)),
+        };
+        out.push(format!(
+            "{flag} {text} matched nothing in any of the {} files; {hint}",
+            ok.len()
+        ));
+    }
+    out
+}
+
 /// How one job runs: a dry run, and how its output is saved.
 #[derive(Clone, Copy)]
 struct RunMode {
@@ -367,10 +418,12 @@ fn run_one(
 ) -> FileReport {
     let mut unmatched_here = Vec::new();
     let mut read = Vec::new();
+    let mut known = [Vec::new(), Vec::new()];
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
         let mut asset = super::input::load(&job.input)?;
         read.clone_from(&asset.input_files);
+        known = [names(&asset, "nodes"), names(&asset, "animations")];
         unmatched_here = unmatched(&asset, opts, args);
         if mode.single && !unmatched_here.is_empty() {
             return Ok(None);
@@ -425,6 +478,7 @@ fn run_one(
         channels: Vec::new(),
         html: html_here.into_inner().expect("html slot"),
         read,
+        names: known,
     };
     match result {
         Ok(Some(report)) => FileReport {
@@ -590,31 +644,11 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         }
     }
     // a selector that matched in no file of a batch is a usage error too
-    let given = args.node.len() + args.animation.len();
-    if reports.len() > 1 && given > 0 {
+    if reports.len() > 1 {
         let ok: Vec<&FileReport> = reports.iter().filter(|r| r.error.is_none()).collect();
-        let mut everywhere: Vec<String> = Vec::new();
-        for sel in args
-            .node
-            .iter()
-            .map(|n| format!("--node {n}:"))
-            .chain(args.animation.iter().map(|a| format!("--animation {a}:")))
-        {
-            if !ok.is_empty()
-                && ok
-                    .iter()
-                    .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
-            {
-                everywhere.push(sel.trim_end_matches(':').to_string());
-            }
-        }
-        if !everywhere.is_empty() {
+        for e in unmatched_everywhere(&ok, &args) {
             refused = true;
-            eprintln!(
-                "error: {} matched nothing in any of the {} files",
-                everywhere.join(", "),
-                ok.len()
-            );
+            eprintln!("error: {e}");
         }
     }
     let missed: usize = reports
@@ -623,7 +657,12 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         .filter(|c| c.status == Status::Retimed && !c.missed.is_empty())
         .count();
     if args.fail_on_miss && missed > 0 {
-        eprintln!("error: {missed} re-timed channel(s) miss a target (--fail-on-miss; -v or --report says which)");
+        let what = if missed == 1 {
+            "1 re-timed channel misses".to_string()
+        } else {
+            format!("{missed} re-timed channels miss")
+        };
+        eprintln!("error: {what} a target (--fail-on-miss; -v or --report says which)");
     }
     if let Some(path) = &args.html {
         let sections: Vec<crate::plot::Section> =

@@ -421,3 +421,26 @@ pub fn reparam_cli(args: &[&str]) -> std::process::Output {
 pub fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).expect("read")).expect("json")
 }
+
+/// Writes `dir/turn.gltf`: node 'Turn' keyed at three points whose curve
+/// turns within a few ms, where CUBICSPLINE output misses its 3e-4 speed
+/// target (LINEAR output keys the apex and meets it).
+pub fn tight_turn(dir: &Path) -> PathBuf {
+    let f = |x: f32| f64::from(x);
+    let keys = [
+        f(2.086_151_4),
+        2.0,
+        f(2.050_773_4),
+        f(1.861_318_5),
+        2.0,
+        f(1.942_838_4),
+        f(2.193_813_8),
+        2.0,
+        f(2.049_358_4),
+    ];
+    let mut g = Gltf::new();
+    let n = g.node("Turn", &[], true);
+    let times = [0.0, f(0.307_449_2), 1.0];
+    g.node_channel(0, n, "translation", (&times, &keys), "LINEAR");
+    g.write(dir, "turn.gltf")
+}

@@ -196,17 +196,17 @@ fn cli_convert_writes_nothing_on_error_and_refuses_to_overwrite() {
         &Asset::load(&input).expect("b"),
     );
 
-    // A broken input: exit 1, message naming file and place, no output.
+    // A broken channel: inspect lists it with its fault, naming the place
+    // (exit 0).
     let bad = dir.path().join("bad.gltf");
     std::fs::write(&bad, br#"{"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":0,"type":"SCALAR"}],"animations":[{"samplers":[{"input":0,"output":0}],"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}]}],"nodes":[{}]}"#).expect("write");
     let out = dir.path().join("out.glb");
     let r = bin().arg("inspect").arg(&bad).output().expect("run");
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert_eq!(r.status.code(), Some(1));
+    let table = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(0));
     assert!(
-        err.contains("bad.gltf")
-            && err.contains("animations[0].samplers[0].input: accessor 0 has 0 elements"),
-        "{err}"
+        table.contains("fault: animations[0].samplers[0].input: accessor 0 has 0 elements"),
+        "{table}"
     );
     let r = bin()
         .arg("convert")

@@ -1054,7 +1054,7 @@ fn a_missed_target_is_reported_with_its_cause() {
     assert!(o.status.success());
     let printed = String::from_utf8_lossy(&o.stdout);
     assert!(
-        printed.contains("1 of 1 re-timed channels miss a target"),
+        printed.contains("1 of 1 re-timed channels misses a target"),
         "{printed}"
     );
     assert!(missed(&turn, &[]).0.is_empty());

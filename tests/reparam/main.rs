@@ -10,6 +10,7 @@ mod blender;
 mod cli;
 mod corpus;
 mod emit;
+mod first_hour;
 mod html;
 mod rules;
 mod safety;

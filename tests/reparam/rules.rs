@@ -721,7 +721,7 @@ fn a_channel_spanning_years_is_a_fault_not_unbounded_work() {
             "{stdout}"
         );
         assert!(
-            stdout.contains("need more keys than --max-keys allows"),
+            stdout.contains("1 channel needs more keys than --max-keys allows"),
             "{stdout}"
         );
         assert!(

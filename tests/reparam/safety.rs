@@ -62,9 +62,9 @@ fn a_selector_that_matches_nothing_is_a_usage_error() {
     let input = camera(dir.path(), "a.gltf");
     let out = dir.path().join("out.glb");
     for (flag, value, says) in [
-        ("--node", "Camra", "closest: Camera"),
-        ("--node", "camera", "closest: Camera"),
-        ("--node", "7", "there are 1 nodes"),
+        ("--node", "Camra", "did you mean Camera?"),
+        ("--node", "camera", "did you mean Camera?"),
+        ("--node", "7", "the file has 1 node; its index is 0"),
         ("--animation", "Walk", "no animation of that name"),
     ] {
         let o = reparam_cli(&[s(&input), "-o", s(&out), flag, value]);
@@ -103,13 +103,15 @@ fn a_selector_that_matches_nothing_is_a_usage_error() {
     let r = read_json(&report);
     assert_eq!(
         r["files"][0]["unmatched"][0],
-        "--node Dolly: no node of that name"
+        "--node Dolly: no node of that name; the only node is 'Camera'"
     );
     assert_eq!(r["files"][1]["unmatched"], serde_json::json!([]));
     let o = run("Crane");
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("--node Crane matched nothing in any of the 2 files"),
+        stderr(&o).contains(
+            "--node Crane matched nothing in any of the 2 files; the nodes are 'Camera', 'Dolly'"
+        ),
         "{}",
         stderr(&o)
     );
@@ -137,7 +139,9 @@ fn folders_are_walked_and_mirrored() {
     assert_eq!(written, ["a.gltf", "shots/b.gltf", "shots/close/c.glb"]);
     let said = stdout(&o);
     assert!(
-        said.contains("1 file(s) that are not .gltf or .glb passed over"),
+        said.contains(
+            "passed over 1 file that is not .gltf or .glb and that no asset there uses: notes.txt"
+        ),
         "{said}"
     );
     #[cfg(unix)]
@@ -264,7 +268,7 @@ fn options_that_cannot_matter_are_refused_or_noted() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).starts_with("error: --tension must be"),
+        stderr(&o).starts_with("error: --tension 2: must be"),
         "{}",
         stderr(&o)
     );
@@ -413,30 +417,7 @@ fn standard_input_and_output_carry_an_asset_through_a_pipeline() {
 #[test]
 fn fail_on_miss_gates_a_run_whose_channels_miss_a_target() {
     let dir = tempfile::tempdir().unwrap();
-    // three keys whose curve turns within a few ms: CUBICSPLINE output
-    // misses 3e-4 there
-    let f = |x: f32| f64::from(x);
-    let keys = [
-        f(2.086_151_4),
-        2.0,
-        f(2.050_773_4),
-        f(1.861_318_5),
-        2.0,
-        f(1.942_838_4),
-        f(2.193_813_8),
-        2.0,
-        f(2.049_358_4),
-    ];
-    let mut g = Gltf::new();
-    let n = g.node("Turn", &[], true);
-    g.node_channel(
-        0,
-        n,
-        "translation",
-        (&[0.0, f(0.307_449_2), 1.0], &keys),
-        "LINEAR",
-    );
-    let input = g.write(dir.path(), "turn.gltf");
+    let input = common::tight_turn(dir.path());
     let out = dir.path().join("o.glb");
     let o = reparam_cli(&[
         s(&input),
