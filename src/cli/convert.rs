@@ -1,14 +1,14 @@
 //! `gltf-pace convert IN -o OUT [--embed | --external] [--in-place]`: lossless
 //! container conversion (.gltf ↔ .glb ↔ .gltf with data URIs).
 
-use crate::gltf_io::{Asset, IoError, SaveOptions};
+use crate::gltf_io::{IoError, SaveOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `gltf-pace convert`.
 #[derive(Debug, clap::Args)]
 pub struct ConvertArgs {
-    /// Input asset (.gltf or .glb).
+    /// Input asset (.gltf or .glb), or - for standard input.
     pub input: PathBuf,
     /// Output file; `.glb` writes a GLB, `.gltf` JSON whose buffers keep
     /// the input's form (data URIs, or `<name>.bin` files) unless
@@ -25,7 +25,7 @@ pub struct ConvertArgs {
 /// Loads the input and saves it in the container the output name asks
 /// for; exit 0 on success. Nothing is written when loading fails.
 pub fn run(args: ConvertArgs) -> anyhow::Result<ExitCode> {
-    let asset = Asset::load(&args.input)?;
+    let asset = super::input::load(&args.input)?;
     let opts = SaveOptions {
         buffers: args.buffers.buffers(),
         in_place: args.in_place,

@@ -64,7 +64,8 @@ pub(crate) enum Owner {
 pub(crate) struct ChannelFault {
     /// Index of the animation.
     pub animation: usize,
-    /// Index of the channel within its animation.
+    /// Index of the channel within its animation (`inspect` lists it).
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
     pub channel: usize,
     /// `target.node`, when that much could be read.
     pub node: Option<usize>,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// Every variant names the file (`file`, as given by the caller) and, where
 /// it applies, the place inside the document as a glTF JSON path such as
 /// `animations[0].samplers[2].output`. The message names the file once:
-/// `file: what is wrong` ([`IoError::detail`] is the part after it).
+/// `file: what is wrong`.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// Reading a file (the asset itself, a buffer or an image) failed at
