@@ -25,6 +25,10 @@ pub struct ConvertArgs {
 /// Loads the input and saves it in the container the output name asks
 /// for; exit 0 on success. Nothing is written when loading fails.
 pub fn run(args: ConvertArgs) -> anyhow::Result<ExitCode> {
+    if !super::jobs::is_gltf(&args.output) {
+        eprintln!("error: {}", super::jobs::not_gltf_output(&args.output));
+        return Ok(ExitCode::from(super::EXIT_USAGE));
+    }
     let asset = super::input::load(&args.input)?;
     let opts = SaveOptions {
         buffers: args.buffers.buffers(),

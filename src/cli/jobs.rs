@@ -314,17 +314,22 @@ fn check_outputs(jobs: &[Job], outs: &Outputs<'_>) -> Result<(), String> {
     Ok(())
 }
 
+/// The usage error of `-o OUT` where `OUT` ends neither in `.gltf` nor
+/// in `.glb`, with the `.glb` name nearest it.
+pub fn not_gltf_output(out: &Path) -> String {
+    format!(
+        "-o {}: an output must end in .gltf or .glb; did you mean {}?",
+        out.display(),
+        out.with_extension("glb").display()
+    )
+}
+
 /// The usage error of an output not named `.gltf` or `.glb`, naming the
 /// flag that made it and, for `-o`, the `.glb` name nearest it.
 fn not_gltf_name(out: &Path, outs: &Outputs<'_>) -> String {
     let what = "an output must end in .gltf or .glb";
     if outs.output.is_some() {
-        let near = out.with_extension("glb");
-        format!(
-            "-o {}: {what}; did you mean {}?",
-            out.display(),
-            near.display()
-        )
+        not_gltf_output(out)
     } else if outs.in_place {
         format!(
             "--in-place: {}: {what}, and this input is written over itself",

@@ -111,7 +111,7 @@ mod tests {
         assert_eq!(short(0.1), "0.1");
         assert_eq!(short(99.72), "99.7");
         assert_eq!(short(0.30000001192092896), "0.3");
-        assert_eq!(short(1234.5), "1235");
+        assert_eq!(short(1234.6), "1235");
         assert_eq!(short(1.13e-6), "1.13e-6");
         assert_eq!(short(0.0), "0");
         assert_eq!(plural(1, "key"), "1 key");

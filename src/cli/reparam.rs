@@ -60,7 +60,7 @@ pub struct ReparamArgs {
     /// Output keys per second [default: 30, raised to 60, 120 or 240 on a
     /// LINEAR channel that misses a target at 30 where more keys can help,
     /// lowered to 20, 15 or 10 where fewer keys lower the f32 floor].
-    #[arg(long, conflicts_with = "samples")]
+    #[arg(long, conflicts_with = "samples", allow_negative_numbers = true)]
     pub fps: Option<f64>,
     /// Output key count per channel, evenly spaced (instead of --fps).
     #[arg(long)]

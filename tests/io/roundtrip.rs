@@ -224,7 +224,15 @@ fn cli_convert_writes_nothing_on_error_and_refuses_to_overwrite() {
         .arg(dir.path().join("x.obj"))
         .output()
         .expect("run");
-    assert_eq!(r.status.code(), Some(1));
+    // a usage error, naming the flag and the name it likely meant
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.starts_with("error: -o ")
+            && err.contains("x.obj: an output must end in .gltf or .glb; did you mean ")
+            && err.contains("x.glb?"),
+        "{err}"
+    );
     assert!(std::fs::read_dir(dir.path()).expect("ls").all(|e| !e
         .expect("e")
         .file_name()

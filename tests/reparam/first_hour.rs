@@ -300,6 +300,10 @@ fn usage_errors_name_the_flag_typed_and_the_closest_value() {
             "error: --fps 20000: must be a number in (0, 10000]; 10000 is the most",
         ),
         (
+            &["--fps", "-1"],
+            "error: --fps -1: must be a number in (0, 10000]",
+        ),
+        (
             &["--samples", "1"],
             "error: --samples 1: must be at least 2",
         ),
@@ -367,6 +371,10 @@ fn usage_errors_name_the_flag_typed_and_the_closest_value() {
         stderr(&o)
     );
     for (args, want) in [
+        (
+            vec!["convert", s(&input), "-o", "x.obj"],
+            "error: -o x.obj: an output must end in .gltf or .glb; did you mean x.glb?",
+        ),
         (
             vec!["plot", s(&input), "-o", "p.txt"],
             "error: -o p.txt: the page must end in .html; did you mean p.html?",

@@ -429,7 +429,7 @@ fn fail_on_miss_gates_a_run_whose_channels_miss_a_target() {
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("miss a target (--fail-on-miss"),
+        stderr(&o).contains("1 re-timed channel misses a target (--fail-on-miss"),
         "{}",
         stderr(&o)
     );
