@@ -7,20 +7,8 @@
 
 use crate::common;
 
-use common::{bin, fixture, read_json, reparam_cli, Gltf};
+use common::{bin, fixture, read_json, reparam_cli, run_piped, s, stderr, stdout, Gltf};
 use std::path::{Path, PathBuf};
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Runs `gltf-pace ARGS` in `dir`.
 fn run_in(dir: &Path, args: &[&str]) -> std::process::Output {
@@ -211,16 +199,7 @@ fn inspect_and_plot_read_standard_input() {
     let bytes = std::fs::read(fixture("cubic_path.glb")).unwrap();
     let page = dir.path().join("p.html");
     for args in [vec!["inspect", "-"], vec!["plot", "-", "-o", s(&page)]] {
-        let mut child = bin()
-            .args(&args)
-            .stdin(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        use std::io::Write as _;
-        child.stdin.take().unwrap().write_all(&bytes).unwrap();
-        let o = child.wait_with_output().unwrap();
+        let o = run_piped(&args, &bytes);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
         if args[0] == "inspect" {
             assert!(stdout(&o).contains("CUBICSPLINE"), "{}", stdout(&o));

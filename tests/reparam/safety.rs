@@ -6,21 +6,11 @@
 
 use crate::common;
 
-use common::{assert_valid, bin, fixture, read_json, reparam_cli, Gltf};
+use common::{
+    assert_valid, bin, fixture, read_json, reparam_cli, run_piped, s, stderr, stdout, Gltf,
+};
 use gltf_pace::gltf_io::Asset;
 use std::path::{Path, PathBuf};
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A small asset with a camera path, written to `dir/name`.
 fn camera(dir: &Path, name: &str) -> PathBuf {
@@ -391,16 +381,7 @@ fn the_summary_heads_with_the_measure_asked_for() {
 #[test]
 fn standard_input_and_output_carry_an_asset_through_a_pipeline() {
     let bytes = std::fs::read(fixture("cubic_path.glb")).unwrap();
-    let mut child = bin()
-        .args(["reparam", "-", "-o", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write as _;
-    child.stdin.take().unwrap().write_all(&bytes).unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = run_piped(&["reparam", "-", "-o", "-"], &bytes);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(&o.stdout[..4], b"glTF", "a GLB on standard output");
     assert!(
