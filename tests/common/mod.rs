@@ -423,3 +423,56 @@ pub fn reparam_cli(args: &[&str]) -> std::process::Output {
 pub fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).expect("read")).expect("json")
 }
+
+/// A slow semicircle of radius 3 about x = 500 (node "Far"), keyed at 9
+/// uneven times over 100 s: at 30 keys/s a chord is 3e-3 and one f32 step
+/// of its coordinates 6e-5, so CUBICSPLINE output misses 3e-4 by that
+/// floor.
+pub fn coarse_semicircle(dir: &Path) -> PathBuf {
+    let times = [0.0, 1.0, 2.0, 3.0, 60.0, 70.0, 80.0, 90.0, 100.0];
+    let keys: Vec<f64> = (0..9)
+        .flat_map(|k| {
+            let a = std::f64::consts::PI * k as f64 / 8.0;
+            [500.0 + 3.0 * a.cos(), 3.0 * a.sin(), 0.0]
+        })
+        .collect();
+    let mut g = Gltf::new();
+    let n = g.node("Far", &[], true);
+    g.node_channel(0, n, "translation", (&times, &keys), "LINEAR");
+    g.write(dir, "far.gltf")
+}
+
+/// Runs `gltf-pace ARGS` with `input` on its standard input.
+pub fn run_piped(args: &[&str], input: &[u8]) -> std::process::Output {
+    use std::io::Write as _;
+    use std::process::Stdio;
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run gltf-pace");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input)
+        .expect("write stdin");
+    child.wait_with_output().expect("wait for gltf-pace")
+}
+
+/// A command's standard error, as text.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A command's standard output, as text.
+pub fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A path as the `&str` argument a command takes.
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
+}

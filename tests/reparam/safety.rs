@@ -6,21 +6,11 @@
 
 use crate::common;
 
-use common::{assert_valid, bin, fixture, read_json, reparam_cli, Gltf};
+use common::{
+    assert_valid, bin, fixture, read_json, reparam_cli, run_piped, s, stderr, stdout, Gltf,
+};
 use gltf_pace::gltf_io::Asset;
 use std::path::{Path, PathBuf};
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A small asset with a camera path, written to `dir/name`.
 fn camera(dir: &Path, name: &str) -> PathBuf {
@@ -62,9 +52,9 @@ fn a_selector_that_matches_nothing_is_a_usage_error() {
     let input = camera(dir.path(), "a.gltf");
     let out = dir.path().join("out.glb");
     for (flag, value, says) in [
-        ("--node", "Camra", "closest: Camera"),
-        ("--node", "camera", "closest: Camera"),
-        ("--node", "7", "there are 1 nodes"),
+        ("--node", "Camra", "did you mean Camera?"),
+        ("--node", "camera", "did you mean Camera?"),
+        ("--node", "7", "the file has 1 node; its index is 0"),
         ("--animation", "Walk", "no animation of that name"),
     ] {
         let o = reparam_cli(&[s(&input), "-o", s(&out), flag, value]);
@@ -103,13 +93,15 @@ fn a_selector_that_matches_nothing_is_a_usage_error() {
     let r = read_json(&report);
     assert_eq!(
         r["files"][0]["unmatched"][0],
-        "--node Dolly: no node of that name"
+        "--node Dolly: no node of that name; the only node is 'Camera'"
     );
     assert_eq!(r["files"][1]["unmatched"], serde_json::json!([]));
     let o = run("Crane");
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("--node Crane matched nothing in any of the 2 files"),
+        stderr(&o).contains(
+            "--node Crane matched nothing in any of the 2 files; the nodes are 'Camera', 'Dolly'"
+        ),
         "{}",
         stderr(&o)
     );
@@ -137,7 +129,9 @@ fn folders_are_walked_and_mirrored() {
     assert_eq!(written, ["a.gltf", "shots/b.gltf", "shots/close/c.glb"]);
     let said = stdout(&o);
     assert!(
-        said.contains("1 file(s) that are not .gltf or .glb passed over"),
+        said.contains(
+            "passed over 1 file that is not .gltf or .glb and that no asset there uses: notes.txt"
+        ),
         "{said}"
     );
     #[cfg(unix)]
@@ -264,7 +258,7 @@ fn options_that_cannot_matter_are_refused_or_noted() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).starts_with("error: --tension must be"),
+        stderr(&o).starts_with("error: --tension 2: must be"),
         "{}",
         stderr(&o)
     );
@@ -387,16 +381,7 @@ fn the_summary_heads_with_the_measure_asked_for() {
 #[test]
 fn standard_input_and_output_carry_an_asset_through_a_pipeline() {
     let bytes = std::fs::read(fixture("cubic_path.glb")).unwrap();
-    let mut child = bin()
-        .args(["reparam", "-", "-o", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write as _;
-    child.stdin.take().unwrap().write_all(&bytes).unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o = run_piped(&["reparam", "-", "-o", "-"], &bytes);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(&o.stdout[..4], b"glTF", "a GLB on standard output");
     assert!(
@@ -437,7 +422,7 @@ fn fail_on_miss_gates_a_run_whose_channels_miss_a_target() {
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("miss a target (--fail-on-miss"),
+        stderr(&o).contains("1 re-timed channel misses a target (--fail-on-miss"),
         "{}",
         stderr(&o)
     );
