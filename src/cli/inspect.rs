@@ -181,13 +181,13 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
 const LEGEND: &str = "speed_dev: the largest |v / v moving - 1| while moving (holds left out); holds: seconds standing still; v moving: length over the time moving (--json adds the whole-clip figures)";
 
 fn print_table(r: &Report) {
-    println!("{}", r.file);
+    say!("{}", r.file);
     if r.animations.is_empty() {
-        println!("  no animations");
+        say!("  no animations");
     }
     let mut speeds = false;
     for a in &r.animations {
-        println!(
+        say!(
             "animation {} {}",
             a.index,
             a.name
@@ -195,7 +195,7 @@ fn print_table(r: &Report) {
                 .map(|n| format!("{n:?}"))
                 .unwrap_or_default()
         );
-        println!(
+        say!(
             "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}",
             "ch",
             "node",
@@ -220,7 +220,7 @@ fn print_table(r: &Report) {
             let node: String = node.chars().take(20).collect();
             let path = c.path.as_deref().unwrap_or("-");
             if let Some(fault) = &c.fault {
-                println!("  {:>3} {node:<20} {path:<12} fault: {fault}", c.channel);
+                say!("  {:>3} {node:<20} {path:<12} fault: {fault}", c.channel);
                 continue;
             }
             let times = match (c.time_start, c.time_end) {
@@ -244,7 +244,7 @@ fn print_table(r: &Report) {
                 }
                 None => String::new(),
             };
-            println!(
+            say!(
                 "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {}",
                 c.channel,
                 node,
@@ -258,11 +258,11 @@ fn print_table(r: &Report) {
         }
     }
     if speeds {
-        println!("{LEGEND}");
+        say!("{LEGEND}");
     }
     // a channel's fault is in its row
     for w in &r.warnings[..r.loaded] {
-        println!("warning: {w}");
+        say!("warning: {w}");
     }
 }
 
@@ -273,7 +273,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let asset = super::input::load(&args.input)?;
     let report = build(&asset, asset.name().to_string())?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        say!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&report);
     }

@@ -4,6 +4,14 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// `println!` through [`say`]: a closed standard output ends the printing,
+/// not the run.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::cli::say(format_args!($($arg)*))
+    };
+}
+
 mod convert;
 mod eases;
 mod html;
@@ -113,6 +121,22 @@ pub fn main() -> ExitCode {
             eprintln!("error: {}", chain(&err));
             ExitCode::from(1)
         }
+    }
+}
+
+/// Prints `text` and a newline to standard output. A reader that has
+/// gone away (`| head`) ends the printing, not the run: what the run
+/// writes to files still completes, as a pipeline expects.
+pub(crate) fn say(text: impl std::fmt::Display) {
+    use std::io::Write as _;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static CLOSED: AtomicBool = AtomicBool::new(false);
+    if CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if writeln!(out, "{text}").and_then(|()| out.flush()).is_err() {
+        CLOSED.store(true, Ordering::Relaxed);
     }
 }
 

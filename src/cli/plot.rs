@@ -236,7 +236,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     }
     section.warnings.extend(faults);
     let bytes = super::html::write(&args.output, &format!("gltf-pace plot {title}"), &[section])?;
-    println!(
+    say!(
         "plots: {} ({:.1} MB)",
         args.output.display(),
         bytes as f64 / 1e6

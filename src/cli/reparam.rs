@@ -555,7 +555,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         if to_stdout {
             eprintln!("{line}");
         } else {
-            println!("{line}");
+            say!("{line}");
         }
     };
     if !args.quiet {

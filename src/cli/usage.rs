@@ -28,6 +28,9 @@ pub fn closest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<
         .map(|k| {
             let d = if k.to_lowercase() == lower {
                 0
+            } else if lower.chars().count() >= 3 && k.to_lowercase().starts_with(&lower) {
+                // the start of a longer name: `shape` for shape-preserving
+                1
             } else {
                 1 + edit_distance(&lower, &k.to_lowercase())
             };

@@ -465,3 +465,29 @@ fn errors_say_what_is_wrong_once() {
     let version = bin().arg("--version").output().unwrap();
     assert!(stdout(&version).starts_with("gltf-pace "));
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_the_printing_not_the_run() {
+    // `gltf-pace reparam ... -v | head -1`: standard output closes while
+    // the summary is printed; the outputs are still written, and the run
+    // ends without a panic
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut child = common::bin()
+        .args(["reparam", "-v", "--out-dir", s(&out)])
+        .arg(common::fixture("camera_path.gltf"))
+        .arg(common::fixture("dolly.gltf"))
+        .arg(common::fixture("cubic_path.glb"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run gltf-pace");
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    for f in ["camera_path.gltf", "dolly.gltf", "cubic_path.glb"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
