@@ -412,7 +412,7 @@ impl CubicPath {
     /// [`CubicPath::fit`] for a closed loop, whose last key is its first:
     /// each end gets its tangent from the keys on both sides of the seam,
     /// so the path is as smooth across it as between any two keys. The
-    /// keys are wrapped ([`LOOP_WRAP`] past each end, at the loop's own
+    /// keys are wrapped (three past each end, at the loop's own
     /// intervals), fitted, and the wrapped segments dropped: exact for the
     /// families whose tangents come from neighbouring keys, and within a
     /// few percent of the periodic spline for [`SplineKind::Natural`].

@@ -98,7 +98,7 @@ impl SpeedSums {
 
 /// Played-speed statistics of a translation track (LINEAR or CUBICSPLINE,
 /// width 3, at least two keys, positive duration); `None` otherwise. Key
-/// intervals of at most [`JUMP_STEPS`](super::JUMP_STEPS) f32 steps are
+/// intervals of at most four f32 steps of their end time are
 /// jumps, left out.
 pub fn speed_stats(track: &Track) -> Option<SpeedStats> {
     let t = &track.times;
