@@ -149,6 +149,24 @@ const SIBLINGS: [&str; 2] = ["warp", "keep"];
 const HOLDS: [&str; 2] = ["keep", "drop"];
 const LOOPS: [&str; 2] = ["auto", "no"];
 
+/// `--loop auto|no`.
+#[derive(PartialEq)]
+enum LoopMode {
+    Auto,
+    No,
+}
+
+impl std::str::FromStr for LoopMode {
+    type Err = ();
+    fn from_str(s: &str) -> Result<Self, ()> {
+        match s {
+            "auto" => Ok(LoopMode::Auto),
+            "no" => Ok(LoopMode::No),
+            _ => Err(()),
+        }
+    }
+}
+
 /// The flags checked and turned into the library's [`Options`], or the
 /// usage error that names the flag.
 fn options(args: &ReparamArgs) -> Result<Options, String> {
@@ -223,7 +241,7 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
             ..ArcLengthOptions::default()
         },
         siblings: usage::pick("--siblings", &args.siblings, &SIBLINGS)?,
-        loops: usage::pick("--loop", &args.loops, &LOOPS)?,
+        loops: usage::pick::<LoopMode>("--loop", &args.loops, &LOOPS)? == LoopMode::Auto,
         holds: usage::pick("--holds", &args.holds, &HOLDS)?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),

@@ -4,7 +4,7 @@
 //! that a channel is changed only when that clearly improves it.
 
 use super::report::{misses, ChannelReport, Hint, Miss, MissCause, Reason, Status, PATH_DEV_WARN};
-use super::{Loops, Options, ReparamError, Siblings, SplineChoice};
+use super::{Options, ReparamError, Siblings, SplineChoice};
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve, Keys, SplineKind};
 use crate::ease::Ease;
@@ -779,7 +779,7 @@ pub(super) fn retime_once(
         return left_as(rep);
     }
     let single = ranges.len() == 1;
-    let closed = single && opts.loops == Loops::Auto && is_loop(track);
+    let closed = single && opts.loops && is_loop(track);
     let mut table = ClockTable::default();
     let mut parts: Vec<(PieceOut, Option<Ease>)> = Vec::with_capacity(ranges.len());
     let mut length = 0.0;

@@ -110,28 +110,6 @@ impl std::str::FromStr for Siblings {
     }
 }
 
-/// What happens to a path whose last key is its first (`--loop`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Loops {
-    /// Fit it as a closed loop, smooth across the seam, as players loop
-    /// clips.
-    #[default]
-    Auto,
-    /// Fit it open, with an end condition at each end.
-    No,
-}
-
-impl std::str::FromStr for Loops {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "auto" => Ok(Loops::Auto),
-            "no" => Ok(Loops::No),
-            _ => Err(format!("unknown loop mode '{s}' (expected auto or no)")),
-        }
-    }
-}
-
 /// A node or animation named by index or by name (`--node`, `--animation`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Selector {
@@ -178,8 +156,9 @@ pub struct Options {
     pub siblings: Siblings,
     /// Zero-length stretches.
     pub holds: Holds,
-    /// Paths whose last key is their first.
-    pub loops: Loops,
+    /// Fit a path whose last key is its first as a closed loop, smooth
+    /// across the seam (`--loop auto`); `false` fits it open (`--loop no`).
+    pub loops: bool,
     /// Only these nodes (any of them); empty: all.
     pub nodes: Vec<Selector>,
     /// Only these animations (any of them); empty: all.
@@ -212,7 +191,7 @@ impl Default for Options {
             arc_length: ArcLengthOptions::default(),
             siblings: Siblings::default(),
             holds: Holds::default(),
-            loops: Loops::default(),
+            loops: true,
             nodes: Vec::new(),
             animations: Vec::new(),
             joints: false,
