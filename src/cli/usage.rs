@@ -40,6 +40,10 @@ pub fn closest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<
         .collect();
     scored.sort();
     scored.dedup_by(|a, b| a.1 == b.1);
+    // the name itself, in another case, is the one meant
+    if scored.first().is_some_and(|s| s.0 == 0) {
+        scored.retain(|s| s.0 == 0);
+    }
     scored.into_iter().take(3).map(|(_, k)| k).collect()
 }
 
