@@ -21,7 +21,8 @@
 mod asset;
 
 use criterion::{criterion_group, BatchSize, BenchmarkId, Criterion, SamplingMode, Throughput};
-use gltf_pace::emit::Emit;
+use gltf_pace::Interpolation;
+type Emit = Interpolation;
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::reparam::{reparam, Options};
 use std::hint::black_box;
@@ -42,17 +43,16 @@ const TABLE_RUNS: usize = 3;
 /// The emission modes with their generated assets (keys per channel, GLB bytes).
 type Cases = Vec<(Emit, Vec<(usize, Vec<u8>)>)>;
 
-fn options(emit: Emit) -> Options {
-    Options {
-        emit,
-        ..Options::default()
-    }
+fn options(emit: Interpolation) -> Options {
+    let mut opts = Options::default();
+    opts.emit = emit;
+    opts
 }
 
-fn emit_name(emit: Emit) -> &'static str {
+fn emit_name(emit: Interpolation) -> &'static str {
     match emit {
-        Emit::Linear => "linear",
-        Emit::Cubic => "cubic",
+        Interpolation::CubicSpline => "cubic",
+        _ => "linear",
     }
 }
 
@@ -130,8 +130,8 @@ fn run_benches(c: &mut Criterion) {
             .collect()
     };
     let cases: Cases = vec![
-        (Emit::Linear, assets(&LINEAR_KEYS)),
-        (Emit::Cubic, assets(&CUBIC_KEYS)),
+        (Interpolation::Linear, assets(&LINEAR_KEYS)),
+        (Interpolation::CubicSpline, assets(&CUBIC_KEYS)),
     ];
     print_table(&cases);
     benches(c, &cases);

@@ -31,11 +31,12 @@ use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{CubicPath, Keys, SplineKind};
 use gltf_pace::ease::{Ease, EaseSpec};
-use gltf_pace::emit::{emit, Emit, Timing};
+use gltf_pace::emit::{emit, Timing};
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
-use gltf_pace::siblings::{warp_sibling, Clock};
+use gltf_pace::siblings::warp_sibling;
 use gltf_pace::track::{Interpolation, Track};
+use gltf_pace::TargetPath;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -80,9 +81,10 @@ fn case(keys: usize) -> Case {
         .expect("constant parses")
         .build(None, false)
         .expect("constant builds");
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).expect("the path moves");
-    let linear = emit(&path, &warp, Timing::default(), Emit::Linear);
-    let cubic = emit(&path, &warp, Timing::default(), Emit::Cubic);
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep)
+        .expect("the path moves");
+    let linear = emit(&path, &warp, Timing::default(), Interpolation::Linear);
+    let cubic = emit(&path, &warp, Timing::default(), Interpolation::CubicSpline);
     let distances = linear.times.iter().map(|&t| warp.distance(t)).collect();
     Case {
         keys,
@@ -126,16 +128,16 @@ const STAGES: [&str; 12] = [
 
 /// Runs `stage` once on `c`; `warp` is the case's own warp, built once
 /// (the `warp` stage builds a fresh one).
-fn run(stage: &str, c: &Case, warp: &TimeWarp<'_>) -> f64 {
+fn run(stage: &str, c: &Case, warp: &TimeWarp) -> f64 {
     match stage {
         "fit" => fit_path(&c.translation.times, &c.points).segments().len() as f64,
         "arclen" => ArcLengthMap::new(&c.path, &ArcLengthOptions::default()).total(),
         "inverse" => c.distances.iter().map(|&s| c.map.time_at(s)).sum(),
-        "warp" => TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep)
+        "warp" => TimeWarp::new(c.path.clone(), c.map.clone(), c.ease.clone(), Holds::Keep)
             .expect("moves")
             .length(),
-        "emit_linear" => emit(&c.path, warp, Timing::default(), Emit::Linear).times[1],
-        "emit_cubic" => emit(&c.path, warp, Timing::default(), Emit::Cubic).times[1],
+        "emit_linear" => emit(&c.path, warp, Timing::default(), Interpolation::Linear).times[1],
+        "emit_cubic" => emit(&c.path, warp, Timing::default(), Interpolation::CubicSpline).times[1],
         "speed_stats" => {
             speed_stats(&c.translation).map_or(0.0, |s| s.speed_dev)
                 + speed_stats(&c.linear).map_or(0.0, |s| s.speed_dev)
@@ -144,13 +146,22 @@ fn run(stage: &str, c: &Case, warp: &TimeWarp<'_>) -> f64 {
         "keys_off_linear" => keys_off(&c.linear, &c.points).unwrap_or(0.0),
         "keys_off_cubic" => keys_off(&c.cubic, &c.points).unwrap_or(0.0),
         "ease_err" => ease_err(&c.linear, |t| c.ease.distance(t)).unwrap_or(0.0),
-        "siblings" => warp_sibling(&c.rotation, true, &Clock::Warp(warp), &c.linear.times).times[1],
+        "siblings" => {
+            warp_sibling(
+                &c.rotation,
+                Some(TargetPath::Rotation),
+                warp,
+                &c.linear.times,
+            )
+            .times[1]
+        }
         _ => unreachable!("a stage of STAGES"),
     }
 }
 
-fn warp_of(c: &Case) -> TimeWarp<'_> {
-    TimeWarp::new(&c.path, &c.map, &c.ease, Holds::Keep).expect("the path moves")
+fn warp_of(c: &Case) -> TimeWarp {
+    TimeWarp::new(c.path.clone(), c.map.clone(), c.ease.clone(), Holds::Keep)
+        .expect("the path moves")
 }
 
 fn fastest_ns_per_key(stage: &str, c: &Case) -> f64 {

@@ -37,6 +37,7 @@ pub use gltf_io::{Asset, Buffers, IoError, SaveOptions};
 pub use reparam::{
     reparam, retime_track, ChannelReport, Options, Reason, ReparamError, Report, Retimed, Status,
 };
+pub use targets::Targets;
 pub use track::{Interpolation, TargetPath, Track};
 
 pub mod arclen;
@@ -48,10 +49,12 @@ pub mod emit;
 mod geometry;
 pub mod gltf_io;
 pub mod metrics;
+mod names;
 mod numeric;
 #[cfg(feature = "cli")]
 mod plot;
 pub mod reparam;
 pub mod retime;
 pub mod siblings;
+mod targets;
 pub mod track;

@@ -32,8 +32,7 @@
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
 use crate::ease::Ease;
-use crate::geometry::segment_direction;
-pub(crate) use crate::geometry::{one_sided_direction, Side};
+use crate::geometry::{segment_direction, Side};
 use glam::DVec3;
 
 /// A segment shorter than this fraction of the whole path length counts as
@@ -98,16 +97,7 @@ pub enum Holds {
     Drop,
 }
 
-impl std::str::FromStr for Holds {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "keep" => Ok(Holds::Keep),
-            "drop" => Ok(Holds::Drop),
-            _ => Err(format!("unknown holds mode '{s}' (expected keep or drop)")),
-        }
-    }
-}
+crate::names::named!(Holds, "holds mode", { Keep => "keep", Drop => "drop" });
 
 /// One hold as placed on the output timeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,12 +113,13 @@ pub(crate) struct Hold {
 }
 
 /// Output time ↦ (distance, original time) for one channel; see the module
-/// docs for the definition.
+/// docs for the definition. It owns the path, its arc-length map and the
+/// ease it is built from.
 #[derive(Debug, Clone)]
-pub struct TimeWarp<'a> {
-    path: &'a CubicPath,
-    map: &'a ArcLengthMap,
-    ease: &'a Ease,
+pub struct TimeWarp {
+    path: CubicPath,
+    map: ArcLengthMap,
+    ease: Ease,
     t0: f64,
     t1: f64,
     length: f64,
@@ -148,12 +139,12 @@ pub enum WarpError {
     ZeroLength,
 }
 
-impl<'a> TimeWarp<'a> {
+impl TimeWarp {
     /// Builds the warp of `path` (measured by `map`) for `ease`.
     pub fn new(
-        path: &'a CubicPath,
-        map: &'a ArcLengthMap,
-        ease: &'a Ease,
+        path: CubicPath,
+        map: ArcLengthMap,
+        ease: Ease,
         holds: Holds,
     ) -> Result<Self, WarpError> {
         if path.is_point() {
@@ -164,6 +155,7 @@ impl<'a> TimeWarp<'a> {
         if length <= 0.0 || !length.is_finite() {
             return Err(WarpError::ZeroLength);
         }
+        let corners = corners(&path, &map);
         let mut warp = TimeWarp {
             path,
             map,
@@ -173,7 +165,7 @@ impl<'a> TimeWarp<'a> {
             length,
             moving_time: t1 - t0,
             holds: Vec::new(),
-            corners: corners(path, map),
+            corners,
         };
         if holds == Holds::Keep {
             warp.place_holds();
@@ -247,6 +239,21 @@ impl<'a> TimeWarp<'a> {
     /// from t0, holds not counted), clamped to the moving time.
     pub fn distance_on_clock(&self, m: f64) -> f64 {
         self.length * self.ease.distance((m / self.moving_time).clamp(0.0, 1.0))
+    }
+
+    /// The path it re-times.
+    pub fn path(&self) -> &CubicPath {
+        &self.path
+    }
+
+    /// The path's arc-length map.
+    pub fn map(&self) -> &ArcLengthMap {
+        &self.map
+    }
+
+    /// The ease it follows.
+    pub fn ease(&self) -> &Ease {
+        &self.ease
     }
 
     /// The moving time: the duration less the holds kept, seconds.
@@ -412,6 +419,89 @@ impl<'a> TimeWarp<'a> {
         b.sort_by(|x, y| x.0.total_cmp(&y.0));
         b.dedup_by(|x, y| x.0 == y.0);
         b
+    }
+}
+
+/// A map between output time and original (path) time, seconds: what a
+/// re-timed translation's siblings and followers play by. The identity
+/// outside the translation's time range.
+pub trait TimeMap {
+    /// The original time shown at output time `tau`.
+    fn original_time(&self, tau: f64) -> f64;
+    /// The output time at which original time `t` is reached.
+    fn output_time(&self, t: f64) -> f64;
+}
+
+impl TimeMap for TimeWarp {
+    fn original_time(&self, tau: f64) -> f64 {
+        TimeWarp::original_time(self, tau)
+    }
+    fn output_time(&self, t: f64) -> f64 {
+        TimeWarp::output_time(self, t)
+    }
+}
+
+/// A [`TimeMap`] as a table: output times and the original time shown at
+/// each, both non-decreasing, joined linearly (the path times of LINEAR
+/// keys, which sit a little off the warp's own times).
+#[derive(Debug, Clone, Default)]
+pub struct KeyTable {
+    output: Vec<f64>,
+    path: Vec<f64>,
+}
+
+impl KeyTable {
+    /// The table of `output` times and the `path` time at each.
+    pub fn new(output: Vec<f64>, path: Vec<f64>) -> KeyTable {
+        KeyTable { output, path }
+    }
+
+    /// Output times, seconds.
+    pub fn output(&self) -> &[f64] {
+        &self.output
+    }
+
+    /// The original time at each output time, seconds.
+    pub fn path(&self) -> &[f64] {
+        &self.path
+    }
+
+    /// Appends an entry, if it is later than the last.
+    pub(crate) fn push(&mut self, output: f64, path: f64) {
+        if self.output.last().is_none_or(|&l| output > l) {
+            self.output.push(output);
+            self.path.push(path);
+        }
+    }
+}
+
+impl TimeMap for KeyTable {
+    fn original_time(&self, tau: f64) -> f64 {
+        interpolate(&self.output, &self.path, tau)
+    }
+    fn output_time(&self, t: f64) -> f64 {
+        interpolate(&self.path, &self.output, t)
+    }
+}
+
+/// `y` at `x` on the polyline through `(xs[i], ys[i])` (`xs`
+/// non-decreasing; the first of equal `xs` wins); the identity outside
+/// `[xs[0], xs[n-1]]`.
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len().min(ys.len());
+    if n == 0 || x < xs[0] || x > xs[n - 1] {
+        return x;
+    }
+    let i = xs[..n].partition_point(|&v| v < x);
+    if i == 0 {
+        return ys[0];
+    }
+    let (x0, x1) = (xs[i - 1], xs[i.min(n - 1)]);
+    let (y0, y1) = (ys[i - 1], ys[i.min(n - 1)]);
+    if x1 > x0 {
+        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
+    } else {
+        y1
     }
 }
 

@@ -1,10 +1,12 @@
 //! Re-timing a node's other channels (rotation, scale, weights) with the
-//! translation's [`Clock`] (its [`TimeWarp`], or the path times of its
-//! LINEAR keys), so that the node has the orientation, scale and weights
-//! it had when it passes each point of its path.
+//! translation's [`TimeMap`] (its [`TimeWarp`](crate::retime::TimeWarp),
+//! or the path times of its LINEAR keys, a
+//! [`KeyTable`](crate::retime::KeyTable)), so that the node has the
+//! orientation, scale and weights it had when it passes each point of its
+//! path.
 //!
 //! Output time τ shows what the input showed at original time `w(τ)`
-//! ([`Clock::original_time`]). The clock is the identity outside the
+//! ([`TimeMap::original_time`]). The map is the identity outside the
 //! translation's time range.
 //!
 //! - STEP channels keep their values; each key moves to the output time at
@@ -18,68 +20,9 @@
 //!   translation's new key times in between. Every original key value is
 //!   kept exactly at its new time; rotations stay unit length.
 
-use crate::retime::TimeWarp;
-use crate::track::{Interpolation, Track};
-
-/// The map between output time and original (path) time that the
-/// siblings follow: the translation's own.
-#[derive(Debug, Clone, Copy)]
-pub enum Clock<'a> {
-    /// The time warp itself: right where the translation's keys follow it
-    /// exactly (CUBICSPLINE output).
-    Warp(&'a TimeWarp<'a>),
-    /// The translation's keys: output times and the path time at which
-    /// each key sits on the curve, both non-decreasing, joined linearly.
-    /// LINEAR keys are chord-equalized, so they sit up to a few frames of
-    /// path time away from the warp on long channels; following them keeps
-    /// the node's orientation at each key the one it had at that point.
-    Keys {
-        /// Output times of the keys, seconds.
-        output: &'a [f64],
-        /// Path time of each key, seconds.
-        path: &'a [f64],
-    },
-}
-
-impl Clock<'_> {
-    /// Original time shown at output time `tau`.
-    pub fn original_time(&self, tau: f64) -> f64 {
-        match self {
-            Clock::Warp(w) => w.original_time(tau),
-            Clock::Keys { output, path } => interpolate(output, path, tau),
-        }
-    }
-
-    /// Output time at which original time `t` is reached (identity outside
-    /// the translation's range).
-    pub fn output_time(&self, t: f64) -> f64 {
-        match self {
-            Clock::Warp(w) => w.output_time(t),
-            Clock::Keys { output, path } => interpolate(path, output, t),
-        }
-    }
-}
-
-/// `y` at `x` on the polyline through `(xs[i], ys[i])` (`xs`
-/// non-decreasing; the first of equal `xs` wins); the identity outside
-/// `[xs[0], xs[n-1]]`.
-fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len().min(ys.len());
-    if n == 0 || x < xs[0] || x > xs[n - 1] {
-        return x;
-    }
-    let i = xs[..n].partition_point(|&v| v < x);
-    if i == 0 {
-        return ys[0];
-    }
-    let (x0, x1) = (xs[i - 1], xs[i.min(n - 1)]);
-    let (y0, y1) = (ys[i - 1], ys[i.min(n - 1)]);
-    if x1 > x0 {
-        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
-    } else {
-        y1
-    }
-}
+use crate::numeric::f32::{f32_next, f32_round};
+use crate::retime::TimeMap;
+use crate::track::{Interpolation, TargetPath, Track};
 
 /// Plays `track` as a glTF player does, finding the key interval by
 /// walking from the previous one, so a sweep over m times that never
@@ -180,7 +123,8 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
 }
 
 /// Re-times `track` (a channel of the same node, or of a node that hangs
-/// on it; `rotation`: unit quaternions, played by slerp) by `clock`;
+/// on it, whose `target` says how it plays: rotations by slerp; `None`
+/// for a pointer's property, played linearly) by `map`;
 /// `grid` are the translation's new key times. See the module docs. A
 /// jump (two keys at one time) stays a jump: the later key is written at
 /// the next f32 time.
@@ -190,14 +134,20 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
 /// quarter grid step of a moved key is left out), and the track is played
 /// at the warped grid times, which never decrease, by walking through its
 /// key intervals.
-pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f64]) -> Track {
+pub fn warp_sibling(
+    track: &Track,
+    target: Option<TargetPath>,
+    map: &impl TimeMap,
+    grid: &[f64],
+) -> Track {
+    let rotation = target == Some(TargetPath::Rotation);
     // the warp is monotone; a running maximum keeps any rounding of it
     // from moving a key before the one it followed
-    let mut moved: Vec<f64> = track.times.iter().map(|&t| clock.output_time(t)).collect();
+    let mut moved: Vec<f64> = track.times.iter().map(|&t| map.output_time(t)).collect();
     for i in 1..moved.len() {
         moved[i] = moved[i].max(moved[i - 1]);
     }
-    let f32r = crate::emit::f32_round;
+    let f32r = f32_round;
     if track.interpolation == Interpolation::Step {
         let mut times: Vec<f64> = Vec::with_capacity(track.len());
         let mut values: Vec<f64> = Vec::with_capacity(track.values.len());
@@ -241,7 +191,7 @@ pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f6
             let jump =
                 matches!((last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
             if jump {
-                t = f64::from(crate::emit::f32_next(l as f32, true));
+                t = f64::from(f32_next(l as f32, true));
             } else if key.is_none() {
                 return;
             } else {
@@ -255,7 +205,7 @@ pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f6
             Some(i) => values.extend_from_slice(track.key_value(i)),
             None => {
                 scratch.clear();
-                player.play(clock.original_time(tau), &mut scratch);
+                player.play(map.original_time(tau), &mut scratch);
                 values.extend_from_slice(&scratch);
             }
         }

@@ -2,9 +2,12 @@
 //! one file at a time or a batch in parallel.
 
 use crate::arclen::{ArcLengthOptions, InverseMethod, Method};
-use crate::emit::{Emit, Timing};
+use crate::emit::Timing;
 use crate::gltf_io::{Asset, SaveOptions};
-use crate::reparam::{reparam, ChannelReport, Options, Selector, SplineChoice, Status};
+use crate::reparam::{reparam, ChannelReport, Options, Selector, Siblings, SplineChoice, Status};
+use crate::retime::Holds;
+use crate::track::Interpolation;
+use crate::Targets;
 use anyhow::Context as _;
 use serde::Serialize;
 use std::io::IsTerminal as _;
@@ -108,6 +111,11 @@ pub struct ReparamArgs {
     /// (a clip spanning years at --fps) is left, as a fault.
     #[arg(long = "max-keys", default_value_t = crate::reparam::DEFAULT_MAX_KEYS)]
     pub max_keys: usize,
+    /// A quality target, NAME=VALUE (repeatable): linear-speed (1e-4),
+    /// cubic-speed (3e-4), keys-off (1e-4), ease-err (1e-3), accept-within
+    /// (1e-3), accept-gain (100), jitter-steps (1024), path-dev-warn (2e-2).
+    #[arg(long = "target", value_name = "NAME=VALUE")]
+    pub target: Vec<String>,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -143,28 +151,67 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(super::EXIT_USAGE))
 }
 
-/// The values `--emit`, `--siblings` and `--holds` accept.
-const EMITS: [&str; 2] = ["linear", "cubic"];
-const SIBLINGS: [&str; 2] = ["warp", "keep"];
-const HOLDS: [&str; 2] = ["keep", "drop"];
-const LOOPS: [&str; 2] = ["auto", "no"];
+/// `--emit linear|cubic`.
+#[derive(Clone, Copy, PartialEq)]
+enum EmitMode {
+    Linear,
+    Cubic,
+}
+crate::names::named!(EmitMode, "emit mode", { Linear => "linear", Cubic => "cubic" });
 
 /// `--loop auto|no`.
-#[derive(PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 enum LoopMode {
     Auto,
     No,
 }
+crate::names::named!(LoopMode, "loop mode", { Auto => "auto", No => "no" });
 
-impl std::str::FromStr for LoopMode {
-    type Err = ();
-    fn from_str(s: &str) -> Result<Self, ()> {
-        match s {
-            "auto" => Ok(LoopMode::Auto),
-            "no" => Ok(LoopMode::No),
-            _ => Err(()),
-        }
+/// The names `--target` takes.
+const TARGETS: [&str; 8] = [
+    "linear-speed",
+    "cubic-speed",
+    "keys-off",
+    "ease-err",
+    "accept-within",
+    "accept-gain",
+    "jitter-steps",
+    "path-dev-warn",
+];
+
+/// The targets of `--target NAME=VALUE` flags over the defaults, or the
+/// usage error that names the flag.
+fn targets(flags: &[String]) -> Result<Targets, String> {
+    let mut t = Targets::default();
+    for flag in flags {
+        let Some((name, value)) = flag.split_once('=') else {
+            return Err(format!(
+                "--target {flag}: expected NAME=VALUE (e.g. linear-speed=1e-5)"
+            ));
+        };
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite() && *v > 0.0)
+            .ok_or_else(|| format!("--target {flag}: the value must be a positive number"))?;
+        let slot = match name.trim() {
+            "linear-speed" => &mut t.linear_speed,
+            "cubic-speed" => &mut t.cubic_speed,
+            "keys-off" => &mut t.keys_off,
+            "ease-err" => &mut t.ease_err,
+            "accept-within" => &mut t.accept_within,
+            "accept-gain" if v >= 1.0 => &mut t.accept_gain,
+            "accept-gain" => {
+                return Err(format!("--target {flag}: accept-gain must be at least 1"))
+            }
+            "jitter-steps" => &mut t.jitter_steps,
+            "path-dev-warn" => &mut t.path_dev_warn,
+            other => return Err(usage::unknown("--target", other, &TARGETS)),
+        };
+        *slot = v;
     }
+    Ok(t)
 }
 
 /// The flags checked and turned into the library's [`Options`], or the
@@ -234,20 +281,24 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
         ease,
         allow_backtrack: args.allow_backtrack,
         timing,
-        emit: usage::pick("--emit", &args.emit, &EMITS)?,
+        emit: match usage::pick("--emit", &args.emit, EmitMode::NAMES)? {
+            EmitMode::Linear => Interpolation::Linear,
+            EmitMode::Cubic => Interpolation::CubicSpline,
+        },
         arc_length: ArcLengthOptions {
             method,
             inverse,
             ..ArcLengthOptions::default()
         },
-        siblings: usage::pick("--siblings", &args.siblings, &SIBLINGS)?,
-        loops: usage::pick::<LoopMode>("--loop", &args.loops, &LOOPS)? == LoopMode::Auto,
-        holds: usage::pick("--holds", &args.holds, &HOLDS)?,
+        siblings: usage::pick("--siblings", &args.siblings, Siblings::NAMES)?,
+        loops: usage::pick::<LoopMode>("--loop", &args.loops, LoopMode::NAMES)? == LoopMode::Auto,
+        holds: usage::pick("--holds", &args.holds, Holds::NAMES)?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
         joints: args.joints,
         strict: args.strict,
         max_keys: args.max_keys,
+        targets: targets(&args.target)?,
     })
 }
 
@@ -580,7 +631,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         for n in &plan.notes {
             say(&format!("note: {n}"));
         }
-        let constant_linear = opts.emit == Emit::Linear
+        let constant_linear = opts.emit == Interpolation::Linear
             && crate::ease::EaseSpec::parse("constant").ok().as_ref() == Some(&opts.ease);
         if constant_linear && (args.arc_length != "adaptive-gauss" || args.inverse != "newton") {
             say("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");

@@ -74,7 +74,7 @@ impl Fixed {
     }
 
     /// A fixed key at the apex at path time `t`, not yet timed.
-    pub(super) fn apex(path: &CubicPath, warp: &TimeWarp<'_>, t: f64) -> Fixed {
+    pub(super) fn apex(path: &CubicPath, warp: &TimeWarp, t: f64) -> Fixed {
         Fixed {
             kind: Kind::Apex,
             t,
@@ -96,7 +96,7 @@ pub(super) fn is_hold(a: &Fixed, b: &Fixed) -> bool {
 /// (output time, path time) of `warp`'s corners strictly inside its
 /// domain, one output time each; a corner that lands on a hold's end is
 /// that key.
-fn corners(warp: &TimeWarp<'_>) -> Vec<(f64, f64)> {
+fn corners(warp: &TimeWarp) -> Vec<(f64, f64)> {
     let (t0, t1) = warp.domain();
     let holds = warp.holds();
     let mut corners: Vec<(f64, f64)> = warp
@@ -116,7 +116,7 @@ fn corners(warp: &TimeWarp<'_>) -> Vec<(f64, f64)> {
 }
 
 /// The fixed points of `warp`'s path: ends, corners and hold ends, sorted.
-pub(super) fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed> {
+pub(super) fn initial_fixed(path: &CubicPath, warp: &TimeWarp) -> Vec<Fixed> {
     let (t0, t1) = warp.domain();
     let at = |kind, t: f64, base: f64, hold| Fixed::at(path, kind, t, base, hold);
     let mut out = vec![at(Kind::End, t0, t0, 0.0)];
@@ -162,7 +162,7 @@ pub(super) fn initial_fixed(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<Fixed>
 /// strictly increasing as f32.
 pub(super) fn with_knots(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     base: &[Fixed],
     knots: &[f64],
 ) -> Vec<Fixed> {

@@ -8,28 +8,22 @@
 //! times, at every turn of the motion (a local extreme of σ, smooth or a
 //! bounce's kink), where σ crosses a corner or an end of the path, and
 //! wherever an interval's played motion strays from σ by more than
-//! [`STRAY_REL`] of the length, or cuts an input key by more than the
+//! the targets' backtrack stray of the length, or cuts an input key by more than the
 //! keys_off allowance (adaptive bisection, as [`super::schedule`] refines
 //! for fast eases). Between two keys σ is monotone, so each interval plays
 //! one way along the path. Chords are not equalized: the speed varies by
 //! design, and the ease's distance is the target.
 
 use super::schedule::merge_keys;
-use super::targets::{EASE_ERR_TARGET, KNOT_OFF_REL};
-use super::{Emit, Timing};
+use super::Timing;
 use crate::curve::{CubicPath, CubicSegment, Curve};
 use crate::geometry::{distance_to_segment, one_sided_direction, Side};
 use crate::numeric::f32::f32_round;
 use crate::numeric::golden::golden_min;
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
-
-/// An interval is split while its played position strays from the eased
-/// one by more than this fraction of the path length (dimensionless): a
-/// quarter of the ease_err target, the rest left to the f32 rounding and
-/// the chords' shortfall against the arcs.
-const STRAY_REL: f64 = EASE_ERR_TARGET / 4.0;
 
 /// Samples of the moving clock on which turns and crossings are looked
 /// for (elastic's fastest swing spans over a hundred of them).
@@ -43,9 +37,9 @@ const DEPTH: usize = 30;
 const TURN_STEPS: usize = 80;
 
 /// The extended path and its warp: position at output time τ.
-struct Played<'p, 'w> {
+struct Played<'p> {
     path: &'p CubicPath,
-    warp: &'p TimeWarp<'w>,
+    warp: &'p TimeWarp,
     start: DVec3,
     end: DVec3,
     /// Unit directions of motion leaving the start, and arriving at the end.
@@ -53,8 +47,8 @@ struct Played<'p, 'w> {
     behind: DVec3,
 }
 
-impl Played<'_, '_> {
-    fn new<'p, 'w>(path: &'p CubicPath, warp: &'p TimeWarp<'w>) -> Played<'p, 'w> {
+impl Played<'_> {
+    fn new<'p, 'w>(path: &'p CubicPath, warp: &'p TimeWarp) -> Played<'p> {
         let (t0, t1) = path.domain();
         Played {
             path,
@@ -142,10 +136,9 @@ impl Played<'_, '_> {
 /// extensions); `None` for CUBICSPLINE.
 pub(super) fn emit_backtrack(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    timing: Timing,
-    mode: Emit,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (timing, cubic, max_keys): (Timing, bool, usize),
+    targets: &Targets,
 ) -> (Track, Option<Vec<f64>>) {
     let played = Played::new(path, warp);
     let mut times = key_times(path, warp, timing);
@@ -154,12 +147,13 @@ pub(super) fn emit_backtrack(
     // which stands for keys_off; else the input keys within half the
     // keys_off target
     let bound = super::tolerance(path, timing);
+    let stray = targets.backtrack_stray() * length;
     let refine = Refine {
         played: &played,
-        cubic: mode == Emit::Cubic,
-        tol: bound.map_or(STRAY_REL * length, |d| d.min(STRAY_REL * length)),
+        cubic,
+        tol: bound.map_or(stray, |d| d.min(stray)),
         knots: knot_distances(path, warp),
-        knot_tol: bound.unwrap_or(KNOT_OFF_REL * length),
+        knot_tol: bound.unwrap_or(targets.knot_off() * length),
     };
     let mut out = vec![times[0]];
     let mut spare = max_keys.saturating_sub(times.len());
@@ -168,7 +162,6 @@ pub(super) fn emit_backtrack(
         out.push(w[1]);
     }
     times = out;
-    let cubic = mode == Emit::Cubic;
     let mut values = Vec::with_capacity(times.len() * if cubic { 9 } else { 3 });
     for &tau in &times {
         let p = played.at(tau);
@@ -197,7 +190,7 @@ pub(super) fn emit_backtrack(
 }
 
 /// The arc length at each inner knot of `path`, increasing.
-fn knot_distances(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<f64> {
+fn knot_distances(path: &CubicPath, warp: &TimeWarp) -> Vec<f64> {
     let knots = path.knots();
     knots[1..knots.len().saturating_sub(1)]
         .iter()
@@ -207,7 +200,7 @@ fn knot_distances(path: &CubicPath, warp: &TimeWarp<'_>) -> Vec<f64> {
 
 /// The grid of `timing` with every turn of the motion, and every crossing
 /// of a corner or an end of the path, merged in (f32, increasing).
-fn key_times(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> {
+fn key_times(path: &CubicPath, warp: &TimeWarp, timing: Timing) -> Vec<f64> {
     let moving = warp.moving_time();
     let f = |m: f64| warp.distance_on_clock(m);
     let clock: Vec<f64> = (0..=SCAN)
@@ -261,8 +254,8 @@ fn key_times(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing) -> Vec<f64> 
 
 /// The adaptive bisection that keeps each interval's motion on the eased
 /// one and its chord on the input keys.
-struct Refine<'r, 'p, 'w> {
-    played: &'r Played<'p, 'w>,
+struct Refine<'r, 'p> {
+    played: &'r Played<'p>,
     cubic: bool,
     /// Largest stray of the played position (scene units).
     tol: f64,
@@ -272,7 +265,7 @@ struct Refine<'r, 'p, 'w> {
     knot_tol: f64,
 }
 
-impl Refine<'_, '_, '_> {
+impl Refine<'_, '_> {
     /// Appends to `out` the keys that the interval from `a` to `b` needs
     /// inside it, in order (`spare`: how many may still be added).
     fn split(&self, a: f64, b: f64, depth: usize, spare: &mut usize, out: &mut Vec<f64>) {
@@ -385,7 +378,7 @@ const ERR_SAMPLES: usize = 32;
 /// at [`ERR_SAMPLES`] times per interval (sampled).
 pub(crate) fn backtrack_path_err(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     track: &Track,
     limit: f64,
 ) -> f64 {

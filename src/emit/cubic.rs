@@ -8,11 +8,12 @@
 
 use super::quantize::{round_between, round_chain};
 use super::schedule::cubic_times;
-use super::targets::CUBIC_SPEED_TOL;
 use super::Timing;
 use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::geometry::{one_sided_direction, Side};
 use crate::numeric::f32::{f32_round, f32_round3};
-use crate::retime::{one_sided_direction, Side, TimeWarp};
+use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
@@ -54,9 +55,9 @@ const INFINITE_SPEED_SPAN: f64 = 1e-3;
 /// `schedule`), then refined for speed (see [`refine`]).
 pub(super) fn emit_cubic(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    timing: Timing,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (timing, max_keys): (Timing, usize),
+    targets: &Targets,
 ) -> Track {
     // (key time as f32, exact output time, original time) of the hold
     // ends and corners: at those keys the original time comes from the
@@ -75,7 +76,7 @@ pub(super) fn emit_cubic(
     // where the path or the speed needs them
     let bound = super::tolerance(path, timing);
     let exact_taus: Vec<f64> = warp.breakpoints(true).iter().map(|b| b.0).collect();
-    let times = cubic_times(warp, timing, &exact_taus, max_keys);
+    let times = cubic_times(warp, (timing, max_keys), &exact_taus, targets);
     let originals: Vec<f64> = times
         .iter()
         .map(|&tau| {
@@ -86,12 +87,13 @@ pub(super) fn emit_cubic(
                 .map_or_else(|| warp.original_time(tau), |b| b.2)
         })
         .collect();
-    refine(path, warp, (&times, &originals), (max_keys, bound))
+    let tol = targets.cubic_speed_tol();
+    refine(path, warp, (&times, &originals), (max_keys, bound, tol))
 }
 
 /// A CUBICSPLINE key at output time `tau`, original time `t`:
 /// `[in-tangent, value, out-tangent]`, tangents per second, one-sided.
-fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3; 3] {
+fn cubic_key(path: &CubicPath, warp: &TimeWarp, tau: f64, t: f64) -> [DVec3; 3] {
     let (t0, t1) = warp.domain();
     // the outer tangent of an end key is never played: it mirrors the
     // inner one (the ease's own speed there may be infinite, e.g.
@@ -109,7 +111,7 @@ fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3;
 /// over the interval from key `a` to key `b`, as a fraction of `mean`
 /// (sampled at [`CUBIC_CHECK_SAMPLES`] interior points).
 fn cubic_interval_error(
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     a: (f64, &[DVec3; 3]),
     b: (f64, &[DVec3; 3]),
     mean: f64,
@@ -132,7 +134,7 @@ type Neighbour = Option<(f64, DVec3)>;
 
 /// CUBICSPLINE emission with refinement: after placing the keys, any
 /// interval whose played speed strays from the target by more than
-/// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
+/// the speed tolerance (`tol`: a third of the CUBICSPLINE target) of the mean speed gets a key at its middle, for up
 /// to [`CUBIC_REFINE_PASSES`] rounds and down to intervals of
 /// [`CUBIC_COARSE_INTERVAL_S`] first, then [`CUBIC_MIN_INTERVAL_S`],
 /// where its two halves are better than it with the keys as written (f32
@@ -144,9 +146,9 @@ type Neighbour = Option<(f64, DVec3)>;
 /// its run worse). The keys returned are the f32 values written.
 fn refine(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (times, originals): (&[f64], &[f64]),
-    (max_keys, bound): (usize, Option<f64>),
+    (max_keys, bound, tol): (usize, Option<f64>, f64),
 ) -> Track {
     let (t0, t1) = warp.domain();
     let refiner = Refiner {
@@ -155,6 +157,7 @@ fn refine(
         mean: (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE),
         max_keys,
         bound,
+        tol,
     };
     let mut keys: Vec<CubicKey> = times
         .iter()
@@ -207,21 +210,23 @@ struct Pass {
 }
 
 /// What every refinement pass works with.
-struct Refiner<'a, 'w> {
+struct Refiner<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     /// The mean speed, scene units per second.
     mean: f64,
     max_keys: usize,
     /// The stated bound on the played path's distance from the curve,
     /// scene units, if any.
     bound: Option<f64>,
+    /// An interval whose played speed strays by more than this is split
+    /// (a share of the mean speed).
+    tol: f64,
 }
 
-impl Refiner<'_, '_> {
+impl Refiner<'_> {
     /// Measures every interval of `keys` as written and, unless `last`,
-    /// splits those that stray by more than [`CUBIC_SPEED_TOL`] and are at
-    /// least twice `floor` (seconds) long, where [`Self::split`] finds the
+    /// splits those that stray by more than `tol` and are at least twice `floor` (seconds) long, where [`Self::split`] finds the
     /// halves better.
     fn pass(&self, keys: &[CubicKey], floor: f64, last: bool) -> Pass {
         // the errors are those of the keys as written: f32 values, rounded
@@ -250,10 +255,10 @@ impl Refiner<'_, '_> {
                     hermite_bound(self.path, self.warp, (a, &shown[i]), (b, &shown[i + 1]), d);
                 off / d
             });
-            worst = worst.max(err.max(far * CUBIC_SPEED_TOL));
+            worst = worst.max(err.max(far * self.tol));
             // (keys already taken and still to come may not pass max_keys)
             let full = refined.len() + (keys.len() - i) >= self.max_keys;
-            if (err <= CUBIC_SPEED_TOL && far <= 1.0) || b - a < 2.0 * floor || last || full {
+            if (err <= self.tol && far <= 1.0) || b - a < 2.0 * floor || last || full {
                 continue;
             }
             let split = if far > 1.0 {
@@ -487,7 +492,7 @@ const HERMITE_BOUND_DEPTH: u32 = 12;
 /// halved until it is not. Any pairing bounds the distance to the curve.
 fn hermite_bound(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (ta, ka): (f64, &[DVec3; 3]),
     (tb, kb): (f64, &[DVec3; 3]),
     limit: f64,
@@ -528,12 +533,7 @@ fn hermite_bound(
 /// (scene units): the largest [`hermite_bound`] of its intervals as
 /// written, decided against `limit` (the stated bound). It is an upper
 /// bound: the played path is nowhere farther from the curve.
-pub(super) fn played_bound(
-    path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    track: &Track,
-    limit: f64,
-) -> f64 {
+pub(super) fn played_bound(path: &CubicPath, warp: &TimeWarp, track: &Track, limit: f64) -> f64 {
     let key = |k: usize| -> [DVec3; 3] {
         let v = &track.values[9 * k..9 * k + 9];
         [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
@@ -553,13 +553,13 @@ pub(super) fn played_bound(
 }
 
 /// The curve, its warp and the limit of one [`hermite_bound`].
-struct Pair<'a, 'w> {
+struct Pair<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     limit: f64,
 }
 
-impl Pair<'_, '_> {
+impl Pair<'_> {
     /// The bound for the Hermite piece `h` (Bézier control points) over
     /// output times `(a, b)` against the curve over path times `(t0, t1)`
     /// (inside one segment), halved in output time while above the limit.
@@ -699,7 +699,7 @@ fn round_runs(points: &[DVec3]) -> Vec<DVec3> {
 /// finite (a vertical tangent, e.g. ease-in-circ at t = 1) the mean speed
 /// over the first [`INFINITE_SPEED_SPAN`] of the interval on that side is
 /// used.
-fn one_sided_speed(warp: &TimeWarp<'_>, tau: f64, toward: f64) -> f64 {
+fn one_sided_speed(warp: &TimeWarp, tau: f64, toward: f64) -> f64 {
     let h = toward - tau;
     if h == 0.0 {
         return warp.speed(tau);

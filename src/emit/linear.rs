@@ -18,16 +18,15 @@
 
 use super::anchors::{initial_fixed, round_times, with_knots, Fixed};
 use super::schedule::{linear_grid, Refined};
+use super::shared::FIXED_GAP_STEPS;
 use super::stretches::{lay_out, Laid};
-use super::targets::{
-    FIXED_GAP_STEPS, KNOT_CANDIDATE_GUARD, KNOT_EASED_SPEED_GUARD, KNOT_OFF_REL, KNOT_SPEED_GUARD,
-};
 use super::timing::time_fixed;
 use super::Timing;
 use crate::curve::{CubicPath, Curve};
 use crate::geometry::distance_to_segment;
 use crate::numeric::f32::f32_ulp;
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 
 /// A grid key the march kept is still left out when the closing of the
@@ -48,19 +47,20 @@ const KNOT_ROUNDS: usize = 3;
 /// the path time at which each key sits.
 pub(super) fn emit_linear(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    timing: Timing,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (timing, max_keys): (Timing, usize),
+    targets: &Targets,
 ) -> (Track, Vec<f64>) {
     let base = initial_fixed(path, warp);
-    let (grid, step) = linear_grid(warp, timing, max_keys);
+    let (grid, step) = linear_grid(warp, (timing, max_keys), targets);
     let job = Job {
         path,
         warp,
         grid: &grid,
         step,
+        targets,
     };
-    let tol = KNOT_OFF_REL * warp.length();
+    let tol = targets.knot_off() * warp.length();
     let taus = |f: &[Fixed]| -> Vec<f64> { f.iter().map(|f| f.base).collect() };
     let (first, err) = job.place_keys(base.clone());
     let mut off = job.knots_off_path(&first, &taus(&base), tol);
@@ -70,11 +70,7 @@ pub(super) fn emit_linear(
     // more fixed keys must not make an interval's speed worse than before
     // and than the guard (with an ease, whose target is the distance, not
     // the speed, the eased one)
-    let guard = if warp.is_constant_speed() {
-        KNOT_SPEED_GUARD
-    } else {
-        KNOT_EASED_SPEED_GUARD
-    };
+    let guard = targets.knot_guard(warp.is_constant_speed());
     for _ in 0..KNOT_ROUNDS {
         if off.far.is_empty() {
             break;
@@ -104,13 +100,14 @@ pub(super) fn emit_linear(
 }
 
 /// One LINEAR emission: the path, its warp and the key schedule.
-struct Job<'a, 'w> {
+struct Job<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     /// The inner output times, with each one's local spacing.
     grid: &'a Refined,
     /// The grid spacing, seconds.
     step: f64,
+    targets: &'a Targets,
 }
 
 /// How far the curve's inner knots are from the intervals of a layout
@@ -124,14 +121,14 @@ struct KnotsOff {
     worst: f64,
 }
 
-impl Job<'_, '_> {
+impl Job<'_> {
     /// Times the fixed keys by the march, rounds their times to f32 and
     /// lays out every key; returns the layout and its
     /// [`interval_speed_error`].
     fn place_keys(&self, mut fixed: Vec<Fixed>) -> (Laid, f64) {
         let (path, warp, grid, step) = (self.path, self.warp, self.grid, self.step);
         let (_, t1) = warp.domain();
-        let timed = time_fixed(path, warp, (grid, step), &mut fixed);
+        let timed = time_fixed(path, warp, (grid, step), &mut fixed, self.targets);
         round_times(&mut fixed, t1);
         // the march's key set: the grid keys it kept and the fixed keys (a
         // grid key the closing of the march brought within MIN_GAP_STEPS of
@@ -222,7 +219,7 @@ impl Job<'_, '_> {
     /// their output times), and where the nearest rounding of an interval
     /// as short as the march leaves next to a fixed key
     /// ([`FIXED_GAP_STEPS`] of a frame, or the gap to it), `2·ulp(|p|)`
-    /// over its chord, costs at most [`KNOT_CANDIDATE_GUARD`] of speed.
+    /// over its chord, costs at most the knot candidate guard of [`Targets`] of speed.
     fn room_for_knot(
         &self,
         (t, tau): (f64, f64),
@@ -239,7 +236,8 @@ impl Job<'_, '_> {
             .fold(f64::INFINITY, f64::min);
         let ulp = f32_ulp(self.path.position(t).abs().max_element());
         let chord = (FIXED_GAP_STEPS * local).min(gap) * self.warp.speed(tau);
-        !(2.0 * ulp > KNOT_CANDIDATE_GUARD * chord || gap < MIN_GAP_STEPS * local * pace)
+        !(2.0 * ulp > self.targets.knot_candidate_guard() * chord
+            || gap < MIN_GAP_STEPS * local * pace)
     }
 }
 
@@ -252,7 +250,7 @@ impl Job<'_, '_> {
 /// taken over the mean chord where the interval's own is shorter: there
 /// the distance is the target, and an interval where the ease barely
 /// moves (its chord a few f32 steps) moves the played distance by nothing.
-fn interval_speed_error(warp: &TimeWarp<'_>, laid: &Laid, rho: f64) -> f64 {
+fn interval_speed_error(warp: &TimeWarp, laid: &Laid, rho: f64) -> f64 {
     let sigma = &laid.sigma;
     let n = laid.times.len().max(2) - 1;
     let floor = if warp.is_constant_speed() {

@@ -72,13 +72,14 @@ mod linear;
 mod quantize;
 mod reduce;
 mod schedule;
+mod shared;
 mod stretches;
-pub(crate) mod targets;
 mod timing;
 
 use crate::curve::{CubicPath, Curve};
 use crate::retime::TimeWarp;
-use crate::track::Track;
+use crate::targets::Targets;
+use crate::track::{Interpolation, Track};
 
 /// How the output key times are chosen: a rate or a count (`--fps`,
 /// `--samples`), or as few keys as keep a stated bound (`--tolerance`).
@@ -108,36 +109,12 @@ impl Default for Timing {
     }
 }
 
-/// Output interpolation (`--emit`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Emit {
-    /// LINEAR keys, chord-equalized.
-    #[default]
-    Linear,
-    /// CUBICSPLINE keys with tangents from the re-timed curve.
-    Cubic,
-}
-
-impl std::str::FromStr for Emit {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "linear" => Ok(Emit::Linear),
-            "cubic" => Ok(Emit::Cubic),
-            _ => Err(format!(
-                "unknown emit mode '{s}' (expected linear or cubic)"
-            )),
-        }
-    }
-}
-
-// (the f32 helpers other modules reach through emit)
-pub(crate) use crate::numeric::f32::{f32_next, f32_round, f32_ulp};
-
 /// Emits the re-timed translation track for `path` under `warp`, with keys
 /// on the grid of `timing` plus the warp's breakpoints (see the module
 /// docs), f32-exact and strictly increasing as f32.
-pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -> Track {
+/// CUBICSPLINE for [`Interpolation::CubicSpline`], LINEAR otherwise, to
+/// the default [`Targets`].
+pub fn emit(path: &CubicPath, warp: &TimeWarp, timing: Timing, mode: Interpolation) -> Track {
     emit_keys(path, warp, timing, mode).0
 }
 
@@ -146,48 +123,47 @@ pub fn emit(path: &CubicPath, warp: &TimeWarp<'_>, timing: Timing, mode: Emit) -
 /// their output time; `None` for CUBICSPLINE, whose keys follow the warp).
 pub(crate) fn emit_keys(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     timing: Timing,
-    mode: Emit,
+    mode: Interpolation,
 ) -> (Track, Option<Vec<f64>>) {
-    emit_keys_within(path, warp, timing, mode, usize::MAX)
+    emit_keys_within(path, warp, (timing, mode, usize::MAX), &Targets::default())
 }
 
-/// [`emit_keys`] with the keys that refinement adds (where the ease bends
-/// too fast for the key rate, and CUBICSPLINE's splits) stopped once the
-/// track would hold `max_keys`: the grid itself is the caller's to bound.
+/// [`emit_keys`] to `targets`, with the keys that refinement adds (where
+/// the ease bends too fast for the key rate, and CUBICSPLINE's splits)
+/// stopped once the track would hold `max_keys`: the grid itself is the
+/// caller's to bound.
 pub(crate) fn emit_keys_within(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    timing: Timing,
-    mode: Emit,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (timing, mode, max_keys): (Timing, Interpolation, usize),
+    targets: &Targets,
 ) -> (Track, Option<Vec<f64>>) {
+    let cubic = mode == Interpolation::CubicSpline;
     if warp.backs_up() {
-        return backtrack::emit_backtrack(path, warp, timing, mode, max_keys);
+        return backtrack::emit_backtrack(path, warp, (timing, cubic, max_keys), targets);
     }
-    match (mode, tolerance(path, timing)) {
-        (Emit::Linear, Some(tol)) => {
-            let (track, path_times) = reduce::emit_reduced(path, warp, tol, max_keys);
+    match (cubic, tolerance(path, timing)) {
+        (false, Some(tol)) => {
+            let (track, path_times) = reduce::emit_reduced(path, warp, (tol, max_keys), targets);
             (track, Some(path_times))
         }
-        (Emit::Linear, None) => {
-            let (track, path_times) = linear::emit_linear(path, warp, timing, max_keys);
+        (false, None) => {
+            let (track, path_times) = linear::emit_linear(path, warp, (timing, max_keys), targets);
             (track, Some(path_times))
         }
-        (Emit::Cubic, _) => (cubic::emit_cubic(path, warp, timing, max_keys), None),
+        (true, _) => (
+            cubic::emit_cubic(path, warp, (timing, max_keys), targets),
+            None,
+        ),
     }
 }
 
 /// path_err of a CUBICSPLINE `track` emitted from `path` under `warp`
 /// with the stated bound `limit` (scene units): an upper bound on the
 /// played path's distance from the curve, decided against `limit`.
-pub(crate) fn cubic_path_err(
-    path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    track: &Track,
-    limit: f64,
-) -> f64 {
+pub(crate) fn cubic_path_err(path: &CubicPath, warp: &TimeWarp, track: &Track, limit: f64) -> f64 {
     cubic::played_bound(path, warp, track, limit)
 }
 

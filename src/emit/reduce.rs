@@ -6,7 +6,7 @@
 //!
 //! - **Keys.** The fixed keys (`anchors`: ends, corners, both ends of each
 //!   hold) and, under an ease, keys where the ease's straight
-//!   interpolation strays from it by more than [`EASE_KEY_TOL`]. Between
+//!   interpolation strays from it by more than the targets' reduce-ease tolerance (half the ease target, as a key placed between two ease keys can add as much again). Between
 //!   two of them (not a hold) each chord reaches as far along the curve as
 //!   the bound allows: the largest distance from the arc to the chord is
 //!   bounded from above by the farthest control point of the arc's Bézier
@@ -29,18 +29,13 @@
 
 use super::anchors::{initial_fixed, is_hold, Fixed, Kind};
 use super::quantize::round_chain;
-use super::targets::EASE_ERR_TARGET;
 use crate::curve::{CubicPath, Curve};
 use crate::geometry::{arc_to_chord, bezier_piece};
 use crate::numeric::f32::{f32_next, f32_round, f32_round3, f32_ulp};
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
-
-/// The ease's keys keep its straight interpolation within this of the
-/// eased distance (fraction of the length): half the ease_err target, as
-/// a key placed between two of them can add as much again.
-const EASE_KEY_TOL: f64 = EASE_ERR_TARGET / 2.0;
 
 /// Interior points at which an interval's straight interpolation of the
 /// eased distance is compared with it.
@@ -73,13 +68,13 @@ struct Key {
 /// it is, and the report's path_err shows it), and the path time of each.
 pub(super) fn emit_reduced(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    tol: f64,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (tol, max_keys): (f64, usize),
+    targets: &Targets,
 ) -> (Track, Vec<f64>) {
     let mut fixed = initial_fixed(path, warp);
     if !warp.is_constant_speed() {
-        fixed = with_ease_keys(path, warp, &fixed, max_keys);
+        fixed = with_ease_keys(path, warp, (&fixed, max_keys), targets);
     }
     // the chords are checked between values rounded to nearest f32; the
     // values written differ from those by the slide of a key along the
@@ -295,15 +290,15 @@ fn balance_last(
 
 /// The fixed keys `fixed` with a [`Kind::Ease`] key wherever the eased
 /// distance strays from its straight interpolation between two keys by
-/// more than [`EASE_KEY_TOL`] of the length (adaptive bisection in output
+/// more than the targets' reduce-ease tolerance of the length (adaptive bisection in output
 /// time), at most `max_keys` in all.
 fn with_ease_keys(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    fixed: &[Fixed],
-    max_keys: usize,
+    warp: &TimeWarp,
+    (fixed, max_keys): (&[Fixed], usize),
+    targets: &Targets,
 ) -> Vec<Fixed> {
-    let tol = EASE_KEY_TOL * warp.length();
+    let tol = targets.reduce_ease() * warp.length();
     let stray = |a: f64, b: f64| {
         let (sa, sb) = (warp.distance(a), warp.distance(b));
         (1..=EASE_POINTS)
@@ -383,7 +378,7 @@ const SLIDE_MIN_COS: f64 = 0.1;
 /// or to nearest.
 fn slide(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     keys: &mut [Key],
     times: &[f64],
     (reach, chain): (f64, f64),
@@ -608,7 +603,7 @@ fn slide_one(
 
 /// The output time of every key (see the module docs), f32, strictly
 /// increasing, the last at the warp's end.
-fn key_times(warp: &TimeWarp<'_>, keys: &[Key]) -> Vec<f64> {
+fn key_times(warp: &TimeWarp, keys: &[Key]) -> Vec<f64> {
     let (t0, t1) = warp.domain();
     let chords: Vec<f64> = keys
         .windows(2)

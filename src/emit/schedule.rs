@@ -1,6 +1,6 @@
 //! The output key times: the grid of `--fps` / `--samples`, break times
 //! merged into it, and the keys the ease refinement adds where the ease
-//! bends too fast for the key rate ([`EASE_REFINE_TOL`]).
+//! bends too fast for the key rate (the ease refinement tolerance of [`Targets`]).
 //!
 //! With `--fps F` keys fall at exact multiples of `1/F` from the first key
 //! time, plus the exact last key time (a grid key closer than
@@ -9,10 +9,10 @@
 //! [`BREAK_GAP_STEPS`] of a frame to a merged break time are left out.
 //! Times are rounded to f32 before anything else is computed from them.
 
-use super::targets::EASE_REFINE_TOL;
 use super::Timing;
 use crate::numeric::f32::f32_round;
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 
 /// A grid key closer than this many grid steps to the end is left out
 /// (dimensionless; no interval is shorter than half a frame).
@@ -31,7 +31,7 @@ const EASE_CHECK_POINTS: usize = 7;
 const EASE_REFINE_DEPTH: usize = 30;
 
 /// The spacing of the output grid of `timing` over `warp`'s domain, seconds.
-pub(super) fn grid_step(warp: &TimeWarp<'_>, timing: Timing) -> f64 {
+pub(super) fn grid_step(warp: &TimeWarp, timing: Timing) -> f64 {
     let (t0, t1) = warp.domain();
     match timing {
         Timing::Fps(fps) | Timing::AutoFps(fps) => 1.0 / fps,
@@ -44,7 +44,7 @@ pub(super) fn grid_step(warp: &TimeWarp<'_>, timing: Timing) -> f64 {
 /// The grid of `timing` over `warp`'s domain with the sorted output times
 /// `breaks` merged in (grid keys within [`BREAK_GAP_STEPS`] of them left
 /// out), rounded to f32 and strictly increasing.
-pub(super) fn merge_keys(warp: &TimeWarp<'_>, timing: Timing, breaks: &[f64]) -> Vec<f64> {
+pub(super) fn merge_keys(warp: &TimeWarp, timing: Timing, breaks: &[f64]) -> Vec<f64> {
     let (t0, t1) = warp.domain();
     let duration = t1 - t0;
     let step = grid_step(warp, timing);
@@ -93,7 +93,7 @@ pub(super) fn near(sorted: &[f64], x: f64, tol: f64) -> bool {
 }
 
 /// The inner times of an output grid with keys added where the ease bends
-/// too fast for the key rate (see [`EASE_REFINE_TOL`]), and for each time
+/// too fast for the key rate (see the ease refinement tolerance of [`Targets`]), and for each time
 /// its local spacing over the grid step: 1 for the grid's own keys, the
 /// half-width of the interval it split for an added key.
 pub(super) struct Refined {
@@ -128,11 +128,17 @@ impl Refined {
 /// The LINEAR key schedule of `timing` over `warp`'s domain: the inner
 /// grid times (with `--fps` refined for the ease, at most `max_keys` in
 /// all; `--samples` asks for its count) and the grid spacing, seconds.
-pub(super) fn linear_grid(warp: &TimeWarp<'_>, timing: Timing, max_keys: usize) -> (Refined, f64) {
+pub(super) fn linear_grid(
+    warp: &TimeWarp,
+    (timing, max_keys): (Timing, usize),
+    targets: &Targets,
+) -> (Refined, f64) {
     let step = grid_step(warp, timing);
     let grid = merge_keys(warp, timing, &[]);
     let grid = match timing {
-        Timing::Fps(_) | Timing::AutoFps(_) => refine_for_ease(warp, &grid, step, max_keys),
+        Timing::Fps(_) | Timing::AutoFps(_) => {
+            refine_for_ease(warp, (&grid, step), max_keys, targets)
+        }
         _ => Refined::unrefined(&grid),
     };
     (grid, step)
@@ -142,14 +148,15 @@ pub(super) fn linear_grid(warp: &TimeWarp<'_>, timing: Timing, max_keys: usize) 
 /// included: the grid with the sorted output times `breaks` merged in and,
 /// with `--fps`, refined for the ease (at most `max_keys` in all).
 pub(super) fn cubic_times(
-    warp: &TimeWarp<'_>,
-    timing: Timing,
+    warp: &TimeWarp,
+    (timing, max_keys): (Timing, usize),
     breaks: &[f64],
-    max_keys: usize,
+    targets: &Targets,
 ) -> Vec<f64> {
     let mut times = merge_keys(warp, timing, breaks);
     if let Timing::Fps(_) | Timing::AutoFps(_) = timing {
-        let inner = refine_for_ease(warp, &times, grid_step(warp, timing), max_keys).times;
+        let step = grid_step(warp, timing);
+        let inner = refine_for_ease(warp, (&times, step), max_keys, targets).times;
         let (first, last) = (times[0], times[times.len() - 1]);
         times = std::iter::once(first)
             .chain(inner)
@@ -162,13 +169,13 @@ pub(super) fn cubic_times(
 /// How far `warp`'s eased distance strays from its straight interpolation
 /// over an interval, judged by its pieces between the ends of holds (keys
 /// anyway, where the distance has a kink: the motion stops).
-struct Stray<'w, 'a> {
-    warp: &'w TimeWarp<'a>,
+struct Stray<'w> {
+    warp: &'w TimeWarp,
     /// Output times of the ends of the holds, seconds.
     holds: Vec<f64>,
 }
 
-impl Stray<'_, '_> {
+impl Stray<'_> {
     /// The largest stray over one piece from `a` to `b` (scene units).
     fn piece(&self, a: f64, b: f64) -> f64 {
         let warp = self.warp;
@@ -195,8 +202,8 @@ impl Stray<'_, '_> {
 
 /// The recursive bisection of the ease refinement, collecting the added
 /// keys and the grid's own in `out`.
-struct Bisection<'s, 'w, 'a> {
-    stray: &'s Stray<'w, 'a>,
+struct Bisection<'s, 'w> {
+    stray: &'s Stray<'w>,
     /// Largest stray (scene units).
     tol: f64,
     /// The grid spacing, seconds.
@@ -206,7 +213,7 @@ struct Bisection<'s, 'w, 'a> {
     out: Refined,
 }
 
-impl Bisection<'_, '_, '_> {
+impl Bisection<'_, '_> {
     /// Splits the interval from `a` to `b` at its middle (rounded to f32)
     /// while it strays by more than `tol`, `depth` bisections deep.
     fn split(&mut self, a: f64, b: f64, depth: usize) {
@@ -231,7 +238,7 @@ impl Bisection<'_, '_, '_> {
 /// spacing, seconds) for `warp`'s ease: every interval whose eased
 /// distance strays from the straight line between its ends (and the ends
 /// of holds inside it, which are keys anyway) by more than
-/// [`EASE_REFINE_TOL`] of the length is split at its middle (rounded to
+/// the ease refinement tolerance of [`Targets`] of the length is split at its middle (rounded to
 /// f32), recursively, while the count stays within `budget`. Returns the
 /// inner times (without the two ends).
 ///
@@ -240,10 +247,10 @@ impl Bisection<'_, '_, '_> {
 /// more get no key, one whose speed is unbounded at a point (the circ
 /// family) a graded run of keys there.
 pub(super) fn refine_for_ease(
-    warp: &TimeWarp<'_>,
-    grid: &[f64],
-    step: f64,
+    warp: &TimeWarp,
+    (grid, step): (&[f64], f64),
     budget: usize,
+    targets: &Targets,
 ) -> Refined {
     if warp.is_constant_speed() {
         return Refined::unrefined(grid);
@@ -259,7 +266,7 @@ pub(super) fn refine_for_ease(
     };
     let mut bisect = Bisection {
         stray: &stray,
-        tol: EASE_REFINE_TOL * warp.length(),
+        tol: targets.ease_refine() * warp.length(),
         step,
         spare: budget.saturating_sub(n),
         out: Refined {
@@ -306,10 +313,15 @@ mod tests {
             .unwrap()
             .build(None, false)
             .unwrap();
-        let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+        let warp = TimeWarp::new(path, map, ease, Holds::Keep).unwrap();
         let timing = Timing::Fps(60.0);
         let grid = merge_keys(&warp, timing, &[]);
-        let r = refine_for_ease(&warp, &grid, grid_step(&warp, timing), usize::MAX);
+        let r = refine_for_ease(
+            &warp,
+            (&grid, grid_step(&warp, timing)),
+            usize::MAX,
+            &Targets::default(),
+        );
         let mut all = vec![grid[0]];
         all.extend_from_slice(&r.times);
         all.push(grid[grid.len() - 1]);
@@ -364,7 +376,7 @@ mod tests {
         );
         assert_eq!(r.times, inner);
         // (the smooth ease's own stray, π²h²/16 = 1.1e-5)
-        assert!(stray < 0.25 * EASE_REFINE_TOL, "{stray}");
+        assert!(stray < 0.25 * Targets::default().ease_refine(), "{stray}");
     }
 
     #[test]
@@ -402,7 +414,10 @@ mod tests {
             assert!(nearest < 1e-4, "{ease}: nearest added key {nearest} s away");
             // the stray is what the 7-point check bounds, a little more
             // between its points
-            assert!(stray <= 2.0 * EASE_REFINE_TOL, "{ease}: {stray}");
+            assert!(
+                stray <= 2.0 * Targets::default().ease_refine(),
+                "{ease}: {stray}"
+            );
             assert_eq!(r.times.len(), r.scale.len());
         }
     }

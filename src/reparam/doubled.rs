@@ -2,7 +2,6 @@
 //! values a hair apart means one key, not a cut. Such pairs are merged
 //! before the channel is re-timed, so it is fitted as one path.
 
-use super::channel::JITTER_STEPS;
 use crate::numeric::f32::f32_ulp;
 use crate::track::{Interpolation, Track};
 
@@ -17,13 +16,13 @@ const DOUBLED_REL: f64 = 1e-4;
 /// for CUBICSPLINE, the earlier key's in-tangent; and a note saying so.
 /// `None` when no key time repeats with values that close (a real jump
 /// stays, and is re-timed piece by piece).
-pub(super) fn merge_doubled(track: &Track) -> Option<(Track, String)> {
+pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, String)> {
     let points = track.points()?;
     let n = points.len();
     let magnitude = points
         .iter()
         .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
-    let floor = JITTER_STEPS * f32_ulp(magnitude);
+    let floor = jitter_steps * f32_ulp(magnitude);
     let chord = |a: usize, b: usize| (points[b] - points[a]).length();
     // keys k whose time equals that of key k + 1 and whose values are one
     let doubled: Vec<bool> = (0..n)
@@ -104,7 +103,7 @@ mod tests {
                 [2.0, 0.0, 0.0],
             ],
         );
-        let (m, note) = merge_doubled(&t).unwrap();
+        let (m, note) = merge_doubled(&t, 1024.0).unwrap();
         assert_eq!(m.times, vec![0.0, 1.0, 2.0]);
         assert_eq!(m.points().unwrap()[1], DVec3::new(1.0 + 2e-5, 0.0, 0.0));
         assert!(note.starts_with("1 doubled"), "{note}");
@@ -112,7 +111,7 @@ mod tests {
             &[0.0, 1.0, 1.0, 2.0],
             &[[0.0; 3], [1.0, 0.0, 0.0], [5.0, 0.0, 0.0], [6.0, 0.0, 0.0]],
         );
-        assert!(merge_doubled(&cut).is_none());
+        assert!(merge_doubled(&cut, 1024.0).is_none());
     }
 
     #[test]
@@ -131,7 +130,7 @@ mod tests {
             interpolation: Interpolation::CubicSpline,
             values,
         };
-        let (m, _) = merge_doubled(&t).unwrap();
+        let (m, _) = merge_doubled(&t, 1024.0).unwrap();
         assert_eq!(&m.values[9..18], &key(2.0, 1.0, 5.0));
     }
 }

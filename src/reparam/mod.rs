@@ -58,21 +58,29 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod accept;
+mod attempt;
 mod channel;
 mod doubled;
+mod measure;
+mod outcome;
 mod rate;
 mod report;
+mod retime;
+mod select;
 
 pub use report::{ChannelReport, Hint, Miss, MissCause, Reason, Report, Status};
 
 use crate::arclen::ArcLengthOptions;
 use crate::curve::SplineKind;
 use crate::ease::{EaseError, EaseSpec};
-use crate::emit::{Emit, Timing};
+use crate::emit::Timing;
 use crate::gltf_io::{Asset, ChannelInfo, IoError, Owner, Rig, StagedKeys};
 use crate::retime::Holds;
-use crate::track::{TargetPath, Track};
-use channel::{base_report, fault_report, retime_leader, shares_sampler, ClockTable, Done, Leader};
+use crate::targets::Targets;
+use crate::track::{Interpolation, TargetPath, Track};
+use channel::{base_report, fault_report, retime_leader, shares_sampler, Done, Leader};
+use outcome::Clock;
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 
@@ -97,18 +105,7 @@ pub enum Siblings {
     Keep,
 }
 
-impl std::str::FromStr for Siblings {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "warp" => Ok(Siblings::Warp),
-            "keep" => Ok(Siblings::Keep),
-            _ => Err(format!(
-                "unknown siblings mode '{s}' (expected warp or keep)"
-            )),
-        }
-    }
-}
+crate::names::named!(Siblings, "siblings mode", { Warp => "warp", Keep => "keep" });
 
 /// A node or animation named by index or by name (`--node`, `--animation`).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -139,6 +136,7 @@ impl Selector {
 /// Everything `reparam` needs to know; `Options::default()` equals the
 /// command-line defaults (without `-v` or `--report`).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Options {
     /// The spline family.
     pub spline: SplineChoice,
@@ -148,8 +146,9 @@ pub struct Options {
     pub allow_backtrack: bool,
     /// Output key rate or count.
     pub timing: Timing,
-    /// Output interpolation.
-    pub emit: Emit,
+    /// Output interpolation: LINEAR, or CUBICSPLINE (STEP is not emitted:
+    /// it plays as LINEAR here).
+    pub emit: Interpolation,
     /// Arc-length and inverse method and accuracy.
     pub arc_length: ArcLengthOptions,
     /// The node's other channels.
@@ -172,6 +171,9 @@ pub struct Options {
     /// Most keys one channel may be given (`--max-keys`); a channel that
     /// would take more is left as a fault.
     pub max_keys: usize,
+    /// The quality a re-timed channel is held to, and every tolerance
+    /// derived from it (`--target`).
+    pub targets: Targets,
 }
 
 /// [`Options::max_keys`] by default: 3,000,000 keys, 28 hours at 30 keys
@@ -187,7 +189,7 @@ impl Default for Options {
             ease: crate::ease::EaseSpec::parse("constant").expect("the constant ease parses"),
             allow_backtrack: false,
             timing: Timing::default(),
-            emit: Emit::default(),
+            emit: Interpolation::Linear,
             arc_length: ArcLengthOptions::default(),
             siblings: Siblings::default(),
             holds: Holds::default(),
@@ -197,6 +199,7 @@ impl Default for Options {
             joints: false,
             strict: false,
             max_keys: DEFAULT_MAX_KEYS,
+            targets: Targets::default(),
         }
     }
 }
@@ -222,9 +225,10 @@ pub enum ReparamError {
     /// keys the spline cannot be fitted through, or an ease that cannot be
     /// built for them.
     #[error("the track cannot be re-timed: {0}")]
-    Track(String),
-    /// Keys the spline cannot be fitted through.
-    #[error("{file}: {place} (accessor {accessor}): {reason}")]
+    Track(#[source] TrackError),
+    /// Keys the spline cannot be fitted through, or a warp that cannot be
+    /// built for them.
+    #[error("{file}: {place} (accessor {accessor}): {source}")]
     Keys {
         /// The asset.
         file: String,
@@ -232,10 +236,14 @@ pub enum ReparamError {
         place: String,
         /// The output accessor.
         accessor: usize,
-        /// What is wrong.
-        reason: String,
+        /// What is wrong ([`crate::curve::CurveError`],
+        /// [`crate::retime::WarpError`] or [`EaseError`]).
+        source: TrackError,
     },
 }
+
+/// Why keys cannot be re-timed: the error of the stage that refused them.
+pub(crate) type TrackError = Box<dyn std::error::Error + Send + Sync>;
 
 /// A descendant warped with its ancestor's clock: (its channel index, the
 /// leader's task index, its staged keys or, when it cannot be edited, a
@@ -258,9 +266,9 @@ pub struct Retimed {
 
 /// Re-times one translation track for `opts`, glTF aside: the same
 /// checks, pieces, measures and rule of improving clearly as [`reparam`]
-/// applies to each channel, with `siblings` (each with whether it is a
-/// rotation, played by slerp) re-timed by its clock. Selectors, joints
-/// and the asset's structure do not apply.
+/// applies to each channel, with `siblings` (each with its target path:
+/// rotations play by slerp) re-timed by its clock. Selectors, joints and
+/// the asset's structure do not apply.
 ///
 /// ```
 /// use gltf_pace::{retime_track, Interpolation, Options, Track};
@@ -279,14 +287,19 @@ pub struct Retimed {
 /// ```
 pub fn retime_track(
     track: &Track,
-    siblings: &[(&Track, bool)],
+    siblings: &[(&Track, TargetPath)],
     opts: &Options,
 ) -> Result<Retimed, ReparamError> {
-    let core = channel::retime_alone(track, siblings, opts)?;
+    let siblings: Vec<attempt::Sibling<'_>> = siblings.iter().map(|&(t, p)| (t, Some(p))).collect();
+    let (report, out) = channel::retime_alone(track, &siblings, opts)?;
+    let (track, siblings) = match out {
+        Some((t, s)) => (Some(t), s),
+        None => (None, Vec::new()),
+    };
     Ok(Retimed {
-        report: core.report,
-        track: core.out,
-        siblings: core.siblings,
+        report,
+        track,
+        siblings,
     })
 }
 
@@ -459,7 +472,7 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
     let (followers, demoted) = followers(&scene, &tasks, &results, opts, &broken, &broken_group);
     let mut channels: Vec<ChannelReport> = Vec::new();
     let mut edits: Vec<StagedKeys> = Vec::new();
-    let mut clocks: HashMap<usize, (ClockTable, usize)> = HashMap::new();
+    let mut clocks: HashMap<usize, (Clock, usize)> = HashMap::new();
     for (t, outcome) in results.into_iter().enumerate() {
         match outcome {
             Outcome::Done(Done::Retimed(mut rep, staged, clock)) => {
@@ -499,7 +512,7 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
                 return Ok((j, t, None, note));
             }
             let ch = asset.decode_channel(info)?;
-            let track = table.warp(&ch.track, info.target == Some(TargetPath::Rotation));
+            let track = table.warp(&ch.track, info.target);
             let staged = asset.stage_sampler_keys(info.animation, info.sampler, &track)?;
             Ok((j, t, Some(staged), String::new()))
         })

@@ -13,11 +13,13 @@
 //! meets every target is kept. An explicit `--fps` is never changed, nor
 //! the rate of CUBICSPLINE output.
 
-use super::channel::{retime_once, Ask, Core, Origin};
-use super::report::{ChannelReport, Miss, MissCause, Reason, Status};
+use super::attempt::{attempt, Ask, Sibling};
+use super::outcome::Outcome;
+use super::report::{Miss, MissCause, Reason};
+use super::retime::Origin;
 use super::{Options, ReparamError};
-use crate::emit::{Emit, Timing};
-use crate::track::Track;
+use crate::emit::Timing;
+use crate::track::{Interpolation, Track};
 
 /// Factors the rate is raised by, in turn: up to 8×, where the output has
 /// 32 keys per input key (the dense-input cause needs fewer than 4) and
@@ -47,44 +49,57 @@ const PATH_DEV_SLACK: f64 = 5e-5;
 /// interval's rounding, and more keys only raise it.
 const FLOOR_MARGIN: f64 = 10.0;
 
-/// Re-times `track` as [`retime_once`] does, raising or lowering an
-/// [`Timing::AutoFps`] rate where another may meet the targets.
-pub(super) fn retime_core(
+/// A translation track re-timed as [`attempt`] does, with an
+/// [`Timing::AutoFps`] rate raised or lowered where another may meet the
+/// targets (see the module docs); `before` is its input's moving
+/// speed_dev.
+pub(super) fn search(
     track: &Track,
-    siblings: &[(&Track, bool)],
+    siblings: &[Sibling<'_>],
     opts: &Options,
     (origin, ask): (&Origin<'_>, Ask),
-    rep: ChannelReport,
-) -> Result<Core, ReparamError> {
+    before: Option<f64>,
+) -> Result<Outcome, ReparamError> {
     // CUBICSPLINE emission adds its own keys where the speed strays: on
     // the random sweep a higher rate met no target more, at 2.6× the time
-    let (Timing::AutoFps(fps), Emit::Linear) = (opts.timing, opts.emit) else {
-        return retime_once(track, siblings, opts, (origin, ask), rep);
+    let (Timing::AutoFps(fps), Interpolation::Linear) = (opts.timing, opts.emit) else {
+        return attempt(track, siblings, opts, (origin, ask), before);
     };
-    let first = retime_once(track, siblings, opts, (origin, ask), rep.clone())?;
+    let first = attempt(track, siblings, opts, (origin, ask), before)?;
     let keyed_at = |rate: f64| {
         let at = Options {
             timing: Timing::Fps(rate),
             ..opts.clone()
         };
-        retime_once(track, siblings, &at, (origin, ask), rep.clone())
+        attempt(track, siblings, &at, (origin, ask), before)
     };
-    if worth_lowering(&first.report) {
+    if worth_lowering(&first) {
         return lowered(keyed_at, (fps, first));
     }
-    if !worth_raising(&first.report) {
+    if !worth_raising(&first) {
         return Ok(first);
     }
-    let first_misses = shortfall_text(&first.report);
-    let mut best = (fps, shortfall(&first.report), first);
+    raised(keyed_at, (fps, first))
+}
+
+/// Keys the channel (`keyed_at` a rate) at `fps` times each of [`RAISES`]
+/// in turn, for a channel that `first` (keyed at `fps`) shows a higher
+/// rate may help, and keeps the first rate that meets every target, else
+/// the one nearest to them; a note says which.
+fn raised(
+    keyed_at: impl Fn(f64) -> Result<Outcome, ReparamError>,
+    (fps, first): (f64, Outcome),
+) -> Result<Outcome, ReparamError> {
+    let first_misses = shortfall_text(&first);
+    let mut best = (fps, shortfall(&first), first);
     for factor in RAISES {
         let rate = fps * factor;
         let next = keyed_at(rate)?;
         // past --max-keys (or another fault): no higher rate either
-        if next.report.reason == Some(Reason::Fault) {
+        if next.reason() == Some(Reason::Fault) {
             break;
         }
-        let score = shortfall(&next.report);
+        let score = shortfall(&next);
         if score < best.1 {
             best = (rate, score, next);
         }
@@ -92,19 +107,19 @@ pub(super) fn retime_core(
             break;
         }
     }
-    let (rate, score, mut core) = best;
-    if rate != fps {
+    let (rate, score, mut outcome) = best;
+    if let (true, Outcome::Retimed(r)) = (rate != fps, &mut outcome) {
         let which = if score <= 1.0 {
             "the first that meets every target"
         } else {
             "the nearest to the targets"
         };
-        core.report.notes.push(format!(
+        r.notes.push(format!(
             "keyed at {rate} keys/s, not {fps}: of {} keys/s, {which}; at {fps} keys/s{first_misses}",
             rates(&RAISES, fps)
         ));
     }
-    Ok(core)
+    Ok(outcome)
 }
 
 /// `fps` times each of `factors`, as a list for a note.
@@ -130,35 +145,40 @@ fn floor_fraction(cause: Option<MissCause>) -> Option<f64> {
 /// ([`PATH_DEV_SLACK`]); else `first`, once a rate plays no closer to
 /// constant speed than the one before.
 fn lowered(
-    keyed_at: impl Fn(f64) -> Result<Core, ReparamError>,
-    (fps, first): (f64, Core),
-) -> Result<Core, ReparamError> {
-    let stray = first.report.path_dev.unwrap_or(0.0).max(PATH_DEV_SLACK);
+    keyed_at: impl Fn(f64) -> Result<Outcome, ReparamError>,
+    (fps, first): (f64, Outcome),
+) -> Result<Outcome, ReparamError> {
+    let Outcome::Retimed(at_first) = &first else {
+        return Ok(first);
+    };
+    let stray = at_first.path_dev.unwrap_or(0.0).max(PATH_DEV_SLACK);
     // (the floor falls with the rate: a rate it cannot bring near the
     // target is not tried, nor, on a long clip far above it, any)
-    let over = first.report.missed.iter().fold(0.0f64, |a, m| match *m {
+    let over = at_first.missed.iter().fold(0.0f64, |a, m| match *m {
         Miss::Speed { dev, target } => a.max(dev / target),
         _ => a,
     });
-    let mut best = first.report.moving_speed_dev_after.unwrap_or(f64::INFINITY);
+    let mut best = at_first.moving.unwrap_or(f64::INFINITY);
     for factor in LOWERS {
         if over * factor > LOWER_REACH {
             continue;
         }
         let rate = fps * factor;
-        let mut next = keyed_at(rate)?;
-        let meets = next.report.status == Status::Retimed && next.report.missed.is_empty();
-        if meets && next.report.path_dev.is_some_and(|d| d <= stray) {
-            next.report.notes.push(format!(
+        let Outcome::Retimed(mut next) = keyed_at(rate)? else {
+            // a rate that is left plays no closer: stop
+            break;
+        };
+        if next.missed.is_empty() && next.path_dev.is_some_and(|d| d <= stray) {
+            next.notes.push(format!(
                 "keyed at {rate} keys/s, not {fps}: of {} keys/s, the first that meets every target (longer key intervals lower the f32 floor); at {fps} keys/s{}",
                 rates(&LOWERS, fps),
-                shortfall_text(&first.report)
+                shortfall_text(&first)
             ));
-            return Ok(next);
+            return Ok(Outcome::Retimed(next));
         }
         // a rate that plays no closer to constant speed than a higher one
         // shows rounding noise, not the floor, setting the miss: stop
-        match next.report.moving_speed_dev_after {
+        match next.moving {
             Some(dev) if dev < best => best = dev,
             _ => break,
         }
@@ -166,59 +186,61 @@ fn lowered(
     Ok(first)
 }
 
-/// Whether a lower rate may meet the targets that `rep` misses: it misses
+/// Whether a lower rate may meet the targets that `outcome` misses: it misses
 /// only on speed, within [`FLOOR_MARGIN`] of the f32 floor of times or
 /// coordinates that its cause names, which longer intervals lower.
-fn worth_lowering(rep: &ChannelReport) -> bool {
-    let Some(fraction) = floor_fraction(rep.miss_cause) else {
+fn worth_lowering(outcome: &Outcome) -> bool {
+    let Some(fraction) = floor_fraction(outcome.cause()) else {
         return false;
     };
-    rep.status == Status::Retimed
-        && !rep.missed.is_empty()
-        && rep.missed.iter().all(|m| match *m {
+    let missed = outcome.missed();
+    matches!(outcome, Outcome::Retimed(_))
+        && !missed.is_empty()
+        && missed.iter().all(|m| match *m {
             Miss::Speed { dev, .. } => dev <= FLOOR_MARGIN * fraction,
             _ => false,
         })
 }
 
-/// Whether a higher rate may meet the targets that `rep` misses: its
+/// Whether a higher rate may meet the targets that `outcome` misses: its
 /// input is too dense for the rate, or no cause is known, or it misses a
 /// target that an f32 floor does not bound (keys_off, ease_err, or a
 /// speed miss over [`FLOOR_MARGIN`] times the floor its cause names).
-fn worth_raising(rep: &ChannelReport) -> bool {
+fn worth_raising(outcome: &Outcome) -> bool {
+    let retimed = matches!(outcome, Outcome::Retimed(_));
     let beyond = |fraction: f64| {
-        rep.missed.iter().any(|m| match *m {
+        outcome.missed().iter().any(|m| match *m {
             Miss::Speed { dev, .. } => dev > FLOOR_MARGIN * fraction,
             Miss::KeysOff { .. } | Miss::EaseErr { .. } => true,
             Miss::PathErr { .. } => false,
         })
     };
-    let missed = rep.status != Status::Retimed || !rep.missed.is_empty();
-    let left_for_nothing =
-        rep.status != Status::Retimed && rep.reason != Some(Reason::NoImprovement);
+    let missed = !retimed || !outcome.missed().is_empty();
+    let left_for_nothing = !retimed && outcome.reason() != Some(Reason::NoImprovement);
     if !missed || left_for_nothing {
         return false;
     }
-    match (rep.miss_cause, floor_fraction(rep.miss_cause)) {
+    let cause = outcome.cause();
+    match (cause, floor_fraction(cause)) {
         (None | Some(MissCause::DenseInput { .. }), _) => true,
-        (_, Some(fraction)) => rep.status == Status::Retimed && beyond(fraction),
+        (_, Some(fraction)) => retimed && beyond(fraction),
         _ => false,
     }
 }
 
-/// How far a report is from its targets: the largest measure over its
+/// How far an outcome is from its targets: the largest measure over its
 /// target (at most 1 when every target is met), infinite when left.
-fn shortfall(rep: &ChannelReport) -> f64 {
-    if rep.status != Status::Retimed {
+fn shortfall(outcome: &Outcome) -> f64 {
+    let Outcome::Retimed(r) = outcome else {
         return f64::INFINITY;
-    }
+    };
     let ratio = |m: &Miss| match *m {
         Miss::Speed { dev, target } => dev / target,
         Miss::KeysOff { off, target } => off / target,
         Miss::EaseErr { err, target } => err / target,
         Miss::PathErr { err, target } => err / target,
     };
-    rep.missed
+    r.missed
         .iter()
         .map(ratio)
         .map(|r| if r.is_nan() { f64::INFINITY } else { r })
@@ -227,12 +249,15 @@ fn shortfall(rep: &ChannelReport) -> f64 {
 
 /// What the first rate missed, for the note: its misses, or why it was
 /// left.
-fn shortfall_text(rep: &ChannelReport) -> String {
-    if rep.status != Status::Retimed {
-        let why = rep.notes.last().map_or("", String::as_str);
-        let why = why.trim_end_matches("; left as it is");
-        return format!(": {why}, so it would be left");
+fn shortfall_text(outcome: &Outcome) -> String {
+    match outcome {
+        Outcome::Left(l) => {
+            let why = l.leave.note.trim_end_matches("; left as it is");
+            format!(": {why}, so it would be left")
+        }
+        Outcome::Retimed(r) => {
+            let misses: Vec<String> = r.missed.iter().map(ToString::to_string).collect();
+            format!(": {}", misses.join("; "))
+        }
     }
-    let misses: Vec<String> = rep.missed.iter().map(ToString::to_string).collect();
-    format!(": {}", misses.join("; "))
 }

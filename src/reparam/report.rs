@@ -1,10 +1,8 @@
 //! What [`super::reparam`] did, channel by channel: a typed report the
 //! command line renders as text or JSON.
 
-use crate::emit::f32_ulp;
-use crate::emit::targets::{
-    CUBIC_SPEED_TARGET, EASE_ERR_TARGET, KEYS_OFF_TARGET, LINEAR_SPEED_TARGET,
-};
+use crate::numeric::f32::f32_ulp;
+use crate::targets::Targets;
 use glam::DVec3;
 use serde::Serialize;
 
@@ -221,6 +219,7 @@ pub enum Hint {
 
 /// What happened to one translation channel.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct ChannelReport {
     /// Animation index.
     pub animation: usize,
@@ -305,6 +304,10 @@ pub struct ChannelReport {
     pub descendants: Vec<String>,
     /// For a [`Status::Warped`] channel, the re-timed ancestor's channel.
     pub warped_by: Option<String>,
+    /// The path_dev above which [`ChannelReport::strays`] says so (the
+    /// targets' warning).
+    #[serde(skip)]
+    pub(crate) path_dev_warn: f64,
 }
 
 impl ChannelReport {
@@ -333,10 +336,11 @@ impl ChannelReport {
     }
 
     /// True when the re-timed path strays from the keyed one by more
-    /// than 2 % of its length (`path_dev`), which a summary should warn
-    /// about: smoothing moved a corner, or the shape collapsed.
+    /// than the targets' warning (`path_dev`, 2 % of its length by
+    /// default), which a summary should warn about: smoothing moved a
+    /// corner, or the shape collapsed.
     pub fn strays(&self) -> bool {
-        self.path_dev.is_some_and(|d| d > PATH_DEV_WARN)
+        self.path_dev.is_some_and(|d| d > self.path_dev_warn)
     }
 
     /// `animations[a].channels[c]`.
@@ -347,6 +351,7 @@ impl ChannelReport {
 
 /// The outcome of [`super::reparam`] on one asset.
 #[derive(Debug, Clone, Default, Serialize)]
+#[non_exhaustive]
 pub struct Report {
     /// One entry per translation channel considered.
     pub channels: Vec<ChannelReport>,
@@ -359,7 +364,23 @@ pub struct Report {
     pub faults: usize,
 }
 
-/// The measures of `rep` above their targets ([`ChannelReport::missed`])
+/// What [`misses`] reads of a re-timed channel's output.
+pub(crate) struct Figures {
+    /// CUBICSPLINE output.
+    pub cubic: bool,
+    /// Its measures (see [`ChannelReport`]).
+    pub moving: Option<f64>,
+    pub keys_off: Option<f64>,
+    pub ease_err: Option<f64>,
+    /// Under a stated bound: path_err and the bound, scene units.
+    pub path_err: Option<f64>,
+    pub tolerance: Option<f64>,
+    /// The fitted length, scene units, and the duration, seconds.
+    pub length: Option<f64>,
+    pub duration: f64,
+}
+
+/// The measures of `f` above their `targets` ([`ChannelReport::missed`])
 /// and their likely cause. For a speed miss, the larger of two f32 floors
 /// where one is high: key times late in a long clip (`density`'s last
 /// output time), whose step is a large part of a key interval, or
@@ -369,21 +390,14 @@ pub struct Report {
 /// (`density`: input and output key counts) or, for CUBICSPLINE output, a
 /// turn sharper than one Hermite interval can follow.
 pub(crate) fn misses(
-    rep: &ChannelReport,
+    f: &Figures,
     constant_speed: bool,
     (keys_in, keys_out, last_time): (usize, usize, f64),
-    points: &[DVec3],
+    (points, targets): (&[DVec3], &Targets),
 ) -> (Vec<Miss>, Option<MissCause>) {
-    let speed_target = if rep.emit == Some("CUBICSPLINE") {
-        CUBIC_SPEED_TARGET
-    } else {
-        LINEAR_SPEED_TARGET
-    };
+    let speed_target = targets.speed(f.cubic);
     let mut missed = Vec::new();
-    if let Some(dev) = rep
-        .moving_speed_dev_after
-        .filter(|&d| constant_speed && d > speed_target)
-    {
+    if let Some(dev) = f.moving.filter(|&d| constant_speed && d > speed_target) {
         missed.push(Miss::Speed {
             dev,
             target: speed_target,
@@ -391,44 +405,62 @@ pub(crate) fn misses(
     }
     // under a stated bound the input keys, on the curve, are within
     // path_err of the played path: that bound is the target
-    match (rep.path_err, rep.tolerance) {
+    match (f.path_err, f.tolerance) {
         (Some(err), Some(target)) => {
             if err.is_nan() || err > target {
                 missed.push(Miss::PathErr { err, target });
             }
         }
         _ => {
-            if let Some(off) = rep.keys_off.filter(|&o| o > KEYS_OFF_TARGET) {
+            if let Some(off) = f.keys_off.filter(|&o| o > targets.keys_off) {
                 missed.push(Miss::KeysOff {
                     off,
-                    target: KEYS_OFF_TARGET,
+                    target: targets.keys_off,
                 });
             }
         }
     }
-    if let Some(err) = rep.ease_err.filter(|&e| e > EASE_ERR_TARGET) {
+    if let Some(err) = f.ease_err.filter(|&e| e > targets.ease_err) {
         missed.push(Miss::EaseErr {
             err,
-            target: EASE_ERR_TARGET,
+            target: targets.ease_err,
         });
     }
     if missed.is_empty() {
         return (missed, None);
     }
+    let cause = cause(
+        f,
+        (keys_in, keys_out, last_time),
+        points,
+        (&missed, speed_target),
+        targets,
+    );
+    (missed, cause)
+}
+
+/// The likely cause of `missed` (see [`misses`]).
+fn cause(
+    f: &Figures,
+    (keys_in, keys_out, last_time): (usize, usize, f64),
+    points: &[DVec3],
+    (missed, speed_target): (&[Miss], f64),
+    targets: &Targets,
+) -> Option<MissCause> {
     let scale = points
         .iter()
         .fold(0.0f64, |a, p| a.max(p.abs().max_element()));
-    let chord = rep.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
+    let chord = f.length.unwrap_or(0.0) / keys_out.saturating_sub(1).max(1) as f64;
     let floor = 2.0 * f32_ulp(scale) / chord;
     // an interval's duration rounds by up to one f32 step of its times
-    let interval = rep.duration / keys_out.saturating_sub(1).max(1) as f64;
+    let interval = f.duration / keys_out.saturating_sub(1).max(1) as f64;
     let step = f32_ulp(last_time);
     // a floor explains a speed miss only, and where both are high the
     // larger one is named
     let speed_missed = missed.iter().any(|m| matches!(m, Miss::Speed { .. }));
     let (times, coordinates) = (step / interval, 0.5 * floor);
     let coarse = |fraction: f64| speed_missed && fraction > 0.5 * speed_target;
-    let dense = 4 * keys_in >= keys_out && rep.tolerance.is_none();
+    let dense = 4 * keys_in >= keys_out && f.tolerance.is_none();
     let cause = if coarse(times) && times >= coordinates {
         MissCause::CoarseTimes {
             last_time,
@@ -443,17 +475,10 @@ pub(crate) fn misses(
         }
     } else if dense {
         MissCause::DenseInput { keys_in, keys_out }
-    } else if rep.emit == Some("CUBICSPLINE") && rep.keys_off.is_none_or(|o| o <= KEYS_OFF_TARGET) {
+    } else if f.cubic && f.keys_off.is_none_or(|o| o <= targets.keys_off) {
         MissCause::TightTurn
     } else {
-        return (missed, None);
+        return None;
     };
-    (missed, Some(cause))
+    Some(cause)
 }
-
-/// path_dev above which the summary warns that the new path strays from
-/// the keyed one (fraction of the length): 2 %, over three times what a
-/// smooth path keyed at 12 points per turn strays from the polyline
-/// through its keys (0.55 %), about half of what rounding an L-shaped
-/// corner does (3.7 %).
-pub(crate) const PATH_DEV_WARN: f64 = 2e-2;

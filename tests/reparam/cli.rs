@@ -8,7 +8,7 @@ use base64::Engine as _;
 use common::{assert_valid, bin, fixture, play_translations};
 use glam::DVec3;
 use gltf_pace::ease::EaseSpec;
-use gltf_pace::emit::{Emit, Timing};
+use gltf_pace::emit::Timing;
 use gltf_pace::gltf_io::Asset;
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats};
 use gltf_pace::reparam::{reparam, ChannelReport, Miss, MissCause, Options, Reason, Status};
@@ -330,13 +330,14 @@ fn every_monotone_ease_is_followed_within_1e3_at_60_fps_through_the_keys() {
         if ease.build(None, false).is_err() {
             continue; // backs up: refused without --allow-backtrack
         }
-        for emit in [Emit::Linear, Emit::Cubic] {
+        for emit in [Interpolation::Linear, Interpolation::CubicSpline] {
             let mut asset = Asset::load(&input).unwrap();
-            let opts = Options {
-                ease: ease.clone(),
-                emit,
-                timing: Timing::Fps(60.0),
-                ..Options::default()
+            let opts = {
+                let mut o = Options::default();
+                o.ease = ease.clone();
+                o.emit = emit;
+                o.timing = Timing::Fps(60.0);
+                o
             };
             let report = reparam(&mut asset, &opts).unwrap();
             let ch = &report.channels[0];
@@ -809,9 +810,10 @@ fn ease_err_leaves_out_the_holds_as_they_are_played() {
     );
     for fps in [30.0, 60.0] {
         let mut asset = Asset::load(&input).unwrap();
-        let opts = Options {
-            timing: Timing::Fps(fps),
-            ..Options::default()
+        let opts = {
+            let mut o = Options::default();
+            o.timing = Timing::Fps(fps);
+            o
         };
         let c = reparam(&mut asset, &opts).unwrap().channels.remove(0);
         let out = dir.path().join("out.gltf");
@@ -881,9 +883,10 @@ fn a_speed_miss_names_the_f32_floor_that_explains_it() {
         &[[0.0, 0.0, 0.0, 1.0]; 3],
     );
     let retimed = |timing| {
-        let opts = Options {
-            timing,
-            ..Options::default()
+        let opts = {
+            let mut o = Options::default();
+            o.timing = timing;
+            o
         };
         first_channel(&zigzag, &opts)
     };
@@ -989,9 +992,10 @@ fn a_missed_target_is_reported_with_its_cause() {
     );
     assert!(note.contains("15 keys for 29 output keys"), "{note}");
     // the library's report holds the same as types, in its own words
-    let at_30 = Options {
-        timing: Timing::Fps(30.0),
-        ..Options::default()
+    let at_30 = {
+        let mut o = Options::default();
+        o.timing = Timing::Fps(30.0);
+        o
     };
     // by default the rate is raised until the zigzag meets every target,
     // and a note says to what and why
@@ -1048,9 +1052,10 @@ fn a_missed_target_is_reported_with_its_cause() {
             .any(|n| n.contains("1 near-cusp(s) taken as corners")),
         "{notes:?}"
     );
-    let cubic_opts = Options {
-        emit: Emit::Cubic,
-        ..Options::default()
+    let cubic_opts = {
+        let mut o = Options::default();
+        o.emit = Interpolation::CubicSpline;
+        o
     };
     let c = first_channel(&turn, &cubic_opts);
     assert!(c.moving_speed_dev_after.unwrap() <= 3e-4, "{c:?}");

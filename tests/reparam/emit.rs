@@ -3,9 +3,10 @@
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{CubicPath, Keys, SplineKind};
-use gltf_pace::emit::{emit, Emit, Timing};
+use gltf_pace::emit::{emit, Timing};
 use gltf_pace::metrics::{ease_err, keys_off, speed_stats, SpeedStats};
 use gltf_pace::retime::{Holds, TimeWarp};
+use gltf_pace::Interpolation;
 
 /// The constant-speed ease.
 fn constant() -> gltf_pace::ease::Ease {
@@ -38,7 +39,7 @@ fn hermite(times: &[f64], points: &[DVec3], tangents: &[DVec3]) -> CubicPath {
 
 /// What one emission of `path` at 30 fps with the constant ease measures.
 struct Measured {
-    mode: Emit,
+    mode: Interpolation,
     keys: usize,
     stats: SpeedStats,
     keys_off: f64,
@@ -50,8 +51,8 @@ struct Measured {
 fn emit_both(path: &CubicPath, points: &[DVec3]) -> Vec<Measured> {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = constant();
-    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
-    [Emit::Linear, Emit::Cubic]
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
+    [Interpolation::Linear, Interpolation::CubicSpline]
         .into_iter()
         .map(|mode| {
             let out = emit(path, &warp, Timing::Fps(30.0), mode);
@@ -86,7 +87,11 @@ fn dense_smooth_path_meets_the_speed_targets() {
             "{:?}: keys {} speed_dev {:.3e} keys_off {:.3e} ease_err {:.3e}",
             m.mode, m.keys, m.stats.speed_dev, m.keys_off, m.ease_err
         );
-        let bound = if m.mode == Emit::Linear { 1e-4 } else { 3e-4 };
+        let bound = if m.mode == Interpolation::Linear {
+            1e-4
+        } else {
+            3e-4
+        };
         assert!(
             m.stats.speed_dev <= bound,
             "{:?}: speed_dev {}",
@@ -132,7 +137,7 @@ fn sharp_reversal_linear_stays_even() {
             // fixed key, and LINEAR stays even for both
             // and its keys are on the path: a knot the polyline would cut
             // across becomes a key
-            if m.mode == Emit::Linear {
+            if m.mode == Interpolation::Linear {
                 assert!(m.stats.speed_dev <= 1e-4, "{kind:?}: {}", m.stats.speed_dev);
                 assert!(m.keys_off <= 1e-4, "{kind:?}: keys_off {}", m.keys_off);
             }
@@ -148,7 +153,7 @@ fn speed_devs(times: &[f64], pts: &[DVec3]) -> (f64, f64) {
     let path = centripetal(times, pts);
     let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
     let ease = constant();
-    let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
     let dev = |mode| {
         let out = emit(&path, &warp, Timing::Fps(30.0), mode);
         for &v in out.values.iter().chain(&out.times) {
@@ -157,7 +162,7 @@ fn speed_devs(times: &[f64], pts: &[DVec3]) -> (f64, f64) {
         assert!(keys_off(&out, pts).unwrap() <= 1e-4);
         speed_stats(&out).unwrap().speed_dev
     };
-    (dev(Emit::Linear), dev(Emit::Cubic))
+    (dev(Interpolation::Linear), dev(Interpolation::CubicSpline))
 }
 
 #[test]
@@ -214,15 +219,19 @@ fn generated(node: usize, keys: usize) -> (Vec<f64>, Vec<DVec3>) {
 
 /// `mode` keys at 30 fps under constant speed for a centripetal
 /// Catmull-Rom through `pts` at `times`.
-fn emit_centripetal_30(times: &[f64], pts: &[DVec3], mode: Emit) -> gltf_pace::track::Track {
+fn emit_centripetal_30(
+    times: &[f64],
+    pts: &[DVec3],
+    mode: Interpolation,
+) -> gltf_pace::track::Track {
     emit_30(&centripetal(times, pts), mode)
 }
 
 /// `mode` keys at 30 fps under constant speed for `path`.
-fn emit_30(path: &CubicPath, mode: Emit) -> gltf_pace::track::Track {
+fn emit_30(path: &CubicPath, mode: Interpolation) -> gltf_pace::track::Track {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = constant();
-    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
     emit(path, &warp, Timing::Fps(30.0), mode)
 }
 
@@ -231,7 +240,7 @@ fn emit_30(path: &CubicPath, mode: Emit) -> gltf_pace::track::Track {
 /// kept ends; returns (speed_dev, keys_off).
 fn play_generated(node: usize, keys: usize) -> (f64, f64) {
     let (times, pts) = generated(node, keys);
-    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Interpolation::Linear);
     let stats = speed_stats(&out).unwrap();
     let off = keys_off(&out, &pts).unwrap();
     eprintln!(
@@ -311,8 +320,8 @@ mod props {
             prop_assume!(map.total() > 1e-6);
             let spec = gltf_pace::ease::EaseSpec::parse(eases[ease_pick]).unwrap();
             let ease = spec.build(None, false).unwrap();
-            let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-            let mode = if cubic { Emit::Cubic } else { Emit::Linear };
+            let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
+            let mode = if cubic { Interpolation::CubicSpline } else { Interpolation::Linear };
             let out = emit(&path, &warp, Timing::Fps(60.0), mode);
             prop_assert_eq!(out.times[0], times[0] as f32 as f64);
             prop_assert_eq!(*out.times.last().unwrap(), *times.last().unwrap() as f32 as f64);
@@ -350,8 +359,8 @@ mod props {
             let map = ArcLengthMap::new(&path, &ArcLengthOptions::default());
             prop_assume!(map.total() > 1e-9);
             let ease = constant();
-            let warp = TimeWarp::new(&path, &map, &ease, Holds::Keep).unwrap();
-            let mode = if cubic { Emit::Cubic } else { Emit::Linear };
+            let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
+            let mode = if cubic { Interpolation::CubicSpline } else { Interpolation::Linear };
             let out = emit(&path, &warp, Timing::Fps(30.0), mode);
             prop_assert_eq!(out.times[0], times[0] as f32 as f64);
             prop_assert_eq!(*out.times.last().unwrap(), *times.last().unwrap() as f32 as f64);
@@ -360,7 +369,7 @@ mod props {
             // (keys on the path are checked on fixed paths, not here: on
             // random curls a knot fixed can cost a stretch its speed, and
             // then it is not fixed)
-            if mode == Emit::Cubic {
+            if mode == Interpolation::CubicSpline {
                 prop_assert!(keys_off(&out, &pts).unwrap() <= 1e-4);
             }
         }
@@ -378,13 +387,13 @@ fn ease_in_out_circ(t: f64) -> f64 {
 }
 
 /// `mode` keys at 60 fps for `path` under the ease named `ease`.
-fn eased_60(path: &CubicPath, ease: &str, mode: Emit) -> gltf_pace::track::Track {
+fn eased_60(path: &CubicPath, ease: &str, mode: Interpolation) -> gltf_pace::track::Track {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = gltf_pace::ease::EaseSpec::parse(ease)
         .unwrap()
         .build(None, false)
         .unwrap();
-    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
     emit(path, &warp, Timing::Fps(60.0), mode)
 }
 
@@ -410,7 +419,11 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
                 .as_dvec3()
         })
         .collect();
-    let out = eased_60(&centripetal(&times, &pts), "ease-in-circ", Emit::Linear);
+    let out = eased_60(
+        &centripetal(&times, &pts),
+        "ease-in-circ",
+        Interpolation::Linear,
+    );
     let off = keys_off(&out, &pts).unwrap();
     let e = ease_err(&out, |t| 1.0 - (1.0 - t * t).max(0.0).sqrt()).unwrap();
     eprintln!(
@@ -429,7 +442,11 @@ fn an_ease_with_unbounded_speed_keeps_the_keys_on_the_path() {
 #[test]
 fn a_frozen_march_without_room_for_its_keys_is_not_taken() {
     let (times, pts) = generated(181, 2500);
-    let out = eased_60(&centripetal(&times, &pts), "ease-in-out-circ", Emit::Linear);
+    let out = eased_60(
+        &centripetal(&times, &pts),
+        "ease-in-out-circ",
+        Interpolation::Linear,
+    );
     let e = ease_err(&out, ease_in_out_circ).unwrap();
     let off = keys_off(&out, &pts).unwrap();
     eprintln!("node 181, ease-in-out-circ: ease_err {e:.3e}, keys_off {off:.3e}");
@@ -454,7 +471,7 @@ fn a_hold_the_march_reaches_late_keeps_one_speed_around_it() {
         DVec3::new(f(401.000_76), f(514.112), 500.0),
         DVec3::new(f(434.635_65), f(424.319_76), 500.0),
     ];
-    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Interpolation::Linear);
     let stats = speed_stats(&out).unwrap();
     eprintln!(
         "keys {} while moving {:.3e} hold {:.6} s keys_off {:.3e}",
@@ -489,7 +506,7 @@ fn a_small_prop_keeps_its_keys_on_the_path() {
         DVec3::new(f(1.834_838_9), 2.0, f(2.022_351_3)),
         DVec3::new(f(2.058_088_8), 2.0, f(1.808_621_5)),
     ];
-    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Interpolation::Linear);
     let dev = speed_stats(&out).unwrap().speed_dev;
     let off = keys_off(&out, &pts).unwrap();
     eprintln!("keys {} speed_dev {dev:.3e} keys_off {off:.3e}", out.len());
@@ -527,7 +544,7 @@ fn cubic_output_follows_tight_turns_between_random_waypoints() {
         DVec3::new(f(-0.5675317), f(-0.7032364), f(0.5752579)),
         DVec3::new(f(0.117203645), f(0.8844423), f(-0.97533655)),
     ];
-    let out = emit_centripetal_30(&times, &pts, Emit::Cubic);
+    let out = emit_centripetal_30(&times, &pts, Interpolation::CubicSpline);
     let dev = speed_stats(&out).unwrap().speed_dev;
     eprintln!("keys {} speed_dev {dev:.3e}", out.len());
     assert!(dev <= 3e-4, "speed_dev {dev}");
@@ -554,7 +571,7 @@ fn cubic_tangents_at_an_unbounded_ease_speed_do_not_overshoot() {
             )
         })
         .collect();
-    for mode in [Emit::Cubic, Emit::Linear] {
+    for mode in [Interpolation::CubicSpline, Interpolation::Linear] {
         let out = eased_60(&centripetal(&times, &pts), "ease-in-out-circ", mode);
         let e = ease_err(&out, ease_in_out_circ).unwrap();
         eprintln!("{mode:?}: {} keys, ease_err {e:.3e}", out.len());
@@ -611,7 +628,7 @@ fn a_zigzag_keyed_faster_than_the_frames_keeps_its_placement() {
             (pts[b] - pts[a]) / (times[b] - times[a])
         })
         .collect();
-    let out = emit_30(&hermite(&times, &pts, &tangents), Emit::Linear);
+    let out = emit_30(&hermite(&times, &pts, &tangents), Interpolation::Linear);
     let dev = speed_stats(&out).unwrap().moving_speed_dev;
     eprintln!("keys {} speed_dev while moving {dev:.3e}", out.len());
     assert!(dev <= 1e-4, "speed_dev while moving {dev}");
@@ -640,7 +657,7 @@ fn a_loop_between_two_keys_at_one_point_is_played() {
         DVec3::new(f(-0.029_275_276), f(-0.056_936_014), 0.0),
         DVec3::new(f(-0.044_109_255), f(-0.085_785_87), 0.0),
     ];
-    let out = emit_30(&hermite(&times, &pts, &tangents), Emit::Linear);
+    let out = emit_30(&hermite(&times, &pts, &tangents), Interpolation::Linear);
     assert_on_path_at_one_speed(&out, &pts);
 }
 
@@ -669,7 +686,7 @@ fn knots_far_from_the_origin_are_kept_where_the_chain_rounding_allows() {
     };
     let times: Vec<f64> = times.iter().map(|&t| f64::from(t as f32)).collect();
     let pts: Vec<DVec3> = pts.iter().map(|&p| f32s(p)).collect();
-    let out = emit_centripetal_30(&times, &pts, Emit::Linear);
+    let out = emit_centripetal_30(&times, &pts, Interpolation::Linear);
     assert_on_path_at_one_speed(&out, &pts);
 }
 
@@ -747,10 +764,8 @@ fn a_hold_to_the_end_leaves_the_last_stretch_at_speed() {
         interpolation: gltf_pace::Interpolation::CubicSpline,
         values,
     };
-    let opts = gltf_pace::Options {
-        timing: Timing::Fps(30.0),
-        ..gltf_pace::Options::default()
-    };
+    let mut opts = gltf_pace::Options::default();
+    opts.timing = Timing::Fps(30.0);
     let done = gltf_pace::retime_track(&track, &[], &opts).unwrap();
     let rep = &done.report;
     let out = done.track.expect("re-timed");
@@ -857,10 +872,8 @@ fn the_default_rate_is_raised_where_30_keys_per_second_miss() {
         values,
     };
     let at = |timing: Timing| {
-        let opts = gltf_pace::Options {
-            timing,
-            ..gltf_pace::Options::default()
-        };
+        let mut opts = gltf_pace::Options::default();
+        opts.timing = timing;
         gltf_pace::retime_track(&track, &[], &opts).unwrap().report
     };
     let given = at(Timing::Fps(30.0));

@@ -6,7 +6,7 @@ use super::emit::centripetal;
 use glam::DVec3;
 use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
 use gltf_pace::curve::{CubicPath, Curve, SplineKind};
-use gltf_pace::emit::{emit, Emit, Timing};
+use gltf_pace::emit::{emit, Timing};
 use gltf_pace::metrics::{ease_err, speed_stats};
 use gltf_pace::retime::{Holds, TimeWarp};
 use gltf_pace::{retime_track, Interpolation, Options, Track};
@@ -139,13 +139,13 @@ fn dense_distance(track: &Track, path: &CubicPath, d: f64) -> (f64, f64, f64) {
 }
 
 /// Emits `path` under `ease` within `tol` scene units.
-fn emit_within(path: &CubicPath, ease: &str, tol: f64, mode: Emit) -> Track {
+fn emit_within(path: &CubicPath, ease: &str, tol: f64, mode: Interpolation) -> Track {
     let map = ArcLengthMap::new(path, &ArcLengthOptions::default());
     let ease = gltf_pace::ease::EaseSpec::parse(ease)
         .unwrap()
         .build(None, false)
         .unwrap();
-    let warp = TimeWarp::new(path, &map, &ease, Holds::Keep).unwrap();
+    let warp = TimeWarp::new(path.clone(), map.clone(), ease.clone(), Holds::Keep).unwrap();
     emit(path, &warp, Timing::Tolerance(tol), mode)
 }
 
@@ -190,9 +190,10 @@ fn a_straight_dolly_keyed_unevenly_is_two_keys_at_constant_speed() {
             .collect(),
     };
     for d in [1e-1, 1e-3, 1e-5] {
-        let opts = Options {
-            timing: Timing::Tolerance(d),
-            ..Options::default()
+        let opts = {
+            let mut o = Options::default();
+            o.timing = Timing::Tolerance(d);
+            o
         };
         let done = retime_track(&track, &[], &opts).unwrap();
         let out = done.track.expect("re-timed");
@@ -221,10 +222,11 @@ fn a_hold_is_two_keys_and_the_moves_around_it_are_few() {
             0.0,
         ],
     };
-    let opts = Options {
-        timing: Timing::Tolerance(1e-3),
-        spline: gltf_pace::reparam::SplineChoice::Kind(SplineKind::Linear),
-        ..Options::default()
+    let opts = {
+        let mut o = Options::default();
+        o.timing = Timing::Tolerance(1e-3);
+        o.spline = gltf_pace::reparam::SplineChoice::Kind(SplineKind::Linear);
+        o
     };
     let done = retime_track(&track, &[], &opts).unwrap();
     let out = done.track.unwrap();
@@ -244,7 +246,7 @@ fn linear_keys_keep_the_bound_and_constant_speed_on_a_camera_path() {
     let mut counts = Vec::new();
     for rel in [1e-2, 1e-3, 1e-4] {
         let d = rel * diag;
-        let out = emit_within(&path, "constant", d, Emit::Linear);
+        let out = emit_within(&path, "constant", d, Interpolation::Linear);
         let (far_out, far_curve, slack) = dense_distance(&out, &path, d);
         assert!(
             far_out <= d + slack,
@@ -274,9 +276,9 @@ fn eased_keys_follow_the_ease_and_gather_where_it_bends() {
     let (times, pts) = camera_like();
     let path = centripetal(&times, &pts);
     let d = 1e-3 * size(&pts);
-    let constant = emit_within(&path, "constant", d, Emit::Linear);
+    let constant = emit_within(&path, "constant", d, Interpolation::Linear);
     for ease in ["ease-in-out", "ease-in-out-sine", "ease-out-expo"] {
-        let out = emit_within(&path, ease, d, Emit::Linear);
+        let out = emit_within(&path, ease, d, Interpolation::Linear);
         let spec = gltf_pace::ease::EaseSpec::parse(ease)
             .unwrap()
             .build(None, false)
@@ -299,7 +301,7 @@ fn cubic_keys_keep_the_bound_and_the_speed_target() {
     let diag = size(&pts);
     for rel in [1e-2, 1e-3, 1e-4] {
         let d = rel * diag;
-        let out = emit_within(&path, "constant", d, Emit::Cubic);
+        let out = emit_within(&path, "constant", d, Interpolation::CubicSpline);
         let (far_out, far_curve, slack) = dense_distance(&out, &path, d);
         assert!(
             far_out.max(far_curve) <= d + slack,
@@ -335,7 +337,7 @@ mod props {
             let path = centripetal(&times, &pts);
             let d = 10f64.powf(exp) * size(&pts);
             prop_assume!(d > 1e-6);
-            let out = emit_within(&path, "constant", d, Emit::Linear);
+            let out = emit_within(&path, "constant", d, Interpolation::Linear);
             let (far_out, far_curve, slack) = dense_distance(&out, &path, d);
             prop_assert!(far_out <= d + slack, "output {} from the curve, D {}", far_out, d);
             prop_assert!(far_curve <= d + slack, "curve {} from the output, D {}", far_curve, d);

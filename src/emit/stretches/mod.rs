@@ -20,7 +20,7 @@ mod place;
 use super::anchors::{is_hold, Fixed, Kind};
 use super::quantize::round_chain;
 use super::schedule::near;
-use super::targets::RHO_START;
+use super::shared::RHO_START;
 use crate::curve::{CubicPath, Curve};
 use crate::numeric::f32::{f32_round, f32_round3};
 use crate::retime::TimeWarp;
@@ -50,7 +50,7 @@ const AT_DISTANCE_REL: f64 = 1e-12;
 /// its worst stretch is better.
 pub(super) fn lay_out(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (kept, min_gap): (&[(f64, f64, f64)], f64),
     mut fixed: Vec<Fixed>,
     rho: f64,
@@ -96,13 +96,13 @@ impl Laid {
 /// The eased distance at an output time of one stretch, on the moving
 /// clock of the fixed keys' times (`held`: output time spent in the holds
 /// before the stretch, as the fixed keys place them).
-struct Eased<'a, 'w> {
-    warp: &'a TimeWarp<'w>,
+struct Eased<'a> {
+    warp: &'a TimeWarp,
     t0: f64,
     held: f64,
 }
 
-impl Eased<'_, '_> {
+impl Eased<'_> {
     fn at(&self, tau: f64) -> f64 {
         self.warp.distance_on_clock(tau - self.t0 - self.held)
     }
@@ -130,7 +130,7 @@ fn on_arc_warp(a: &Fixed, b: &Fixed) -> impl Fn(f64) -> f64 {
 /// interval puts the apex at its chord from the far end.
 fn layout(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     keys: &[(f64, f64)],
     fixed: &mut [Fixed],
     rho: f64,
@@ -182,9 +182,9 @@ fn layout(
 }
 
 /// The state of one [`layout`].
-struct Layout<'a, 'w> {
+struct Layout<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     rho: f64,
     /// The index of each fixed key among the keys.
     at: Vec<usize>,
@@ -193,10 +193,10 @@ struct Layout<'a, 'w> {
     laid: Laid,
 }
 
-impl Layout<'_, '_> {
+impl Layout<'_> {
     /// The keys `ka..=kb` of a hold from `a` to `b`: every key stands at its
     /// point, while the path time runs through the hold's original span.
-    fn hold(&mut self, a: &Fixed, b: &Fixed, (ka, kb): (usize, usize), eased: &Eased<'_, '_>) {
+    fn hold(&mut self, a: &Fixed, b: &Fixed, (ka, kb): (usize, usize), eased: &Eased<'_>) {
         let laid = &mut self.laid;
         laid.points[ka..=kb].fill(a.p);
         laid.sigma[ka..=kb].fill(eased.at(a.tau));
@@ -208,7 +208,7 @@ impl Layout<'_, '_> {
 
     /// The keys of the moving stretch `j` of `fixed` (from key `j` to key
     /// `j + 1`), which may move an apex at its end.
-    fn stretch(&mut self, fixed: &mut [Fixed], j: usize, eased: &Eased<'_, '_>) {
+    fn stretch(&mut self, fixed: &mut [Fixed], j: usize, eased: &Eased<'_>) {
         let (a, b) = (fixed[j], fixed[j + 1]);
         let (ka, kb) = (self.at[j], self.at[j + 1]);
         let Some((dsig, total)) = self.targets(&a, &b, (ka, kb), eased) else {
@@ -264,7 +264,7 @@ impl Layout<'_, '_> {
         a: &Fixed,
         b: &Fixed,
         (ka, kb): (usize, usize),
-        eased: &Eased<'_, '_>,
+        eased: &Eased<'_>,
     ) -> Option<(Vec<f64>, f64)> {
         let Laid { times, sigma, .. } = &mut self.laid;
         for k in ka..=kb {

@@ -5,7 +5,7 @@
 
 use super::super::anchors::{Fixed, Kind};
 use super::super::chord::{next_point, Cursor, Hit};
-use super::super::targets::FIXED_GAP_STEPS;
+use super::super::shared::FIXED_GAP_STEPS;
 use super::turns::{loop_apex, sharp_turn};
 use crate::curve::CubicPath;
 use crate::retime::TimeWarp;
@@ -36,9 +36,9 @@ pub(super) struct Sticky {
 }
 
 /// The channel a march runs over, the same for every march.
-pub(super) struct Channel<'a, 'w> {
+pub(super) struct Channel<'a> {
     pub path: &'a CubicPath,
-    pub warp: &'a TimeWarp<'w>,
+    pub warp: &'a TimeWarp,
     /// The inner grid times (f32, increasing), seconds.
     pub grid: &'a [f64],
     /// Each grid time's local spacing over the grid step (dimensionless: 1
@@ -46,6 +46,9 @@ pub(super) struct Channel<'a, 'w> {
     pub scale: &'a [f64],
     /// The grid spacing, seconds.
     pub step: f64,
+    /// The speed the f32 rounding of a loop apex's chords may cost
+    /// (dimensionless).
+    pub loop_guard: f64,
 }
 
 /// What carries from one march to the next.
@@ -124,7 +127,7 @@ fn start(fixed: &mut [Fixed], t0: f64) -> (f64, usize) {
 /// Where the march reaches fixed key `f` by its own chord from `at`: the
 /// distance label `σ + |f − P|/ρ` and the moving clock there (not before
 /// `at`'s).
-fn reach(warp: &TimeWarp<'_>, at: &Place, f: &Fixed, rho: f64) -> (f64, f64) {
+fn reach(warp: &TimeWarp, at: &Place, f: &Fixed, rho: f64) -> (f64, f64) {
     let label = at.sigma + (f.p - at.p).length() / rho;
     (label, warp.moving_clock_at(label).max(at.m))
 }
@@ -176,7 +179,7 @@ impl Gaps {
 /// and records the key order in `mem`. With `detect`, sharp-turn and loop
 /// apexes are added to `fixed`.
 pub(super) fn shoot(
-    ch: &Channel<'_, '_>,
+    ch: &Channel<'_>,
     fixed: &mut Vec<Fixed>,
     rho: f64,
     detect: bool,
@@ -220,8 +223,8 @@ pub(super) fn shoot(
 }
 
 /// The state of one free march.
-struct FreeMarch<'r, 'a, 'w> {
-    ch: &'r Channel<'a, 'w>,
+struct FreeMarch<'r, 'a> {
+    ch: &'r Channel<'a>,
     fixed: &'r mut Vec<Fixed>,
     mem: &'r mut Memory,
     rho: f64,
@@ -240,7 +243,7 @@ struct FreeMarch<'r, 'a, 'w> {
     dt_guess: f64,
 }
 
-impl FreeMarch<'_, '_, '_> {
+impl FreeMarch<'_, '_> {
     /// Marches to the last key; returns the miss (scene units).
     fn run(mut self) -> f64 {
         let grid = self.ch.grid;
@@ -278,7 +281,8 @@ impl FreeMarch<'_, '_, '_> {
             if self.detect && self.c.fixed && f.kind != Kind::HoldEnd {
                 let c = self.c.at;
                 let (path, warp) = (self.ch.path, self.ch.warp);
-                if let Some(apex) = loop_apex(path, warp, (c.p, c.t), (f.p, f.t), self.frame) {
+                let reach = (self.frame, self.ch.loop_guard);
+                if let Some(apex) = loop_apex(path, warp, (c.p, c.t), (f.p, f.t), reach) {
                     self.insert_apex(apex);
                     continue;
                 }
@@ -452,7 +456,7 @@ impl FreeMarch<'_, '_, '_> {
 /// key pushed past the next grid key, or a grid key the path has no room
 /// for before the next fixed key).
 pub(super) fn shoot_frozen(
-    ch: &Channel<'_, '_>,
+    ch: &Channel<'_>,
     fixed: &mut [Fixed],
     rho: f64,
     seq: &[Item],
@@ -501,8 +505,8 @@ fn lookahead(grid: &[f64], fixed: &[Fixed], seq: &[Item]) -> (Vec<f64>, Vec<f64>
 }
 
 /// The state of one frozen march.
-struct FrozenMarch<'r, 'a, 'w> {
-    ch: &'r Channel<'a, 'w>,
+struct FrozenMarch<'r, 'a> {
+    ch: &'r Channel<'a>,
     rho: f64,
     cur: Cursor<'a>,
     at: Place,
@@ -515,7 +519,7 @@ struct FrozenMarch<'r, 'a, 'w> {
     outcome: Outcome,
 }
 
-impl FrozenMarch<'_, '_, '_> {
+impl FrozenMarch<'_, '_> {
     /// Moves on to grid key `i`, before the fixed key at path time `end`.
     fn grid_key(&mut self, i: usize, end: f64, memo: &mut [f64]) {
         let at = self.at;

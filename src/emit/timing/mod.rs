@@ -32,9 +32,10 @@ mod turns;
 
 use super::anchors::{Fixed, Kind};
 use super::schedule::Refined;
-use super::targets::RHO_START;
+use super::shared::RHO_START;
 use crate::curve::CubicPath;
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use march::{shoot, shoot_frozen, Channel, Item, Memory};
 
 /// The march's miss counts as closed within this fraction of the path
@@ -128,9 +129,10 @@ impl Secant {
 /// times with each one's local spacing, `step`: the grid spacing, seconds.
 pub(super) fn time_fixed(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (grid, step): (&Refined, f64),
     fixed: &mut Vec<Fixed>,
+    targets: &Targets,
 ) -> Timed {
     let ch = Channel {
         path,
@@ -138,6 +140,7 @@ pub(super) fn time_fixed(
         grid: &grid.times,
         scale: &grid.scale,
         step,
+        loop_guard: targets.loop_speed_guard(),
     };
     let best = search(&ch, fixed);
     *fixed = best.fixed;
@@ -159,7 +162,7 @@ pub(super) fn time_fixed(
 
 /// The best march over `ch` (see the module docs), starting from the fixed
 /// keys `fixed` (left as the last march timed them).
-fn search(ch: &Channel<'_, '_>, fixed: &mut Vec<Fixed>) -> Shot {
+fn search(ch: &Channel<'_>, fixed: &mut Vec<Fixed>) -> Shot {
     let n = ch.grid.len();
     let length = ch.warp.length();
     let size = fixed
@@ -228,7 +231,7 @@ fn search(ch: &Channel<'_, '_>, fixed: &mut Vec<Fixed>) -> Shot {
 /// changes by the same factor) instead of landing on the last stretch.
 /// The labels are scaled too; returns the factor by which that changes
 /// the ratio.
-fn close(warp: &TimeWarp<'_>, fixed: &mut [Fixed]) -> f64 {
+fn close(warp: &TimeWarp, fixed: &mut [Fixed]) -> f64 {
     let n = fixed.len();
     let end = fixed[n - 1].label;
     if !(end.is_finite() && end > 0.0) || fixed.iter().any(|f| !f.label.is_finite()) {

@@ -2,7 +2,6 @@
 //! or a loop inside one segment that a chord between two fixed keys would
 //! skip.
 
-use super::super::targets::LOOP_SPEED_GUARD;
 use crate::curve::{CubicPath, Curve};
 use crate::geometry::distance_to_segment;
 use crate::numeric::f32::f32_ulp;
@@ -78,15 +77,15 @@ pub(super) fn sharp_turn(
 /// `a` to `b` would skip: when the arc between them is more than
 /// [`LOOP_ARC_RATIO`] times their chord and at least [`LOOP_MIN_FRAMES`]
 /// of `frame` (the distance of a mean frame, scene units), and the f32
-/// rounding of the apex's chords stays within [`LOOP_SPEED_GUARD`], the
+/// rounding of the apex's chords stays within `guard` (the loop speed guard of the targets), the
 /// path time strictly between them farthest from the chord
 /// (golden-section search).
 pub(super) fn loop_apex(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (pa, ta): (DVec3, f64),
     (pb, tb): (DVec3, f64),
-    frame: f64,
+    (frame, guard): (f64, f64),
 ) -> Option<f64> {
     // (only within one segment of the curve: where an input key lies
     // between them, the turn is one of the keys themselves, which knots
@@ -99,7 +98,7 @@ pub(super) fn loop_apex(
     let arc = warp.arc_length_at(tb) - warp.arc_length_at(ta);
     let ulp = f32_ulp(pa.abs().max_element().max(pb.abs().max_element()));
     if !(arc > LOOP_ARC_RATIO * (pb - pa).length() && arc >= LOOP_MIN_FRAMES * frame)
-        || 2.0 * ulp > LOOP_SPEED_GUARD * LOOP_CHORD_SHARE * arc
+        || 2.0 * ulp > guard * LOOP_CHORD_SHARE * arc
     {
         return None;
     }
