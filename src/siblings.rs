@@ -122,12 +122,105 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
     normalize(&mut out[start..]);
 }
 
+/// A STEP `track` whose keys moved to the output times `moved`: each key
+/// at its new time (f32), the later of two that land on one time kept.
+fn warp_step(track: &Track, moved: &[f64]) -> Track {
+    let mut times: Vec<f64> = Vec::with_capacity(track.len());
+    let mut values: Vec<f64> = Vec::with_capacity(track.values.len());
+    for (i, &t) in moved.iter().enumerate() {
+        let t = f32_round(t);
+        if times.last() == Some(&t) {
+            // two keys now at one f32 time: the later one shows from there on
+            values.truncate(values.len() - track.width);
+            times.pop();
+        }
+        times.push(t);
+        values.extend_from_slice(track.key_value(i));
+    }
+    Track {
+        times,
+        width: track.width,
+        interpolation: Interpolation::Step,
+        values,
+    }
+}
+
+/// The keys of a LINEAR output being written: moved original keys and
+/// grid times played, in order (a jump stays a jump at the next f32
+/// time).
+struct Writer<'t, 'm, M> {
+    track: &'t Track,
+    map: &'m M,
+    player: Player<'t>,
+    times: Vec<f64>,
+    values: Vec<f64>,
+    scratch: Vec<f64>,
+    /// The original key pushed last, if the last entry is one.
+    last_key: Option<usize>,
+}
+
+impl<M: TimeMap> Writer<'_, '_, M> {
+    /// Writes the moved keys `moved` and the grid times inside
+    /// `(first, last)` that no moved key is within `tol` of, in order
+    /// (keys first on ties).
+    fn merge(&mut self, moved: &[f64], grid: &[f64], (first, last, tol): (f64, f64, f64)) {
+        let mut next_key = 0;
+        for &g in grid {
+            if !(g > first && g < last) {
+                continue;
+            }
+            while next_key < moved.len() && moved[next_key] <= g {
+                self.push(moved[next_key], Some(next_key));
+                next_key += 1;
+            }
+            // the moved keys on either side of g
+            let after = moved.get(next_key).is_some_and(|&m| m - g < tol);
+            let before = next_key > 0 && g - moved[next_key - 1] < tol;
+            if !after && !before {
+                self.push(g, None);
+            }
+        }
+        while next_key < moved.len() {
+            self.push(moved[next_key], Some(next_key));
+            next_key += 1;
+        }
+    }
+
+    /// Appends output time `tau`: original key `key`, or the track played
+    /// at the original time there.
+    fn push(&mut self, tau: f64, key: Option<usize>) {
+        let track = self.track;
+        let mut t = f32_round(tau);
+        if let Some(&l) = self.times.last().filter(|&&l| t <= l) {
+            let jump = matches!((self.last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
+            if jump {
+                t = f64::from(f32_next(l as f32, true));
+            } else if key.is_none() {
+                return;
+            } else {
+                self.values.truncate(self.values.len() - track.width);
+                self.times.pop();
+            }
+        }
+        self.last_key = key;
+        self.times.push(t);
+        match key {
+            Some(i) => self.values.extend_from_slice(track.key_value(i)),
+            None => {
+                self.scratch.clear();
+                self.player
+                    .play(self.map.original_time(tau), &mut self.scratch);
+                self.values.extend_from_slice(&self.scratch);
+            }
+        }
+    }
+}
+
 /// Re-times `track` (a channel of the same node, or of a node that hangs
 /// on it, whose `target` says how it plays: rotations by slerp; `None`
-/// for a pointer's property, played linearly) by `map`;
-/// `grid` are the translation's new key times. See the module docs. A
-/// jump (two keys at one time) stays a jump: the later key is written at
-/// the next f32 time.
+/// for a pointer's property, played linearly) by `map`; `grid` are the
+/// translation's new key times. See the module docs. A jump (two keys at
+/// one time) stays a jump: the later key is written at the next f32 time.
 ///
 /// One pass each: the original keys are moved in order (the warp is
 /// monotone), merged with the grid times in order (a grid time within a
@@ -140,33 +233,14 @@ pub fn warp_sibling(
     map: &impl TimeMap,
     grid: &[f64],
 ) -> Track {
-    let rotation = target == Some(TargetPath::Rotation);
     // the warp is monotone; a running maximum keeps any rounding of it
     // from moving a key before the one it followed
     let mut moved: Vec<f64> = track.times.iter().map(|&t| map.output_time(t)).collect();
     for i in 1..moved.len() {
         moved[i] = moved[i].max(moved[i - 1]);
     }
-    let f32r = f32_round;
     if track.interpolation == Interpolation::Step {
-        let mut times: Vec<f64> = Vec::with_capacity(track.len());
-        let mut values: Vec<f64> = Vec::with_capacity(track.values.len());
-        for (i, &t) in moved.iter().enumerate() {
-            let t = f32r(t);
-            if times.last() == Some(&t) {
-                // two keys now at one f32 time: the later one shows from there on
-                values.truncate(values.len() - track.width);
-                times.pop();
-            }
-            times.push(t);
-            values.extend_from_slice(track.key_value(i));
-        }
-        return Track {
-            times,
-            width: track.width,
-            interpolation: Interpolation::Step,
-            values,
-        };
+        return warp_step(track, &moved);
     }
     let (first, last) = (moved[0], moved[moved.len() - 1]);
     let step = if grid.len() > 1 {
@@ -176,64 +250,22 @@ pub fn warp_sibling(
     };
     let tol = 0.25 * step;
     let capacity = moved.len() + grid.len();
-    let mut times: Vec<f64> = Vec::with_capacity(capacity);
-    let mut values: Vec<f64> = Vec::with_capacity(capacity * track.width);
-    let mut player = Player::new(track, rotation);
-    let mut scratch: Vec<f64> = Vec::with_capacity(track.width);
-    // (output time, original key index if it is an original key), in order:
-    // a merge of the moved keys and the kept grid times, keys first on ties
-    let mut next_key = 0;
-    // the original key pushed last, if the last entry is one
-    let mut last_key: Option<usize> = None;
-    let mut push = |tau: f64, key: Option<usize>, times: &mut Vec<f64>, values: &mut Vec<f64>| {
-        let mut t = f32r(tau);
-        if let Some(&l) = times.last().filter(|&&l| t <= l) {
-            let jump =
-                matches!((last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
-            if jump {
-                t = f64::from(f32_next(l as f32, true));
-            } else if key.is_none() {
-                return;
-            } else {
-                values.truncate(values.len() - track.width);
-                times.pop();
-            }
-        }
-        last_key = key;
-        times.push(t);
-        match key {
-            Some(i) => values.extend_from_slice(track.key_value(i)),
-            None => {
-                scratch.clear();
-                player.play(map.original_time(tau), &mut scratch);
-                values.extend_from_slice(&scratch);
-            }
-        }
+    let rotation = target == Some(TargetPath::Rotation);
+    let mut w = Writer {
+        track,
+        map,
+        player: Player::new(track, rotation),
+        times: Vec::with_capacity(capacity),
+        values: Vec::with_capacity(capacity * track.width),
+        scratch: Vec::with_capacity(track.width),
+        last_key: None,
     };
-    for &g in grid {
-        if !(g > first && g < last) {
-            continue;
-        }
-        while next_key < moved.len() && moved[next_key] <= g {
-            push(moved[next_key], Some(next_key), &mut times, &mut values);
-            next_key += 1;
-        }
-        // the moved keys on either side of g
-        let after = moved.get(next_key).is_some_and(|&m| m - g < tol);
-        let before = next_key > 0 && g - moved[next_key - 1] < tol;
-        if !after && !before {
-            push(g, None, &mut times, &mut values);
-        }
-    }
-    while next_key < moved.len() {
-        push(moved[next_key], Some(next_key), &mut times, &mut values);
-        next_key += 1;
-    }
+    w.merge(&moved, grid, (first, last, tol));
     Track {
-        times,
+        times: w.times,
         width: track.width,
         interpolation: Interpolation::Linear,
-        values,
+        values: w.values,
     }
 }
 

@@ -112,6 +112,18 @@ pub trait Curve {
     fn velocity(&self, t: f64) -> DVec3;
     /// Acceleration d²P/dt² at time `t`, in scene units per second².
     fn acceleration(&self, t: f64) -> DVec3;
+
+    /// Curvature |P′ × P″| / |P′|³ at time `t`, per scene unit (any
+    /// parametrization gives the same); infinite where the path stops.
+    fn curvature(&self, t: f64) -> f64 {
+        let v = self.velocity(t);
+        let speed = v.length();
+        if speed > 0.0 {
+            v.cross(self.acceleration(t)).length() / (speed * speed * speed)
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// A piecewise cubic path with knots at key times (seconds).

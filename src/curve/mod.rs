@@ -484,8 +484,12 @@ fn fit_loop(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError>
     CubicPath::new(keys.times.to_vec(), path.segments()[w..w + n - 1].to_vec())
 }
 
-/// [`CubicPath::fit`].
-fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+/// The checks of [`CubicPath::fit`] on `keys` for `kind`, and the given
+/// tangents the Hermite family plays.
+fn checked<'k>(
+    keys: &Keys<'k>,
+    kind: &SplineKind,
+) -> Result<Option<(&'k [DVec3], &'k [DVec3])>, CurveError> {
     let n = keys.times.len();
     if n == 0 {
         return Err(CurveError::Empty);
@@ -530,31 +534,40 @@ fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
         SplineKind::TcbPerKey(v) => kochanek_bartels::check(v, true, n)?,
         _ => {}
     }
-    if n == 1 {
+    Ok(given)
+}
+
+/// The segments of `kind` through `keys`, each moving stretch between
+/// holds fitted on its own.
+fn stretch_segments(keys: &Keys<'_>, kind: &SplineKind) -> Vec<CubicSegment> {
+    let mut segments = Vec::with_capacity(keys.times.len() - 1);
+    for range in stretches(keys.points) {
+        if range.start > 0 {
+            // the hold that ended the previous stretch
+            let p = keys.points[range.start - 1];
+            segments.push(CubicSegment::line(p, keys.points[range.start]));
+        }
+        let times = &keys.times[range.clone()];
+        let points = &keys.points[range.clone()];
+        if points.len() >= 2 {
+            segments.extend(fit_stretch(times, points, range.start, kind));
+        }
+    }
+    segments
+}
+
+/// [`CubicPath::fit`].
+fn fit(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError> {
+    let given = checked(keys, kind)?;
+    if keys.times.len() == 1 {
         return Ok(CubicPath::point(keys.points[0], keys.times[0]));
     }
-
     let segments = match given {
         Some((ins, outs)) => still_holds(
             keys.points,
             hermite::given(keys.times, keys.points, ins, outs),
         ),
-        None => {
-            let mut segments = Vec::with_capacity(n - 1);
-            for range in stretches(keys.points) {
-                if range.start > 0 {
-                    // the hold that ended the previous stretch
-                    let p = keys.points[range.start - 1];
-                    segments.push(CubicSegment::line(p, keys.points[range.start]));
-                }
-                let times = &keys.times[range.clone()];
-                let points = &keys.points[range.clone()];
-                if points.len() >= 2 {
-                    segments.extend(fit_stretch(times, points, range.start, kind));
-                }
-            }
-            segments
-        }
+        None => stretch_segments(keys, kind),
     };
     if let Some(i) = segments
         .iter()

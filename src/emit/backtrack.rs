@@ -383,25 +383,45 @@ pub(crate) fn backtrack_path_err(
     limit: f64,
 ) -> f64 {
     let played = Played::new(path, warp);
-    let length = warp.length();
     if track.interpolation == Interpolation::CubicSpline {
-        let key = |k: usize| -> [DVec3; 3] {
-            let v = &track.values[9 * k..9 * k + 9];
-            [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
-        };
-        let mut worst = 0.0f64;
-        for k in 1..track.len() {
-            let (a, b) = (track.times[k - 1], track.times[k]);
-            let (ka, kb) = (key(k - 1), key(k));
-            let seg = CubicSegment::hermite(ka[1], ka[2] * (b - a), kb[1], kb[0] * (b - a));
-            for j in 0..=ERR_SAMPLES {
-                let u = j as f64 / ERR_SAMPLES as f64;
-                worst = worst.max(seg.eval(u).distance(played.at(a + u * (b - a))));
-            }
-        }
-        return worst;
+        return sampled_err(&played, track);
     }
     let sigma: Vec<f64> = track.times.iter().map(|&t| warp.distance(t)).collect();
+    let Some((extended, times)) = extended_path(&played, track, &sigma) else {
+        return f64::INFINITY;
+    };
+    crate::metrics::path_err(&extended, track, &times, limit).unwrap_or(f64::INFINITY)
+}
+
+/// The distance of a CUBICSPLINE `track`'s played Hermite from the eased
+/// point of `played`, at [`ERR_SAMPLES`] times per interval.
+fn sampled_err(played: &Played<'_>, track: &Track) -> f64 {
+    let key = |k: usize| -> [DVec3; 3] {
+        let v = &track.values[9 * k..9 * k + 9];
+        [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
+    };
+    let mut worst = 0.0f64;
+    for k in 1..track.len() {
+        let (a, b) = (track.times[k - 1], track.times[k]);
+        let (ka, kb) = (key(k - 1), key(k));
+        let seg = CubicSegment::hermite(ka[1], ka[2] * (b - a), kb[1], kb[0] * (b - a));
+        for j in 0..=ERR_SAMPLES {
+            let u = j as f64 / ERR_SAMPLES as f64;
+            worst = worst.max(seg.eval(u).distance(played.at(a + u * (b - a))));
+        }
+    }
+    worst
+}
+
+/// The path of `played` extended along its end tangents as far as the
+/// eased distances `sigma` of `track`'s keys go, and each key's time on
+/// it (an extension runs over one second before or after the path).
+fn extended_path(
+    played: &Played<'_>,
+    track: &Track,
+    sigma: &[f64],
+) -> Option<(CubicPath, Vec<f64>)> {
+    let (path, length) = (played.path, played.warp.length());
     let below = -sigma.iter().copied().fold(0.0, f64::min);
     let above = sigma.iter().copied().fold(length, f64::max) - length;
     let (t0, t1) = path.domain();
@@ -421,13 +441,11 @@ pub(crate) fn backtrack_path_err(
             played.end + played.behind * above,
         ));
     }
-    let Ok(extended) = CubicPath::new(knots, segments) else {
-        return f64::INFINITY;
-    };
+    let extended = CubicPath::new(knots, segments).ok()?;
     let times: Vec<f64> = track
         .times
         .iter()
-        .zip(&sigma)
+        .zip(sigma)
         .map(|(&tau, &s)| {
             if s < 0.0 {
                 t0 + s / below
@@ -438,5 +456,5 @@ pub(crate) fn backtrack_path_err(
             }
         })
         .collect();
-    crate::metrics::path_err(&extended, track, &times, limit).unwrap_or(f64::INFINITY)
+    Some((extended, times))
 }

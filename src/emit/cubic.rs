@@ -12,6 +12,7 @@ use super::Timing;
 use crate::curve::{CubicPath, CubicSegment, Curve};
 use crate::geometry::{one_sided_direction, Side};
 use crate::numeric::f32::{f32_round, f32_round3};
+use crate::numeric::golden::golden_max;
 use crate::retime::TimeWarp;
 use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
@@ -449,15 +450,7 @@ const APEX_SAMPLES: usize = 64;
 /// [`APEX_SAMPLES`] interior samples, narrowed by golden section between
 /// its neighbours.
 fn sharpest(path: &CubicPath, ta: f64, tb: f64) -> Option<f64> {
-    let kappa = |t: f64| {
-        let v = path.velocity(t);
-        let speed = v.length();
-        if speed > 0.0 {
-            v.cross(path.acceleration(t)).length() / (speed * speed * speed)
-        } else {
-            f64::INFINITY
-        }
-    };
+    let kappa = |t: f64| path.curvature(t);
     let step = (tb - ta) / (APEX_SAMPLES + 1) as f64;
     if step.is_nan() || step <= 0.0 {
         return None;
@@ -465,18 +458,12 @@ fn sharpest(path: &CubicPath, ta: f64, tb: f64) -> Option<f64> {
     let (best, _) = (1..=APEX_SAMPLES)
         .map(|j| (j, kappa(ta + step * j as f64)))
         .max_by(|x, y| x.1.total_cmp(&y.1))?;
-    let (mut lo, mut hi) = (ta + step * (best - 1) as f64, ta + step * (best + 1) as f64);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..40 {
-        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        if kappa(x1) >= kappa(x2) {
-            hi = x2;
-        } else {
-            lo = x1;
-        }
-    }
-    Some(0.5 * (lo + hi))
+    let (lo, hi) = (ta + step * (best - 1) as f64, ta + step * (best + 1) as f64);
+    Some(golden_max(kappa, lo, hi, SHARPEST_STEPS))
 }
+
+/// Golden-section steps that narrow [`sharpest`] (40: 4e-9 of two samples).
+const SHARPEST_STEPS: usize = 40;
 
 /// Most halvings of one Hermite and curve pair by [`hermite_bound`].
 const HERMITE_BOUND_DEPTH: u32 = 12;

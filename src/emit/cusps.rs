@@ -20,6 +20,68 @@ const CUSP_TURN_RAD: f64 = std::f64::consts::FRAC_PI_2;
 /// Samples per segment at which the curvature is looked at.
 const SAMPLES: usize = 32;
 
+/// The tips of the near-cusps of `path` (measured by `map`) for a frame's
+/// travel `reach`: the sharpest sample of each run of samples whose reach
+/// turns by more than [`CUSP_TURN_RAD`], as (path time, arc length).
+fn tips(path: &CubicPath, map: &ArcLengthMap, reach: f64) -> Vec<(f64, f64)> {
+    let length = map.total();
+    let direction = |s: f64| {
+        let t = map.time_at(s.clamp(0.0, length));
+        path.velocity(t).normalize_or_zero()
+    };
+    let mut tips: Vec<(f64, f64)> = Vec::new();
+    for i in 0..path.segments().len() {
+        for j in 0..SAMPLES {
+            let u = (j as f64 + 0.5) / SAMPLES as f64;
+            let t = path.knots()[i] + u * path.segment_duration(i);
+            let s = map.length_at(t);
+            if s < 2.0 * reach || s > length - 2.0 * reach {
+                continue;
+            }
+            let turn = direction(s - reach).angle_between(direction(s + reach));
+            let kappa = path.curvature(t);
+            if turn <= CUSP_TURN_RAD || kappa <= 0.0 {
+                continue;
+            }
+            match tips.last_mut() {
+                Some(last) if s - last.1 < 2.0 * reach => {
+                    if kappa > path.curvature(last.0) {
+                        *last = (t, s);
+                    }
+                }
+                _ => tips.push((t, s)),
+            }
+        }
+    }
+    tips
+}
+
+/// The corner of the tip at path time `t`, arc length `s`: (start, tip,
+/// end) path times. The tip is the input key nearest it where one lies
+/// within reach; each side ends a frame's travel away, or short of the
+/// next input key, which stays on the played path.
+fn cut(path: &CubicPath, map: &ArcLengthMap, (t, s): (f64, f64), reach: f64) -> (f64, f64, f64) {
+    let (t0, t1) = path.domain();
+    let knots = path.knots();
+    let k = knots.partition_point(|&x| x < t);
+    let near = [k.checked_sub(1), Some(k)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| knots.get(j).copied())
+        .filter(|&x| x > t0 && x < t1 && (map.length_at(x) - s).abs() < reach)
+        .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()));
+    let (tip, s) = near.map_or((t, s), |x| (x, map.length_at(x)));
+    let j = knots.partition_point(|&x| x < tip);
+    let before = knots[..j].last().map_or(0.0, |&x| map.length_at(x));
+    let after = knots[j..]
+        .iter()
+        .find(|&&x| x > tip)
+        .map_or(map.total(), |&x| map.length_at(x));
+    let a = (s - reach).max(before);
+    let b = (s + reach).min(after);
+    (map.time_at(a), tip, map.time_at(b))
+}
+
 /// `path` with every near-cusp taken as a corner (see the module docs);
 /// `reach` is a frame's travel (scene units), `map` measures `path`.
 /// Returns the new path and how many corners it took; `None` when the
@@ -29,80 +91,15 @@ pub(crate) fn corner_cusps(
     map: &ArcLengthMap,
     reach: f64,
 ) -> Option<(CubicPath, usize)> {
-    let (t0, t1) = path.domain();
-    let length = map.total();
-    if reach.is_nan() || reach <= 0.0 || length <= 4.0 * reach {
+    if reach.is_nan() || reach <= 0.0 || map.total() <= 4.0 * reach {
         return None;
     }
-    let direction = |s: f64| {
-        let t = map.time_at(s.clamp(0.0, length));
-        path.velocity(t).normalize_or_zero()
-    };
-    // tips: the sharpest sample of each run of samples whose reach turns
-    let mut tips: Vec<(f64, f64)> = Vec::new(); // (path time, arc length)
-    for (i, seg) in path.segments().iter().enumerate() {
-        for j in 0..SAMPLES {
-            let u = (j as f64 + 0.5) / SAMPLES as f64;
-            let t = path.knots()[i] + u * path.segment_duration(i);
-            let s = map.length_at(t);
-            if s < 2.0 * reach || s > length - 2.0 * reach {
-                continue;
-            }
-            let turn = direction(s - reach).angle_between(direction(s + reach));
-            if turn > CUSP_TURN_RAD && curvature(seg, u) > 0.0 {
-                match tips.last_mut() {
-                    Some(last) if s - last.1 < 2.0 * reach => {
-                        let (li, lu) = path.locate(last.0);
-                        if curvature(seg, u) > curvature(&path.segments()[li], lu) {
-                            *last = (t, s);
-                        }
-                    }
-                    _ => tips.push((t, s)),
-                }
-            }
-        }
-    }
+    let tips = tips(path, map, reach);
     if tips.is_empty() {
         return None;
     }
-    // the tip on the input key nearest it, where one lies within reach;
-    // each side ends a frame's travel away, or short of the next input
-    // key, which stays on the played path
-    let knots = path.knots();
-    let cuts: Vec<(f64, f64, f64)> = tips
-        .iter()
-        .map(|&(t, s)| {
-            let k = knots.partition_point(|&x| x < t);
-            let near = [k.checked_sub(1), Some(k)]
-                .into_iter()
-                .flatten()
-                .filter_map(|j| knots.get(j).copied())
-                .filter(|&x| x > t0 && x < t1 && (map.length_at(x) - s).abs() < reach)
-                .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()));
-            let (tip, s) = near.map_or((t, s), |x| (x, map.length_at(x)));
-            let j = knots.partition_point(|&x| x < tip);
-            let before = knots[..j].last().map_or(0.0, |&x| map.length_at(x));
-            let after = knots[j..]
-                .iter()
-                .find(|&&x| x > tip)
-                .map_or(length, |&x| map.length_at(x));
-            let a = (s - reach).max(before);
-            let b = (s + reach).min(after);
-            (map.time_at(a), tip, map.time_at(b))
-        })
-        .collect();
+    let cuts: Vec<(f64, f64, f64)> = tips.iter().map(|&tip| cut(path, map, tip, reach)).collect();
     cornered(path, &cuts)
-}
-
-/// |P′ × P″| / |P′|³ of `seg` at `u`, per unit of its parameter.
-fn curvature(seg: &CubicSegment, u: f64) -> f64 {
-    let (d1, d2) = (seg.deriv(u), seg.deriv2(u));
-    let speed = d1.length();
-    if speed > 0.0 {
-        d1.cross(d2).length() / (speed * speed * speed)
-    } else {
-        f64::INFINITY
-    }
 }
 
 /// `path` with each `(a, tip, b)` span (path times) replaced by the chords

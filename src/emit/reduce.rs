@@ -76,30 +76,7 @@ pub(super) fn emit_reduced(
     if !warp.is_constant_speed() {
         fixed = with_ease_keys(path, warp, (&fixed, max_keys), targets);
     }
-    // the chords are checked between values rounded to nearest f32; the
-    // values written differ from those by the slide of a key along the
-    // curve under constant speed (up to the distance the speed covers in
-    // SLIDE_STEPS_OF_TIME f32 time steps, [`slide`]) and by the chain rounding that keeps
-    // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
-    // the chord by as much, and its ends from the curve by as much again
-    let ulp = f32_ulp(magnitude(path));
-    let (t0, t1) = warp.domain();
-    let sliding = warp.is_constant_speed();
-    let (step, chain) = if sliding {
-        let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
-        (
-            SLIDE_STEPS_OF_TIME * v * f32_ulp(t0.abs().max(t1.abs())),
-            CHAIN_ULPS * 3f64.sqrt() * ulp,
-        )
-    } else {
-        (0.0, 0.0)
-    };
-    let margin = 2.0 * (0.5 * 3f64.sqrt() * ulp + chain) + step;
-    let limit = if tol > 2.0 * margin {
-        tol - margin
-    } else {
-        0.5 * tol
-    };
+    let (sliding, step, chain, margin, limit) = reserve(path, warp, tol);
     let mut keys: Vec<Key> = Vec::new();
     for (j, f) in fixed.iter().enumerate() {
         let hold = if f.kind == Kind::HoldEnd { f.hold } else { 0.0 };
@@ -133,6 +110,38 @@ pub(super) fn emit_reduced(
         values: keys.iter().flat_map(|k| [k.p.x, k.p.y, k.p.z]).collect(),
     };
     (track, keys.iter().map(|k| k.t).collect())
+}
+
+/// The reserve a bound of `tol` (scene units) keeps for what happens to
+/// the keys after their chords are checked: whether keys slide (constant
+/// speed), how far (`step`), the chain rounding's reach (`chain`), the
+/// whole margin and the limit the chords are checked against.
+fn reserve(path: &CubicPath, warp: &TimeWarp, tol: f64) -> (bool, f64, f64, f64, f64) {
+    // the chords are checked between values rounded to nearest f32; the
+    // values written differ from those by the slide of a key along the
+    // curve under constant speed (up to the distance the speed covers in
+    // SLIDE_STEPS_OF_TIME f32 time steps, [`slide`]) and by the chain rounding that keeps
+    // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
+    // the chord by as much, and its ends from the curve by as much again
+    let ulp = f32_ulp(magnitude(path));
+    let (t0, t1) = warp.domain();
+    let sliding = warp.is_constant_speed();
+    let (step, chain) = if sliding {
+        let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
+        (
+            SLIDE_STEPS_OF_TIME * v * f32_ulp(t0.abs().max(t1.abs())),
+            CHAIN_ULPS * 3f64.sqrt() * ulp,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let margin = 2.0 * (0.5 * 3f64.sqrt() * ulp + chain) + step;
+    let limit = if tol > 2.0 * margin {
+        tol - margin
+    } else {
+        0.5 * tol
+    };
+    (sliding, step, chain, margin, limit)
 }
 
 /// The largest coordinate magnitude the curve reaches (bounded by its
@@ -388,6 +397,37 @@ fn slide(
     let mut a = 0;
     while a + 1 < n {
         let b = (a + 1..n).find(|&j| keys[j].fixed).unwrap_or(n - 1);
+        let stretch = Stretch {
+            path,
+            warp,
+            placed: &placed,
+            times,
+            span: (a, b),
+            reach,
+        };
+        stretch.slide(keys);
+        round_stretch(&mut keys[a..=b], chain);
+        a = b;
+    }
+}
+
+/// One stretch of [`slide`]: the keys `span` between two fixed keys, as
+/// they were `placed`.
+struct Stretch<'a> {
+    path: &'a CubicPath,
+    warp: &'a TimeWarp,
+    placed: &'a [Key],
+    times: &'a [f64],
+    span: (usize, usize),
+    /// How far a key may slide, scene units.
+    reach: f64,
+}
+
+impl Stretch<'_> {
+    /// Slides the stretch's keys of `keys` (see [`slide`]).
+    fn slide(&self, keys: &mut [Key]) {
+        let (a, b) = self.span;
+        let (placed, times, warp) = (self.placed, self.times, self.warp);
         let (da, db) = (warp.distance(times[a]), warp.distance(times[b]));
         // the stretch as placed: its keys' times came from its lengths, so
         // each target differs from where the key was placed only by the
@@ -398,83 +438,109 @@ fn slide(
             .windows(2)
             .map(|w| (w[1].p - w[0].p).length())
             .sum();
-        if stretch > 0.0 && db > da && b > a + 1 {
-            let share = |k: usize| (warp.distance(times[k]) - da) / (db - da);
-            // the last chord's miss with targets scaled by `scale`, the
-            // keys slid from where they were placed, and the worst speed of
-            // the stretch's intervals against the stretch's own (relative)
-            let shoot = |scale: f64, keys: &mut [Key]| -> (f64, f64) {
-                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
-                let total = scale * stretch;
-                let mut along = 0.0;
-                for k in a + 1..b {
-                    let q = keys[k - 1].p;
-                    slide_one(path, keys, k, (total * share(k) - along, reach), &placed[k]);
-                    along += (keys[k].p - q).length();
-                }
-                let last = (keys[b].p - keys[b - 1].p).length();
-                (
-                    last - (total - along),
-                    unevenness(&keys[a..=b], &times[a..=b]),
-                )
-            };
-            // (the scale whose stretch plays most evenly is kept)
-            let (mut s0, (mut r0, w0)) = (1.0, shoot(1.0, keys));
-            let mut best = (w0, s0);
-            let mut s1 = 1.0 + r0 / stretch;
-            for _ in 0..SLIDE_SHOTS {
-                let (r1, w1) = shoot(s1, keys);
-                if w1 < best.0 {
-                    best = (w1, s1);
-                }
-                if r1 == r0 || r1.abs() <= f64::EPSILON * stretch {
-                    break;
-                }
-                let next = s1 - r1 * (s1 - s0) / (r1 - r0);
-                (s0, r0, s1) = (s1, r1, next);
+        if !(stretch > 0.0 && db > da && b > a + 1) {
+            return;
+        }
+        let best = self.best_scale(keys, stretch, (da, db));
+        self.shoot(best, keys, stretch, (da, db));
+        balance_end(self.path, keys, (a, b), times, (self.reach, &placed[b - 1]));
+        self.keep_better(keys);
+    }
+
+    /// The last chord's miss with targets scaled by `scale`, the keys slid
+    /// from where they were placed, and the worst speed of the stretch's
+    /// intervals against the stretch's own (relative); `stretch` is its
+    /// placed length, `(da, db)` the eased distances at its ends.
+    fn shoot(
+        &self,
+        scale: f64,
+        keys: &mut [Key],
+        stretch: f64,
+        (da, db): (f64, f64),
+    ) -> (f64, f64) {
+        let (a, b) = self.span;
+        let (placed, times, warp) = (self.placed, self.times, self.warp);
+        let share = |k: usize| (warp.distance(times[k]) - da) / (db - da);
+        keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
+        let total = scale * stretch;
+        let mut along = 0.0;
+        for k in a + 1..b {
+            let q = keys[k - 1].p;
+            let target = (total * share(k) - along, self.reach);
+            slide_one(self.path, keys, k, target, &placed[k]);
+            along += (keys[k].p - q).length();
+        }
+        let last = (keys[b].p - keys[b - 1].p).length();
+        (
+            last - (total - along),
+            unevenness(&keys[a..=b], &times[a..=b]),
+        )
+    }
+
+    /// The scale of the targets whose stretch plays most evenly, by secant
+    /// steps on the last chord's miss.
+    fn best_scale(&self, keys: &mut [Key], stretch: f64, ends: (f64, f64)) -> f64 {
+        let (mut s0, (mut r0, w0)) = (1.0, self.shoot(1.0, keys, stretch, ends));
+        let mut best = (w0, s0);
+        let mut s1 = 1.0 + r0 / stretch;
+        for _ in 0..SLIDE_SHOTS {
+            let (r1, w1) = self.shoot(s1, keys, stretch, ends);
+            if w1 < best.0 {
+                best = (w1, s1);
             }
-            shoot(best.1, keys);
-            balance_end(path, keys, (a, b), times, (reach, &placed[b - 1]));
-            // (near a tight turn a chord's length need not grow with the
-            // slide, and Newton can cross to the turn's other side: a key
-            // goes back to where it was placed where its two intervals play
-            // more evenly there; then the stretch as a whole, likewise)
-            let total: f64 = keys[a..=b]
-                .windows(2)
-                .map(|w| (w[1].p - w[0].p).length())
-                .sum();
-            let mean = total / (times[b] - times[a]);
-            let local = |keys: &[Key], k: usize| {
-                let miss = |j: usize| {
-                    let chord = (keys[j].p - keys[j - 1].p).length();
-                    (chord / (times[j] - times[j - 1]) / mean - 1.0).abs()
-                };
-                miss(k).max(miss(k + 1))
-            };
-            for k in a + 1..b {
-                let slid = keys[k];
-                let now = local(keys, k);
-                keys[k] = placed[k];
-                if local(keys, k) >= now {
-                    keys[k] = slid;
-                }
+            if r1 == r0 || r1.abs() <= f64::EPSILON * stretch {
+                break;
             }
-            if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b])
-            {
-                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
+            let next = s1 - r1 * (s1 - s0) / (r1 - r0);
+            (s0, r0, s1) = (s1, r1, next);
+        }
+        best.1
+    }
+
+    /// Near a tight turn a chord's length need not grow with the slide,
+    /// and Newton can cross to the turn's other side: a key goes back to
+    /// where it was placed where its two intervals play more evenly
+    /// there; then the stretch as a whole, likewise.
+    fn keep_better(&self, keys: &mut [Key]) {
+        let (a, b) = self.span;
+        let (placed, times) = (self.placed, self.times);
+        let total: f64 = keys[a..=b]
+            .windows(2)
+            .map(|w| (w[1].p - w[0].p).length())
+            .sum();
+        let mean = total / (times[b] - times[a]);
+        let local = |keys: &[Key], k: usize| {
+            let miss = |j: usize| {
+                let chord = (keys[j].p - keys[j - 1].p).length();
+                (chord / (times[j] - times[j - 1]) / mean - 1.0).abs()
+            };
+            miss(k).max(miss(k + 1))
+        };
+        for k in a + 1..b {
+            let slid = keys[k];
+            let now = local(keys, k);
+            keys[k] = placed[k];
+            if local(keys, k) >= now {
+                keys[k] = slid;
             }
         }
-        // the exact places to f32, keeping the chords' lengths
-        let exact: Vec<DVec3> = keys[a..=b].iter().map(|k| k.p).collect();
-        let rounded = round_chain(&exact);
-        let near = rounded
-            .iter()
-            .zip(&exact)
-            .all(|(r, e)| (*r - *e).length() <= chain);
-        for (key, (r, e)) in keys[a..=b].iter_mut().zip(rounded.iter().zip(&exact)) {
-            key.p = if near { *r } else { f32_round3(*e) };
+        if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b]) {
+            keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
         }
-        a = b;
+    }
+}
+
+/// The exact places of a stretch's `keys` to f32, keeping the chords'
+/// lengths where that moves no value more than `chain`, else to nearest.
+fn round_stretch(keys: &mut [Key], chain: f64) {
+    let exact: Vec<DVec3> = keys.iter().map(|k| k.p).collect();
+    let rounded = round_chain(&exact);
+    let near = rounded
+        .iter()
+        .zip(&exact)
+        .all(|(r, e)| (*r - *e).length() <= chain);
+    for (key, (r, e)) in keys.iter_mut().zip(rounded.iter().zip(&exact)) {
+        key.p = if near { *r } else { f32_round3(*e) };
     }
 }
 

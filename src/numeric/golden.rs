@@ -19,6 +19,23 @@ pub fn golden_min(f: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> 
     0.5 * (lo + hi)
 }
 
+/// The point of `[a, b]` where `f` is largest, for `f` unimodal there:
+/// [`golden_min`] of `−f`, except that of two equal values the lower part
+/// of the bracket is kept (the search then settles at `a` on a plateau).
+pub fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (a, b);
+    for _ in 0..iterations {
+        let (c, d) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if f(c) >= f(d) {
+            hi = d;
+        } else {
+            lo = c;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

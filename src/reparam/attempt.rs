@@ -6,9 +6,9 @@
 use super::accept::{accept, Before};
 use super::measure::{stats_of, Measured, PieceKeys};
 use super::outcome::{Clock, Left, Outcome, Retiming, Tried};
-use super::report::{misses, Figures, Miss, MissCause};
+use super::report::{misses, Figures, Miss, MissCause, Reason};
 use super::retime::{retime, Origin, Piece, PieceMap};
-use super::select::{range_of, select, Selected};
+use super::select::{range_of, select, Leave, Selected};
 use super::{Options, ReparamError};
 use crate::ease::Ease;
 use crate::numeric::f32::f32_next;
@@ -222,6 +222,105 @@ fn cut_cause(
     })
 }
 
+/// The retiming of `sel` from its pieces and their keys joined in `out`.
+fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, m: &Measured) -> Retiming {
+    let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|p| p.bound).collect();
+    Retiming {
+        spline: sel.kind.name(),
+        length: parts.iter().map(|p| p.length).sum(),
+        // the measured ease: that of the first piece that moves (all are
+        // built from one spec; smooth-keys from each piece's own keys)
+        ease: first_ease(parts).map(Ease::name),
+        speed_dev: m.speed_dev,
+        moving: m.moving,
+        hold_time: m.hold_time,
+        keys_off: m.keys_off,
+        path_dev: m.path_dev,
+        ease_err: m.ease_err,
+        ease_err_before: m.ease_err_before,
+        tolerance: bounds.iter().map(|b| b.0).reduce(f64::min),
+        path_err: bounds.iter().map(|b| b.1).reduce(f64::max),
+        notes: Vec::new(),
+        missed: Vec::new(),
+        cause: None,
+        siblings: Vec::new(),
+        clock: None,
+        out,
+    }
+}
+
+/// The ease of the first piece that moves.
+fn first_ease(parts: &[Piece]) -> Option<&Ease> {
+    parts.iter().find_map(|p| p.ease.as_ref())
+}
+
+/// The targets `r` misses and their likely cause (`track`: the input).
+fn shortfall(
+    r: &Retiming,
+    (sel, track): (&Selected<'_>, &Track),
+    constant: bool,
+    opts: &Options,
+) -> (Vec<Miss>, Option<MissCause>) {
+    let figures = Figures {
+        cubic: r.out.interpolation == Interpolation::CubicSpline,
+        moving: r.moving,
+        keys_off: r.keys_off,
+        ease_err: r.ease_err,
+        path_err: r.path_err,
+        tolerance: r.tolerance,
+        length: Some(r.length),
+        duration: track.time_range().map_or(0.0, |(a, b)| b - a),
+    };
+    let density = (
+        sel.track.len(),
+        r.out.len(),
+        r.out.times.last().copied().unwrap_or(0.0),
+    );
+    let points = sel.track.points().unwrap_or_default();
+    misses(&figures, constant, density, (&points, &opts.targets))
+}
+
+/// What the input played, to judge `sel`'s output by: its moving
+/// speed_dev `moving` and, with cuts, the worst piece's of input and
+/// output.
+fn before_of(sel: &Selected<'_>, m: &Measured, constant: bool, moving: Option<f64>) -> Before {
+    let pieces = (sel.ranges.len() > 1).then(|| {
+        let worst = sel
+            .ranges
+            .iter()
+            .filter_map(|g| stats_of(&sel.piece(g)))
+            .map(|s| s.moving_speed_dev)
+            .reduce(f64::max);
+        (worst, m.piece_moving)
+    });
+    Before {
+        constant,
+        pieces,
+        moving,
+    }
+}
+
+/// `r` left for no improvement, with `note` and the `cause` of its
+/// shortfall.
+fn left_for(r: &Retiming, note: String, cause: Option<MissCause>) -> Outcome {
+    let tried = Tried {
+        spline: r.spline,
+        length: r.length,
+        ease: r.ease.clone(),
+        ease_err_before: r.ease_err_before,
+    };
+    let leave = Leave {
+        reason: Reason::NoImprovement,
+        note,
+        hint: None,
+    };
+    Outcome::Left(Box::new(Left {
+        leave,
+        cause,
+        tried: Some(tried),
+    }))
+}
+
 /// Re-times `track` (a translation; `before` its input's moving speed_dev)
 /// and, by its clock, `siblings`, or leaves it (see the module docs).
 pub(super) fn attempt(
@@ -240,82 +339,14 @@ pub(super) fn attempt(
         siblings: warped,
         clock,
     } = retime_pieces(&sel, siblings, opts, (origin, ask))?;
-    // the measured ease: that of the first piece that moves (all are built
-    // from one spec; smooth-keys from each piece's own keys)
-    let first_ease = parts.iter().find_map(|p| p.ease.as_ref());
-    let constant = first_ease.is_none_or(Ease::is_constant);
-    let ease = first_ease.map(Ease::name);
-    let length: f64 = parts.iter().map(|p| p.length).sum();
+    let constant = first_ease(&parts).is_none_or(Ease::is_constant);
     let (out, starts) = join(&mut parts);
     let measured = measure(&sel, &parts, (&out, &starts), opts);
-    let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|p| p.bound).collect();
-    let mut r = Retiming {
-        spline: sel.kind.name(),
-        length,
-        ease,
-        speed_dev: measured.speed_dev,
-        moving: measured.moving,
-        hold_time: measured.hold_time,
-        keys_off: measured.keys_off,
-        path_dev: measured.path_dev,
-        ease_err: measured.ease_err,
-        ease_err_before: measured.ease_err_before,
-        tolerance: bounds.iter().map(|b| b.0).reduce(f64::min),
-        path_err: bounds.iter().map(|b| b.1).reduce(f64::max),
-        notes: Vec::new(),
-        missed: Vec::new(),
-        cause: None,
-        siblings: Vec::new(),
-        clock: None,
-        out,
-    };
-    let figures = Figures {
-        cubic: r.out.interpolation == Interpolation::CubicSpline,
-        moving: r.moving,
-        keys_off: r.keys_off,
-        ease_err: r.ease_err,
-        path_err: r.path_err,
-        tolerance: r.tolerance,
-        length: Some(r.length),
-        duration: track.time_range().map_or(0.0, |(a, b)| b - a),
-    };
-    let density = (
-        sel.track.len(),
-        r.out.len(),
-        r.out.times.last().copied().unwrap_or(0.0),
-    );
-    let points = sel.track.points().unwrap_or_default();
-    let (missed, cause) = misses(&figures, constant, density, (&points, &opts.targets));
-    let judged = Before {
-        constant,
-        pieces: (sel.ranges.len() > 1).then(|| {
-            let worst = sel
-                .ranges
-                .iter()
-                .filter_map(|g| stats_of(&sel.piece(g)))
-                .map(|s| s.moving_speed_dev)
-                .reduce(f64::max);
-            (worst, measured.piece_moving)
-        }),
-        moving: before,
-    };
+    let mut r = retiming(&sel, &parts, out, &measured);
+    let (missed, cause) = shortfall(&r, (&sel, track), constant, opts);
+    let judged = before_of(&sel, &measured, constant, before);
     if let Some(note) = accept(&judged, &r, &opts.targets) {
-        let tried = Tried {
-            spline: r.spline,
-            length: r.length,
-            ease: r.ease.clone(),
-            ease_err_before: r.ease_err_before,
-        };
-        let leave = super::select::Leave {
-            reason: super::report::Reason::NoImprovement,
-            note,
-            hint: None,
-        };
-        return Ok(Outcome::Left(Box::new(Left {
-            leave,
-            cause,
-            tried: Some(tried),
-        })));
+        return Ok(left_for(&r, note, cause));
     }
     r.notes = notes(&sel, &parts, ask, (r.path_dev, opts.targets.path_dev_warn));
     (r.missed, r.cause) = (missed, cause);

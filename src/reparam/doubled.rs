@@ -4,6 +4,7 @@
 
 use crate::numeric::f32::f32_ulp;
 use crate::track::{Interpolation, Track};
+use glam::DVec3;
 
 /// A repeated key time whose two values are closer than this fraction of
 /// the shorter adjacent chord is a doubled key (dimensionless): a hundredth
@@ -11,21 +12,17 @@ use crate::track::{Interpolation, Track};
 /// than any measure sees.
 const DOUBLED_REL: f64 = 1e-4;
 
-/// `track` with every doubled key (see the module docs) merged into one,
-/// keeping the later value (the one a player shows from that time on) and,
-/// for CUBICSPLINE, the earlier key's in-tangent; and a note saying so.
-/// `None` when no key time repeats with values that close (a real jump
-/// stays, and is re-timed piece by piece).
-pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, String)> {
-    let points = track.points()?;
+/// Which keys `k` of `track` are doubled: their time equals that of key
+/// `k + 1` and their values are one (see the module docs), with
+/// `jitter_steps` the targets' jitter floor.
+fn doubled_keys(track: &Track, points: &[DVec3], jitter_steps: f64) -> Vec<bool> {
     let n = points.len();
     let magnitude = points
         .iter()
         .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
     let floor = jitter_steps * f32_ulp(magnitude);
     let chord = |a: usize, b: usize| (points[b] - points[a]).length();
-    // keys k whose time equals that of key k + 1 and whose values are one
-    let doubled: Vec<bool> = (0..n)
+    (0..n)
         .map(|k| {
             if k + 1 >= n || track.times[k] != track.times[k + 1] {
                 return false;
@@ -39,7 +36,19 @@ pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, 
                 .fold(f64::INFINITY, f64::min);
             gap <= floor || (adjacent.is_finite() && gap < DOUBLED_REL * adjacent)
         })
-        .collect();
+        .collect()
+}
+
+/// `track` with every doubled key (see the module docs) merged into one,
+/// keeping the later value (the one a player shows from that time on) and,
+/// for CUBICSPLINE, the earlier key's in-tangent; and a note saying so.
+/// `None` when no key time repeats with values that close (a real jump
+/// stays, and is re-timed piece by piece). `jitter_steps` is the
+/// targets' jitter floor.
+pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, String)> {
+    let points = track.points()?;
+    let n = points.len();
+    let doubled = doubled_keys(track, &points, jitter_steps);
     let count = doubled.iter().filter(|&&d| d).count();
     if count == 0 {
         return None;
@@ -58,7 +67,7 @@ pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, 
         // a run of doubled keys ends at the key it merges into
         let first = k;
         while doubled[k] {
-            widest = widest.max(chord(k, k + 1));
+            widest = widest.max((points[k + 1] - points[k]).length());
             k += 1;
         }
         out.times.push(track.times[k]);
@@ -81,7 +90,6 @@ pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
 
     fn linear(times: &[f64], pts: &[[f64; 3]]) -> Track {
         Track {

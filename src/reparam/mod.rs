@@ -67,6 +67,7 @@ mod outcome;
 mod rate;
 mod report;
 mod retime;
+mod scene;
 mod select;
 
 pub use report::{ChannelReport, Hint, Miss, MissCause, Reason, Report, Status};
@@ -75,14 +76,11 @@ use crate::arclen::ArcLengthOptions;
 use crate::curve::SplineKind;
 use crate::ease::{EaseError, EaseSpec};
 use crate::emit::Timing;
-use crate::gltf_io::{Asset, ChannelInfo, IoError, Owner, Rig, StagedKeys};
+use crate::gltf_io::{Asset, IoError};
 use crate::retime::Holds;
 use crate::targets::Targets;
 use crate::track::{Interpolation, TargetPath, Track};
-use channel::{base_report, fault_report, retime_leader, shares_sampler, Done, Leader};
-use outcome::Clock;
-use rayon::prelude::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 /// Which spline to fit (`--spline`).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -245,11 +243,6 @@ pub enum ReparamError {
 /// Why keys cannot be re-timed: the error of the stage that refused them.
 pub(crate) type TrackError = Box<dyn std::error::Error + Send + Sync>;
 
-/// A descendant warped with its ancestor's clock: (its channel index, the
-/// leader's task index, its staged keys or, when it cannot be edited, a
-/// note for the leader).
-type Followed = (usize, usize, Option<StagedKeys>, String);
-
 /// A translation track re-timed on its own ([`retime_track`]).
 #[derive(Debug, Clone)]
 pub struct Retimed {
@@ -303,60 +296,6 @@ pub fn retime_track(
     })
 }
 
-/// One unit of the parallel pass.
-enum Task<'a> {
-    /// Re-time this translation channel.
-    Leader(Leader<'a>),
-    /// A translation channel left before anything is computed (its reason
-    /// and note); decoded for its report.
-    Left(&'a ChannelInfo, report::Reason, String, Option<Hint>),
-    /// Any other channel: decoded only to check it.
-    Check(&'a ChannelInfo),
-}
-
-/// What the parallel pass gave for one task.
-enum Outcome {
-    Done(Done),
-    /// A channel checked: `Some(message)` when it is broken.
-    Checked(Option<String>),
-}
-
-/// The channels of one asset as [`reparam`] sees them: which node each
-/// one moves, and what is animated where.
-struct Scene<'a> {
-    infos: &'a [ChannelInfo],
-    rig: Rig,
-    /// The node each channel moves: its target node, or the one node that
-    /// carries the camera or light a pointer animates.
-    moves: Vec<Option<usize>>,
-    /// (animation, node) pairs with a channel (broken ones too).
-    animated: HashSet<(usize, usize)>,
-    /// (animation, node) pairs with an animated proper descendant.
-    above: HashSet<(usize, usize)>,
-    /// ... with an animated descendant in a joint hierarchy.
-    above_joint: HashSet<(usize, usize)>,
-}
-
-impl Scene<'_> {
-    /// True when an ancestor of `node` is animated in `animation`.
-    fn ancestors_animated(&self, animation: usize, node: usize) -> bool {
-        self.rig
-            .ancestors(node)
-            .any(|p| self.animated.contains(&(animation, p)))
-    }
-
-    /// True when channel `j` moves with a translation channel of its node:
-    /// rotation, scale, weights, or a pointer to a property of its camera
-    /// or light.
-    fn is_sibling_kind(&self, j: usize) -> bool {
-        let c = &self.infos[j];
-        matches!(
-            c.target,
-            Some(TargetPath::Rotation | TargetPath::Scale | TargetPath::Weights)
-        ) || (c.target.is_none() && c.owner.is_some())
-    }
-}
-
 /// Re-times the translation channels of `asset` that `opts` selects (see
 /// the module docs) and returns what was done. On error the asset's
 /// document is left unchanged.
@@ -383,398 +322,20 @@ pub fn reparam(asset: &mut Asset, opts: &Options) -> Result<Report, ReparamError
             .push(format!("{}; left as it is", f.error.detail()));
     }
     report.faults += structural.len();
-    let rig = asset.rig();
-    let moves: Vec<Option<usize>> = infos
-        .iter()
-        .map(|c| {
-            c.node.or(match c.owner {
-                Some(Owner::Camera(k)) => rig.camera_node(k),
-                Some(Owner::Light(l)) => rig.light_node(l),
-                None => None,
-            })
-        })
-        .collect();
-    let mut animated: HashSet<(usize, usize)> = infos
-        .iter()
-        .zip(&moves)
-        .filter_map(|(c, m)| m.map(|n| (c.animation, n)))
-        .collect();
-    animated.extend(
-        structural
-            .iter()
-            .filter_map(|f| f.node.map(|n| (f.animation, n))),
-    );
-    // (animation, node) pairs with an animated descendant, and with an
-    // animated joint-hierarchy descendant
-    let mut above = HashSet::new();
-    let mut above_joint = HashSet::new();
-    for &(a, m) in &animated {
-        for p in rig.ancestors(m) {
-            above.insert((a, p));
-            if rig.is_joint(m) {
-                above_joint.insert((a, p));
-            }
-        }
-    }
-    let scene = Scene {
-        infos: &infos,
-        rig,
-        moves,
-        animated,
-        above,
-        above_joint,
-    };
     let broken_group: HashSet<(usize, usize)> = structural
         .iter()
         .filter_map(|f| f.node.map(|n| (f.animation, n)))
         .collect();
-    let tasks = plan(&scene, opts, &broken_group);
-    let shared: &Asset = asset;
-    let outcomes: Vec<Result<Outcome, ReparamError>> = tasks
-        .par_iter()
-        .map(|task| run_task(shared, task, &infos, opts))
-        .collect();
-    let mut results: Vec<Outcome> = Vec::with_capacity(outcomes.len());
-    for o in outcomes {
-        results.push(o?);
-    }
-    // faults found while decoding
-    let mut broken: HashSet<usize> = HashSet::new();
-    for (task, outcome) in tasks.iter().zip(&results) {
-        let fault = match (task, outcome) {
-            (Task::Check(info), Outcome::Checked(Some(e))) => Some((info, e.clone())),
-            (Task::Leader(l), Outcome::Done(Done::Left(r)))
-                if r.reason == Some(report::Reason::Fault) =>
-            {
-                Some((&l.info, r.notes.join("; ")))
-            }
-            (Task::Left(info, ..), Outcome::Done(Done::Left(r)))
-                if r.reason == Some(report::Reason::Fault) =>
-            {
-                Some((info, r.notes.join("; ")))
-            }
-            _ => None,
-        };
-        if let Some((info, message)) = fault {
-            if opts.strict {
-                return Err(strict_error(asset, task, info, &message));
-            }
-            broken.insert(index_of(&infos, info));
-        }
-    }
-    for outcome in &results {
-        if let Outcome::Checked(Some(e)) = outcome {
-            report.warnings.push(format!("{e}; left as it is"));
-            report.faults += 1;
-        }
-    }
+    let scene = scene::Scene::new(&infos, asset.rig(), &broken_group);
+    let tasks = scene::plan(&scene, opts, &broken_group);
+    let results = scene::run(asset, &tasks, &infos, opts)?;
+    let broken = scene::faults(asset, (&tasks, &results), &infos, (opts, &mut report))?;
     // which re-timed node each remaining animated channel follows
-    let (followers, demoted) = followers(&scene, &tasks, &results, opts, &broken, &broken_group);
-    let mut channels: Vec<ChannelReport> = Vec::new();
-    let mut edits: Vec<StagedKeys> = Vec::new();
-    let mut clocks: HashMap<usize, (Clock, usize)> = HashMap::new();
-    for (t, outcome) in results.into_iter().enumerate() {
-        match outcome {
-            Outcome::Done(Done::Retimed(mut rep, staged, clock)) => {
-                if let Some(note) = demoted.get(&t) {
-                    rep.leave(report::Reason::Fault, note.clone());
-                    rep.status = Status::Left;
-                    channels.push(*rep);
-                    continue;
-                }
-                if let Some(c) = clock {
-                    clocks.insert(t, (c, channels.len()));
-                }
-                channels.push(*rep);
-                edits.extend(staged);
-            }
-            Outcome::Done(Done::Left(rep)) => {
-                if rep.reason == Some(report::Reason::Fault) {
-                    let notes = rep.notes.join("; ");
-                    report.warnings.push(format!("{}: {notes}", rep.place()));
-                }
-                channels.push(*rep);
-            }
-            Outcome::Checked(_) => {}
-        }
-    }
-    // descendants, warped with their re-timed ancestor's clock
-    let warped: Vec<Result<Followed, ReparamError>> = followers
-        .par_iter()
-        .map(|&(j, t)| {
-            let info = &infos[j];
-            let (table, _) = &clocks[&t];
-            if shares_sampler(info, &infos) {
-                let note = format!(
-                    "{}: its sampler also drives another channel; left as it is",
-                    info.place()
-                );
-                return Ok((j, t, None, note));
-            }
-            let ch = asset.decode_channel(info)?;
-            let track = table.warp(&ch.track, info.target);
-            let staged = asset.stage_sampler_keys(info.animation, info.sampler, &track)?;
-            Ok((j, t, Some(staged), String::new()))
-        })
-        .collect();
-    for w in warped {
-        let (j, t, staged, note) = w?;
-        let (_, at) = &clocks[&t];
-        let leader_place = channels[*at].place();
-        match staged {
-            Some(s) => {
-                edits.push(s);
-                channels[*at].descendants.push(infos[j].place());
-                let place = infos[j].place();
-                if let Some(r) = channels.iter_mut().find(|r| r.place() == place) {
-                    r.status = Status::Warped;
-                    r.warped_by = Some(leader_place.clone());
-                    r.notes.push(format!(
-                        "moved with its re-timed ancestor's channel {leader_place}"
-                    ));
-                }
-            }
-            None => channels[*at].notes.push(note),
-        }
-    }
-    report.channels = channels;
-    // every channel succeeded: now edit (staging checked every track
-    // against its sampler; the caller discards the asset on error)
-    let edited = !edits.is_empty();
-    for e in edits {
-        asset.commit_sampler_keys(e)?;
-    }
-    if edited {
-        let pruned = asset.prune_unused();
-        if !pruned.skipped_for.is_empty() {
-            report.warnings.push(format!(
-                "unused accessors kept: extension(s) {} may refer to them",
-                pruned.skipped_for.join(", ")
-            ));
-        }
-    }
+    let faulty = (&broken, &broken_group);
+    let (followers, demoted) = scene::followers(&scene, (&tasks, &results), opts, faulty);
+    let mut gathered = scene::gather(results, &demoted, &mut report);
+    scene::warp_followers(asset, &infos, &followers, &mut gathered)?;
+    report.channels = std::mem::take(&mut gathered.channels);
+    scene::commit(asset, gathered.edits, &mut report)?;
     Ok(report)
-}
-
-/// The error `--strict` makes of the fault `message` of `task`'s channel
-/// `info`: a channel's own decoding error as it is (it names the file
-/// once), else the note, which says no more that the channel is left (the
-/// file fails and nothing is written).
-fn strict_error(asset: &Asset, task: &Task<'_>, info: &ChannelInfo, message: &str) -> ReparamError {
-    let siblings = match task {
-        Task::Leader(l) => &l.siblings[..],
-        _ => &[],
-    };
-    let decoded = std::iter::once(info)
-        .chain(siblings.iter().copied())
-        .find_map(|c| asset.decode_channel(c).err());
-    let error = decoded.unwrap_or_else(|| {
-        let what = message.trim_end_matches("; left as it is");
-        IoError::invalid(asset.name(), info.place(), what)
-    });
-    error.into()
-}
-
-/// The index of `info` in `infos` (they are the same values).
-fn index_of(infos: &[ChannelInfo], info: &ChannelInfo) -> usize {
-    infos
-        .iter()
-        .position(|c| c.animation == info.animation && c.channel == info.channel)
-        .expect("a channel of the survey")
-}
-
-/// The tasks of the parallel pass, in channel order.
-fn plan<'a>(
-    scene: &Scene<'a>,
-    opts: &Options,
-    broken_group: &HashSet<(usize, usize)>,
-) -> Vec<Task<'a>> {
-    let infos = scene.infos;
-    let named = |c: &ChannelInfo, n: usize| {
-        opts.nodes
-            .iter()
-            .any(|s| s.matches(Some(n), c.node_name.as_deref()))
-    };
-    let mut taken = vec![false; infos.len()];
-    let mut tasks = Vec::with_capacity(infos.len());
-    for (i, c) in infos.iter().enumerate() {
-        let Some(n) = scene.moves[i].filter(|_| c.target == Some(TargetPath::Translation)) else {
-            continue;
-        };
-        if !selected(c, opts) {
-            continue;
-        }
-        let a = c.animation;
-        taken[i] = true;
-        let free = opts.joints || named(c, n);
-        if !free && scene.rig.is_joint(n) {
-            let note = "a skin joint, or a node inside a skin's joint hierarchy: left so the skeleton stays in step".to_string();
-            tasks.push(Task::Left(
-                c,
-                report::Reason::Joint,
-                note,
-                Some(Hint::Joints),
-            ));
-            continue;
-        }
-        if !free && scene.above_joint.contains(&(a, n)) {
-            let note =
-                "carries an animated skeleton, which would fall out of step with it: left as it is"
-                    .to_string();
-            let hint = Some(Hint::JointsAndSkeleton);
-            tasks.push(Task::Left(c, report::Reason::Joint, note, hint));
-            continue;
-        }
-        if broken_group.contains(&(a, n)) {
-            let note =
-                "a channel of its node in this animation is broken; left as it is".to_string();
-            tasks.push(Task::Left(c, report::Reason::Fault, note, None));
-            continue;
-        }
-        let siblings: Vec<&ChannelInfo> = (0..infos.len())
-            .filter(|&j| {
-                j != i
-                    && infos[j].animation == a
-                    && scene.moves[j] == Some(n)
-                    && scene.is_sibling_kind(j)
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .map(|j| {
-                taken[j] = opts.siblings == Siblings::Warp;
-                &infos[j]
-            })
-            .collect();
-        tasks.push(Task::Leader(Leader {
-            info: c,
-            siblings,
-            keep_clock: opts.siblings == Siblings::Warp && scene.above.contains(&(a, n)),
-            ancestors_animated: scene.ancestors_animated(a, n),
-        }));
-    }
-    for (j, c) in infos.iter().enumerate() {
-        if !taken[j] {
-            tasks.push(Task::Check(c));
-        }
-    }
-    tasks
-}
-
-/// Runs one task of [`plan`].
-fn run_task(
-    asset: &Asset,
-    task: &Task<'_>,
-    infos: &[ChannelInfo],
-    opts: &Options,
-) -> Result<Outcome, ReparamError> {
-    Ok(match task {
-        Task::Leader(l) => Outcome::Done(retime_leader(asset, l, infos, opts)?),
-        Task::Left(info, reason, note, hint) => {
-            let rep = match asset.decode_channel(info) {
-                Ok(ch) => {
-                    let mut rep = base_report(&ch, Some(asset));
-                    rep.leave(*reason, note.clone());
-                    rep.hint = *hint;
-                    rep
-                }
-                Err(e) => fault_report(info, &e.detail()),
-            };
-            Outcome::Done(Done::Left(Box::new(rep)))
-        }
-        Task::Check(info) => Outcome::Checked(asset.decode_channel(info).err().map(|e| e.detail())),
-    })
-}
-
-/// The channels that follow a re-timed ancestor: (channel index, task
-/// index of the leader whose clock they follow), and the leaders that must
-/// be left after all because a channel that would follow them is broken
-/// (task index → note). Each animated channel follows the nearest
-/// re-timed proper ancestor of its node, unless its own node was re-timed.
-fn followers(
-    scene: &Scene<'_>,
-    tasks: &[Task<'_>],
-    results: &[Outcome],
-    opts: &Options,
-    broken: &HashSet<usize>,
-    broken_group: &HashSet<(usize, usize)>,
-) -> (Vec<(usize, usize)>, HashMap<usize, String>) {
-    let mut demoted: HashMap<usize, String> = HashMap::new();
-    if opts.siblings == Siblings::Keep {
-        return (Vec::new(), demoted);
-    }
-    let infos = scene.infos;
-    loop {
-        // (animation, node) → leader task, for the re-timed ones
-        let retimed: HashMap<(usize, usize), usize> = tasks
-            .iter()
-            .zip(results)
-            .enumerate()
-            .filter_map(|(t, (task, r))| match (task, r) {
-                (Task::Leader(l), Outcome::Done(Done::Retimed(..)))
-                    if !demoted.contains_key(&t) =>
-                {
-                    l.info.node.map(|n| ((l.info.animation, n), t))
-                }
-                _ => None,
-            })
-            .collect();
-        let follow = |a: usize, m: usize| -> Option<usize> {
-            if retimed.contains_key(&(a, m)) {
-                return None; // its own node's channel moves it
-            }
-            scene
-                .rig
-                .ancestors(m)
-                .find_map(|p| retimed.get(&(a, p)).copied())
-        };
-        // a broken channel that would follow a leader leaves the leader
-        let mut changed = false;
-        for &j in broken {
-            if let Some(m) = scene.moves[j] {
-                if let Some(t) = follow(infos[j].animation, m) {
-                    demoted.insert(
-                        t,
-                        format!(
-                            "{} moves with it and is broken; left as it is",
-                            infos[j].place()
-                        ),
-                    );
-                    changed = true;
-                }
-            }
-        }
-        for &(a, m) in broken_group {
-            if let Some(t) = follow(a, m) {
-                demoted.entry(t).or_insert_with(|| {
-                    "a channel of an animated descendant is broken; left as it is".to_string()
-                });
-                changed = true;
-            }
-        }
-        if !changed {
-            let out = (0..infos.len())
-                .filter(|j| !broken.contains(j))
-                .filter_map(|j| {
-                    let m = scene.moves[j]?;
-                    let t = follow(infos[j].animation, m)?;
-                    Some((j, t))
-                })
-                .collect();
-            return (out, demoted);
-        }
-    }
-}
-
-fn selected(ch: &ChannelInfo, opts: &Options) -> bool {
-    let node_ok = opts.nodes.is_empty()
-        || opts
-            .nodes
-            .iter()
-            .any(|s| s.matches(ch.node, ch.node_name.as_deref()));
-    let anim_ok = opts.animations.is_empty()
-        || opts
-            .animations
-            .iter()
-            .any(|s| s.matches(Some(ch.animation), ch.animation_name.as_deref()));
-    node_ok && anim_ok
 }

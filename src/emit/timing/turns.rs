@@ -38,18 +38,6 @@ const LOOP_MIN_FRAMES: f64 = 0.5;
 /// quarter where it is lopsided).
 const LOOP_CHORD_SHARE: f64 = 0.25;
 
-/// Curvature |P′ × P″| / |P′|³ of `path` at `t` (1 / scene units; the
-/// largest f64 where the path stops).
-fn curvature(path: &CubicPath, t: f64) -> f64 {
-    let (v, a) = (path.velocity(t), path.acceleration(t));
-    let s = v.length();
-    if s > 0.0 {
-        v.cross(a).length() / (s * s * s)
-    } else {
-        f64::MAX
-    }
-}
-
 /// The apex of a sharp turn at key `b` between keys `a` and `c` (points
 /// and path times): when the chords `a → b` and `b → c` turn by more than
 /// 0.5 rad (`SHARP_TURN_RAD`), the path time of the largest curvature
@@ -68,7 +56,7 @@ pub(super) fn sharp_turn(
     {
         return None;
     }
-    let apex = golden_min(|t| -curvature(path, t), ta, tc, APEX_ITERATIONS);
+    let apex = golden_min(|t| -path.curvature(t), ta, tc, APEX_ITERATIONS);
     (apex > ta && apex < tc).then_some(apex)
 }
 
