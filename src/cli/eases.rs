@@ -6,8 +6,25 @@ use std::process::ExitCode;
 
 /// Prints the catalogue, names padded to a common column.
 pub fn run() -> anyhow::Result<ExitCode> {
+    let list = list();
+    let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    let mut out = std::io::stdout().lock();
+    let written = list
+        .iter()
+        .try_for_each(|(name, what)| writeln!(out, "{name:width$}  {what}"))
+        .and_then(|()| out.flush());
+    match written {
+        // A closed pipe (`gltf-pace eases | head`) is not a failure.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(ExitCode::SUCCESS),
+    }
+}
+
+/// Every name and form with its one-line description, as `eases` prints
+/// them.
+pub(super) fn list() -> Vec<(String, String)> {
     // an ease that backs up is refused unless the flag allows it
-    let list: Vec<(String, String)> = ease::EaseSpec::catalogue()
+    ease::EaseSpec::catalogue()
         .into_iter()
         .map(|(name, what)| {
             let refused = ease::EaseSpec::parse(&name).is_ok_and(|s| {
@@ -20,16 +37,5 @@ pub fn run() -> anyhow::Result<ExitCode> {
             };
             (name, what)
         })
-        .collect();
-    let width = list.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
-    let mut out = std::io::stdout().lock();
-    let written = list
-        .iter()
-        .try_for_each(|(name, what)| writeln!(out, "{name:width$}  {what}"))
-        .and_then(|()| out.flush());
-    match written {
-        // A closed pipe (`gltf-pace eases | head`) is not a failure.
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
-        _ => Ok(ExitCode::SUCCESS),
-    }
+        .collect()
 }

@@ -21,8 +21,9 @@ pub struct InspectArgs {
 /// Version of the `--json` schema; raised on any incompatible change.
 const SCHEMA_VERSION: u32 = 1;
 
+/// `inspect --json`.
 #[derive(Serialize)]
-struct Report {
+pub(super) struct Report {
     schema: u32,
     file: String,
     animations: Vec<AnimationReport>,
@@ -72,7 +73,8 @@ fn channel_report(asset: &Asset, c: &Channel) -> ChannelReport {
     }
 }
 
-fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
+/// What `inspect` shows of `asset`, `file` naming it.
+pub(super) fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
     // one channel decoded at a time, so memory holds one track, not all
     // (as Asset::channels_with_warnings does, channel by channel)
     let mut channels: Vec<(usize, ChannelReport)> = Vec::new();

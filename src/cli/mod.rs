@@ -4,6 +4,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+#[doc(hidden)]
+pub mod bindings;
 mod convert;
 mod eases;
 mod html;

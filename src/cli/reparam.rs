@@ -165,7 +165,9 @@ fn ease_error(e: EaseError, spec: &str) -> String {
     }
 }
 
-fn options(args: &ReparamArgs) -> Result<Options, String> {
+/// The validated options of `args`, or the usage error in the words the
+/// command line prints.
+pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = if args.spline == "auto" {
         for (name, value) in [
             ("tension", args.tension),
@@ -247,12 +249,14 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
     })
 }
 
+/// One input's entry in `--report`.
 #[derive(Debug, Serialize)]
-struct FileReport {
-    input: PathBuf,
-    output: Option<PathBuf>,
-    status: &'static str,
-    error: Option<String>,
+pub(super) struct FileReport {
+    pub(super) input: PathBuf,
+    pub(super) output: Option<PathBuf>,
+    /// `ok`, `error` (exit status 1) or `usage` (exit status 2).
+    pub(super) status: &'static str,
+    pub(super) error: Option<String>,
     warnings: Vec<String>,
     faults: usize,
     /// `--node` / `--animation` selectors that match nothing in this file.
@@ -282,7 +286,7 @@ fn tolerance(text: &str) -> Result<Timing, String> {
 
 /// The version of the `--report` JSON's shape: raised when a field changes
 /// meaning or goes, not when one is added.
-const REPORT_SCHEMA: u32 = 1;
+pub(super) const REPORT_SCHEMA: u32 = 1;
 
 /// The largest input read from standard input (GLB frames at most
 /// 4 GiB; a pipe can be endless).
@@ -360,13 +364,15 @@ fn unmatched(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Vec<String> {
 
 /// How one job runs: a dry run, and how its output is saved.
 #[derive(Clone, Copy)]
-struct RunMode {
-    dry_run: bool,
-    in_place: bool,
-    buffers: crate::gltf_io::Buffers,
+pub(super) struct RunMode {
+    pub(super) dry_run: bool,
+    pub(super) in_place: bool,
+    pub(super) buffers: crate::gltf_io::Buffers,
     /// The only input: a selector matching nothing refuses it before any
     /// work (a usage error, exit 2).
-    single: bool,
+    pub(super) single: bool,
+    /// Hand the re-timed asset back ([`run_input`]).
+    pub(super) keep: bool,
 }
 
 fn run_one(
@@ -376,10 +382,30 @@ fn run_one(
     mode: RunMode,
     pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
+    run_input(job, None, opts, args, mode, pool).0
+}
+
+/// [`run_one`], the input parsed from `memory` (its bytes, and the folder
+/// its relative URIs resolve in) when given; with the re-timed asset when
+/// `mode.keep`, and the error behind a failed entry, for the bindings.
+pub(super) fn run_input(
+    job: &Job,
+    memory: Option<(&[u8], Option<&Path>)>,
+    opts: &Options,
+    args: &ReparamArgs,
+    mode: RunMode,
+    pool: Option<&rayon::ThreadPool>,
+) -> (FileReport, Option<Asset>, Option<anyhow::Error>) {
     let mut unmatched_here = Vec::new();
+    let mut kept = None;
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
-        let mut asset = load(&job.input)?;
+        let mut asset = match memory {
+            Some((bytes, base)) => {
+                Asset::from_slice(bytes, base, &job.input.display().to_string())?
+            }
+            None => load(&job.input)?,
+        };
         unmatched_here = unmatched(&asset, opts, args);
         if mode.single && !unmatched_here.is_empty() {
             return Ok(None);
@@ -421,6 +447,7 @@ fn run_one(
                 report.warnings.extend(saved.warnings);
             }
         }
+        kept = mode.keep.then_some(asset);
         Ok(Some(report))
     })();
     let base = FileReport {
@@ -434,7 +461,11 @@ fn run_one(
         channels: Vec::new(),
         html: html_here.into_inner().expect("html slot"),
     };
-    match result {
+    let (result, error) = match result {
+        Ok(r) => (Ok(r), None),
+        Err(e) => (Err(super::chain(&e)), Some(e)),
+    };
+    let entry = match result {
         Ok(Some(report)) => FileReport {
             output: if mode.dry_run {
                 None
@@ -455,12 +486,13 @@ fn run_one(
             )),
             ..base
         },
-        Err(e) => FileReport {
+        Err(text) => FileReport {
             status: "error",
-            error: Some(super::chain(&e)),
+            error: Some(text),
             ..base
         },
-    }
+    };
+    (entry, kept, error)
 }
 
 impl RunMode {
@@ -494,7 +526,7 @@ fn channel_name(c: &ChannelReport) -> String {
 
 /// The one-line summary of a file, then its warnings (and with `verbose`
 /// a line per channel).
-fn summary(r: &FileReport, verbose: bool) -> String {
+pub(super) fn summary(r: &FileReport, verbose: bool) -> String {
     let count = |s: Status| r.channels.iter().filter(|c| c.status == s).count();
     let (retimed, left, warped) = (
         count(Status::Retimed),
@@ -719,6 +751,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         in_place: args.in_place,
         buffers: args.buffers.buffers(),
         single: jobs.len() == 1,
+        keep: false,
     };
     let next = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<FileReport>>> =
