@@ -3,8 +3,9 @@
 # Khronos glTF-Validator and three.js from the committed lock file;
 # Debian's native gltfpack, Blender as a second player and Chromium for
 # the plots page, when root),
-# then the Rust test suite. Tests whose oracle is missing skip with a
-# message, except under CI=true, where they fail.
+# then the Rust test suite and the Python package's (scripts/test_python.sh).
+# Tests whose oracle is missing skip with a message, except under CI=true,
+# where they fail.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -f tests/js/package-lock.json ]; then
@@ -24,3 +25,4 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 cargo test --locked --all-targets
 cargo test --locked --doc
+bash scripts/test_python.sh

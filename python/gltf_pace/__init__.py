@@ -22,6 +22,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 from . import _native
 from ._errors import GltfPaceError, InputError, UsageError
 from ._native import Result
+from ._options import _pairs
 
 __all__ = [
     "GltfPaceError",
@@ -37,23 +38,6 @@ __all__ = [
 __version__ = "0.1.0"
 
 Source = Union[str, "_os.PathLike[str]", bytes, bytearray, memoryview]
-
-
-def _pairs(options: Dict[str, Any]) -> List[Tuple[str, Optional[str]]]:
-    """Keyword options as (flag name, value) pairs: True turns a switch
-    on, None and False leave an option at its default, a list or tuple
-    repeats the flag."""
-    pairs: List[Tuple[str, Optional[str]]] = []
-    for name, value in options.items():
-        if value is None or value is False:
-            continue
-        if value is True:
-            pairs.append((name, None))
-        elif isinstance(value, (list, tuple)):
-            pairs.extend((name, str(v)) for v in value)
-        else:
-            pairs.append((name, str(value)))
-    return pairs
 
 
 def _source(src: Source) -> Union[str, bytes]:

@@ -27,7 +27,8 @@ import uuid
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 from urllib.parse import unquote
 
-from . import _native, _pairs
+from . import _native
+from ._options import _pairs
 from ._errors import UsageError
 
 __all__ = ["reparam_many", "main"]
@@ -268,6 +269,23 @@ def _task(spec: Dict[str, Any]) -> Tuple[str, str]:
 # ------------------------------------------------------------- the driver
 
 
+def _local_cluster(workers: int) -> Tuple[Any, Any]:
+    """A LocalCluster of ``workers`` processes, one thread each, listening
+    on 127.0.0.1 only (its HTTP server on a free port, no dashboard), and
+    its client."""
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+    )
+    return cluster, Client(cluster)
+
+
 def _failed_entry(spec: Dict[str, Any], error: BaseException) -> Dict[str, Any]:
     """The entry of a file whose task itself failed (after its retries)."""
     return {
@@ -436,17 +454,7 @@ def reparam_many(
     ]
     own = None
     if client is None:
-        from distributed import Client, LocalCluster
-
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
-        own = (cluster, Client(cluster))
+        own = _local_cluster(workers or os.cpu_count() or 1)
         client = own[1]
     try:
         entries = _run(client, specs, retries, verbose, quiet, progress)

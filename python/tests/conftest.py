@@ -113,17 +113,10 @@ def report_entries(path: Path) -> List[dict]:
 
 def local_cluster(workers: int):  # type: ignore[no-untyped-def]
     """A LocalCluster of `workers` processes, one thread each, on loopback,
-    and its client."""
-    from distributed import Client, LocalCluster
+    and its client (as the module starts one)."""
+    from gltf_pace.distributed import _local_cluster
 
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-    )
-    return cluster, Client(cluster)
+    return _local_cluster(workers)
 
 
 def without(entry: dict, *keys: str) -> dict:
