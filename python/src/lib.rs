@@ -352,21 +352,18 @@ fn view(t: &TrackBytes) -> (&[u8], &[u8], usize, &str) {
     (t.0.as_slice(), t.1.as_slice(), t.2, t.3.as_str())
 }
 
-/// `retime_track` on arrays (as bytes): the new times and values and the
-/// re-timed siblings (empty when the track was left), the report as JSON
-/// text, and the output interpolation.
+/// A re-timed track as bytes: times, values, interpolation.
+type TrackOut = (Vec<u8>, Vec<u8>, String);
+
+/// `retime_track` on arrays (as bytes): the new track (`None` when it was
+/// left) and the re-timed siblings, and the report as JSON text.
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn retime_track(
     py: Python<'_>,
     main: TrackBytes,
     siblings: Vec<(TrackBytes, bool)>,
     pairs: Pairs,
-) -> PyResult<(
-    Option<(Vec<u8>, Vec<u8>, String)>,
-    Vec<(Vec<u8>, Vec<u8>, String)>,
-    String,
-)> {
+) -> PyResult<(Option<TrackOut>, Vec<TrackOut>, String)> {
     let done = detached(py, || {
         let config = Config::from_pairs(&pairs).map_err(usage)?;
         let main = track("track", view(&main))?;
@@ -399,14 +396,12 @@ fn retime_track(
     py_result(py, done)
 }
 
+/// A batch's (input, output) pairs and notes.
+type Jobs = (Vec<(String, String)>, Vec<String>);
+
 /// `reparam INPUTS --out-dir DIR`'s jobs: (input, output) pairs and notes.
 #[pyfunction]
-fn plan(
-    py: Python<'_>,
-    inputs: Vec<PathBuf>,
-    out_dir: PathBuf,
-    external: bool,
-) -> PyResult<(Vec<(String, String)>, Vec<String>)> {
+fn plan(py: Python<'_>, inputs: Vec<PathBuf>, out_dir: PathBuf, external: bool) -> PyResult<Jobs> {
     let done = detached(py, || {
         let (jobs, notes) = bindings::plan(&inputs, &out_dir, external).map_err(usage)?;
         let show = |p: &Path| p.display().to_string();

@@ -335,14 +335,13 @@ fn clap_message(e: clap::Error) -> String {
         .join("; ")
 }
 
+/// A batch's jobs, each input with its output, and notes on what the
+/// walk passed over.
+pub type Plan = (Vec<(PathBuf, PathBuf)>, Vec<String>);
+
 /// The jobs of `reparam INPUTS --out-dir DIR` (`external`: `.gltf`
-/// outputs keep `.bin` files beside them): each input with its output,
-/// and notes on what the walk passed over; the error is a usage error.
-pub fn plan(
-    inputs: &[PathBuf],
-    out_dir: &Path,
-    external: bool,
-) -> Result<(Vec<(PathBuf, PathBuf)>, Vec<String>), String> {
+/// outputs keep `.bin` files beside them); the error is a usage error.
+pub fn plan(inputs: &[PathBuf], out_dir: &Path, external: bool) -> Result<Plan, String> {
     let outs = jobs::Outputs {
         output: None,
         out_dir: Some(out_dir),
