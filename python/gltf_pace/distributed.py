@@ -272,17 +272,21 @@ def _task(spec: Dict[str, Any]) -> Tuple[str, str]:
 def _local_cluster(workers: int) -> Tuple[Any, Any]:
     """A LocalCluster of ``workers`` processes, one thread each, listening
     on 127.0.0.1 only (its HTTP server on a free port, no dashboard), and
-    its client."""
+    its client. The workers keep glibc's own malloc thresholds: Dask's
+    MALLOC_TRIM_THRESHOLD_ of 64 KiB makes a task a third slower here (every
+    large buffer mapped and unmapped anew)."""
+    import dask
     from distributed import Client, LocalCluster
 
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
-    )
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+        )
     return cluster, Client(cluster)
 
 
