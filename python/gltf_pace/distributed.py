@@ -134,6 +134,23 @@ def _same_bytes(a: str, b: str) -> bool:
                 return True
 
 
+def _job(spec: Dict[str, Any], save_to: str, **given: Any) -> Tuple[str, str, bool]:
+    """The command line's code on the job of ``spec``, its output saved to
+    ``save_to``, on one thread: the entry (JSON text), the summary lines,
+    and whether the file was done."""
+    entry, summary, _ = _native.run_job(
+        spec["input"],
+        save_to,
+        spec["pairs"],
+        embed=spec["embed"],
+        external=spec["external"],
+        single=spec["single"],
+        threads=1,
+        **given,
+    )
+    return entry, summary, json.loads(entry)["status"] == "ok"
+
+
 def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
     """One job with local paths: saved by the command line's code into a
     fresh staging folder beside the output, then moved into place. Where
@@ -145,17 +162,8 @@ def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
     main = os.path.basename(output)
     stage = _stage_dir(folder, spec["batch"])
     try:
-        entry, summary, _ = _native.run_job(
-            spec["input"],
-            os.path.join(stage, main),
-            spec["pairs"],
-            named=output,
-            embed=spec["embed"],
-            external=spec["external"],
-            single=spec["single"],
-            threads=1,
-        )
-        if json.loads(entry)["status"] != "ok":
+        entry, summary, ok = _job(spec, os.path.join(stage, main), named=output)
+        if not ok:
             return entry, summary
         files = _staged_files(stage, main)
         clash = any(
@@ -164,15 +172,7 @@ def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
             for r in files
         )
         if clash:
-            entry, summary, _ = _native.run_job(
-                spec["input"],
-                output,
-                spec["pairs"],
-                embed=spec["embed"],
-                external=spec["external"],
-                single=spec["single"],
-                threads=1,
-            )
+            entry, summary, _ = _job(spec, output)
             return entry, summary
         for r in files:
             target = os.path.join(folder, r)
@@ -231,19 +231,8 @@ def _run_url(spec: Dict[str, Any]) -> Tuple[str, str]:
         stage = os.path.join(tmp, "out")
         os.makedirs(stage)
         main = posixpath.basename(path_out)
-        entry, summary, _ = _native.run_job(
-            spec["input"],
-            os.path.join(stage, main),
-            spec["pairs"],
-            data=data,
-            base=base,
-            named=spec["output"],
-            embed=spec["embed"],
-            external=spec["external"],
-            single=spec["single"],
-            threads=1,
-        )
-        if json.loads(entry)["status"] != "ok":
+        entry, summary, ok = _job(spec, os.path.join(stage, main), named=spec["output"], data=data, base=base)
+        if not ok:
             return entry, summary
         folder = posixpath.dirname(path_out)
         for r in _staged_files(stage, main):
