@@ -507,6 +507,7 @@ def _run(
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m gltf_pace.distributed",
+        allow_abbrev=False,
         description="Re-time glTF files on a Dask cluster, one task per file, "
         "writing what `gltf-pace reparam SRC... --out-dir DIR` writes.",
     )
@@ -528,7 +529,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="one line per file as it is done")
     p.add_argument("-q", "--quiet", action="store_true", help="print only errors")
     opts = p.add_argument_group("reparam options (as gltf-pace reparam)")
-    for name, long, value, repeated, text in _native.option_flags():
+    for name, long, value, repeated, described in _native.option_flags():
+        text = described.replace("%", "%%")  # argparse formats help with %
         if value is None:
             opts.add_argument(f"--{long}", dest=name, action="store_true", help=text)
         elif repeated:
