@@ -61,7 +61,6 @@ def _plan_urls(
     out = out_dir.rstrip("/")
     for src in sources:
         fs, root = fsspec.core.url_to_fs(src)
-        protocol = src.split("://", 1)[0] + "://" if _is_url(src) else ""
         if fs.isdir(root):
             root = root.rstrip("/")
             found = sorted(
@@ -79,8 +78,7 @@ def _plan_urls(
         else:
             if not fs.exists(root):
                 raise UsageError(f"{src}: no such file or folder")
-            name = posixpath.basename(root)
-            jobs.append((protocol + root if protocol else src, f"{out}/{name}"))
+            jobs.append((src, f"{out}/{posixpath.basename(root)}"))
     seen: Dict[str, str] = {}
     for i, o in jobs:
         if not _is_gltf(o):
@@ -424,6 +422,8 @@ def reparam_many(
     _native.check_options(pairs)
     if embed and external:
         raise UsageError("--embed and --external exclude each other")
+    if isinstance(sources, (str, os.PathLike)):
+        sources = [sources]
     srcs = [os.fspath(s) for s in sources]
     out = os.fspath(out_dir)
     if not srcs:

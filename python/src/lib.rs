@@ -127,7 +127,8 @@ fn check_options(py: Python<'_>, pairs: Pairs) -> PyResult<()> {
     py_result(py, Config::from_pairs(&pairs).map(drop).map_err(usage))
 }
 
-/// The result of `reparam`: the re-timed asset in memory and its report.
+/// The result of `gltf_pace.reparam`: the re-timed asset in memory, its
+/// report and summary; nothing is written until `save`.
 #[pyclass(name = "Result", module = "gltf_pace", frozen)]
 struct Outcome {
     asset: Asset,
@@ -137,20 +138,26 @@ struct Outcome {
 
 #[pymethods]
 impl Outcome {
-    /// The file's entry in `gltf-pace reparam SRC --dry-run --report R`
-    /// (a fresh dict each time).
+    /// The file's entry in `gltf-pace reparam SRC --report R` (a fresh dict
+    /// each time; `output` is None): `status`, `warnings`, `faults`, and per
+    /// channel its `status` and `reason`, `keys_in`/`keys_out`,
+    /// `moving_speed_dev_before`/`_after` (dimensionless), `ease_err`
+    /// (a fraction of the length), `length` (scene units), `notes`.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         loads(py, &self.report)
     }
 
-    /// The line `gltf-pace reparam` prints for this file.
+    /// The line `gltf-pace reparam` prints for this file (with its
+    /// warnings, one a line).
     #[getter]
     fn summary(&self) -> &str {
         &self.summary
     }
 
-    /// The asset as GLB bytes.
+    /// The asset as the bytes of a GLB: the file `gltf-pace reparam SRC -o
+    /// out.glb` writes where nothing goes beside it, else the
+    /// self-contained GLB of `-o -` (images and further buffers embedded).
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let asset = &self.asset;
         let bytes = py_result(
@@ -164,8 +171,12 @@ impl Outcome {
         Ok(PyBytes::new(py, &bytes))
     }
 
-    /// Writes the asset to `path`; returns the files written, the main one
-    /// last.
+    /// Writes the asset to `path` as `gltf-pace reparam SRC -o PATH` does:
+    /// `.glb` a GLB, `.gltf` JSON keeping the input's buffers (data URIs or
+    /// a `.bin` named after it) unless `embed=True` (data URIs) or
+    /// `external=True` (`.bin` files); each file to a temporary name, then
+    /// renamed; never over the input unless `in_place=True` (all default
+    /// False). Returns the files written, the main one last.
     #[pyo3(signature = (path, *, embed = false, external = false, in_place = false))]
     fn save(
         &self,
