@@ -2,10 +2,10 @@
 """Throughput of the Dask batch (gltf_pace.distributed) at 1 and 2 worker
 processes, one thread each, on a LocalCluster on loopback: files per
 second over benchmark GLBs large enough that the tasks dominate (by
-default 16 files of 8 channels x 20,000 keys, about 0.4 s a task on one
-core). Each figure is the median of --runs runs into fresh folders, the
-cluster started beforehand; every run's outputs are checked to be the
-same bytes.
+default 16 files of 8 channels x 20,000 keys, about 0.8 s a task on one
+core). The clusters are started beforehand and take turns, run by run,
+into fresh folders; each figure is the median (and the best) of --runs
+runs; every run's outputs are checked to be the same bytes.
 
     target/python-venv/bin/python scripts/bench_distributed.py [--files N] [--channels C] [--keys K] [--runs R]
 
@@ -16,6 +16,7 @@ build of examples/gen_bench_asset, made with cargo if missing).
 import argparse
 import hashlib
 import os
+import shutil
 import statistics
 import subprocess
 import tempfile
@@ -65,31 +66,40 @@ def main() -> None:
         size = sum(p.stat().st_size for p in inputs.iterdir()) / 1e6
         print(
             f"{args.files} files of {args.channels} channels x {args.keys} keys ({size:.1f} MB), "
-            f"{os.cpu_count()} cores, median of {args.runs} runs"
+            f"{os.cpu_count()} cores, {args.runs} runs each, taking turns"
         )
-        print("| workers | wall s | files/s | vs 1 worker |")
-        print("|---:|---:|---:|---:|")
-        base = None
+        counts = [int(w) for w in args.workers.split(",")]
+        clusters = {n: _local_cluster(n) for n in counts}
+        times: dict = {n: [] for n in counts}
         sums = set()
-        for n in [int(w) for w in args.workers.split(",")]:
-            cluster, client = _local_cluster(n)
-            try:
+        try:
+            for _, client in clusters.values():
                 client.run(lambda: __import__("gltf_pace"))
-                times = []
-                for r in range(args.runs):
+            # the worker counts take turns, so that load from outside falls
+            # on each alike
+            for r in range(args.runs):
+                for n in counts:
                     out = Path(tmp) / f"out-{n}-{r}"
                     t0 = time.perf_counter()
-                    summary = reparam_many([inputs], out, client=client)
-                    times.append(time.perf_counter() - t0)
+                    summary = reparam_many([inputs], out, client=clusters[n][1])
+                    times[n].append(time.perf_counter() - t0)
                     assert summary["exit_status"] == 0, summary["errors"]
                     sums.add(digest(out))
-            finally:
+                    shutil.rmtree(out)
+        finally:
+            for cluster, client in clusters.values():
                 client.close()
                 cluster.close()
-            wall = statistics.median(times)
-            base = base or wall
-            print(f"| {n} | {wall:.2f} | {args.files / wall:.2f} | {base / wall:.2f}x |")
         assert len(sums) == 1, "the outputs differ between runs"
+        print("| workers | wall s, median | best | files/s (median) | vs 1 worker (median) | (best) |")
+        print("|---:|---:|---:|---:|---:|---:|")
+        base = statistics.median(times[counts[0]])
+        best = min(times[counts[0]])
+        for n in counts:
+            med, low = statistics.median(times[n]), min(times[n])
+            print(
+                f"| {n} | {med:.2f} | {low:.2f} | {args.files / med:.2f} | {base / med:.2f}x | {best / low:.2f}x |"
+            )
 
 
 if __name__ == "__main__":
