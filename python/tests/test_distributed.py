@@ -179,4 +179,4 @@ def test_usage_errors_are_the_tools(client: Any, cli: Path, batch: Tuple[Path, P
     assert q.returncode == 2 and q.stderr.decode().strip() == f"error: {e.value}"
     assert not (tmp_path / "o").exists()
     h = subprocess.run([sys.executable, "-m", "gltf_pace.distributed", "--help"], capture_output=True, text=True)
-    assert h.returncode == 0 and "--ease EASE" in h.stdout and "P% of the path" in h.stdout
+    assert h.returncode == 0 and "--ease EASE" in h.stdout and "--tolerance D|P%" in h.stdout
