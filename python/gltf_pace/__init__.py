@@ -118,6 +118,9 @@ def _track_arrays(
         raise UsageError(f"{what}: times must be a 1-D array of seconds, got shape {t.shape}")
     n = t.shape[0]
     cubic = interpolation == "CUBICSPLINE"
+    if v.ndim == 1 and n and v.size == (9 if cubic else 3) * n:
+        # a translation's values flat, as an accessor holds them
+        v = v.reshape((3 * n, 3) if cubic else (n, 3))
     if cubic and v.ndim == 3 and v.shape[:2] == (n, 3):
         width = v.shape[2]
     elif cubic and v.ndim == 2 and v.shape[0] == 3 * n:
@@ -156,11 +159,12 @@ def retime_track(
     Args:
         times: key times in seconds, shape (n,), increasing (a repeated
             time is a jump).
-        values: positions in scene units, shape (n, 3); for CUBICSPLINE
-            (n, 3, 3) or (3n, 3): in-tangent, value, out-tangent per key,
-            tangents in units per second, as glTF stores them.
-        interpolation: "LINEAR" (default), "STEP" or "CUBICSPLINE", as a
-            glTF player plays the keys.
+        values: positions in scene units, shape (n, 3) (or flat, 3n); for
+            CUBICSPLINE (n, 3, 3) or (3n, 3) (or flat, 9n): in-tangent,
+            value, out-tangent per key, tangents in units per second, as
+            glTF stores them.
+        interpolation: "LINEAR" (default), "STEP" or "CUBICSPLINE" (any
+            case), as a glTF player plays the keys.
         move_with: other tracks of the same object to re-time by the same
             clock, as rotation and scale follow a path: each a tuple
             (times, values[, interpolation[, rotation]]), values of shape
@@ -185,6 +189,7 @@ def retime_track(
         UsageError: bad options or arrays.
         InputError: keys the spline cannot be fitted through.
     """
+    interpolation = interpolation.upper()
     main, given = _track_arrays("track", times, values, interpolation)
     others = []
     others_given = []
@@ -193,7 +198,7 @@ def retime_track(
             raise UsageError(
                 f"move_with[{i}]: expected (times, values[, interpolation[, rotation]])"
             )
-        interp = item[2] if len(item) > 2 else "LINEAR"
+        interp = str(item[2]).upper() if len(item) > 2 else "LINEAR"
         rotation = bool(item[3]) if len(item) > 3 else False
         arrays, arrays_given = _track_arrays(f"move_with[{i}]", item[0], item[1], interp)
         others.append((arrays, rotation))

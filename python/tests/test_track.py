@@ -70,9 +70,9 @@ def test_cubicspline_in_and_out() -> None:
     assert report["status"] == "retimed", report
     assert out.shape == (times.shape[0], 3, 3) and f32_exact(out)
     assert report["moving_speed_dev_after"] <= 3e-4
-    flat = values.reshape(-1, 3)  # (3n, 3), as a glTF accessor holds them
-    again = gltf_pace.retime_track(t, flat, "CUBICSPLINE", emit="cubic")
-    assert np.array_equal(again[1], out)
+    for same in (values.reshape(-1, 3), values.reshape(-1)):  # as an accessor holds them
+        again = gltf_pace.retime_track(t, same, "cubicspline", emit="cubic")
+        assert np.array_equal(again[1], out)
 
 
 def test_rotation_moves_with_the_path() -> None:
