@@ -23,8 +23,8 @@ type Pairs = Vec<(String, Option<String>)>;
 enum Fault {
     /// A usage error or an input's error, in the command line's words.
     Failed(Failure),
-    /// A panic (a bug), with its message.
-    Panicked(String),
+    /// An internal error (a panic: a bug), with its message.
+    Internal(String),
 }
 
 impl From<Failure> for Fault {
@@ -43,7 +43,7 @@ fn usage(message: impl Into<String>) -> Fault {
     })
 }
 
-/// Runs `work` with the GIL released, a panic caught as [`Fault::Panicked`].
+/// Runs `work` with the GIL released, a panic caught as [`Fault::Internal`].
 fn detached<T: Send>(
     py: Python<'_>,
     work: impl FnOnce() -> Result<T, Fault> + Send,
@@ -55,7 +55,7 @@ fn detached<T: Send>(
                 .map(|s| s.to_string())
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "a panic without a message".into());
-            Err(Fault::Panicked(text))
+            Err(Fault::Internal(text))
         })
     })
 }
@@ -69,7 +69,7 @@ fn raise(py: Python<'_>, fault: Fault) -> PyErr {
             Fault::Failed(f) => errors
                 .getattr("InputError")?
                 .call1((f.message, f.file, f.place))?,
-            Fault::Panicked(text) => errors.getattr("GltfPaceError")?.call1((format!(
+            Fault::Internal(text) => errors.getattr("GltfPaceError")?.call1((format!(
                 "internal error (a bug in gltf-pace; please report it): {text}"
             ),))?,
         };
@@ -261,7 +261,7 @@ fn reparam(py: Python<'_>, src: &Bound<'_, PyAny>, pairs: Pairs) -> PyResult<Out
         if let Some(f) = entry.failure() {
             return Err(Fault::Failed(f.clone()));
         }
-        let asset = asset.ok_or_else(|| usage("no asset"))?;
+        let asset = asset.ok_or_else(|| Fault::Internal("a file done without its asset".into()))?;
         Ok(Outcome {
             asset,
             report: entry.json().to_string(),
@@ -440,7 +440,7 @@ fn pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>, Fault> {
         .num_threads(threads)
         .build()
         .map(Arc::new)
-        .map_err(|e| Fault::Panicked(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| Fault::Internal(format!("cannot start {threads} threads: {e}")))?;
     pools.push((threads, p.clone()));
     Ok(Some(p))
 }
