@@ -169,7 +169,7 @@ impl std::str::FromStr for LoopMode {
 
 /// The flags checked and turned into the library's [`Options`], or the
 /// usage error that names the flag.
-fn options(args: &ReparamArgs) -> Result<Options, String> {
+pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = if args.spline == "auto" {
         for (name, value) in [
             ("tension", args.tension),
@@ -257,8 +257,9 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
 pub(super) struct FileReport {
     pub input: PathBuf,
     pub output: Option<PathBuf>,
-    status: &'static str,
-    error: Option<String>,
+    /// `ok`, `error` (exit status 1) or `usage` (exit status 2).
+    pub(super) status: &'static str,
+    pub(super) error: Option<String>,
     pub warnings: Vec<String>,
     /// Channels outside the translations with a fault, left.
     pub faults: usize,
@@ -298,7 +299,7 @@ fn tolerance(text: &str) -> Result<Timing, String> {
 
 /// The version of the `--report` JSON's shape: raised when a field changes
 /// meaning or goes, not when one is added.
-const REPORT_SCHEMA: u32 = 1;
+pub(super) const REPORT_SCHEMA: u32 = 1;
 
 /// The names of the file's `key` (`nodes`, `animations`), `None` for one
 /// without a name.
@@ -424,13 +425,15 @@ fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
 
 /// How one job runs: a dry run, and how its output is saved.
 #[derive(Clone, Copy)]
-struct RunMode {
-    dry_run: bool,
-    in_place: bool,
-    buffers: crate::gltf_io::Buffers,
+pub(super) struct RunMode {
+    pub(super) dry_run: bool,
+    pub(super) in_place: bool,
+    pub(super) buffers: crate::gltf_io::Buffers,
     /// The only input: a selector matching nothing refuses it before any
     /// work (a usage error, exit 2).
-    single: bool,
+    pub(super) single: bool,
+    /// Hand the re-timed asset back ([`run_input`]).
+    pub(super) keep: bool,
 }
 
 fn run_one(
@@ -440,12 +443,32 @@ fn run_one(
     mode: RunMode,
     pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
+    run_input(job, None, opts, args, mode, pool).0
+}
+
+/// [`run_one`], the input parsed from `memory` (its bytes, and the folder
+/// its relative URIs resolve in) when given; with the re-timed asset when
+/// `mode.keep`, and the error behind a failed entry, for the bindings.
+pub(super) fn run_input(
+    job: &Job,
+    memory: Option<(&[u8], Option<&Path>)>,
+    opts: &Options,
+    args: &ReparamArgs,
+    mode: RunMode,
+    pool: Option<&rayon::ThreadPool>,
+) -> (FileReport, Option<Asset>, Option<anyhow::Error>) {
     let mut unmatched_here = Vec::new();
     let mut read = Vec::new();
     let mut known = [Vec::new(), Vec::new()];
+    let mut kept = None;
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
-        let mut asset = super::input::load(&job.input)?;
+        let mut asset = match memory {
+            Some((bytes, base)) => {
+                Asset::from_slice(bytes, base, &job.input.display().to_string())?
+            }
+            None => super::input::load(&job.input)?,
+        };
         read.clone_from(&asset.input_files);
         known = [names(&asset, "nodes"), names(&asset, "animations")];
         unmatched_here = unmatched(&asset, opts, args);
@@ -489,6 +512,7 @@ fn run_one(
                 report.warnings.extend(saved.warnings);
             }
         }
+        kept = mode.keep.then_some(asset);
         Ok(Some(report))
     })();
     let base = FileReport {
@@ -504,7 +528,11 @@ fn run_one(
         read,
         names: known,
     };
-    match result {
+    let (result, error) = match result {
+        Ok(r) => (Ok(r), None),
+        Err(e) => (Err(super::chain(&e)), Some(e)),
+    };
+    let entry = match result {
         Ok(Some(report)) => FileReport {
             output: if mode.dry_run {
                 None
@@ -525,12 +553,13 @@ fn run_one(
             )),
             ..base
         },
-        Err(e) => FileReport {
+        Err(text) => FileReport {
             status: "error",
-            error: Some(super::chain(&e)),
+            error: Some(text),
             ..base
         },
-    }
+    };
+    (entry, kept, error)
 }
 
 impl RunMode {
@@ -612,6 +641,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         in_place: args.in_place,
         buffers: args.buffers.buffers(),
         single: jobs.len() == 1,
+        keep: false,
     };
     let next = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<FileReport>>> =
