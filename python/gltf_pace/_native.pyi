@@ -5,6 +5,7 @@ __all__ = [
     "check_options",
     "eases",
     "inspect",
+    "matched_nowhere",
     "option_flags",
     "plan",
     "reparam",
@@ -56,4 +57,7 @@ def run_job(
     external: bool = False,
     single: bool = False,
     threads: int = 0,
-) -> Tuple[str, str, bool]: ...
+) -> Tuple[str, str, bool, List[List[Optional[str]]]]: ...
+def matched_nowhere(
+    pairs: _Pairs, files: List[Tuple[List[str], List[Optional[str]], List[Optional[str]]]]
+) -> List[str]: ...

@@ -132,11 +132,12 @@ def _same_bytes(a: str, b: str) -> bool:
                 return True
 
 
-def _job(spec: Dict[str, Any], save_to: str, **given: Any) -> Tuple[str, str, bool]:
+def _job(spec: Dict[str, Any], save_to: str, **given: Any) -> Tuple[Tuple[str, str, List[List[Optional[str]]]], bool]:
     """The command line's code on the job of ``spec``, its output saved to
-    ``save_to``, on one thread: the entry (JSON text), the summary lines,
-    and whether the file was done."""
-    entry, summary, _ = _native.run_job(
+    ``save_to``, on one thread: the entry (JSON text), the summary lines
+    and the file's node and animation names, and whether the file was
+    done."""
+    entry, summary, _, names = _native.run_job(
         spec["input"],
         save_to,
         spec["pairs"],
@@ -146,10 +147,10 @@ def _job(spec: Dict[str, Any], save_to: str, **given: Any) -> Tuple[str, str, bo
         threads=1,
         **given,
     )
-    return entry, summary, json.loads(entry)["status"] == "ok"
+    return (entry, summary, [list(n) for n in names]), json.loads(entry)["status"] == "ok"
 
 
-def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
+def _run_local(spec: Dict[str, Any]) -> Tuple[str, str, List[List[Optional[str]]]]:
     """One job with local paths: saved by the command line's code into a
     fresh staging folder beside the output, then moved into place. Where
     the output's place holds other files of the same names (an earlier
@@ -160,9 +161,9 @@ def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
     main = os.path.basename(output)
     stage = _stage_dir(folder, spec["batch"])
     try:
-        entry, summary, ok = _job(spec, os.path.join(stage, main), named=output)
+        out, ok = _job(spec, os.path.join(stage, main), named=output)
         if not ok:
-            return entry, summary
+            return out
         files = _staged_files(stage, main)
         clash = any(
             os.path.lexists(os.path.join(folder, r))
@@ -170,13 +171,13 @@ def _run_local(spec: Dict[str, Any]) -> Tuple[str, str]:
             for r in files
         )
         if clash:
-            entry, summary, _ = _job(spec, output)
-            return entry, summary
+            out, _ = _job(spec, output)
+            return out
         for r in files:
             target = os.path.join(folder, r)
             os.makedirs(os.path.dirname(target) or ".", exist_ok=True)
             os.replace(os.path.join(stage, r), target)
-        return entry, summary
+        return out
     finally:
         shutil.rmtree(stage, ignore_errors=True)
 
@@ -204,7 +205,7 @@ def _resource_uris(data: bytes) -> List[str]:
     return uris
 
 
-def _run_url(spec: Dict[str, Any]) -> Tuple[str, str]:
+def _run_url(spec: Dict[str, Any]) -> Tuple[str, str, List[List[Optional[str]]]]:
     """One job with fsspec URLs: the input and the resources it names are
     fetched into a local folder, the job saved into another, and each file
     uploaded under a temporary name and moved into place, resources first."""
@@ -229,9 +230,9 @@ def _run_url(spec: Dict[str, Any]) -> Tuple[str, str]:
         stage = os.path.join(tmp, "out")
         os.makedirs(stage)
         main = posixpath.basename(path_out)
-        entry, summary, ok = _job(spec, os.path.join(stage, main), named=spec["output"], data=data, base=base)
+        out, ok = _job(spec, os.path.join(stage, main), named=spec["output"], data=data, base=base)
         if not ok:
-            return entry, summary
+            return out
         folder = posixpath.dirname(path_out)
         for r in _staged_files(stage, main):
             target = posixpath.join(folder, *r.split(os.sep))
@@ -242,12 +243,12 @@ def _run_url(spec: Dict[str, Any]) -> Tuple[str, str]:
             fs_out.makedirs(posixpath.dirname(target), exist_ok=True)
             fs_out.put_file(os.path.join(stage, r), temp)
             fs_out.mv(temp, target)
-    return entry, summary
+    return out
 
 
-def _task(spec: Dict[str, Any]) -> Tuple[str, str]:
-    """A Dask task: one file; returns its ``--report`` entry (JSON text)
-    and summary lines. Errors of the input are in the entry, not raised."""
+def _task(spec: Dict[str, Any]) -> Tuple[str, str, List[List[Optional[str]]]]:
+    """A Dask task: one file; returns its ``--report`` entry (JSON text),
+    summary lines, and node and animation names. Errors of the input are in the entry, not raised."""
     if _is_url(spec["input"]) or _is_url(spec["output"]):
         return _run_url(spec)
     return _run_local(spec)
@@ -318,33 +319,23 @@ def _remove_staging(outputs: Iterable[str], batch: str) -> None:
 
 def _verdict(
     entries: List[Dict[str, Any]],
-    options: Dict[str, Any],
+    names: List[List[List[Optional[str]]]],
+    pairs: Any,
     fail_on_miss: bool,
 ) -> Tuple[int, List[str]]:
-    """The exit status and error lines, by the command line's rules."""
+    """The exit status and error lines, by the command line's rules
+    (``names``: each entry's node and animation names)."""
     lines = []
     failed = sum(1 for e in entries if e["status"] == "error")
     refused = any(e["status"] == "usage" for e in entries)
     for e in entries:
         if e.get("error"):
             lines.append(f"error: {e['error']}")
-    selectors = [
-        f"--{flag} {v}:"
-        for flag in ("node", "animation")
-        for v in _as_list(options.get(flag))
-    ]
-    done = [e for e in entries if not e.get("error")]
-    if len(entries) > 1 and selectors and done:
-        nowhere = [
-            s.rstrip(":")
-            for s in selectors
-            if all(any(u.startswith(s) for u in e["unmatched"]) for e in done)
-        ]
-        if nowhere:
+    done = [(e["unmatched"], n[0], n[1]) for e, n in zip(entries, names) if not e.get("error")]
+    if len(entries) > 1 and done:
+        for line in _native.matched_nowhere(pairs, done):
             refused = True
-            lines.append(
-                f"error: {', '.join(nowhere)} matched nothing in any of the {len(done)} files"
-            )
+            lines.append(f"error: {line}")
     missed = sum(
         1
         for e in entries
@@ -450,13 +441,13 @@ def reparam_many(
         own = _local_cluster(workers or os.cpu_count() or 1)
         client = own[1]
     try:
-        entries = _run(client, specs, retries, verbose, quiet, progress)
+        entries, names = _run(client, specs, retries, verbose, quiet, progress)
     finally:
         if own is not None:
             own[1].close()
             own[0].close()
         _remove_staging((o for _, o in jobs), batch)
-    status, lines = _verdict(entries, options, fail_on_miss)
+    status, lines = _verdict(entries, names, pairs, fail_on_miss)
     return {
         "schema": _native.report_schema(),
         "files": entries,
@@ -474,8 +465,9 @@ def _run(
     verbose: bool,
     quiet: bool,
     progress: Optional[bool],
-) -> List[Dict[str, Any]]:
-    """Submits one task per spec and collects the entries in spec order."""
+) -> Tuple[List[Dict[str, Any]], List[List[List[Optional[str]]]]]:
+    """Submits one task per spec and collects the entries, and the names
+    in each file, in spec order."""
     from distributed import as_completed
 
     keys = [f"gltf-pace-{s['batch']}-{i}" for i, s in enumerate(specs)]
@@ -488,17 +480,18 @@ def _run(
 
         bar(futures)
     entries: List[Optional[Dict[str, Any]]] = [None] * len(specs)
+    names: List[List[List[Optional[str]]]] = [[[], []] for _ in specs]
     for future in as_completed(futures):
         i = index[future.key]
         try:
-            text, summary = future.result()
+            text, summary, names[i] = future.result()
             entry = json.loads(text)
         except Exception as e:  # the task itself failed, after its retries
             entry, summary = _failed_entry(specs[i], e), ""
         entries[i] = entry
         if verbose and not quiet and entry["status"] == "ok":
             print(summary, flush=True)
-    return [e for e in entries if e is not None]
+    return [e for e in entries if e is not None], names
 
 
 # ---------------------------------------------------------- command line

@@ -6,7 +6,7 @@
 //! The Python half (`gltf_pace/__init__.py`) turns keyword options into
 //! flag pairs and numpy arrays into bytes.
 
-use gltf_pace::cli::bindings::{self, Config, Failure};
+use gltf_pace::cli::bindings::{self, Config, Failure, Names};
 use gltf_pace::gltf_io::{Asset, Buffers, SaveOptions};
 use gltf_pace::{Interpolation, Track};
 use pyo3::exceptions::PyValueError;
@@ -449,7 +449,8 @@ fn pool(threads: usize) -> Result<Option<Arc<rayon::ThreadPool>>, Fault> {
 /// is read (from `data`, its relative URIs resolving in `base`, when
 /// given), re-timed and saved to `output`; the entry names `named` as the
 /// output when given. Returns the `--report` entry as JSON text, the
-/// summary lines, and whether it is a usage error. `threads`: the size of
+/// summary lines, whether it is a usage error, and the names of the file's
+/// nodes and animations (for [`matched_nowhere`]). `threads`: the size of
 /// the pool it computes on (0: all cores).
 #[pyfunction]
 #[pyo3(signature = (input, output, pairs, *, data = None, base = None, named = None, embed = false, external = false, single = false, threads = 0))]
@@ -466,7 +467,7 @@ fn run_job(
     external: bool,
     single: bool,
     threads: usize,
-) -> PyResult<(String, String, bool)> {
+) -> PyResult<(String, String, bool, Names)> {
     let done = detached(py, || {
         let config = Config::from_pairs(&pairs).map_err(usage)?;
         let memory = data.as_deref().map(|d| (d, base.as_deref()));
@@ -479,9 +480,25 @@ fn run_job(
             entry.set_output(n);
         }
         let usage = entry.failure().is_some_and(|f| f.usage);
-        Ok((entry.json().to_string(), entry.summary(false), usage))
+        let names = entry.names().clone();
+        Ok((entry.json().to_string(), entry.summary(false), usage, names))
     });
     py_result(py, done)
+}
+
+/// A done file of a batch: its unmatched selectors, node names, animation
+/// names.
+type SeenIn = (Vec<String>, Vec<Option<String>>, Vec<Option<String>>);
+
+/// The usage errors of a batch run with `pairs` whose `--node` or
+/// `--animation` selectors match in none of its done `files` (each: its
+/// unmatched selectors, node names, animation names), as the command line
+/// prints them after `error: `.
+#[pyfunction]
+fn matched_nowhere(py: Python<'_>, pairs: Pairs, files: Vec<SeenIn>) -> PyResult<Vec<String>> {
+    let config = py_result(py, Config::from_pairs(&pairs).map_err(usage))?;
+    let files: Vec<_> = files.into_iter().map(|(u, n, a)| (u, [n, a])).collect();
+    Ok(config.matched_nowhere(&files))
 }
 
 /// The compiled module.
@@ -497,5 +514,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(retime_track, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(run_job, m)?)?;
+    m.add_function(wrap_pyfunction!(matched_nowhere, m)?)?;
     Ok(())
 }

@@ -142,7 +142,7 @@ def test_eases_are_the_tools_list(cli: Path) -> None:
     listed = gltf_pace.eases()
     assert [n for n, _ in listed] == [line.split()[0] for line in lines]
     assert all(line.endswith(what) for line, (_, what) in zip(lines, listed))
-    assert ("smoothstep", "-2t^3 + 3t^2: starts and stops gently") in listed
+    assert ("smoothstep", "slow start and finish, fastest at the middle (3t^2 - 2t^3)") in listed
 
 
 BAD_OPTIONS: List[Dict[str, object]] = [
@@ -205,7 +205,7 @@ def test_input_errors_name_the_file_and_place(cli: Path, tmp_path: Path) -> None
     p = run_cli(cli, "reparam", bad, "--dry-run", "--report", tmp_path / "r.json", ok=None)
     result = gltf_pace.reparam(bad)
     assert result.report == json.loads((tmp_path / "r.json").read_text())["files"][0]
-    assert result.report["faults"] == 1 and result.report["warnings"]
+    assert [c["reason"] for c in result.report["channels"]] == ["fault"] and result.report["warnings"]
     broken = tmp_path / "broken.glb"
     broken.write_bytes(b"glTF\x02\x00\x00\x00")
     with pytest.raises(gltf_pace.InputError) as e:

@@ -161,6 +161,10 @@ fn where_of(e: &anyhow::Error) -> (Option<String>, Option<String>) {
     }
 }
 
+/// The names of a file's nodes and of its animations (`None`: one without
+/// a name).
+pub type Names = [Vec<Option<String>>; 2];
+
 /// One input's entry in `--report`, and its failure.
 pub struct Entry {
     report: FileReport,
@@ -181,6 +185,12 @@ impl Entry {
     /// Why the input was not done, `None` when it was.
     pub fn failure(&self) -> Option<&Failure> {
         self.failure.as_ref()
+    }
+
+    /// The names of the file's nodes and animations, for
+    /// [`Config::matched_nowhere`].
+    pub fn names(&self) -> &Names {
+        &self.report.names
     }
 
     /// Names `output` as where the result went (it was saved elsewhere
@@ -255,6 +265,15 @@ impl Config {
         let (report, asset, error) =
             super::reparam::run_input(&job, memory, &self.opts, &self.args, mode, None);
         (Entry::new(report, error), asset)
+    }
+
+    /// The usage errors of a batch whose selectors match in none of its
+    /// done `files` (each: its unmatched selectors and [`Entry::names`]),
+    /// as the command line prints them after `error: `.
+    pub fn matched_nowhere(&self, files: &[(Vec<String>, Names)]) -> Vec<String> {
+        let seen: Vec<super::reparam::Seen<'_>> =
+            files.iter().map(|(u, n)| (u.as_slice(), n)).collect();
+        super::reparam::unmatched_everywhere(&seen, &self.args)
     }
 
     /// One input of a batch, as `reparam INPUTS --out-dir DIR` does it:

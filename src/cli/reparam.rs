@@ -277,7 +277,7 @@ pub(super) struct FileReport {
     /// The names of its nodes and animations, for a selector that matches
     /// in no file of a batch.
     #[serde(skip)]
-    names: [Vec<Option<String>>; 2],
+    pub(super) names: [Vec<Option<String>>; 2],
 }
 
 /// `--tolerance D` (scene units) or `--tolerance P%` (of the path's size).
@@ -380,9 +380,13 @@ fn nearest(name: &str, known: &[Option<String>], (key, one): (&str, &str)) -> St
     }
 }
 
+/// What a done file of a batch says of the selectors: those it did not
+/// match, and the names of its nodes and of its animations.
+pub(super) type Seen<'a> = (&'a [String], &'a [Vec<Option<String>>; 2]);
+
 /// The selectors that match nothing in any of the `ok` files of a batch,
 /// each with the closest names over them all.
-fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
+pub(super) fn unmatched_everywhere(ok: &[Seen<'_>], args: &ReparamArgs) -> Vec<String> {
     let mut out = Vec::new();
     if ok.is_empty() {
         return out;
@@ -396,20 +400,20 @@ fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
         let sel = format!("{flag} {text}:");
         if !ok
             .iter()
-            .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
+            .all(|(unmatched, _)| unmatched.iter().any(|u| u.starts_with(&sel)))
         {
             continue;
         }
         let (key, one) = [("nodes", "node"), ("animations", "animation")][which];
         let mut all: Vec<Option<String>> = ok
             .iter()
-            .flat_map(|r| r.names[which].iter().flatten().cloned().map(Some))
+            .flat_map(|(_, names)| names[which].iter().flatten().cloned().map(Some))
             .collect();
         all.sort();
         all.dedup();
         let hint = match Selector::parse(text) {
             Selector::Index(_) => {
-                let most = ok.iter().map(|r| r.names[which].len()).max().unwrap_or(0);
+                let most = ok.iter().map(|(_, n)| n[which].len()).max().unwrap_or(0);
                 format!("no file has more than {}", render::plural(most, one))
             }
             Selector::Name(_) if all.is_empty() => format!("no {one} in them has a name"),
@@ -699,7 +703,11 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     }
     // a selector that matched in no file of a batch is a usage error too
     if reports.len() > 1 {
-        let ok: Vec<&FileReport> = reports.iter().filter(|r| r.error.is_none()).collect();
+        let ok: Vec<Seen<'_>> = reports
+            .iter()
+            .filter(|r| r.error.is_none())
+            .map(|r| (r.unmatched.as_slice(), &r.names))
+            .collect();
         for e in unmatched_everywhere(&ok, &args) {
             refused = true;
             eprintln!("error: {e}");
