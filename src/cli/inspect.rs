@@ -21,8 +21,9 @@ pub struct InspectArgs {
 /// Version of the `--json` schema; raised on any incompatible change.
 const SCHEMA_VERSION: u32 = 1;
 
+/// `inspect --json`.
 #[derive(Serialize)]
-struct Report {
+pub(super) struct Report {
     schema: u32,
     file: String,
     animations: Vec<AnimationReport>,
@@ -119,7 +120,7 @@ fn broken(asset: &Asset, (animation, channel): (usize, usize), fault: String) ->
 }
 
 /// The report of `asset`: every channel, a broken one with its fault.
-fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
+pub(super) fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
     // one channel decoded at a time, so memory holds one track, not all
     let (infos, faults) = asset.channel_survey()?;
     let mut channels: Vec<(usize, ChannelReport)> = Vec::new();

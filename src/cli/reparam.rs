@@ -216,7 +216,7 @@ fn targets(flags: &[String]) -> Result<Targets, String> {
 
 /// The flags checked and turned into the library's [`Options`], or the
 /// usage error that names the flag.
-fn options(args: &ReparamArgs) -> Result<Options, String> {
+pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = if args.spline == "auto" {
         for (name, value) in [
             ("tension", args.tension),
@@ -308,8 +308,9 @@ fn options(args: &ReparamArgs) -> Result<Options, String> {
 pub(super) struct FileReport {
     pub input: PathBuf,
     pub output: Option<PathBuf>,
-    status: &'static str,
-    error: Option<String>,
+    /// `ok`, `error` (exit status 1) or `usage` (exit status 2).
+    pub(super) status: &'static str,
+    pub(super) error: Option<String>,
     pub warnings: Vec<String>,
     /// Channels outside the translations with a fault, left.
     pub faults: usize,
@@ -327,7 +328,7 @@ pub(super) struct FileReport {
     /// The names of its nodes and animations, for a selector that matches
     /// in no file of a batch.
     #[serde(skip)]
-    names: [Vec<Option<String>>; 2],
+    pub(super) names: [Vec<Option<String>>; 2],
 }
 
 /// `--tolerance D` (scene units) or `--tolerance P%` (of the path's size).
@@ -349,7 +350,7 @@ fn tolerance(text: &str) -> Result<Timing, String> {
 
 /// The version of the `--report` JSON's shape: raised when a field changes
 /// meaning or goes, not when one is added.
-const REPORT_SCHEMA: u32 = 1;
+pub(super) const REPORT_SCHEMA: u32 = 1;
 
 /// The names of the file's `key` (`nodes`, `animations`), `None` for one
 /// without a name.
@@ -430,9 +431,13 @@ fn nearest(name: &str, known: &[Option<String>], (key, one): (&str, &str)) -> St
     }
 }
 
+/// What a done file of a batch says of the selectors: those it did not
+/// match, and the names of its nodes and of its animations.
+pub(super) type Seen<'a> = (&'a [String], &'a [Vec<Option<String>>; 2]);
+
 /// The selectors that match nothing in any of the `ok` files of a batch,
 /// each with the closest names over them all.
-fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
+pub(super) fn unmatched_everywhere(ok: &[Seen<'_>], args: &ReparamArgs) -> Vec<String> {
     let mut out = Vec::new();
     if ok.is_empty() {
         return out;
@@ -446,20 +451,20 @@ fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
         let sel = format!("{flag} {text}:");
         if !ok
             .iter()
-            .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
+            .all(|(unmatched, _)| unmatched.iter().any(|u| u.starts_with(&sel)))
         {
             continue;
         }
         let (key, one) = [("nodes", "node"), ("animations", "animation")][which];
         let mut all: Vec<Option<String>> = ok
             .iter()
-            .flat_map(|r| r.names[which].iter().flatten().cloned().map(Some))
+            .flat_map(|(_, names)| names[which].iter().flatten().cloned().map(Some))
             .collect();
         all.sort();
         all.dedup();
         let hint = match Selector::parse(text) {
             Selector::Index(_) => {
-                let most = ok.iter().map(|r| r.names[which].len()).max().unwrap_or(0);
+                let most = ok.iter().map(|(_, n)| n[which].len()).max().unwrap_or(0);
                 format!("no file has more than {}", render::plural(most, one))
             }
             Selector::Name(_) if all.is_empty() => format!("no {one} in them has a name"),
@@ -475,13 +480,15 @@ fn unmatched_everywhere(ok: &[&FileReport], args: &ReparamArgs) -> Vec<String> {
 
 /// How one job runs: a dry run, and how its output is saved.
 #[derive(Clone, Copy)]
-struct RunMode {
-    dry_run: bool,
-    in_place: bool,
-    buffers: crate::gltf_io::Buffers,
+pub(super) struct RunMode {
+    pub(super) dry_run: bool,
+    pub(super) in_place: bool,
+    pub(super) buffers: crate::gltf_io::Buffers,
     /// The only input: a selector matching nothing refuses it before any
     /// work (a usage error, exit 2).
-    single: bool,
+    pub(super) single: bool,
+    /// Hand the re-timed asset back ([`run_input`]).
+    pub(super) keep: bool,
 }
 
 fn run_one(
@@ -491,12 +498,32 @@ fn run_one(
     mode: RunMode,
     pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
+    run_input(job, None, opts, args, mode, pool).0
+}
+
+/// [`run_one`], the input parsed from `memory` (its bytes, and the folder
+/// its relative URIs resolve in) when given; with the re-timed asset when
+/// `mode.keep`, and the error behind a failed entry, for the bindings.
+pub(super) fn run_input(
+    job: &Job,
+    memory: Option<(&[u8], Option<&Path>)>,
+    opts: &Options,
+    args: &ReparamArgs,
+    mode: RunMode,
+    pool: Option<&rayon::ThreadPool>,
+) -> (FileReport, Option<Asset>, Option<anyhow::Error>) {
     let mut unmatched_here = Vec::new();
     let mut read = Vec::new();
     let mut known = [Vec::new(), Vec::new()];
+    let mut kept = None;
     let html_here: std::sync::Mutex<Option<crate::plot::Section>> = Default::default();
     let result = (|| -> anyhow::Result<Option<crate::reparam::Report>> {
-        let mut asset = super::input::load(&job.input)?;
+        let mut asset = match memory {
+            Some((bytes, base)) => {
+                Asset::from_slice(bytes, base, &job.input.display().to_string())?
+            }
+            None => super::input::load(&job.input)?,
+        };
         read.clone_from(&asset.input_files);
         known = [names(&asset, "nodes"), names(&asset, "animations")];
         unmatched_here = unmatched(&asset, opts, args);
@@ -540,6 +567,7 @@ fn run_one(
                 report.warnings.extend(saved.warnings);
             }
         }
+        kept = mode.keep.then_some(asset);
         Ok(Some(report))
     })();
     let base = FileReport {
@@ -555,7 +583,11 @@ fn run_one(
         read,
         names: known,
     };
-    match result {
+    let (result, error) = match result {
+        Ok(r) => (Ok(r), None),
+        Err(e) => (Err(super::chain(&e)), Some(e)),
+    };
+    let entry = match result {
         Ok(Some(report)) => FileReport {
             output: if mode.dry_run {
                 None
@@ -576,12 +608,13 @@ fn run_one(
             )),
             ..base
         },
-        Err(e) => FileReport {
+        Err(text) => FileReport {
             status: "error",
-            error: Some(super::chain(&e)),
+            error: Some(text),
             ..base
         },
-    }
+    };
+    (entry, kept, error)
 }
 
 impl RunMode {
@@ -663,6 +696,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
         in_place: args.in_place,
         buffers: args.buffers.buffers(),
         single: jobs.len() == 1,
+        keep: false,
     };
     let next = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<FileReport>>> =
@@ -720,7 +754,11 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     }
     // a selector that matched in no file of a batch is a usage error too
     if reports.len() > 1 {
-        let ok: Vec<&FileReport> = reports.iter().filter(|r| r.error.is_none()).collect();
+        let ok: Vec<Seen<'_>> = reports
+            .iter()
+            .filter(|r| r.error.is_none())
+            .map(|r| (r.unmatched.as_slice(), &r.names))
+            .collect();
         for e in unmatched_everywhere(&ok, &args) {
             refused = true;
             eprintln!("error: {e}");
