@@ -8,7 +8,7 @@
 
 use gltf_pace::cli::bindings::{self, Config, Failure, Names};
 use gltf_pace::gltf_io::{Asset, Buffers, SaveOptions};
-use gltf_pace::{Interpolation, Track};
+use gltf_pace::{Interpolation, TargetPath, Track};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -389,7 +389,13 @@ fn retime_track(
             .enumerate()
             .map(|(i, (t, rotation))| Ok((track(&format!("move_with[{i}]"), view(t))?, *rotation)))
             .collect::<Result<Vec<_>, Fault>>()?;
-        let refs: Vec<(&Track, bool)> = others.iter().map(|(t, r)| (t, *r)).collect();
+        // only a rotation is played differently (slerp); any other
+        // sibling is interpolated per component
+        let path = |rotation: bool| match rotation {
+            true => TargetPath::Rotation,
+            false => TargetPath::Scale,
+        };
+        let refs: Vec<(&Track, TargetPath)> = others.iter().map(|(t, r)| (t, path(*r))).collect();
         let (done, report) = config.retime_track(&main, &refs)?;
         let out = |t: &Track| {
             (

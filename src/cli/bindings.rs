@@ -12,7 +12,7 @@ use super::jobs::{self, Job};
 use super::reparam::{FileReport, ReparamArgs, RunMode};
 use crate::gltf_io::{Asset, Buffers, IoError};
 use crate::reparam::{ChannelReport, Options, ReparamError, Retimed};
-use crate::track::Track;
+use crate::track::{TargetPath, Track};
 use clap::Parser as _;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -309,7 +309,7 @@ impl Config {
     pub fn retime_track(
         &self,
         track: &Track,
-        siblings: &[(&Track, bool)],
+        siblings: &[(&Track, TargetPath)],
     ) -> Result<(Retimed, Value), Failure> {
         for (flag, given) in [
             ("--node", !self.args.node.is_empty()),
