@@ -370,43 +370,10 @@ impl Refiner<'_> {
         let (pa, pb) = (warp.original_time(a), warp.original_time(b));
         let t = sharpest(path, pa, pb)?;
         let tau = f32_round(warp.output_time(t));
+        if tau >= b || tau <= a {
+            return self.apex_at_key(keys, i, shown, tau >= b);
+        }
         let (t0, t1) = warp.domain();
-        let chord = |from: f64, to: f64| {
-            let d = path.position(to) - path.position(from);
-            (d != DVec3::ZERO).then(|| d.normalize())
-        };
-        let reach = |k: u32| 0.5f64.powi(k as i32);
-        let err_with = |ka: &[DVec3; 3], kb: &[DVec3; 3]| {
-            cubic_interval_error(warp, (a, ka), (b, kb), self.mean)
-        };
-        let best = |c: Vec<(Change, f64)>| c.into_iter().min_by(|x, y| x.1.total_cmp(&y.1));
-        if tau >= b {
-            // the turn is at key b: its in-tangent along a chord
-            let v = one_sided_speed(warp, b, t0);
-            return best(
-                (0..APEX_REACHES)
-                    .filter_map(|k| chord(pb - reach(k) * (pb - pa), pb))
-                    .map(|dir| {
-                        let mut kb = shown[i + 1];
-                        kb[0] = dir * v;
-                        (Change::In(dir * v), err_with(&shown[i], &kb))
-                    })
-                    .collect(),
-            );
-        }
-        if tau <= a {
-            let v = one_sided_speed(warp, a, t1);
-            return best(
-                (0..APEX_REACHES)
-                    .filter_map(|k| chord(pa, pa + reach(k) * (pb - pa)))
-                    .map(|dir| {
-                        let mut ka = shown[i];
-                        ka[2] = dir * v;
-                        (Change::Out(dir * v), err_with(&ka, &shown[i + 1]))
-                    })
-                    .collect(),
-            );
-        }
         let t = warp.original_time(tau).clamp(pa, pb);
         let p = path.position(t);
         let (v_in, v_out) = (
@@ -416,14 +383,68 @@ impl Refiner<'_> {
         best(
             (0..APEX_REACHES)
                 .filter_map(|k| {
-                    let before = chord(t - reach(k) * (t - pa), t)?;
-                    let after = chord(t, t + reach(k) * (pb - t))?;
+                    let before = chord(path, t - reach(k) * (t - pa), t)?;
+                    let after = chord(path, t, t + reach(k) * (pb - t))?;
                     let km = (tau, [before * v_in, p, after * v_out]);
                     Some((Change::Key(km), self.halves(keys, i, (exact, shown), km)))
                 })
                 .collect(),
         )
     }
+
+    /// [`Self::apex`] where the turn is at a key of interval `i` (`at_end`:
+    /// key `i + 1`, else key `i`): that key's tangent into the interval
+    /// along the chord that plays best.
+    fn apex_at_key(
+        &self,
+        keys: &[CubicKey],
+        i: usize,
+        shown: &[[DVec3; 3]],
+        at_end: bool,
+    ) -> Option<(Change, f64)> {
+        let warp = self.warp;
+        let (a, b) = (keys[i].0, keys[i + 1].0);
+        let (pa, pb) = (warp.original_time(a), warp.original_time(b));
+        let (t0, t1) = warp.domain();
+        let err_with = |ka: &[DVec3; 3], kb: &[DVec3; 3]| {
+            cubic_interval_error(warp, (a, ka), (b, kb), self.mean)
+        };
+        let tried = (0..APEX_REACHES).filter_map(|k| {
+            if at_end {
+                // the turn is at key b: its in-tangent along a chord
+                let v = one_sided_speed(warp, b, t0);
+                let dir = chord(self.path, pb - reach(k) * (pb - pa), pb)?;
+                let mut kb = shown[i + 1];
+                kb[0] = dir * v;
+                Some((Change::In(dir * v), err_with(&shown[i], &kb)))
+            } else {
+                let v = one_sided_speed(warp, a, t1);
+                let dir = chord(self.path, pa, pa + reach(k) * (pb - pa))?;
+                let mut ka = shown[i];
+                ka[2] = dir * v;
+                Some((Change::Out(dir * v), err_with(&ka, &shown[i + 1])))
+            }
+        });
+        best(tried.collect())
+    }
+}
+
+/// The unit direction from the path's point at `from` to that at `to`,
+/// `None` where they coincide.
+fn chord(path: &CubicPath, from: f64, to: f64) -> Option<DVec3> {
+    let d = path.position(to) - path.position(from);
+    (d != DVec3::ZERO).then(|| d.normalize())
+}
+
+/// The share of the way to an interval's end the `k`-th apex chord
+/// reaches: 2⁻ᵏ.
+fn reach(k: u32) -> f64 {
+    0.5f64.powi(k as i32)
+}
+
+/// The change that plays best (least error) of `c`.
+fn best(c: Vec<(Change, f64)>) -> Option<(Change, f64)> {
+    c.into_iter().min_by(|x, y| x.1.total_cmp(&y.1))
 }
 
 /// What a refinement makes of one interval: a key inside it, or a new

@@ -1,67 +1,23 @@
 //! Key emission: turn a [`TimeWarp`] into new translation keys that a glTF
-//! player plays at the requested speed.
-//!
-//! # Stages
-//!
-//! Each stage is one file (or folder) that can be replaced on its own; the
-//! leaves import nothing from their siblings.
+//! player plays at the requested speed. The method (chord-equalized
+//! LINEAR keys, Hermite CUBICSPLINE keys) is written up in docs/retiming.md.
 //!
 //! | stage | file | what it decides |
 //! |---|---|---|
-//! | schedule | `schedule.rs` | the output key times: the `--fps` / `--samples` grid, break times merged in, keys added where the ease bends too fast |
-//! | anchors | `anchors.rs` (leaf) | the fixed keys of LINEAR output and their kinds: ends, corners, hold ends, apexes, knots |
-//! | LINEAR timing | `timing/` | the fixed keys' output times, by one march over the whole channel shot for the chord ratio `ρ` (`march.rs`: one march; `turns.rs`: where apexes go) |
-//! | LINEAR stretches | `stretches/` | every key between two fixed keys, each stretch chord-equalized with its own ratio (`place.rs`: one stretch's shooting) |
-//! | chord solver | `chord.rs` (leaf) | the first point of the path at a given distance from a key, for both LINEAR marches |
-//! | LINEAR driver | `linear.rs` | runs the LINEAR stages, and the rounds that fix the input keys the polyline misses |
-//! | cubic | `cubic.rs` | CUBICSPLINE keys and tangents, refined where the played speed strays |
-//! | quantize | `quantize.rs` (leaf) | f32 rounding of a chain of key values that keeps the chords' lengths |
-//! | targets | `targets.rs` (leaf) | the quality targets and every tolerance derived from them |
+//! | schedule | `schedule.rs` | the output key times: the grid, break times, keys where the ease bends fast |
+//! | anchors | `anchors.rs` | the fixed LINEAR keys: ends, corners, hold ends, apexes, knots |
+//! | timing | `timing/` | the fixed keys' times, by one march shot for the chord ratio |
+//! | stretches | `stretches/` | every key between two fixed keys, chord-equalized |
+//! | chord | `chord.rs` | the point of the path at a given distance from a key |
+//! | linear | `linear.rs` | runs the LINEAR stages and the knot rounds |
+//! | reduce | `reduce.rs` | the fewest LINEAR keys within a tolerance |
+//! | cubic | `cubic.rs` | CUBICSPLINE keys and tangents, refined where the speed strays |
+//! | cusps | `cusps.rs` | near-cusps of a CUBICSPLINE input taken as corners |
+//! | backtrack | `backtrack.rs` | keys of eases that leave the path's ends |
+//! | quantize | `quantize.rs` | f32 rounding of a chain of keys that keeps chord lengths |
+//! | shared | `shared.rs` | what the LINEAR stages share: the first ratio, the gap floor |
 //!
-//! # Key times
-//!
-//! With `--fps F` keys fall at exact multiples of `1/F` from the first key
-//! time, plus the exact last key time (a grid key closer than half a frame
-//! to the end is left out, so no interval is shorter than half a frame);
-//! with `--samples N` at `N` evenly spaced times. Keys are added where holds
-//! begin and end and where the path turns a corner; with CUBICSPLINE output
-//! also where the path passes each input key (the fitted curve is only C1
-//! or G1 there, and one Hermite across such a key cannot keep the speed),
-//! with LINEAR output where a chord would cut across an input key, and
-//! with `--fps` where the ease bends too fast for the key rate. Grid keys
-//! closer than a quarter frame to those are left out (LINEAR: half a
-//! frame, see `timing`). Times are rounded to f32 *before* anything else
-//! is computed from them, so the speeds below hold for the times a player
-//! reads.
-//!
-//! # LINEAR: chord-equalized sampling
-//!
-//! A player moves along the straight chord between two keys at constant
-//! speed `|Q₁ − Q₀| / Δτ`. Sampling the curve at equal *arcs* would leave a
-//! speed error of the order of the chord/arc ratio spread (≈ 3e-3 at 30 fps
-//! on curved paths). Instead the keys `Q_k` are placed on the curve so that
-//! consecutive *chords* are proportional to the target distance covered in
-//! each interval: `|Q_{k+1} − Q_k| = ρ · Δσ_k`, with one ratio `ρ`
-//! (polyline length over arc length, just below 1) for the whole channel.
-//! Keys are *marched* along the curve, one chord at a time, and `ρ` is
-//! found by shooting (`timing`): the march also decides when corners, hold
-//! ends and sharp-turn apexes are reached, from the polyline length up to
-//! them, so the speed does not step there. Each stretch between two such
-//! fixed keys is then placed again with the fixed keys' f32 times and its
-//! own ratio (`stretches`), which absorbs their rounding. The keys are then
-//! written in f32 so that the chords keep their lengths (`quantize`). See
-//! `linear` for the f32 limit on very short stretches late in long clips.
-//!
-//! # CUBICSPLINE
-//!
-//! Keys sit on the curve at the target arc length (`Q_k = P(s⁻¹(σ(τ_k)))`)
-//! with tangents `T̂ · dσ/dτ` (unit tangent times the target speed, per
-//! second as glTF requires), so the Hermite a player evaluates matches the
-//! re-timed curve's position and velocity at every key. In- and
-//! out-tangents differ only where the target speed is one-sided (the ends
-//! of a hold). The values are written in f32 along the chain as for
-//! LINEAR, tangents to nearest, and the refinement judges the keys as
-//! written, so the measures see what a player plays.
+//! Every tolerance comes from [`Targets`](crate::Targets).
 
 mod anchors;
 mod backtrack;

@@ -172,50 +172,10 @@ fn fill(
     let mut span = b.t - a.t;
     while !within(from, end) && keys.len() + 2 < max_keys {
         let t = from.0;
-        // (lo, hi): a reach that holds and one that does not (the whole
-        // stretch does not); the search starts from the last chord's span
-        let (mut lo, mut hi) = (t, b.t);
-        let mut guess = (t + span).min(b.t);
-        if guess < b.t && within(from, at(guess)) {
-            lo = guess;
-            loop {
-                guess = (t + 2.0 * (guess - t)).min(b.t);
-                if guess >= hi {
-                    break;
-                }
-                if !within(from, at(guess)) {
-                    hi = guess;
-                    break;
-                }
-                lo = guess;
-            }
-        } else {
-            hi = guess;
-            while guess - t > f64::EPSILON * (b.t - a.t) {
-                guess = t + 0.5 * (guess - t);
-                if within(from, at(guess)) {
-                    lo = guess;
-                    break;
-                }
-                hi = guess;
-            }
-        }
-        while hi - lo > REACH_REL * (hi - t) {
-            let mid = 0.5 * (lo + hi);
-            if within(from, at(mid)) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        if lo <= t {
-            // no reach at all is within the bound (a bound below what f64
-            // resolves): the smallest step that moves on
-            lo = t + (b.t - a.t) * f64::EPSILON.sqrt();
-            if lo >= b.t {
-                return;
-            }
-        }
+        let fits = |u: f64| within(from, at(u));
+        let Some(lo) = farthest(fits, t, (a.t, b.t), span) else {
+            return;
+        };
         span = lo - t;
         from = at(lo);
         keys.push(Key {
@@ -227,6 +187,63 @@ fn fill(
         });
     }
     balance_last(path, (a, b), keys, (&within, OFFSET_SHARE * limit));
+}
+
+/// The farthest time after `t`, up to `end`, to which a chord from `t`
+/// `fits` (to [`REACH_REL`] of the reach): doubled or halved from the last
+/// chord's `span`, then bisected. `None` when even the smallest step that
+/// moves on would reach past `end`.
+fn farthest(
+    fits: impl Fn(f64) -> bool,
+    t: f64,
+    (start, end): (f64, f64),
+    span: f64,
+) -> Option<f64> {
+    // (lo, hi): a reach that holds and one that does not (the whole
+    // stretch does not); the search starts from the last chord's span
+    let (mut lo, mut hi) = (t, end);
+    let mut guess = (t + span).min(end);
+    if guess < end && fits(guess) {
+        lo = guess;
+        loop {
+            guess = (t + 2.0 * (guess - t)).min(end);
+            if guess >= hi {
+                break;
+            }
+            if !fits(guess) {
+                hi = guess;
+                break;
+            }
+            lo = guess;
+        }
+    } else {
+        hi = guess;
+        while guess - t > f64::EPSILON * (end - start) {
+            guess = t + 0.5 * (guess - t);
+            if fits(guess) {
+                lo = guess;
+                break;
+            }
+            hi = guess;
+        }
+    }
+    while hi - lo > REACH_REL * (hi - t) {
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if lo <= t {
+        // no reach at all is within the bound (a bound below what f64
+        // resolves): the smallest step that moves on
+        lo = t + (end - start) * f64::EPSILON.sqrt();
+        if lo >= end {
+            return None;
+        }
+    }
+    Some(lo)
 }
 
 /// A key between fixed keys stands this share of the bound off the curve,

@@ -1,48 +1,21 @@
 //! The main job on one asset: re-time the translation channels a user
 //! means as paths for constant speed or an ease, move what hangs on them
-//! with them, and leave everything else exactly as it was.
+//! with them, and leave everything else exactly as it was. What is left and
+//! why is in docs/retiming.md ("Special inputs") and [`Reason`].
 //!
-//! # What is re-timed
-//!
-//! A translation channel of a camera, light or object node, selected by
-//! [`Options::nodes`] and [`Options::animations`] (all when empty). Left
-//! byte-identical, each with a [`Reason`] in its report:
-//!
-//! - skin joints and every node of a joint hierarchy (the joints, their
-//!   descendants, the skeleton root and the armature above them),
-//!   and a node that carries an animated skeleton, unless
-//!   [`Options::joints`] or the node is named ([`Reason::Joint`]);
-//! - a channel whose sampler, or that of a channel that must move with
-//!   it, is broken ([`Reason::Fault`]; a warning names the place, and
-//!   [`Options::strict`] makes it an error);
-//! - STEP channels under [`SplineChoice::Auto`], a single key, a path of
-//!   zero length, a sampler that drives another channel too;
-//! - a channel that moves within 1024 f32 steps of its
-//!   coordinates ([`Reason::Jitter`]);
-//! - a channel whose new keys would not play within 1e-3 of
-//!   the request, nor 100 times closer than the input
-//!   ([`Reason::NoImprovement`]): a channel is never played worse.
-//!
-//! # What moves with a re-timed channel
-//!
-//! Under [`Siblings::Warp`], the node's rotation, scale and weights
-//! channels of the same animation, `KHR_animation_pointer` channels of the
-//! node and of its camera and light (a zoom stays where it was on the
-//! path), and every animated descendant in the same animation that is not
-//! re-timed itself (a camera that turns on an empty that follows the path)
-//! are re-timed by the same clock ([`crate::siblings`]). A jump (a key
-//! time repeated) splits a channel into pieces re-timed on their own; the
-//! later key of the jump is written at the next f32 time.
-//!
-//! For each re-timed channel: fit the path ([`CubicPath::fit`](crate::curve::CubicPath::fit)),
-//! measure it ([`ArcLengthMap`](crate::arclen::ArcLengthMap)), build the
-//! warp from the ease ([`TimeWarp`](crate::retime::TimeWarp)), emit new keys
-//! ([`crate::emit`]), measure them as a player plays them
-//! ([`crate::metrics`]), and stage them as new accessors
-//! ([`Asset::stage_sampler_keys`]) in the channel's parallel task; the
-//! staged keys are committed after every channel is done
-//! ([`Asset::commit_sampler_keys`]), and what nothing references any more
-//! is pruned ([`Asset::prune_unused`]).
+//! | pass | file | what it does |
+//! |---|---|---|
+//! | scene | `scene.rs` | plans the channels of an asset, runs them in parallel, commits the keys |
+//! | select | `select.rs` | a reason to leave a channel, or its pieces to re-time |
+//! | retime | `retime.rs` | fits, measures, warps and emits one piece |
+//! | measure | `measure.rs` | the new keys as a player plays them |
+//! | accept | `accept.rs` | the improve-or-leave rule |
+//! | rate | `rate.rs` | the search over the key rate of a LINEAR channel |
+//! | attempt | `attempt.rs` | one channel's tries, from select to accept |
+//! | channel | `channel.rs` | the glTF side of one channel: decode, hand on, stage |
+//! | outcome | `outcome.rs` | the typed result the passes hand on, and its report |
+//! | report | `report.rs` | the serde report, built once at the end |
+//! | doubled | `doubled.rs` | key times written twice, merged |
 //!
 //! ```
 //! use gltf_pace::gltf_io::{Asset, SaveOptions};
@@ -86,7 +59,7 @@ use std::collections::HashSet;
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum SplineChoice {
     /// CUBICSPLINE input keeps its own Hermite curve; LINEAR input becomes
-    /// centripetal Catmull–Rom; STEP channels are left alone.
+    /// the shape-preserving spline; STEP channels are left alone.
     #[default]
     Auto,
     /// This family for every selected channel (STEP channels included).
@@ -245,6 +218,7 @@ pub(crate) type TrackError = Box<dyn std::error::Error + Send + Sync>;
 
 /// A translation track re-timed on its own ([`retime_track`]).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Retimed {
     /// What was done and measured; its place (animation, channel, node)
     /// is that of a track outside any asset: 0, 0 and none.

@@ -15,4 +15,5 @@ mod html;
 mod promises;
 mod rules;
 mod safety;
+mod targets;
 mod tolerance;

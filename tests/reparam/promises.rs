@@ -32,7 +32,7 @@ fn write(dir: &Path, name: &str, times: &[f64], points: &[[f64; 3]]) -> PathBuf 
 
 /// Re-times `input` into `dir/out.glb` with `args`; returns the output's
 /// keys as the `gltf` crate reads them and the channel's report entry.
-fn retime(dir: &Path, input: &Path, args: &[&str]) -> (Keys, Value, String) {
+pub(crate) fn retime(dir: &Path, input: &Path, args: &[&str]) -> (Keys, Value, String) {
     let out = dir.join("out.glb");
     let report = dir.join("report.json");
     let mut all = vec![
@@ -51,7 +51,7 @@ fn retime(dir: &Path, input: &Path, args: &[&str]) -> (Keys, Value, String) {
 }
 
 /// The figure `key` of a report entry.
-fn figure(e: &Value, key: &str) -> f64 {
+pub(crate) fn figure(e: &Value, key: &str) -> f64 {
     e[key].as_f64().unwrap_or_else(|| panic!("no {key} in {e}"))
 }
 
@@ -255,7 +255,7 @@ fn a_cut_and_a_hold_are_reported_as_the_whole_channel_plays() {
 /// A helix of 240 keys at uneven times whose arc length is exactly
 /// proportional to its height: the signed distance along it (and along
 /// its straight extensions) is read off y.
-fn helix(dir: &Path) -> (PathBuf, f64, f64) {
+pub(crate) fn helix(dir: &Path) -> (PathBuf, f64, f64) {
     let n = 240;
     let times = uneven(n, 8.0);
     let pts: Vec<[f64; 3]> = (0..n)
@@ -313,6 +313,26 @@ fn penner(name: &str, x: f64) -> f64 {
     }
 }
 
+/// How far the played helix `out` (from height `y0` to `y1`) is from the
+/// ease `name`: the largest gap of the signed distance along it (a share
+/// of its length) at 9 points of every interval, and the lowest distance.
+pub(crate) fn off_the_ease(out: &Keys, name: &str, (y0, y1): (f64, f64)) -> (f64, f64) {
+    let (t0, t1) = (out.times[0], out.times[out.times.len() - 1]);
+    let s = |q: [f64; 3]| (q[1] - y0) / (y1 - y0);
+    let mut worst: f64 = 0.0;
+    let mut lowest: f64 = 0.0;
+    for k in 0..out.times.len() - 1 {
+        for j in 0..=8 {
+            let u = j as f64 / 8.0;
+            let t = out.times[k] + u * (out.times[k + 1] - out.times[k]);
+            let at = s(out.points[k]) + u * (s(out.points[k + 1]) - s(out.points[k]));
+            worst = worst.max((at - penner(name, (t - t0) / (t1 - t0))).abs());
+            lowest = lowest.min(at);
+        }
+    }
+    (worst, lowest)
+}
+
 #[test]
 fn eases_that_back_up_follow_their_curve_off_the_ends_of_the_path() {
     let dir = tempfile::tempdir().unwrap();
@@ -332,21 +352,7 @@ fn eases_that_back_up_follow_their_curve_off_the_ends_of_the_path() {
     ] {
         let (out, e, stdout) = retime(dir.path(), &input, &["--ease", name, "--allow-backtrack"]);
         assert_eq!(e["status"], "retimed", "{name}: {e}\n{stdout}");
-        // the signed distance along the helix, as a share of its length,
-        // against the ease, at 9 points of every interval
-        let (t0, t1) = (out.times[0], out.times[out.times.len() - 1]);
-        let s = |q: [f64; 3]| (q[1] - y0) / (y1 - y0);
-        let mut worst: f64 = 0.0;
-        let mut lowest: f64 = 0.0;
-        for k in 0..out.times.len() - 1 {
-            for j in 0..=8 {
-                let u = j as f64 / 8.0;
-                let t = out.times[k] + u * (out.times[k + 1] - out.times[k]);
-                let at = s(out.points[k]) + u * (s(out.points[k + 1]) - s(out.points[k]));
-                worst = worst.max((at - penner(name, (t - t0) / (t1 - t0))).abs());
-                lowest = lowest.min(at);
-            }
-        }
+        let (worst, lowest) = off_the_ease(&out, name, (y0, y1));
         let reported = figure(&e, "ease_err");
         eprintln!(
             "{name}: {} keys, ease_err {worst:.2e} (reported {reported:.2e}), lowest {lowest:.3}",
