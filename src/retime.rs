@@ -445,7 +445,7 @@ impl TimeMap for TimeWarp {
 /// each, both non-decreasing, joined linearly (the path times of LINEAR
 /// keys, which sit a little off the warp's own times).
 #[derive(Debug, Clone, Default)]
-pub struct KeyTable {
+pub(crate) struct KeyTable {
     output: Vec<f64>,
     path: Vec<f64>,
 }

@@ -1,7 +1,6 @@
 //! Re-timing a node's other channels (rotation, scale, weights) with the
 //! translation's [`TimeMap`] (its [`TimeWarp`](crate::retime::TimeWarp),
-//! or the path times of its LINEAR keys, a
-//! [`KeyTable`](crate::retime::KeyTable)), so that the node has the
+//! or a table of the path times of its LINEAR keys), so that the node has the
 //! orientation, scale and weights it had when it passes each point of its
 //! path.
 //!
@@ -11,7 +10,7 @@
 //!
 //! - STEP channels keep their values; each key moves to the output time at
 //!   which its original time is reached (`w⁻¹(t_i)`,
-//!   [`Clock::output_time`]), so every change happens at the same point
+//!   [`TimeMap::output_time`]), so every change happens at the same point
 //!   of the path.
 //! - LINEAR and CUBICSPLINE channels become LINEAR, sampled as a glTF
 //!   player plays the input (linear, spherical linear for rotations with the

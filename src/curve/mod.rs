@@ -484,12 +484,12 @@ fn fit_loop(keys: &Keys<'_>, kind: &SplineKind) -> Result<CubicPath, CurveError>
     CubicPath::new(keys.times.to_vec(), path.segments()[w..w + n - 1].to_vec())
 }
 
+/// The in- and out-tangents given with a Hermite family's keys.
+type Given<'k> = (&'k [DVec3], &'k [DVec3]);
+
 /// The checks of [`CubicPath::fit`] on `keys` for `kind`, and the given
 /// tangents the Hermite family plays.
-fn checked<'k>(
-    keys: &Keys<'k>,
-    kind: &SplineKind,
-) -> Result<Option<(&'k [DVec3], &'k [DVec3])>, CurveError> {
+fn checked<'k>(keys: &Keys<'k>, kind: &SplineKind) -> Result<Option<Given<'k>>, CurveError> {
     let n = keys.times.len();
     if n == 0 {
         return Err(CurveError::Empty);

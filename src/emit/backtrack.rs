@@ -48,7 +48,7 @@ struct Played<'p> {
 }
 
 impl Played<'_> {
-    fn new<'p, 'w>(path: &'p CubicPath, warp: &'p TimeWarp) -> Played<'p> {
+    fn new<'p>(path: &'p CubicPath, warp: &'p TimeWarp) -> Played<'p> {
         let (t0, t1) = path.domain();
         Played {
             path,

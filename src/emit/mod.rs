@@ -17,7 +17,7 @@
 //! | quantize | `quantize.rs` | f32 rounding of a chain of keys that keeps chord lengths |
 //! | shared | `shared.rs` | what the LINEAR stages share: the first ratio, the gap floor |
 //!
-//! Every tolerance comes from [`Targets`](crate::Targets).
+//! Every tolerance comes from [`Targets`].
 
 mod anchors;
 mod backtrack;

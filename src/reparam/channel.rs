@@ -97,9 +97,6 @@ fn track_report(track: &Track) -> ChannelReport {
     }
 }
 
-/// The played speed of an input track or of one piece of an output: its
-/// jumps repeat a key time, and every interval of positive duration plays.
-
 /// The report of a channel that could not be decoded: left, reason fault.
 pub(super) fn fault_report(info: &ChannelInfo, error: &str) -> ChannelReport {
     let empty = Channel {
@@ -187,13 +184,16 @@ pub(super) fn retime_leader(
     Ok(Done::Retimed(Box::new(rep), staged, clock))
 }
 
+/// A re-timed track and its siblings.
+pub(super) type WithSiblings = (Track, Vec<Track>);
+
 /// A track outside any asset re-timed (see [`super::retime_track`]): its
 /// report, and when re-timed its new keys and its siblings'.
 pub(super) fn retime_alone(
     track: &Track,
     siblings: &[Sibling<'_>],
     opts: &Options,
-) -> Result<(ChannelReport, Option<(Track, Vec<Track>)>), ReparamError> {
+) -> Result<(ChannelReport, Option<WithSiblings>), ReparamError> {
     let rep = track_report(track);
     let before = rep.moving_speed_dev_before;
     let outcome = super::rate::search(

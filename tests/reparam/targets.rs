@@ -32,18 +32,20 @@ fn played_off(out: &played::Keys, name: &str) -> f64 {
         let d: f64 = (0..3).map(|i| (p[k + 1][i] - p[k][i]).powi(2)).sum();
         d.sqrt()
     };
-    let mut run = vec![0.0];
-    for k in 0..p.len() - 1 {
-        run.push(run[k] + gap(k));
-    }
+    let run: Vec<f64> = std::iter::once(0.0)
+        .chain((0..p.len() - 1).scan(0.0, |sum, k| {
+            *sum += gap(k);
+            Some(*sum)
+        }))
+        .collect();
     let length = run[p.len() - 1];
     let (t0, t1) = (out.times[0], out.times[out.times.len() - 1]);
     let mut worst: f64 = 0.0;
-    for k in 0..p.len() - 1 {
+    for (k, (w, from)) in out.times.windows(2).zip(&run).enumerate() {
         for j in 0..=8 {
             let u = j as f64 / 8.0;
-            let t = out.times[k] + u * (out.times[k + 1] - out.times[k]);
-            let s = (run[k] + u * gap(k)) / length;
+            let t = w[0] + u * (w[1] - w[0]);
+            let s = (from + u * gap(k)) / length;
             worst = worst.max((s - closed_form(name, (t - t0) / (t1 - t0))).abs());
         }
     }
