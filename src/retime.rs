@@ -122,6 +122,10 @@ pub struct TimeWarp {
     ease: Ease,
     t0: f64,
     t1: f64,
+    /// The output time range, seconds: `(t0, t1)` unless re-paced
+    /// ([`TimeWarp::paced`]).
+    start: f64,
+    end: f64,
     length: f64,
     moving_time: f64,
     holds: Vec<Hold>,
@@ -137,6 +141,10 @@ pub enum WarpError {
     /// The path has zero length: it never moves.
     #[error("the path has zero length: nothing to re-time")]
     ZeroLength,
+    /// A pace ([`TimeWarp::paced`]) that leaves no positive, finite time
+    /// for the motion.
+    #[error("a moving time of {0} s: it must be positive and finite")]
+    Pace(f64),
 }
 
 impl TimeWarp {
@@ -162,6 +170,8 @@ impl TimeWarp {
             ease,
             t0,
             t1,
+            start: t0,
+            end: t1,
             length,
             moving_time: t1 - t0,
             holds: Vec::new(),
@@ -171,6 +181,32 @@ impl TimeWarp {
             warp.place_holds();
         }
         Ok(warp)
+    }
+
+    /// The warp re-paced: output starts at `start` (seconds) and the
+    /// motion takes `moving_time` seconds, the holds keeping their
+    /// durations, so output ends at `start + moving_time + holds`. The
+    /// ease applies over the new moving time (`--speed`, `--duration`).
+    pub fn paced(mut self, start: f64, moving_time: f64) -> Result<Self, WarpError> {
+        if !(moving_time > 0.0 && moving_time.is_finite() && start.is_finite()) {
+            return Err(WarpError::Pace(moving_time));
+        }
+        let held = self.hold_time();
+        self.start = start;
+        self.moving_time = moving_time;
+        self.end = start + moving_time + held;
+        let mut before = 0.0;
+        for i in 0..self.holds.len() {
+            let m = self.moving_clock_at(self.holds[i].distance);
+            self.holds[i].start = start + m + before;
+            before += self.holds[i].duration;
+        }
+        Ok(self)
+    }
+
+    /// Seconds the holds kept take, in all.
+    pub fn hold_time(&self) -> f64 {
+        self.holds.iter().map(|h| h.duration).sum()
     }
 
     /// Finds the zero-length stretches and places them on the output clock.
@@ -205,7 +241,7 @@ impl TimeWarp {
                 distance,
                 original_start,
                 duration,
-                start: self.t0 + m + before,
+                start: self.start + m + before,
             });
             before += duration;
         }
@@ -261,9 +297,10 @@ impl TimeWarp {
         self.moving_time
     }
 
-    /// First and last output (and original) time, seconds.
+    /// First and last output time, seconds: the path's own
+    /// ([`CubicPath::domain`]) unless re-paced.
     pub fn domain(&self) -> (f64, f64) {
-        (self.t0, self.t1)
+        (self.start, self.end)
     }
 
     /// Arc length of the path from its start to path (original) time `t`,
@@ -290,7 +327,7 @@ impl TimeWarp {
     /// The moving clock at output time `tau` (seconds since t0), or the
     /// hold that `tau` falls in.
     fn clock(&self, tau: f64) -> Result<f64, &Hold> {
-        let tau = tau.clamp(self.t0, self.t1);
+        let tau = tau.clamp(self.start, self.end);
         let mut held = 0.0;
         for h in &self.holds {
             if tau < h.start {
@@ -301,7 +338,7 @@ impl TimeWarp {
             }
             held += h.duration;
         }
-        Ok((tau - self.t0 - held).clamp(0.0, self.moving_time))
+        Ok((tau - self.start - held).clamp(0.0, self.moving_time))
     }
 
     /// True when the ease backs up somewhere: the distance falls, and may
@@ -321,13 +358,13 @@ impl TimeWarp {
     pub fn output_time_of_clock(&self, m: f64) -> f64 {
         let mut held = 0.0;
         for h in &self.holds {
-            if h.start - self.t0 - held < m {
+            if h.start - self.start - held < m {
                 held += h.duration;
             } else {
                 break;
             }
         }
-        self.t0 + m + held
+        self.start + m + held
     }
 
     /// True when the ease is constant speed (E(t) = t), so the target
@@ -376,10 +413,14 @@ impl TimeWarp {
     /// seconds: inside a hold, the same offset into the hold; elsewhere the
     /// first output time at which the eased distance reaches the arc length
     /// at `t` (the ease inverted by bisection),
-    /// plus the holds already passed. The identity outside the domain.
+    /// plus the holds already passed. Outside the path's domain, the
+    /// identity shifted as its end (or start) moved.
     pub fn output_time(&self, t: f64) -> f64 {
-        if t <= self.t0 || t >= self.t1 {
-            return t;
+        if t <= self.t0 {
+            return shifted(t, self.t0, self.start);
+        }
+        if t >= self.t1 {
+            return shifted(t, self.t1, self.end);
         }
         let mut held = 0.0;
         for h in &self.holds {
@@ -392,7 +433,7 @@ impl TimeWarp {
             held += h.duration;
         }
         let m = self.moving_clock_at(self.map.length_at(t));
-        (self.t0 + m + held).clamp(self.t0, self.t1)
+        (self.start + m + held).clamp(self.start, self.end)
     }
 
     /// Keys that emission must place exactly, as (output time, original
@@ -414,7 +455,7 @@ impl TimeWarp {
             })
             .chain(self.corners.iter().map(|&t| (self.output_time(t), t)))
             .chain(knot_times.iter().map(|&t| (self.output_time(t), t)))
-            .filter(|&(tau, _)| tau > self.t0 && tau < self.t1)
+            .filter(|&(tau, _)| tau > self.start && tau < self.end)
             .collect();
         b.sort_by(|x, y| x.0.total_cmp(&y.0));
         b.dedup_by(|x, y| x.0 == y.0);
@@ -424,7 +465,8 @@ impl TimeWarp {
 
 /// A map between output time and original (path) time, seconds: what a
 /// re-timed translation's siblings and followers play by. The identity
-/// outside the translation's time range.
+/// outside the translation's time range (shifted after its end when the
+/// end moved: `--speed`, `--duration`).
 pub trait TimeMap {
     /// The original time shown at output time `tau`.
     fn original_time(&self, tau: f64) -> f64;
@@ -484,13 +526,28 @@ impl TimeMap for KeyTable {
     }
 }
 
+/// `t` moved as `from` moved to `to` (exactly `t` when it did not move).
+fn shifted(t: f64, from: f64, to: f64) -> f64 {
+    if from == to {
+        t
+    } else {
+        t - from + to
+    }
+}
+
 /// `y` at `x` on the polyline through `(xs[i], ys[i])` (`xs`
-/// non-decreasing; the first of equal `xs` wins); the identity outside
-/// `[xs[0], xs[n-1]]`.
+/// non-decreasing; the first of equal `xs` wins); outside
+/// `[xs[0], xs[n-1]]`, the identity shifted as the nearer end moved.
 fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let n = xs.len().min(ys.len());
-    if n == 0 || x < xs[0] || x > xs[n - 1] {
+    if n == 0 {
         return x;
+    }
+    if x < xs[0] {
+        return shifted(x, xs[0], ys[0]);
+    }
+    if x > xs[n - 1] {
+        return shifted(x, xs[n - 1], ys[n - 1]);
     }
     let i = xs[..n].partition_point(|&v| v < x);
     if i == 0 {

@@ -73,6 +73,20 @@ pub struct ReparamArgs {
     /// diagonal (instead of --fps).
     #[arg(long, value_name = "D|P%", conflicts_with_all = ["fps", "samples"], allow_negative_numbers = true)]
     pub tolerance: Option<String>,
+    /// Scene units per second: the moving part takes length / V, holds
+    /// keep their durations, the path keeps its start time (and the clip
+    /// its other channels' times).
+    #[arg(long, value_name = "V", conflicts_with_all = ["duration", "samples"], allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+    /// Seconds the path takes, holds included: the moving part takes T
+    /// less the holds (instead of --speed).
+    #[arg(
+        long,
+        value_name = "T",
+        conflicts_with = "samples",
+        allow_negative_numbers = true
+    )]
+    pub duration: Option<f64>,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
     pub emit: String,
@@ -299,7 +313,19 @@ pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
         strict: args.strict,
         max_keys: args.max_keys,
         targets: targets(&args.target)?,
+        speed: positive("--speed", args.speed)?,
+        duration: positive("--duration", args.duration)?,
     })
+}
+
+/// The value of `flag`, checked to be a positive, finite number.
+fn positive(flag: &str, value: Option<f64>) -> Result<Option<f64>, String> {
+    match value {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(format!("{flag} {v}: must be a positive number"))
+        }
+        v => Ok(v),
+    }
 }
 
 /// What became of one input: the `--report` entry and what the summary

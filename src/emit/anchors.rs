@@ -118,8 +118,9 @@ fn corners(warp: &TimeWarp) -> Vec<(f64, f64)> {
 /// The fixed points of `warp`'s path: ends, corners and hold ends, sorted.
 pub(super) fn initial_fixed(path: &CubicPath, warp: &TimeWarp) -> Vec<Fixed> {
     let (t0, t1) = warp.domain();
+    let (p0, p1) = path.domain();
     let at = |kind, t: f64, base: f64, hold| Fixed::at(path, kind, t, base, hold);
-    let mut out = vec![at(Kind::End, t0, t0, 0.0)];
+    let mut out = vec![at(Kind::End, p0, t0, 0.0)];
     let holds = warp.holds();
     let corners = corners(warp);
     let (mut h, mut c) = (0, 0);
@@ -151,7 +152,7 @@ pub(super) fn initial_fixed(path: &CubicPath, warp: &TimeWarp) -> Vec<Fixed> {
             _ => break,
         }
     }
-    out.push(at(Kind::End, t1, t1, 0.0));
+    out.push(at(Kind::End, p1, t1, 0.0));
     out.retain(|f| f.base >= t0 && f.base <= t1);
     make_increasing(&mut out, t1);
     out

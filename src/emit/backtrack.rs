@@ -141,7 +141,7 @@ pub(super) fn emit_backtrack(
     targets: &Targets,
 ) -> (Track, Option<Vec<f64>>) {
     let played = Played::new(path, warp);
-    let mut times = key_times(path, warp, timing);
+    let mut times = key_times(warp, timing);
     let length = warp.length();
     // under a stated bound the played path keeps within it (path_err),
     // which stands for keys_off; else the input keys within half the
@@ -200,7 +200,7 @@ fn knot_distances(path: &CubicPath, warp: &TimeWarp) -> Vec<f64> {
 
 /// The grid of `timing` with every turn of the motion, and every crossing
 /// of a corner or an end of the path, merged in (f32, increasing).
-fn key_times(path: &CubicPath, warp: &TimeWarp, timing: Timing) -> Vec<f64> {
+fn key_times(warp: &TimeWarp, timing: Timing) -> Vec<f64> {
     let moving = warp.moving_time();
     let f = |m: f64| warp.distance_on_clock(m);
     let clock: Vec<f64> = (0..=SCAN)
@@ -246,7 +246,7 @@ fn key_times(path: &CubicPath, warp: &TimeWarp, timing: Timing) -> Vec<f64> {
                 .flat_map(|h| [h.start, h.start + h.duration]),
         )
         .collect();
-    let (t0, t1) = path.domain();
+    let (t0, t1) = warp.domain();
     breaks.retain(|&t| t > t0 && t < t1);
     breaks.sort_by(f64::total_cmp);
     merge_keys(warp, timing, &breaks)

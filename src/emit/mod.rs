@@ -126,20 +126,16 @@ pub(crate) fn cubic_path_err(path: &CubicPath, warp: &TimeWarp, track: &Track, l
 pub(crate) use backtrack::backtrack_path_err;
 pub(crate) use cusps::corner_cusps;
 
-/// A frame's travel at the mean speed (scene units) under a key rate or
-/// count; `None` under a stated bound.
-pub(crate) fn frame_travel(
-    path: &CubicPath,
-    map: &crate::arclen::ArcLengthMap,
-    timing: Timing,
-) -> Option<f64> {
-    let (t0, t1) = path.domain();
+/// A frame's travel at the mean speed (scene units) over a path of
+/// `length` (scene units) played in `duration` seconds, under a key rate
+/// or count; `None` under a stated bound.
+pub(crate) fn frame_travel(length: f64, duration: f64, timing: Timing) -> Option<f64> {
     let frames = match timing {
-        Timing::Fps(f) | Timing::AutoFps(f) => (t1 - t0) * f,
+        Timing::Fps(f) | Timing::AutoFps(f) => duration * f,
         Timing::Samples(n) => (n.max(2) - 1) as f64,
         Timing::Tolerance(_) | Timing::RelativeTolerance(_) => return None,
     };
-    (frames > 0.0).then(|| map.total() / frames)
+    (frames > 0.0).then(|| length / frames)
 }
 
 /// The bound of `timing` for `path` in scene units, if it states one.

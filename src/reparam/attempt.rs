@@ -6,8 +6,9 @@
 use super::accept::{accept, Before};
 use super::measure::{stats_of, Measured, PieceKeys};
 use super::outcome::{Clock, Left, Outcome, Retiming, Tried};
+use super::pace::{is_paced, pace, retime_paced, Unpaced};
 use super::report::{misses, Figures, Miss, MissCause, Reason};
-use super::retime::{retime, Origin, Piece, PieceMap};
+use super::retime::{warp_piece, Origin, Piece, PieceMap, Warped};
 use super::select::{range_of, select, Leave, Selected};
 use super::{Options, ReparamError};
 use crate::ease::Ease;
@@ -66,23 +67,51 @@ struct Retimed {
     clock: Clock,
 }
 
-/// Re-times every piece of `sel`; the siblings follow a single piece's own
-/// map, several pieces' joined clock (built when asked for or needed).
+/// Every piece's warp and output start.
+type Pieces = (Vec<Warped>, Vec<f64>);
+
+/// The warp of every piece of `sel`, paced ([`pace`]), with each
+/// piece's output start; or why the track is left.
+fn warp_pieces(
+    sel: &Selected<'_>,
+    opts: &Options,
+    origin: &Origin<'_>,
+) -> Result<Result<Pieces, Leave>, ReparamError> {
+    let mut warps = Vec::with_capacity(sel.ranges.len());
+    for r in &sel.ranges {
+        let input = sel.piece(r);
+        warps.push(warp_piece(origin, (&input, sel.closed), &sel.kind, opts)?);
+    }
+    match pace(sel, &mut warps, opts) {
+        Ok(starts) => Ok(Ok((warps, starts))),
+        Err(Unpaced::Leave(leave)) => Ok(Err(leave)),
+        Err(Unpaced::Warp(e)) => Err(origin.keys(Box::new(e))),
+    }
+}
+
+/// Re-times every piece of `sel` from its warp and start; the siblings
+/// follow a single piece's own map, several pieces' joined clock (built
+/// when asked for or needed).
 fn retime_pieces(
     sel: &Selected<'_>,
+    (warps, starts): Pieces,
     siblings: &[Sibling<'_>],
-    opts: &Options,
-    (origin, ask): (&Origin<'_>, Ask),
-) -> Result<Retimed, ReparamError> {
+    (opts, ask): (&Options, Ask),
+) -> Retimed {
     let single = sel.ranges.len() == 1;
     let mut done = Retimed {
         parts: Vec::with_capacity(sel.ranges.len()),
         siblings: None,
         clock: Clock::default(),
     };
-    for r in &sel.ranges {
+    for ((r, warped), start) in sel.ranges.iter().zip(warps).zip(starts) {
         let input = sel.piece(r);
-        let mut part = retime(origin, (&input, sel.closed), &sel.kind, opts)?;
+        // at a speed, a piece starts where the one before ended as played
+        let start = match done.parts.last().and_then(|p| p.out.times.last()) {
+            Some(&end) if opts.speed.is_some() => end,
+            _ => start,
+        };
+        let mut part = retime_paced(&input, warped, start, opts);
         let map = part.map.take().expect("a piece's map");
         let grid = &part.out.times;
         if single {
@@ -97,7 +126,7 @@ fn retime_pieces(
         drop(map);
         done.parts.push(part);
     }
-    Ok(done)
+    done
 }
 
 /// The pieces' keys as one track, each piece after a jump starting at the
@@ -245,6 +274,7 @@ fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, m: &Measured) -> Re
         cause: None,
         siblings: Vec::new(),
         clock: None,
+        duration: None,
         out,
     }
 }
@@ -269,7 +299,9 @@ fn shortfall(
         path_err: r.path_err,
         tolerance: r.tolerance,
         length: Some(r.length),
-        duration: track.time_range().map_or(0.0, |(a, b)| b - a),
+        duration: r
+            .duration
+            .unwrap_or_else(|| track.time_range().map_or(0.0, |(a, b)| b - a)),
     };
     let density = (
         sel.track.len(),
@@ -334,21 +366,29 @@ pub(super) fn attempt(
         Ok(s) => s,
         Err(leave) => return Ok(Outcome::left(leave)),
     };
+    let pieces = match warp_pieces(&sel, opts, origin)? {
+        Ok(p) => p,
+        Err(leave) => return Ok(Outcome::left(leave)),
+    };
     let Retimed {
         mut parts,
         siblings: warped,
         clock,
-    } = retime_pieces(&sel, siblings, opts, (origin, ask))?;
+    } = retime_pieces(&sel, pieces, siblings, (opts, ask));
     let constant = first_ease(&parts).is_none_or(Ease::is_constant);
     let (out, starts) = join(&mut parts);
     let measured = measure(&sel, &parts, (&out, &starts), opts);
     let mut r = retiming(&sel, &parts, out, &measured);
+    if is_paced(opts) {
+        r.duration = r.out.time_range().map(|(a, b)| b - a);
+    }
     let (missed, cause) = shortfall(&r, (&sel, track), constant, opts);
     let judged = before_of(&sel, &measured, constant, before);
     if let Some(note) = accept(&judged, &r, &opts.targets) {
         return Ok(left_for(&r, note, cause));
     }
     r.notes = notes(&sel, &parts, ask, (r.path_dev, opts.targets.path_dev_warn));
+    r.notes.extend(super::pace::note(&sel.track, &r.out, opts));
     (r.missed, r.cause) = (missed, cause);
     if sel.ranges.len() > 1 {
         if let Some(c) = cut_cause(&r, (&r.out, &starts), measured.piece_moving) {

@@ -78,6 +78,7 @@ fn track_report(track: &Track) -> ChannelReport {
         bytes_in: f32_bytes(track),
         bytes_out: f32_bytes(track),
         duration: t1 - t0,
+        duration_after: None,
         length: None,
         speed_dev_before: before.map(|s| s.speed_dev),
         moving_speed_dev_before: before.map(|s| s.moving_speed_dev),

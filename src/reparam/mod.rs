@@ -8,6 +8,7 @@
 //! | scene | `scene.rs` | plans the channels of an asset, runs them in parallel, commits the keys |
 //! | select | `select.rs` | a reason to leave a channel, or its pieces to re-time |
 //! | retime | `retime.rs` | fits, measures, warps and emits one piece |
+//! | pace | `pace.rs` | each piece's output time range under `--speed` or `--duration` |
 //! | measure | `measure.rs` | the new keys as a player plays them |
 //! | accept | `accept.rs` | the improve-or-leave rule |
 //! | rate | `rate.rs` | the search over the key rate of a LINEAR channel |
@@ -37,6 +38,7 @@ mod channel;
 mod doubled;
 mod measure;
 mod outcome;
+mod pace;
 mod rate;
 mod report;
 mod retime;
@@ -145,6 +147,13 @@ pub struct Options {
     /// The quality a re-timed channel is held to, and every tolerance
     /// derived from it (`--target`).
     pub targets: Targets,
+    /// The moving part's speed, scene units per second (`--speed`): it
+    /// takes length / speed, holds keeping their durations; `None`: the
+    /// channel keeps its duration.
+    pub speed: Option<f64>,
+    /// The whole channel's duration, seconds, holds included
+    /// (`--duration`); not used when `speed` is set.
+    pub duration: Option<f64>,
 }
 
 /// [`Options::max_keys`] by default: 3,000,000 keys, 28 hours at 30 keys
@@ -171,6 +180,8 @@ impl Default for Options {
             strict: false,
             max_keys: DEFAULT_MAX_KEYS,
             targets: Targets::default(),
+            speed: None,
+            duration: None,
         }
     }
 }

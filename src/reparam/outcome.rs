@@ -77,6 +77,8 @@ pub(super) struct Retiming {
     pub siblings: Vec<Track>,
     /// The clock its descendants follow, when asked for.
     pub clock: Option<Clock>,
+    /// Under a pace: the output's duration, seconds.
+    pub duration: Option<f64>,
 }
 
 /// A track left as it is: why, and what was tried.
@@ -160,6 +162,7 @@ pub(super) fn report(mut rep: ChannelReport, outcome: &Outcome, warn: f64) -> Ch
             rep.ease = r.ease.clone();
             rep.emit = Some(r.out.interpolation.as_gltf());
             rep.keys_out = r.out.len();
+            rep.duration_after = r.duration;
             rep.speed_dev_after = r.speed_dev;
             rep.moving_speed_dev_after = r.moving;
             rep.hold_time = Some(r.hold_time);

@@ -266,8 +266,12 @@ pub struct ChannelReport {
     /// Bytes of the keys after (f32 times and values; `bytes_in` when
     /// left).
     pub bytes_out: usize,
-    /// Duration in seconds (kept).
+    /// Duration in seconds (kept unless paced).
     pub duration: f64,
+    /// Under a pace (`--speed`, `--duration`): the output's duration,
+    /// seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_after: Option<f64>,
     /// Fitted path length in scene units.
     pub length: Option<f64>,
     /// Played speed_dev of the input over the whole clip (holds included).
@@ -333,6 +337,7 @@ impl ChannelReport {
         self.siblings.clear();
         self.descendants.clear();
         self.emit = None;
+        self.duration_after = None;
     }
 
     /// True when the re-timed path strays from the keyed one by more

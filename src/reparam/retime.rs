@@ -98,9 +98,10 @@ pub(super) struct Piece {
 }
 
 /// A piece of one key, or of zero length, written as it stands (one key,
-/// or a hold of two), with no ease.
-fn standing(piece: &Track, point: DVec3, cubic: bool) -> Piece {
-    let (t0, t1) = piece.time_range().expect("a piece has keys");
+/// or a hold of two) from output time `start`, with no ease.
+fn standing(piece: &Track, point: DVec3, cubic: bool, start: f64) -> Piece {
+    let (p0, p1) = piece.time_range().expect("a piece has keys");
+    let (t0, t1) = (start, start + (p1 - p0));
     let times: Vec<f64> = if piece.len() < 2 {
         vec![f32_round(t0)]
     } else {
@@ -116,7 +117,12 @@ fn standing(piece: &Track, point: DVec3, cubic: bool) -> Piece {
             values.extend([0.0; 3]);
         }
     }
-    let map = PieceMap::Keys(KeyTable::new(times.clone(), times.clone()));
+    let path_times = if start == p0 {
+        times.clone()
+    } else {
+        times.iter().map(|&t| t - start + p0).collect()
+    };
+    let map = PieceMap::Keys(KeyTable::new(times.clone(), path_times));
     let interpolation = if cubic {
         Interpolation::CubicSpline
     } else {
@@ -176,7 +182,11 @@ fn warp_of(
     // CUBICSPLINE at constant speed takes near-cusps as corners
     let cubic = opts.emit == Interpolation::CubicSpline;
     let cornered = (cubic && ease.is_constant())
-        .then(|| crate::emit::frame_travel(&path, &map, opts.timing))
+        .then(|| {
+            let (t0, t1) = path.domain();
+            let duration = super::pace::duration_of(map.total(), opts).unwrap_or(t1 - t0);
+            crate::emit::frame_travel(map.total(), duration, opts.timing)
+        })
         .flatten()
         .and_then(|reach| crate::emit::corner_cusps(&path, &map, reach));
     let cusps = cornered.as_ref().map_or(0, |c| c.1);
@@ -191,24 +201,35 @@ fn warp_of(
     Ok((warp, cusps))
 }
 
-/// Re-times one piece (keys between jumps; `closed`: a loop) as `kind`
-/// for `opts` (see the module docs).
-pub(super) fn retime(
+/// A piece fitted, measured and warped, ready to emit: its warp and how
+/// many near-cusps were taken as corners; `None` for a piece that stands
+/// still (one key, or zero length).
+pub(super) type Warped = Option<(TimeWarp, usize)>;
+
+/// The warp of one piece (keys between jumps; `closed`: a loop) as
+/// `kind` for `opts`, or `None` when it stands still.
+pub(super) fn warp_piece(
     origin: &Origin<'_>,
     (piece, closed): (&Track, bool),
     kind: &SplineKind,
     opts: &Options,
-) -> Result<Piece, ReparamError> {
+) -> Result<Warped, ReparamError> {
     let points = piece.points().expect("a translation track");
     if piece.len() < 2 || points.iter().all(|&p| p == points[0]) {
-        return Ok(standing(
-            piece,
-            points[0],
-            opts.emit == Interpolation::CubicSpline,
-        ));
+        return Ok(None);
     }
     drop(points);
-    let (warp, cusps) = warp_of(origin, (piece, closed), kind, opts)?;
+    warp_of(origin, (piece, closed), kind, opts).map(Some)
+}
+
+/// Re-times one piece from its warp ([`warp_piece`]) for `opts`; a piece
+/// that stands still is written from output time `start`.
+pub(super) fn retime(piece: &Track, warped: Warped, start: f64, opts: &Options) -> Piece {
+    let Some((warp, cusps)) = warped else {
+        let points = piece.points().expect("a translation track");
+        let cubic = opts.emit == Interpolation::CubicSpline;
+        return standing(piece, points[0], cubic, start);
+    };
     let path = warp.path();
     let asked = (opts.timing, opts.emit, opts.max_keys);
     let (out, path_times) = emit_keys_within(path, &warp, asked, &opts.targets);
@@ -239,7 +260,7 @@ pub(super) fn retime(
         }
         _ => PieceMap::Warp(Box::new(warp)),
     };
-    Ok(Piece {
+    Piece {
         out,
         length,
         holds,
@@ -249,7 +270,7 @@ pub(super) fn retime(
         cusps,
         ease,
         map: Some(map),
-    })
+    }
 }
 
 /// Under an ease that backs up: each key interval's direction along the

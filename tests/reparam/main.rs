@@ -12,6 +12,7 @@ mod corpus;
 mod emit;
 mod first_hour;
 mod html;
+mod pace;
 mod promises;
 mod rules;
 mod safety;

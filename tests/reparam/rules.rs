@@ -12,11 +12,11 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
 /// Uneven key times of the test paths, seconds.
-const TIMES: [f64; 9] = [0.0, 0.2, 0.7, 0.8, 1.5, 1.6, 2.4, 2.6, 3.0];
+pub(crate) const TIMES: [f64; 9] = [0.0, 0.2, 0.7, 0.8, 1.5, 1.6, 2.4, 2.6, 3.0];
 
 /// A curved path keyed at [`TIMES`], `scale` units across, around `at`:
 /// its keys are evenly spaced along it, so it plays at uneven speed.
-fn curve(scale: f64, at: [f64; 3]) -> Vec<f64> {
+pub(crate) fn curve(scale: f64, at: [f64; 3]) -> Vec<f64> {
     (0..TIMES.len())
         .flat_map(|k| {
             let t = 3.0 * k as f64 / (TIMES.len() - 1) as f64;
@@ -32,7 +32,7 @@ fn curve(scale: f64, at: [f64; 3]) -> Vec<f64> {
 
 /// Unit quaternions turning about y, one per key of [`TIMES`], through
 /// `degrees` in all, unevenly.
-fn turning(degrees: f64) -> Vec<f64> {
+pub(crate) fn turning(degrees: f64) -> Vec<f64> {
     TIMES
         .iter()
         .flat_map(|&t| {
@@ -43,7 +43,7 @@ fn turning(degrees: f64) -> Vec<f64> {
 }
 
 /// The report's channel entry of `animations[a].channels[c]`.
-fn entry(report: &Value, a: usize, c: usize) -> Value {
+pub(crate) fn entry(report: &Value, a: usize, c: usize) -> Value {
     report["files"][0]["channels"]
         .as_array()
         .expect("channels")
@@ -55,7 +55,7 @@ fn entry(report: &Value, a: usize, c: usize) -> Value {
 
 /// Runs reparam on `input` into `dir/out.gltf` with `args` and a report;
 /// returns (output, report, stdout).
-fn run(dir: &Path, input: &Path, args: &[&str]) -> (PathBuf, Value, String) {
+pub(crate) fn run(dir: &Path, input: &Path, args: &[&str]) -> (PathBuf, Value, String) {
     let out = dir.join("out.gltf");
     let report = dir.join("report.json");
     let mut all = vec![
@@ -106,7 +106,7 @@ fn sampler_bytes(path: &Path, a: usize, c: usize) -> Vec<(Value, Vec<u8>)> {
 
 /// Asserts channel `c` of animation `a` is byte-identical in `input` and
 /// `output`.
-fn assert_unchanged(input: &Path, output: &Path, a: usize, c: usize) {
+pub(crate) fn assert_unchanged(input: &Path, output: &Path, a: usize, c: usize) {
     assert_eq!(
         sampler_bytes(input, a, c),
         sampler_bytes(output, a, c),
@@ -114,7 +114,7 @@ fn assert_unchanged(input: &Path, output: &Path, a: usize, c: usize) {
     );
 }
 
-fn track(path: &Path, a: usize, c: usize) -> Track {
+pub(crate) fn track(path: &Path, a: usize, c: usize) -> Track {
     let asset = Asset::load(path).expect("load");
     let info = asset
         .channel_infos()
@@ -127,7 +127,7 @@ fn track(path: &Path, a: usize, c: usize) -> Track {
 
 /// The value a glTF player shows at `t` (LINEAR: lerp, or slerp for
 /// width 4; STEP holds).
-fn play(track: &Track, t: f64) -> Vec<f64> {
+pub(crate) fn play(track: &Track, t: f64) -> Vec<f64> {
     let n = track.len();
     if t <= track.times[0] {
         return track.key_value(0).to_vec();
@@ -155,7 +155,7 @@ fn play(track: &Track, t: f64) -> Vec<f64> {
 
 /// The output time at which the played LINEAR `track` passes nearest to
 /// `p`.
-fn time_at_point(track: &Track, p: [f64; 3]) -> f64 {
+pub(crate) fn time_at_point(track: &Track, p: [f64; 3]) -> f64 {
     let mut best = (f64::INFINITY, 0.0);
     for k in 0..track.len() - 1 {
         let (a, b) = (track.key_value(k), track.key_value(k + 1));
@@ -179,7 +179,7 @@ fn time_at_point(track: &Track, p: [f64; 3]) -> f64 {
 }
 
 /// The angle between two unit quaternions, degrees.
-fn angle(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn angle(a: &[f64], b: &[f64]) -> f64 {
     let dot: f64 = (0..4).map(|c| a[c] * b[c]).sum();
     2.0 * dot.abs().min(1.0).acos().to_degrees()
 }
