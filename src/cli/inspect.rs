@@ -180,6 +180,53 @@ fn build(asset: &Asset, file: String) -> anyhow::Result<Report> {
 /// What the speed columns mean, printed under a table that has them.
 const LEGEND: &str = "speed_dev: the largest |v / v moving - 1| while moving (holds left out); holds: seconds standing still; v moving: length over the time moving (--json adds the whole-clip figures)";
 
+/// A translation's speed columns: length, speed_dev, holds, v moving,
+/// v min, v max.
+fn speed_columns(s: &SpeedStats) -> String {
+    let moving = s.duration - s.hold_time;
+    let v = if moving > 0.0 { s.length / moving } else { 0.0 };
+    let holds = if s.hold_time > 0.0 {
+        format!("{:.3}", s.hold_time)
+    } else {
+        "-".into()
+    };
+    format!(
+        "{:>10.4} {:>9.2e} {holds:>9} {v:>9.4} {:>9.4} {:>9.4}",
+        s.length, s.moving_speed_dev, s.min_speed, s.max_speed
+    )
+}
+
+/// One channel's row of the table (a broken one's with its fault).
+fn channel_row(c: &ChannelReport) -> String {
+    let node = match (c.node, &c.node_name) {
+        (Some(i), Some(n)) => format!("{i} {n}"),
+        (Some(i), None) => i.to_string(),
+        (None, _) => "-".to_string(),
+    };
+    let node: String = node.chars().take(20).collect();
+    let path = c.path.as_deref().unwrap_or("-");
+    if let Some(fault) = &c.fault {
+        return format!("  {:>3} {node:<20} {path:<12} fault: {fault}", c.channel);
+    }
+    let times = match (c.time_start, c.time_end) {
+        (Some(a), Some(b)) => format!("{a:.3}..{b:.3}"),
+        _ => "-".into(),
+    };
+    format!(
+        "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {}",
+        c.channel,
+        node,
+        path,
+        c.interpolation.unwrap_or("-"),
+        c.keys.map_or("-".into(), |k| k.to_string()),
+        c.bytes.map_or("-".into(), |b| b.to_string()),
+        times,
+        c.speed.as_ref().map(speed_columns).unwrap_or_default()
+    )
+}
+
+/// Prints the table: an animation's heading and column names, then a row
+/// per channel; the legend when a row has speeds, then the warnings.
 fn print_table(r: &Report) {
     say!("{}", r.file);
     if r.animations.is_empty() {
@@ -212,49 +259,8 @@ fn print_table(r: &Report) {
             "v max"
         );
         for c in &a.channels {
-            let node = match (c.node, &c.node_name) {
-                (Some(i), Some(n)) => format!("{i} {n}"),
-                (Some(i), None) => i.to_string(),
-                (None, _) => "-".to_string(),
-            };
-            let node: String = node.chars().take(20).collect();
-            let path = c.path.as_deref().unwrap_or("-");
-            if let Some(fault) = &c.fault {
-                say!("  {:>3} {node:<20} {path:<12} fault: {fault}", c.channel);
-                continue;
-            }
-            let times = match (c.time_start, c.time_end) {
-                (Some(a), Some(b)) => format!("{a:.3}..{b:.3}"),
-                _ => "-".into(),
-            };
-            let speed = match &c.speed {
-                Some(s) => {
-                    speeds = true;
-                    let moving = s.duration - s.hold_time;
-                    let v = if moving > 0.0 { s.length / moving } else { 0.0 };
-                    let holds = if s.hold_time > 0.0 {
-                        format!("{:.3}", s.hold_time)
-                    } else {
-                        "-".into()
-                    };
-                    format!(
-                        "{:>10.4} {:>9.2e} {holds:>9} {v:>9.4} {:>9.4} {:>9.4}",
-                        s.length, s.moving_speed_dev, s.min_speed, s.max_speed
-                    )
-                }
-                None => String::new(),
-            };
-            say!(
-                "  {:>3} {:<20} {:<12} {:<11} {:>6} {:>8} {:>17} {}",
-                c.channel,
-                node,
-                path,
-                c.interpolation.unwrap_or("-"),
-                c.keys.map_or("-".into(), |k| k.to_string()),
-                c.bytes.map_or("-".into(), |b| b.to_string()),
-                times,
-                speed
-            );
+            speeds |= c.fault.is_none() && c.speed.is_some();
+            say!("{}", channel_row(c));
         }
     }
     if speeds {

@@ -22,7 +22,6 @@ mod plot;
 mod render;
 mod reparam;
 mod spline;
-mod summary;
 mod usage;
 
 /// Re-time glTF 2.0 translation animations for constant speed or an ease curve.
@@ -37,7 +36,7 @@ struct Cli {
 enum Command {
     /// Re-time translation channels for constant speed or an ease curve.
     #[command(after_help = REPARAM_EXAMPLES)]
-    Reparam(Box<reparam::ReparamArgs>),
+    Reparam(Box<reparam::args::ReparamArgs>),
     /// Show every animation channel and the played speed of translations.
     #[command(
         after_help = "Examples:\n  gltf-pace inspect scene.glb\n  gltf-pace inspect scene.gltf --json > channels.json"

@@ -146,32 +146,94 @@ fn differences(a: &[ChannelInfo], b: &[ChannelInfo]) -> Vec<String> {
     out
 }
 
-/// Runs `gltf-pace plot`.
-pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
-    let ease = match crate::ease::EaseSpec::parse(&args.ease).and_then(|e| e.build(None, true)) {
-        Ok(e) => e,
-        Err(e) => {
-            eprintln!("error: {}", super::usage::ease_error(e, &args.ease));
-            return Ok(ExitCode::from(super::EXIT_USAGE));
-        }
-    };
+/// The ease to draw against, or the usage error: a bad `--ease`, a page
+/// not named .html, standard input read twice.
+fn check(args: &PlotArgs) -> Result<Ease, String> {
+    let ease = crate::ease::EaseSpec::parse(&args.ease)
+        .and_then(|e| e.build(None, true))
+        .map_err(|e| super::usage::ease_error(e, &args.ease))?;
     if args
         .output
         .extension()
         .is_none_or(|e| !e.eq_ignore_ascii_case("html"))
     {
-        eprintln!(
-            "error: -o {}: the page must end in .html; did you mean {}?",
+        return Err(format!(
+            "-o {}: the page must end in .html; did you mean {}?",
             args.output.display(),
             args.output.with_extension("html").display()
-        );
-        return Ok(ExitCode::from(super::EXIT_USAGE));
+        ));
     }
     let stdin = std::path::Path::new(super::jobs::STDIO);
     if args.after.as_deref() == Some(stdin) && args.input == stdin {
-        eprintln!("error: standard input (-) can be read once");
-        return Ok(ExitCode::from(super::EXIT_USAGE));
+        return Err("standard input (-) can be read once".into());
     }
+    Ok(ease)
+}
+
+/// Warns, here and on the page, where the channels of the two files do
+/// not correspond.
+fn warn_differences(infos: &[ChannelInfo], others: &[ChannelInfo], section: &mut Section) {
+    let differ = differences(infos, others);
+    if let Some(first) = differ.first() {
+        let more = match differ.len() {
+            1 => String::new(),
+            n => format!("; and {} more (on the page)", n - 1),
+        };
+        eprintln!(
+            "warning: the two files do not correspond (channels are paired by animation and channel index): {first}{more}"
+        );
+    }
+    section.warnings.extend(differ);
+}
+
+/// Adds to `section` the panel of each translation channel of `first`
+/// (drawn over its pair in `second`, when given); a channel that cannot
+/// be decoded is one of `faults`.
+fn draw(
+    first: (&Asset, &[ChannelInfo]),
+    second: Option<(&Asset, &[ChannelInfo])>,
+    ease: &Ease,
+    section: &mut Section,
+    faults: &mut Vec<String>,
+) {
+    let (asset, infos) = first;
+    let translations = infos
+        .iter()
+        .filter(|i| i.target == Some(TargetPath::Translation))
+        .count();
+    for info in infos
+        .iter()
+        .filter(|i| i.target == Some(TargetPath::Translation))
+    {
+        let before = match asset.decode_channel(info) {
+            Ok(c) => c,
+            Err(e) => {
+                faults.push(format!("{}; not drawn", said(&e, second.is_some())));
+                continue;
+            }
+        };
+        let after = second.and_then(|(s, o)| {
+            o.iter()
+                .find(|j| j.animation == info.animation && j.channel == info.channel)
+                .filter(|j| j.target == Some(TargetPath::Translation))
+                .and_then(|j| s.decode_channel(j).ok())
+                .map(|c| c.track)
+        });
+        let mut p = panel(info, (&before.track, after.as_ref()), ease);
+        p.column = crate::plot::column_for(translations);
+        section.add(&p);
+    }
+}
+
+/// Runs `gltf-pace plot`.
+pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
+    let ease = match check(&args) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(super::EXIT_USAGE));
+        }
+    };
     let first = super::input::load(&args.input)?;
     let second = args.after.as_deref().map(super::input::load).transpose()?;
     let title = match &args.after {
@@ -191,46 +253,10 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         None => None,
     };
     if let Some(o) = &others {
-        let differ = differences(&infos, o);
-        if let Some(first) = differ.first() {
-            let more = match differ.len() {
-                1 => String::new(),
-                n => format!("; and {} more (on the page)", n - 1),
-            };
-            eprintln!(
-                "warning: the two files do not correspond (channels are paired by animation and channel index): {first}{more}"
-            );
-        }
-        section.warnings.extend(differ);
+        warn_differences(&infos, o, &mut section);
     }
-    let translations = infos
-        .iter()
-        .filter(|i| i.target == Some(TargetPath::Translation))
-        .count();
-    for info in infos
-        .iter()
-        .filter(|i| i.target == Some(TargetPath::Translation))
-    {
-        let before = match first.decode_channel(info) {
-            Ok(c) => c,
-            Err(e) => {
-                faults.push(format!("{}; not drawn", said(&e, two)));
-                continue;
-            }
-        };
-        let after = match (&second, &others) {
-            (Some(s), Some(o)) => o
-                .iter()
-                .find(|j| j.animation == info.animation && j.channel == info.channel)
-                .filter(|j| j.target == Some(TargetPath::Translation))
-                .and_then(|j| s.decode_channel(j).ok())
-                .map(|c| c.track),
-            _ => None,
-        };
-        let mut p = panel(info, (&before.track, after.as_ref()), &ease);
-        p.column = crate::plot::column_for(translations);
-        section.add(&p);
-    }
+    let second = second.as_ref().zip(others.as_deref());
+    draw((&first, &infos), second, &ease, &mut section, &mut faults);
     for f in &faults {
         eprintln!("warning: {f}");
     }

@@ -3,8 +3,8 @@
 //! not miss (channels left as no better, targets missed, paths that
 //! stray, warnings). Only the figures that exist are printed.
 
-use super::render::{self, plural, short};
-use super::reparam::FileReport;
+use super::file::FileReport;
+use crate::cli::render::{self, plural, short};
 use crate::reparam::{ChannelReport, Hint, Miss, Reason, Status};
 
 /// `x` with three significant digits in exponent form (`1.13e-6`), or `-`.
@@ -23,7 +23,7 @@ fn retimed(r: &FileReport) -> impl Iterator<Item = &ChannelReport> {
 }
 
 /// `animations[a].channels[c] (node 'name')` for messages.
-pub(super) fn channel_name(c: &ChannelReport) -> String {
+fn channel_name(c: &ChannelReport) -> String {
     match (&c.node_name, c.node) {
         (Some(n), _) => format!("{} (node '{n}')", c.place()),
         (None, Some(n)) => format!("{} (node {n})", c.place()),
@@ -46,6 +46,56 @@ fn over(m: &Miss) -> f64 {
     }
 }
 
+/// The channels left, by reason: `reason n, …`.
+fn left_by_reason(r: &FileReport) -> String {
+    let mut reasons: std::collections::BTreeMap<Reason, usize> = Default::default();
+    for c in r.channels.iter().filter(|c| c.status == Status::Left) {
+        if let Some(reason) = c.reason {
+            *reasons.entry(reason).or_default() += 1;
+        }
+    }
+    reasons
+        .iter()
+        .map(|(k, n)| format!("{} {n}", k.as_str()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// What the re-timed channels measure: the measure asked for (ease_err
+/// under an ease, else speed_dev while moving), the holds kept, the keys
+/// and bytes, and the bound.
+fn measures(r: &FileReport) -> String {
+    let eased = retimed(r).any(|c| c.ease.as_deref().is_some_and(|e| e != "constant"));
+    let mut s = if eased {
+        format!(
+            "; ease_err {} (input {})",
+            fmt_opt(worst(r, |c| c.ease_err)),
+            fmt_opt(worst(r, |c| c.ease_err_before))
+        )
+    } else {
+        format!(
+            "; speed_dev while moving {} (input {})",
+            fmt_opt(worst(r, |c| c.moving_speed_dev_after)),
+            fmt_opt(worst(r, |c| c.moving_speed_dev_before))
+        )
+    };
+    let held = worst(r, |c| c.hold_time).unwrap_or(0.0);
+    if held >= 1e-3 {
+        s.push_str(&format!(", holds kept (up to {held:.3} s)"));
+    }
+    let (ki, ko, bi, bo) = retimed(r).fold((0, 0, 0, 0), |(ki, ko, bi, bo), c| {
+        (
+            ki + c.keys_in,
+            ko + c.keys_out,
+            bi + c.bytes_in,
+            bo + c.bytes_out,
+        )
+    });
+    s.push_str(&format!("; keys {ki} -> {ko} ({bi} -> {bo} bytes)"));
+    s.push_str(&bound(r));
+    s
+}
+
 /// The headline: what was re-timed and left, the measure asked for, the
 /// keys, and under a stated bound the channel nearest its own bound.
 fn headline(r: &FileReport) -> String {
@@ -55,17 +105,6 @@ fn headline(r: &FileReport) -> String {
         count(Status::Left),
         count(Status::Warped),
     );
-    let mut reasons: std::collections::BTreeMap<Reason, usize> = Default::default();
-    for c in r.channels.iter().filter(|c| c.status == Status::Left) {
-        if let Some(reason) = c.reason {
-            *reasons.entry(reason).or_default() += 1;
-        }
-    }
-    let by_reason = reasons
-        .iter()
-        .map(|(k, n)| format!("{} {n}", k.as_str()))
-        .collect::<Vec<_>>()
-        .join(", ");
     let mut s = format!(
         "{} -> {}: {done} of {} translation channels re-timed",
         r.input.display(),
@@ -75,40 +114,13 @@ fn headline(r: &FileReport) -> String {
         r.channels.len(),
     );
     if left > 0 {
-        s.push_str(&format!(", {left} left ({by_reason})"));
+        s.push_str(&format!(", {left} left ({})", left_by_reason(r)));
     }
     if warped > 0 {
         s.push_str(&format!(", {warped} moved with an ancestor"));
     }
-    let eased = retimed(r).any(|c| c.ease.as_deref().is_some_and(|e| e != "constant"));
     if done > 0 {
-        if eased {
-            s.push_str(&format!(
-                "; ease_err {} (input {})",
-                fmt_opt(worst(r, |c| c.ease_err)),
-                fmt_opt(worst(r, |c| c.ease_err_before))
-            ));
-        } else {
-            s.push_str(&format!(
-                "; speed_dev while moving {} (input {})",
-                fmt_opt(worst(r, |c| c.moving_speed_dev_after)),
-                fmt_opt(worst(r, |c| c.moving_speed_dev_before))
-            ));
-        }
-        let held = worst(r, |c| c.hold_time).unwrap_or(0.0);
-        if held >= 1e-3 {
-            s.push_str(&format!(", holds kept (up to {held:.3} s)"));
-        }
-        let (ki, ko, bi, bo) = retimed(r).fold((0, 0, 0, 0), |(ki, ko, bi, bo), c| {
-            (
-                ki + c.keys_in,
-                ko + c.keys_out,
-                bi + c.bytes_in,
-                bo + c.bytes_out,
-            )
-        });
-        s.push_str(&format!("; keys {ki} -> {ko} ({bi} -> {bo} bytes)"));
-        s.push_str(&bound(r));
+        s.push_str(&measures(r));
     }
     if r.faults > 0 {
         s.push_str(&format!(
@@ -149,12 +161,11 @@ fn bound(r: &FileReport) -> String {
     )
 }
 
-/// One channel's `-v` line: its status, the figures it has, its notes
-/// (a fault's notes only when no warning of the file carries them).
-fn channel_line(r: &FileReport, c: &ChannelReport) -> String {
+/// The figures of one channel that it has: keys and bytes, length, the
+/// measures of its input and output.
+fn figures(c: &ChannelReport) -> Vec<String> {
     let mut figures: Vec<String> = Vec::new();
-    let moved = c.status != Status::Left;
-    if moved {
+    if c.status != Status::Left {
         figures.push(format!(
             "keys {} -> {} ({} -> {} bytes)",
             c.keys_in, c.keys_out, c.bytes_in, c.bytes_out
@@ -188,6 +199,12 @@ fn channel_line(r: &FileReport, c: &ChannelReport) -> String {
     figures.extend(c.path_dev.map(|d| format!("path_dev {d:.2e}")));
     figures.extend(c.path_err.map(|e| format!("path_err {e:.2e}")));
     figures.extend(pair("ease_err", c.ease_err_before, c.ease_err));
+    figures
+}
+
+/// One channel's `-v` line: its status, the figures it has, its notes
+/// (a fault's notes only when no warning of the file carries them).
+fn channel_line(r: &FileReport, c: &ChannelReport) -> String {
     let mut said = [render::notes(c), render::missed(c)].concat();
     if c.reason == Some(Reason::Fault) && warned(r, c) {
         said = vec!["the warning below says why".into()];
@@ -199,7 +216,7 @@ fn channel_line(r: &FileReport, c: &ChannelReport) -> String {
         c.reason
             .map_or(String::new(), |r| format!(" ({})", r.as_str()))
     );
-    for (i, part) in [figures.join(", "), said.join("; ")]
+    for (i, part) in [figures(c).join(", "), said.join("; ")]
         .iter()
         .filter(|p| !p.is_empty())
         .enumerate()
