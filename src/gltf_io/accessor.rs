@@ -236,6 +236,108 @@ fn read_elements(
     }
 }
 
+/// An accessor's element format, after checks.
+#[derive(Debug, Clone, Copy)]
+struct Element {
+    ct: ComponentType,
+    /// Integer components map to [0, 1] or [−1, 1].
+    normalized: bool,
+    /// Components per element.
+    components: usize,
+    /// Its [`element_layout`] in a buffer.
+    layout: (usize, usize, usize),
+}
+
+impl Element {
+    /// Bytes one element takes in a buffer.
+    fn size(self) -> usize {
+        self.layout.0 * self.layout.2
+    }
+}
+
+/// The `type` and checked element format of accessor object `a`; `bad`
+/// names the member at fault.
+fn element<'a>(
+    a: &'a serde_json::Map<String, Value>,
+    bad: &dyn Fn(&str, String) -> IoError,
+) -> Result<(&'a str, Element), IoError> {
+    let ct_code = a
+        .get("componentType")
+        .and_then(super::json::as_uint)
+        .unwrap_or(0);
+    let ct = ComponentType::from_code(ct_code).ok_or_else(|| {
+        bad(
+            "componentType",
+            format!("{ct_code} is not a glTF component type"),
+        )
+    })?;
+    let ty = a.get("type").and_then(Value::as_str).unwrap_or("");
+    let components = type_components(ty)
+        .ok_or_else(|| bad("type", format!("{ty:?} is not a glTF accessor type")))?;
+    let normalized = a
+        .get("normalized")
+        .and_then(Value::as_bool)
+        .unwrap_or(false);
+    if normalized && matches!(ct, ComponentType::F32 | ComponentType::U32) {
+        return Err(bad(
+            "normalized",
+            "is only allowed for 8- and 16-bit integers".into(),
+        ));
+    }
+    let layout = element_layout(ty, ct);
+    Ok((
+        ty,
+        Element {
+            ct,
+            normalized,
+            components,
+            layout,
+        },
+    ))
+}
+
+/// Decodes the one element at the start of `bytes` into `out` (its
+/// components), component by component.
+fn read_element(bytes: &[u8], elem: Element, out: &mut [f64]) {
+    let (cols, rows, col_stride) = elem.layout;
+    let s = elem.ct.size();
+    let mut j = 0;
+    for c in 0..cols {
+        for r in 0..rows {
+            let at = c * col_stride + r * s;
+            out[j] = elem.ct.read(&bytes[at..at + s], elem.normalized);
+            j += 1;
+        }
+    }
+}
+
+/// The `mode` (required) and `filter` (NONE when absent) of an
+/// `EXT_meshopt_compression` object `e` at `eplace`.
+fn mode_and_filter(
+    file: &str,
+    e: &serde_json::Map<String, Value>,
+    eplace: &str,
+) -> Result<(Mode, Filter), IoError> {
+    let mode_name = opt_str(file, e, "mode", eplace)?
+        .ok_or_else(|| IoError::invalid(file, format!("{eplace}.mode"), "is missing"))?;
+    let mode = Mode::parse(mode_name).ok_or_else(|| {
+        IoError::invalid(
+            file,
+            format!("{eplace}.mode"),
+            format!("{mode_name:?} is not ATTRIBUTES, TRIANGLES or INDICES"),
+        )
+    })?;
+    let filter_name = opt_str(file, e, "filter", eplace)?.unwrap_or("NONE");
+    let filter = Filter::parse(filter_name).ok_or_else(|| {
+        IoError::invalid(
+            file,
+            format!("{eplace}.filter"),
+            format!("{filter_name:?} is not NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL"),
+        )
+    })?;
+    Ok((mode, filter))
+}
+
 /// A decoded accessor.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Decoded {
@@ -359,23 +461,7 @@ impl Asset {
         self.check_range(&eplace, buffer, offset, clen, data_len)?;
         let estride = req_index(file, e, "byteStride", &eplace)?;
         let count = req_index(file, e, "count", &eplace)?;
-        let mode_name = opt_str(file, e, "mode", &eplace)?
-            .ok_or_else(|| IoError::invalid(file, format!("{eplace}.mode"), "is missing"))?;
-        let mode = Mode::parse(mode_name).ok_or_else(|| {
-            IoError::invalid(
-                file,
-                format!("{eplace}.mode"),
-                format!("{mode_name:?} is not ATTRIBUTES, TRIANGLES or INDICES"),
-            )
-        })?;
-        let filter_name = opt_str(file, e, "filter", &eplace)?.unwrap_or("NONE");
-        let filter = Filter::parse(filter_name).ok_or_else(|| {
-            IoError::invalid(
-                file,
-                format!("{eplace}.filter"),
-                format!("{filter_name:?} is not NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL"),
-            )
-        })?;
+        let (mode, filter) = mode_and_filter(file, e, &eplace)?;
         if stride.is_some_and(|s| s != estride) {
             return Err(IoError::invalid(
                 file,
@@ -482,29 +568,7 @@ impl Asset {
         let bad = |what: &str, why: String| {
             IoError::invalid(file, format!("{place}: accessor {index} {what}"), why)
         };
-        let ct_code = a
-            .get("componentType")
-            .and_then(super::json::as_uint)
-            .unwrap_or(0);
-        let ct = ComponentType::from_code(ct_code).ok_or_else(|| {
-            bad(
-                "componentType",
-                format!("{ct_code} is not a glTF component type"),
-            )
-        })?;
-        let ty = a.get("type").and_then(Value::as_str).unwrap_or("");
-        let components = type_components(ty)
-            .ok_or_else(|| bad("type", format!("{ty:?} is not a glTF accessor type")))?;
-        let normalized = a
-            .get("normalized")
-            .and_then(Value::as_bool)
-            .unwrap_or(false);
-        if normalized && matches!(ct, ComponentType::F32 | ComponentType::U32) {
-            return Err(bad(
-                "normalized",
-                "is only allowed for 8- and 16-bit integers".into(),
-            ));
-        }
+        let (ty, elem) = element(a, &bad)?;
         let count = opt_index(file, a, "count", &aplace)?
             .ok_or_else(|| bad("count", "is missing".into()))?;
         if count == 0 {
@@ -515,105 +579,101 @@ impl Asset {
             ));
         }
         let total = count
-            .checked_mul(components)
+            .checked_mul(elem.components)
             .ok_or_else(|| bad("count", format!("{count} overflows")))?;
-        let (cols, rows, col_stride) = element_layout(ty, ct);
-        let elem_size = cols * col_stride;
-
         let mut values = match opt_index(file, a, "bufferView", &aplace)? {
-            Some(view) => {
-                let range = self.view_range(view, &format!("{aplace}.bufferView"))?;
-                let stride = range.stride.unwrap_or(elem_size);
-                if stride < elem_size {
-                    return Err(bad(
-                        "bufferView",
-                        format!("byteStride {stride} is less than the element size {elem_size}"),
-                    ));
-                }
-                let offset = opt_index(file, a, "byteOffset", &aplace)?.unwrap_or(0);
-                let need = (count - 1)
-                    .checked_mul(stride)
-                    .and_then(|x| x.checked_add(offset))
-                    .and_then(|x| x.checked_add(elem_size))
-                    .filter(|&n| n <= range.length)
-                    .ok_or_else(|| {
-                        bad(
-                            "count",
-                            format!(
-                                "{count} elements of {elem_size} bytes (stride {stride}, offset {offset}) do not fit buffer view {view} of {} bytes",
-                                range.length
-                            ),
-                        )
-                    })?;
-                // only the bytes this accessor spans are read
-                let bytes = self.view_read(&range, offset, need - offset)?;
-                let mut out = Vec::with_capacity(total);
-                read_elements(
-                    &bytes,
-                    count,
-                    stride,
-                    (cols, rows, col_stride),
-                    ct,
-                    normalized,
-                    &mut out,
-                );
-                out
+            Some(view) => self.view_elements(a, (&aplace, view), (count, total), elem, &bad)?,
+            None if total > MAX_ZERO_FILLED_COMPONENTS => {
+                return Err(bad(
+                    "count",
+                    format!("{count} elements without a buffer view exceed the limit of {MAX_ZERO_FILLED_COMPONENTS} components"),
+                ));
             }
-            None => {
-                if total > MAX_ZERO_FILLED_COMPONENTS {
-                    return Err(bad(
-                        "count",
-                        format!("{count} elements without a buffer view exceed the limit of {MAX_ZERO_FILLED_COMPONENTS} components"),
-                    ));
-                }
-                vec![0.0; total]
-            }
+            None => vec![0.0; total],
         };
-
         if let Some(sparse) = a.get("sparse") {
-            self.apply_sparse(
-                sparse,
-                &aplace,
-                count,
-                components,
-                ct,
-                normalized,
-                (cols, rows, col_stride),
-                &mut values,
-            )
-            .map_err(|e| match e {
-                IoError::Invalid {
-                    file,
-                    place: p,
-                    reason,
-                } => IoError::Invalid {
-                    file,
-                    place: format!("{place}: {p}"),
-                    reason,
-                },
-                other => other,
-            })?;
+            self.apply_sparse(sparse, &aplace, count, elem, &mut values)
+                .map_err(|e| match e {
+                    IoError::Invalid {
+                        file,
+                        place: p,
+                        reason,
+                    } => IoError::Invalid {
+                        file,
+                        place: format!("{place}: {p}"),
+                        reason,
+                    },
+                    other => other,
+                })?;
         }
         Ok(Decoded {
             count,
-            components,
+            components: elem.components,
             ty: ty.to_string(),
-            component_type: ct,
-            normalized,
+            component_type: elem.ct,
+            normalized: elem.normalized,
             values,
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The `total` components of the `count` elements accessor `a`
+    /// (`aplace`) reads from buffer view `view`, after checking that they
+    /// fit it; only the bytes the accessor spans are read.
+    fn view_elements(
+        &self,
+        a: &serde_json::Map<String, Value>,
+        (aplace, view): (&str, usize),
+        (count, total): (usize, usize),
+        elem: Element,
+        bad: &dyn Fn(&str, String) -> IoError,
+    ) -> Result<Vec<f64>, IoError> {
+        let elem_size = elem.size();
+        let range = self.view_range(view, &format!("{aplace}.bufferView"))?;
+        let stride = range.stride.unwrap_or(elem_size);
+        if stride < elem_size {
+            return Err(bad(
+                "bufferView",
+                format!("byteStride {stride} is less than the element size {elem_size}"),
+            ));
+        }
+        let offset = opt_index(&self.name, a, "byteOffset", aplace)?.unwrap_or(0);
+        let need = (count - 1)
+            .checked_mul(stride)
+            .and_then(|x| x.checked_add(offset))
+            .and_then(|x| x.checked_add(elem_size))
+            .filter(|&n| n <= range.length)
+            .ok_or_else(|| {
+                bad(
+                    "count",
+                    format!(
+                        "{count} elements of {elem_size} bytes (stride {stride}, offset {offset}) do not fit buffer view {view} of {} bytes",
+                        range.length
+                    ),
+                )
+            })?;
+        let bytes = self.view_read(&range, offset, need - offset)?;
+        let mut out = Vec::with_capacity(total);
+        read_elements(
+            &bytes,
+            count,
+            stride,
+            elem.layout,
+            elem.ct,
+            elem.normalized,
+            &mut out,
+        );
+        Ok(out)
+    }
+
+    /// Applies the `sparse` object of accessor `aplace` (of `count`
+    /// elements) to its `values`: checked indices, strictly increasing,
+    /// each replacing one element.
     fn apply_sparse(
         &self,
         sparse: &Value,
         aplace: &str,
         count: usize,
-        components: usize,
-        ct: ComponentType,
-        normalized: bool,
-        (cols, rows, col_stride): (usize, usize, usize),
+        elem: Element,
         values: &mut [f64],
     ) -> Result<(), IoError> {
         let file = &self.name;
@@ -628,7 +688,38 @@ impl Asset {
             ));
         }
         let iplace = format!("{splace}.indices");
-        let ind = object_at(file, sp.get("indices").unwrap_or(&Value::Null), &iplace)?;
+        let (ict, ibytes) = self.sparse_indices(sp, &iplace, n)?;
+        let vplace = format!("{splace}.values");
+        let val = object_at(file, sp.get("values").unwrap_or(&Value::Null), &vplace)?;
+        let elem_size = elem.size();
+        let vbytes = self.sparse_slice(val, &vplace, n, elem_size)?;
+        let mut prev: Option<usize> = None;
+        for k in 0..n {
+            let idx = ict.read(&ibytes[k * ict.size()..(k + 1) * ict.size()], false) as usize;
+            if idx >= count || prev.is_some_and(|p| idx <= p) {
+                return Err(IoError::invalid(
+                    file,
+                    &iplace,
+                    format!("index {idx} at {k} is out of range or not increasing"),
+                ));
+            }
+            prev = Some(idx);
+            let to = &mut values[idx * elem.components..(idx + 1) * elem.components];
+            read_element(&vbytes[k * elem_size..], elem, to);
+        }
+        Ok(())
+    }
+
+    /// The component type and the `n` indices' bytes of a sparse
+    /// `indices` object (at `iplace`).
+    fn sparse_indices(
+        &self,
+        sp: &serde_json::Map<String, Value>,
+        iplace: &str,
+        n: usize,
+    ) -> Result<(ComponentType, Cow<'_, [u8]>), IoError> {
+        let file = &self.name;
+        let ind = object_at(file, sp.get("indices").unwrap_or(&Value::Null), iplace)?;
         let ict = ind
             .get("componentType")
             .and_then(super::json::as_uint)
@@ -643,33 +734,7 @@ impl Asset {
                 ))
             }
         };
-        let ibytes = self.sparse_slice(ind, &iplace, n, ict.size())?;
-        let vplace = format!("{splace}.values");
-        let val = object_at(file, sp.get("values").unwrap_or(&Value::Null), &vplace)?;
-        let elem_size = cols * col_stride;
-        let vbytes = self.sparse_slice(val, &vplace, n, elem_size)?;
-        let mut prev: Option<usize> = None;
-        for k in 0..n {
-            let idx = ict.read(&ibytes[k * ict.size()..(k + 1) * ict.size()], false) as usize;
-            if idx >= count || prev.is_some_and(|p| idx <= p) {
-                return Err(IoError::invalid(
-                    file,
-                    &iplace,
-                    format!("index {idx} at {k} is out of range or not increasing"),
-                ));
-            }
-            prev = Some(idx);
-            let s = ct.size();
-            let mut j = 0;
-            for c in 0..cols {
-                for r in 0..rows {
-                    let at = k * elem_size + c * col_stride + r * s;
-                    values[idx * components + j] = ct.read(&vbytes[at..at + s], normalized);
-                    j += 1;
-                }
-            }
-        }
-        Ok(())
+        Ok((ict, self.sparse_slice(ind, iplace, n, ict.size())?))
     }
 
     /// The `n × size` bytes a sparse `indices`/`values` object points at.

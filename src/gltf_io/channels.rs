@@ -226,20 +226,12 @@ impl Asset {
         let mut core = TargetPath::from_gltf(&path);
         let (mut pointer, mut owner) = (None, None);
         if path == "pointer" {
-            let pplace = format!("{tplace}.extensions.KHR_animation_pointer.pointer");
-            let p = target
-                .get("extensions")
-                .and_then(|e| e.get("KHR_animation_pointer"))
-                .and_then(|e| e.get("pointer"))
-                .and_then(Value::as_str)
-                .ok_or_else(|| IoError::invalid(file, &pplace, "is missing"))?;
-            let (to_node, of) = parse_pointer(p);
-            if let Some((n, t)) = to_node {
-                check_in(file, n, nodes.len(), &pplace, "node")?;
+            let p = pointer_target(file, target, &tplace, nodes.len())?;
+            if let Some((n, t)) = p.node {
                 (node, core) = (Some(n), Some(t));
             }
-            owner = of;
-            pointer = Some(p.to_string());
+            owner = p.owner;
+            pointer = Some(p.text);
         }
         let node_name = node
             .and_then(|n| nodes[n].get("name"))
@@ -308,41 +300,78 @@ impl Asset {
                 format!("{interp_text:?} is not STEP, LINEAR or CUBICSPLINE"),
             )
         })?;
-        let iplace = format!("{sp}.input");
+        let times = self.decode_times(input, &format!("{sp}.input"))?;
         let oplace = format!("{sp}.output");
-        let inp = self.decode_accessor(input, &iplace)?;
+        let (values, width) = self.decode_values(
+            (output, &oplace),
+            target,
+            times.len(),
+            (interpolation, interp_text),
+        )?;
+        Ok((
+            input,
+            output,
+            Track {
+                times,
+                width,
+                interpolation,
+                values,
+            },
+        ))
+    }
+
+    /// The key times of a sampler, accessor `input` (at `iplace`): SCALAR,
+    /// finite, and increasing (a time repeated once is a jump, where
+    /// players cut; one that goes back, or stands for three keys, is a
+    /// fault).
+    fn decode_times(&self, input: usize, iplace: &str) -> Result<Vec<f64>, IoError> {
+        let file = &self.name;
+        let inp = self.decode_accessor(input, iplace)?;
         if inp.components != 1 {
             return Err(IoError::invalid(
                 file,
-                &iplace,
+                iplace,
                 format!("accessor {input} is {}, not SCALAR", inp.ty),
             ));
         }
         if let Some(k) = inp.values.iter().position(|t| !t.is_finite()) {
             return Err(IoError::invalid(
                 file,
-                &iplace,
+                iplace,
                 format!("accessor {input}: key {k} is not a finite number"),
             ));
         }
-        // a time repeated once is a jump (players cut there); a time that
-        // goes back, or stands for three keys, is a fault
         for (k, w) in inp.values.windows(2).enumerate() {
             let tripled = k > 0 && w[1] == w[0] && inp.values[k - 1] == w[0];
             if w[1] < w[0] || tripled {
                 return Err(IoError::invalid(
                     file,
-                    &iplace,
+                    iplace,
                     // the f32 values the file holds, shortest
                     format!("accessor {input}: time {} at key {} does not follow {} (times must increase)", w[1] as f32, k + 1, w[0] as f32),
                 ));
             }
         }
-        let out = self.decode_accessor(output, &oplace)?;
+        Ok(inp.values)
+    }
+
+    /// The key values of a sampler of `keys` keys interpolated as
+    /// `interpolation` (written `interp_text`), accessor `output` (at `oplace`), and their width:
+    /// finite, of the type the `target` path needs, as many as the keys
+    /// need (for weights, a whole number of values per key).
+    fn decode_values(
+        &self,
+        (output, oplace): (usize, &str),
+        target: Option<TargetPath>,
+        keys: usize,
+        (interpolation, interp_text): (Interpolation, &str),
+    ) -> Result<(Vec<f64>, usize), IoError> {
+        let file = &self.name;
+        let out = self.decode_accessor(output, oplace)?;
         if let Some(k) = out.values.iter().position(|v| !v.is_finite()) {
             return Err(IoError::invalid(
                 file,
-                &oplace,
+                oplace,
                 format!("accessor {output}: component {k} is not a finite number"),
             ));
         }
@@ -351,21 +380,12 @@ impl Asset {
         } else {
             1
         };
-        let keys = inp.count;
-        let expected_type = match target {
-            Some(TargetPath::Translation | TargetPath::Scale) => Some("VEC3"),
-            Some(TargetPath::Rotation) => Some("VEC4"),
-            Some(TargetPath::Weights) => Some("SCALAR"),
-            None => None,
-        };
-        if let Some(t) = expected_type {
-            if out.ty != t {
-                return Err(IoError::invalid(
-                    file,
-                    &oplace,
-                    format!("accessor {output} is {}, the path needs {t}", out.ty),
-                ));
-            }
+        if let Some(t) = target.map(value_type).filter(|&t| out.ty != t) {
+            return Err(IoError::invalid(
+                file,
+                oplace,
+                format!("accessor {output} is {}, the path needs {t}", out.ty),
+            ));
         }
         let width = if target == Some(TargetPath::Weights) {
             // One component per morph target: the element count per key.
@@ -373,7 +393,7 @@ impl Asset {
             if out.count % per != 0 || out.count == 0 {
                 return Err(IoError::invalid(
                     file,
-                    &oplace,
+                    oplace,
                     format!("accessor {output} has {} elements, not a multiple of {per} ({keys} keys × {per_key})", out.count),
                 ));
             }
@@ -382,7 +402,7 @@ impl Asset {
             if out.count != keys * per_key {
                 return Err(IoError::invalid(
                     file,
-                    &oplace,
+                    oplace,
                     format!(
                         "accessor {output} has {} elements, {interp_text} with {keys} input keys needs {}",
                         out.count,
@@ -392,15 +412,52 @@ impl Asset {
             }
             out.components
         };
-        Ok((
-            input,
-            output,
-            Track {
-                times: inp.values,
-                width,
-                interpolation,
-                values: out.values,
-            },
-        ))
+        Ok((out.values, width))
     }
+}
+
+/// The accessor type of a path's values.
+fn value_type(path: TargetPath) -> &'static str {
+    match path {
+        TargetPath::Translation | TargetPath::Scale => "VEC3",
+        TargetPath::Rotation => "VEC4",
+        TargetPath::Weights => "SCALAR",
+    }
+}
+
+/// What a `KHR_animation_pointer` animates.
+struct Pointer {
+    /// The pointer as written.
+    text: String,
+    /// The node and path, when it points at a node's translation,
+    /// rotation, scale or weights.
+    node: Option<(usize, TargetPath)>,
+    /// The camera or light that owns what it animates.
+    owner: Option<Owner>,
+}
+
+/// The `KHR_animation_pointer` of a channel `target` (at `tplace`), its
+/// node checked among `nodes`.
+fn pointer_target(
+    file: &str,
+    target: &serde_json::Map<String, Value>,
+    tplace: &str,
+    nodes: usize,
+) -> Result<Pointer, IoError> {
+    let pplace = format!("{tplace}.extensions.KHR_animation_pointer.pointer");
+    let p = target
+        .get("extensions")
+        .and_then(|e| e.get("KHR_animation_pointer"))
+        .and_then(|e| e.get("pointer"))
+        .and_then(Value::as_str)
+        .ok_or_else(|| IoError::invalid(file, &pplace, "is missing"))?;
+    let (node, owner) = parse_pointer(p);
+    if let Some((n, _)) = node {
+        check_in(file, n, nodes, &pplace, "node")?;
+    }
+    Ok(Pointer {
+        text: p.to_string(),
+        node,
+        owner,
+    })
 }

@@ -189,87 +189,11 @@ impl Asset {
         sampler: usize,
         track: &Track,
     ) -> Result<StagedKeys, IoError> {
-        let file = self.name.clone();
         let sp = format!("animations[{animation}].samplers[{sampler}]");
-        let old_out = self
-            .doc
-            .pointer(&format!(
-                "/animations/{animation}/samplers/{sampler}/output"
-            ))
-            .and_then(super::json::as_uint)
-            .ok_or_else(|| IoError::invalid(&file, &sp, "no such sampler"))?
-            as usize;
-        let old_ty = self
-            .root_array("accessors")
-            .get(old_out)
-            .and_then(|a| a.get("type"))
-            .and_then(Value::as_str)
-            .unwrap_or("");
-        let ty = match (old_ty, track.width) {
-            ("SCALAR", w) if w >= 1 => "SCALAR",
-            ("VEC3", 3) => "VEC3",
-            ("VEC4", 4) => "VEC4",
-            (t, w) => {
-                return Err(IoError::invalid(
-                    &file,
-                    format!("{sp}.output"),
-                    format!("track of width {w} cannot replace a {t} output"),
-                ))
-            }
-        };
-        let per_key = if track.interpolation == Interpolation::CubicSpline {
-            3
-        } else {
-            1
-        };
-        let n = track.times.len();
-        if n == 0 || track.values.len() != n * per_key * track.width {
-            return Err(IoError::invalid(
-                &file,
-                &sp,
-                format!(
-                    "new keys: {} times and {} values; {} needs keys × {} × width {}",
-                    n,
-                    track.values.len(),
-                    track.interpolation.as_gltf(),
-                    per_key,
-                    track.width
-                ),
-            ));
-        }
+        let ty = self.output_type((animation, sampler), &sp, track.width)?;
+        check_keys(&self.name, &sp, track)?;
         let times = &track.times;
-        if let Some(k) = times.iter().position(|&t| !(t as f32).is_finite()) {
-            return Err(IoError::invalid(
-                &file,
-                &sp,
-                format!("new keys: time of key {k} is not finite in f32"),
-            ));
-        }
-        if let Some(k) = (1..n).find(|&k| times[k] as f32 <= times[k - 1] as f32) {
-            return Err(IoError::invalid(
-                &file,
-                &sp,
-                format!(
-                    "new keys: times at keys {} and {k} are not increasing once rounded to f32",
-                    k - 1
-                ),
-            ));
-        }
-        if !track.values.iter().all(|&v| (v as f32).is_finite()) {
-            let k = track
-                .values
-                .iter()
-                .position(|&v| !(v as f32).is_finite())
-                .unwrap_or(0);
-            return Err(IoError::invalid(
-                &file,
-                &sp,
-                format!(
-                    "new keys: value {k} (key {}) is not finite in f32",
-                    k / (per_key * track.width)
-                ),
-            ));
-        }
+        let n = times.len();
         // strictly increasing: the first and last are the min and max
         let range = (times[0] as f32, times[n - 1] as f32);
         let time_bytes = f32_bytes(times);
@@ -296,6 +220,40 @@ impl Asset {
             ty,
             store: self.chunks.clone(),
         })
+    }
+
+    /// The accessor type of the new output of sampler `sp` (`animation`,
+    /// `sampler`): its old output's, which a track of `width` must fit.
+    fn output_type(
+        &self,
+        (animation, sampler): (usize, usize),
+        sp: &str,
+        width: usize,
+    ) -> Result<&'static str, IoError> {
+        let file = &self.name;
+        let old_out =
+            self.doc
+                .pointer(&format!(
+                    "/animations/{animation}/samplers/{sampler}/output"
+                ))
+                .and_then(super::json::as_uint)
+                .ok_or_else(|| IoError::invalid(file, sp, "no such sampler"))? as usize;
+        let old_ty = self
+            .root_array("accessors")
+            .get(old_out)
+            .and_then(|a| a.get("type"))
+            .and_then(Value::as_str)
+            .unwrap_or("");
+        match (old_ty, width) {
+            ("SCALAR", w) if w >= 1 => Ok("SCALAR"),
+            ("VEC3", 3) => Ok("VEC3"),
+            ("VEC4", 4) => Ok("VEC4"),
+            (t, w) => Err(IoError::invalid(
+                file,
+                format!("{sp}.output"),
+                format!("track of width {w} cannot replace a {t} output"),
+            )),
+        }
     }
 
     /// The second half of [`Asset::set_sampler_keys`]: new accessors and
@@ -328,42 +286,7 @@ impl Asset {
         {
             return Err(IoError::invalid(&file, &sp, "no such sampler"));
         }
-        let mut shared = None;
-        for c in self
-            .new_inputs
-            .iter()
-            .filter(|c| c.hash == staged.times_hash)
-        {
-            let same = self
-                .chunks
-                .same(c.chunk, staged.times)
-                .map_err(|source| IoError::Read {
-                    file: file.clone(),
-                    path: super::store::scratch_dir(),
-                    source,
-                })?;
-            if same {
-                shared = Some(c.accessor);
-                break;
-            }
-        }
-        let input = match shared {
-            Some(i) => i,
-            None => {
-                let i = self.new_float_accessor(
-                    staged.times,
-                    staged.keys,
-                    "SCALAR",
-                    Some(staged.range),
-                );
-                self.new_inputs.push(NewInput {
-                    hash: staged.times_hash,
-                    chunk: staged.times,
-                    accessor: i,
-                });
-                i
-            }
-        };
+        let input = self.input_accessor(&staged)?;
         let output = self.new_float_accessor(staged.values, staged.elements, staged.ty, None);
         let s = self
             .doc
@@ -379,4 +302,88 @@ impl Asset {
         self.edited = true;
         Ok(())
     }
+
+    /// The input accessor of `staged`: an earlier new one of identical f32
+    /// times, else a new one.
+    fn input_accessor(&mut self, staged: &StagedKeys) -> Result<usize, IoError> {
+        for c in self
+            .new_inputs
+            .iter()
+            .filter(|c| c.hash == staged.times_hash)
+        {
+            let same = self
+                .chunks
+                .same(c.chunk, staged.times)
+                .map_err(|source| IoError::Read {
+                    file: self.name.clone(),
+                    path: super::store::scratch_dir(),
+                    source,
+                })?;
+            if same {
+                return Ok(c.accessor);
+            }
+        }
+        let i = self.new_float_accessor(staged.times, staged.keys, "SCALAR", Some(staged.range));
+        self.new_inputs.push(NewInput {
+            hash: staged.times_hash,
+            chunk: staged.times,
+            accessor: i,
+        });
+        Ok(i)
+    }
+}
+
+/// Errors unless `track` has keys and as many values as its keys, width
+/// and interpolation need, its times are finite and strictly increasing
+/// once rounded to f32, and its values finite in f32 (`sp`: the sampler).
+fn check_keys(file: &str, sp: &str, track: &Track) -> Result<(), IoError> {
+    let per_key = if track.interpolation == Interpolation::CubicSpline {
+        3
+    } else {
+        1
+    };
+    let n = track.times.len();
+    if n == 0 || track.values.len() != n * per_key * track.width {
+        return Err(IoError::invalid(
+            file,
+            sp,
+            format!(
+                "new keys: {} times and {} values; {} needs keys × {} × width {}",
+                n,
+                track.values.len(),
+                track.interpolation.as_gltf(),
+                per_key,
+                track.width
+            ),
+        ));
+    }
+    let times = &track.times;
+    if let Some(k) = times.iter().position(|&t| !(t as f32).is_finite()) {
+        return Err(IoError::invalid(
+            file,
+            sp,
+            format!("new keys: time of key {k} is not finite in f32"),
+        ));
+    }
+    if let Some(k) = (1..n).find(|&k| times[k] as f32 <= times[k - 1] as f32) {
+        return Err(IoError::invalid(
+            file,
+            sp,
+            format!(
+                "new keys: times at keys {} and {k} are not increasing once rounded to f32",
+                k - 1
+            ),
+        ));
+    }
+    if let Some(k) = track.values.iter().position(|&v| !(v as f32).is_finite()) {
+        return Err(IoError::invalid(
+            file,
+            sp,
+            format!(
+                "new keys: value {k} (key {}) is not finite in f32",
+                k / (per_key * track.width)
+            ),
+        ));
+    }
+    Ok(())
 }

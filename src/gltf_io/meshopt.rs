@@ -144,6 +144,66 @@ pub(crate) fn decoded_size(
     Ok(size)
 }
 
+/// Runs the decoder of `mode` on `compressed`, writing `count` elements
+/// of `stride` bytes into `dst`; errors with what the decoder's status
+/// means.
+///
+/// # Safety
+/// `dst` holds at least `count × stride` bytes, and [`decoded_size`]
+/// accepted `mode`, `count` and `stride`.
+unsafe fn decode_stream(
+    mode: Mode,
+    (count, stride): (usize, usize),
+    compressed: &[u8],
+    dst: *mut std::ffi::c_void,
+) -> Result<(), String> {
+    // SAFETY: `dst` holds at least `count × stride` bytes (the caller's
+    // promise); `compressed` is a live slice of the given length; the
+    // preconditions the decoders assert (ATTRIBUTES: 0 < stride ≤ 256,
+    // stride % 4 == 0; TRIANGLES: count % 3 == 0; both index modes:
+    // stride 2 or 4) were checked by `decoded_size`. The decoders read
+    // only inside `compressed` and write only `count × stride` bytes of
+    // `dst`, whatever the bytes are.
+    let rc = unsafe {
+        match mode {
+            Mode::Attributes => ffi::meshopt_decodeVertexBuffer(
+                dst,
+                count,
+                stride,
+                compressed.as_ptr(),
+                compressed.len(),
+            ),
+            Mode::Triangles => ffi::meshopt_decodeIndexBuffer(
+                dst,
+                count,
+                stride,
+                compressed.as_ptr(),
+                compressed.len(),
+            ),
+            Mode::Indices => ffi::meshopt_decodeIndexSequence(
+                dst,
+                count,
+                stride,
+                compressed.as_ptr(),
+                compressed.len(),
+            ),
+        }
+    };
+    match rc {
+        0 => Ok(()),
+        -1 => Err("compressed stream has an unknown header or codec version".into()),
+        -2 => Err(format!(
+            "compressed stream of {} bytes is too short for {count} elements of {stride} bytes",
+            compressed.len()
+        )),
+        -3 => Err(format!(
+            "compressed stream of {} bytes has bytes left over after {count} elements of {stride} bytes",
+            compressed.len()
+        )),
+        rc => Err(format!("compressed stream is corrupt (decoder error {rc})")),
+    }
+}
+
 /// Decodes one compressed buffer view: `compressed` (the extension's byte
 /// range) to `count × stride` bytes, the filter applied. Errors, naming
 /// the fault, on any rule [`decoded_size`] checks and on a bitstream the
@@ -171,54 +231,9 @@ pub(crate) fn decode_view(
     // u32 words so the filters' i16/u32 views of the buffer are aligned
     let mut words = vec![0u32; size.div_ceil(4)];
     let dst = words.as_mut_ptr().cast::<std::ffi::c_void>();
-    // SAFETY: `dst` holds at least `count × stride` bytes; `compressed`
-    // is a live slice of the given length; the preconditions the decoders
-    // assert (ATTRIBUTES: 0 < stride ≤ 256, stride % 4 == 0; TRIANGLES:
-    // count % 3 == 0; both index modes: stride 2 or 4) were checked by
-    // `decoded_size`. The decoders read only inside `compressed` and write
-    // only `count × stride` bytes of `dst`, whatever the bytes are.
-    let rc = unsafe {
-        match mode {
-            Mode::Attributes => ffi::meshopt_decodeVertexBuffer(
-                dst,
-                count,
-                stride,
-                compressed.as_ptr(),
-                compressed.len(),
-            ),
-            Mode::Triangles => ffi::meshopt_decodeIndexBuffer(
-                dst,
-                count,
-                stride,
-                compressed.as_ptr(),
-                compressed.len(),
-            ),
-            Mode::Indices => ffi::meshopt_decodeIndexSequence(
-                dst,
-                count,
-                stride,
-                compressed.as_ptr(),
-                compressed.len(),
-            ),
-        }
-    };
-    match rc {
-        0 => {}
-        -1 => return Err("compressed stream has an unknown header or codec version".into()),
-        -2 => {
-            return Err(format!(
-                "compressed stream of {} bytes is too short for {count} elements of {stride} bytes",
-                compressed.len()
-            ))
-        }
-        -3 => {
-            return Err(format!(
-                "compressed stream of {} bytes has bytes left over after {count} elements of {stride} bytes",
-                compressed.len()
-            ))
-        }
-        rc => return Err(format!("compressed stream is corrupt (decoder error {rc})")),
-    }
+    // SAFETY: `words` holds `size` = `count × stride` bytes, and
+    // `decoded_size` accepted the mode, count and stride.
+    unsafe { decode_stream(mode, (count, stride), compressed, dst)? };
     // SAFETY: `dst` holds `count` elements of `stride` bytes, aligned to 4;
     // the stride rules of each filter (OCTAHEDRAL 4 or 8, QUATERNION 8,
     // EXPONENTIAL a positive multiple of 4, from ATTRIBUTES) were checked.

@@ -257,6 +257,23 @@ impl Asset {
                 }
             }
         }
+        self.check_refs()?;
+        for i in 0..self.root_array("bufferViews").len() {
+            let place = format!("bufferViews[{i}]");
+            let view = json::object_at(file, &self.root_array("bufferViews")[i], &place)?;
+            let buffer = json::req_index(file, view, "buffer", &place)?;
+            if self.buffers[buffer].data.is_some() {
+                self.view_range(i, &place)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Errors unless every accessor, buffer-view and buffer reference is
+    /// an in-range index (the first that is not, in [`refs::visit_refs`]
+    /// order).
+    fn check_refs(&self) -> Result<(), IoError> {
+        let file = &self.name;
         let lens = [
             self.root_array("accessors").len(),
             self.root_array("bufferViews").len(),
@@ -291,17 +308,6 @@ impl Asset {
                 }
             }
         });
-        if let Some(e) = first_err {
-            return Err(e);
-        }
-        for i in 0..lens[1] {
-            let place = format!("bufferViews[{i}]");
-            let view = json::object_at(file, &self.root_array("bufferViews")[i], &place)?;
-            let buffer = json::req_index(file, view, "buffer", &place)?;
-            if self.buffers[buffer].data.is_some() {
-                self.view_range(i, &place)?;
-            }
-        }
-        Ok(())
+        first_err.map_or(Ok(()), Err)
     }
 }

@@ -6,8 +6,8 @@ use super::json::{array, object_at, opt_str};
 use super::store::{Base, Layout, SourceFile};
 use super::uri::{resolve, Resolved};
 use super::{Asset, BufferData, ImageSource, IoError};
-use serde_json::Value;
-use std::path::Path;
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// `glTF` as a little-endian u32 (GLB header magic).
@@ -74,37 +74,56 @@ struct GlbParts {
     bin: Option<(u64, u64)>,
 }
 
-/// Splits a GLB of `size` bytes into its JSON text and the place of its
-/// optional BIN chunk, checking the 12-byte header (magic, version 2,
-/// total length) and every chunk bound. Only the header, the chunk
-/// headers and the JSON chunk are read.
-fn split_glb(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<GlbParts, IoError> {
-    let err = |reason: String| IoError::Glb {
+/// [`IoError::Glb`] for `file`.
+fn glb_error(file: &str, reason: String) -> IoError {
+    IoError::Glb {
         file: file.to_string(),
         reason,
-    };
+    }
+}
+
+/// The total length a GLB of `size` bytes states in its 12-byte header
+/// (magic, version 2, total length), checked against the file.
+fn glb_length(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<u64, IoError> {
     if size < 12 {
-        return Err(err(format!(
-            "{size} bytes is shorter than the 12-byte header"
-        )));
+        return Err(glb_error(
+            file,
+            format!("{size} bytes is shorter than the 12-byte header"),
+        ));
     }
     let header = read(0, 12)?;
     let version = u32_at(&header, 4).unwrap_or(0);
     if version != 2 {
-        return Err(err(format!("version {version}, only 2 is supported")));
+        return Err(glb_error(
+            file,
+            format!("version {version}, only 2 is supported"),
+        ));
     }
     let length = u64::from(u32_at(&header, 8).unwrap_or(0));
     if length < 12 || length > size {
-        return Err(err(format!(
-            "header length {length} does not fit the file of {size} bytes"
-        )));
+        return Err(glb_error(
+            file,
+            format!("header length {length} does not fit the file of {size} bytes"),
+        ));
     }
+    Ok(length)
+}
+
+/// The (type, data offset, data length) of every chunk of a GLB of
+/// `length` bytes, each checked to end inside it.
+fn glb_chunks(
+    file: &str,
+    length: u64,
+    read: &mut ReadAt<'_>,
+) -> Result<Vec<(u32, u64, u64)>, IoError> {
     let mut at = 12u64;
-    // (type, data offset, data length) of every chunk
-    let mut chunks: Vec<(u32, u64, u64)> = Vec::new();
+    let mut chunks = Vec::new();
     while at < length {
         if at + 8 > length {
-            return Err(err(format!("chunk header at byte {at} runs past the end")));
+            return Err(glb_error(
+                file,
+                format!("chunk header at byte {at} runs past the end"),
+            ));
         }
         let h = read(at, 8)?;
         let (len, kind) = (
@@ -114,21 +133,33 @@ fn split_glb(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<GlbParts, I
         let start = at + 8;
         let end = start + len;
         if end > length {
-            return Err(err(format!(
-                "chunk at byte {at} of {len} bytes runs past the end"
-            )));
+            return Err(glb_error(
+                file,
+                format!("chunk at byte {at} of {len} bytes runs past the end"),
+            ));
         }
         chunks.push((kind, start, len));
         // Chunks are 4-byte aligned (§4.4.3); tolerate a missing final pad.
         at = end.div_ceil(4) * 4;
     }
+    Ok(chunks)
+}
+
+/// Splits a GLB of `size` bytes into its JSON text and the place of its
+/// optional BIN chunk, checking the 12-byte header (magic, version 2,
+/// total length) and every chunk bound. Only the header, the chunk
+/// headers and the JSON chunk are read.
+fn split_glb(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<GlbParts, IoError> {
+    let length = glb_length(file, size, read)?;
+    let chunks = glb_chunks(file, length, read)?;
     let &(first_kind, json_at, json_len) = chunks
         .first()
-        .ok_or_else(|| err("no JSON chunk".to_string()))?;
+        .ok_or_else(|| glb_error(file, "no JSON chunk".to_string()))?;
     if first_kind != CHUNK_JSON {
-        return Err(err(format!(
-            "first chunk has type {first_kind:#010x}, not JSON"
-        )));
+        return Err(glb_error(
+            file,
+            format!("first chunk has type {first_kind:#010x}, not JSON"),
+        ));
     }
     let bin = match chunks.get(1) {
         Some(&(CHUNK_BIN, o, l)) => Some((o, l)),
@@ -139,7 +170,10 @@ fn split_glb(file: &str, size: u64, read: &mut ReadAt<'_>) -> Result<GlbParts, I
         .skip(2)
         .any(|&(k, _, _)| k == CHUNK_BIN || k == CHUNK_JSON)
     {
-        return Err(err("more than one JSON or BIN chunk".to_string()));
+        return Err(glb_error(
+            file,
+            "more than one JSON or BIN chunk".to_string(),
+        ));
     }
     // the JSON chunk lies inside the file, which is known to be this long
     let json = read(json_at, json_len as usize)?;
@@ -314,108 +348,185 @@ impl Asset {
         base_dir: Option<&Path>,
         name: &str,
     ) -> Result<Asset, IoError> {
-        let file = name.to_string();
-        let json_error = |reason: &str| IoError::Json {
-            file: file.clone(),
-            reason: reason.to_string(),
-        };
-        if json_bytes.iter().all(u8::is_ascii_whitespace) {
-            return Err(json_error(if json_bytes.is_empty() {
-                "the file is empty"
-            } else {
-                "the file holds only white space"
-            }));
-        }
-        if json_bytes.starts_with(b"\xEF\xBB\xBF") {
-            return Err(json_error(
-                "the text starts with a UTF-8 byte order mark, which glTF JSON must not have (glTF 2.0 §3.2); remove the first three bytes",
-            ));
-        }
-        let doc: Value =
-            serde_json::from_slice(json_bytes).map_err(|e| json_error(&e.to_string()))?;
-        let root = doc.as_object().ok_or_else(|| IoError::Json {
-            file: file.clone(),
-            reason: "the root is not an object".into(),
-        })?;
-        let mut input_files = Vec::new();
-
-        let mut buffers = Vec::new();
+        let root = parse_json(name, json_bytes)?;
         let glb = bin.is_some();
+        let mut loader = Loader {
+            file: name,
+            base_dir,
+            input_files: Vec::new(),
+        };
+        let (buffers, buffer_files) = loader.buffers(&root, bin)?;
+        let (images, warnings) = loader.images(&root)?;
+        let asset = Asset {
+            name: name.to_string(),
+            source: None,
+            doc: Value::Object(root),
+            buffers,
+            images,
+            warnings,
+            embedded: !glb && buffer_files.iter().all(Option::is_none),
+            buffer_files,
+            input_files: loader.input_files,
+            edited: false,
+            new_inputs: Vec::new(),
+            chunks: Default::default(),
+        };
+        asset.check_structure()?;
+        Ok(asset)
+    }
+}
+
+/// The JSON text of `file` parsed into its root object; an empty or blank
+/// text, a byte order mark, bad JSON and a root that is not an object are
+/// refused.
+fn parse_json(file: &str, json_bytes: &[u8]) -> Result<Map<String, Value>, IoError> {
+    let json_error = |reason: &str| IoError::Json {
+        file: file.to_string(),
+        reason: reason.to_string(),
+    };
+    if json_bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(json_error(if json_bytes.is_empty() {
+            "the file is empty"
+        } else {
+            "the file holds only white space"
+        }));
+    }
+    if json_bytes.starts_with(b"\xEF\xBB\xBF") {
+        return Err(json_error(
+            "the text starts with a UTF-8 byte order mark, which glTF JSON must not have (glTF 2.0 §3.2); remove the first three bytes",
+        ));
+    }
+    let doc: Value = serde_json::from_slice(json_bytes).map_err(|e| json_error(&e.to_string()))?;
+    match doc {
+        Value::Object(root) => Ok(root),
+        _ => Err(json_error("the root is not an object")),
+    }
+}
+
+/// A buffer's `byteLength`, required.
+fn byte_length(file: &str, obj: &Map<String, Value>, place: &str) -> Result<u64, IoError> {
+    obj.get("byteLength")
+        .and_then(super::json::as_uint)
+        .ok_or_else(|| {
+            IoError::invalid(
+                file,
+                format!("{place}.byteLength"),
+                "is missing or not a non-negative integer",
+            )
+        })
+}
+
+/// Buffer 0 of a GLB, without a URI: the first `len` bytes of the BIN
+/// chunk, refused when it holds fewer.
+fn glb_buffer(file: &str, bin: Bin<'_>, len: u64, place: &str) -> Result<Base, IoError> {
+    let have = bin.len();
+    if have < len {
+        return Err(IoError::invalid(
+            file,
+            format!("{place}.byteLength"),
+            format!("{len} but the GLB BIN chunk holds {have} bytes"),
+        ));
+    }
+    Ok(match bin {
+        Bin::Memory(b) => Base::Memory(Arc::new(b[..len as usize].to_vec())),
+        Bin::File { file, offset, .. } => Base::File { file, offset, len },
+    })
+}
+
+/// The resources of one document being loaded: where its relative URIs
+/// resolve, and the files read so far.
+struct Loader<'a> {
+    /// The asset, for messages.
+    file: &'a str,
+    base_dir: Option<&'a Path>,
+    /// The canonical paths of the files read.
+    input_files: Vec<PathBuf>,
+}
+
+impl Loader<'_> {
+    /// Notes `path` as read.
+    fn read(&mut self, path: &Path) {
+        if let Ok(c) = std::fs::canonicalize(path) {
+            self.input_files.push(c);
+        }
+    }
+
+    /// [`IoError::Uri`] for `uri` at `place`.
+    fn refuse(&self, place: &str, uri: &str, reason: String) -> IoError {
+        IoError::Uri {
+            file: self.file.to_string(),
+            place: place.to_string(),
+            uri: uri.chars().take(64).collect(),
+            reason,
+        }
+    }
+
+    /// The data of a buffer with a `uri` (at `uplace`): the first `len`
+    /// bytes of a data URI, or a file of at least `len` bytes (with its
+    /// path relative to the document).
+    fn uri_buffer(
+        &mut self,
+        uri: &str,
+        len: u64,
+        uplace: &str,
+    ) -> Result<(Base, Option<String>), IoError> {
+        let resolved = resolve(uri, self.base_dir).map_err(|r| self.refuse(uplace, uri, r))?;
+        match resolved {
+            Resolved::Data { mut bytes, .. } => {
+                if (bytes.len() as u64) < len {
+                    return Err(IoError::invalid(
+                        self.file,
+                        uplace,
+                        format!(
+                            "byteLength {len} but the data URI holds {} bytes",
+                            bytes.len()
+                        ),
+                    ));
+                }
+                bytes.truncate(len as usize);
+                Ok((Base::Memory(Arc::new(bytes)), None))
+            }
+            Resolved::File { path, relative } => {
+                let src = open_limited(self.file, &path, len, uplace)?;
+                self.read(&path);
+                let base = Base::File {
+                    file: src,
+                    offset: 0,
+                    len,
+                };
+                Ok((base, Some(relative)))
+            }
+        }
+    }
+
+    /// The buffers of `root` (a GLB's BIN chunk `bin` feeds buffer 0
+    /// when it has no URI), and for each up to the last with a file the
+    /// file's relative path.
+    fn buffers(
+        &mut self,
+        root: &Map<String, Value>,
+        mut bin: Option<Bin<'_>>,
+    ) -> Result<(Vec<BufferData>, Vec<Option<String>>), IoError> {
+        let file = self.file;
+        let mut buffers = Vec::new();
         let mut buffer_files: Vec<Option<String>> = Vec::new();
-        let mut bin = bin;
-        for (i, b) in array(&file, root, "buffers", "")?.iter().enumerate() {
+        for (i, b) in array(file, root, "buffers", "")?.iter().enumerate() {
             let place = format!("buffers[{i}]");
-            let obj = object_at(&file, b, &place)?;
-            let len = obj
-                .get("byteLength")
-                .and_then(super::json::as_uint)
-                .ok_or_else(|| {
-                    IoError::invalid(
-                        &file,
-                        format!("{place}.byteLength"),
-                        "is missing or not a non-negative integer",
-                    )
-                })?;
-            let base = match opt_str(&file, obj, "uri", &place)? {
+            let obj = object_at(file, b, &place)?;
+            let len = byte_length(file, obj, &place)?;
+            let base = match opt_str(file, obj, "uri", &place)? {
                 Some(uri) => {
-                    let uplace = format!("{place}.uri");
-                    let refuse = |reason: String| IoError::Uri {
-                        file: file.clone(),
-                        place: uplace.clone(),
-                        uri: uri.chars().take(64).collect(),
-                        reason,
-                    };
-                    match resolve(uri, base_dir).map_err(refuse)? {
-                        Resolved::Data { mut bytes, .. } => {
-                            if (bytes.len() as u64) < len {
-                                return Err(IoError::invalid(
-                                    &file,
-                                    uplace,
-                                    format!(
-                                        "byteLength {len} but the data URI holds {} bytes",
-                                        bytes.len()
-                                    ),
-                                ));
-                            }
-                            bytes.truncate(len as usize);
-                            Some(Base::Memory(Arc::new(bytes)))
-                        }
-                        Resolved::File { path, relative } => {
-                            while buffer_files.len() < i {
-                                buffer_files.push(None);
-                            }
-                            buffer_files.push(Some(relative));
-                            let src = open_limited(&file, &path, len, &uplace)?;
-                            if let Ok(c) = std::fs::canonicalize(&path) {
-                                input_files.push(c);
-                            }
-                            Some(Base::File {
-                                file: src,
-                                offset: 0,
-                                len,
-                            })
-                        }
+                    let (base, relative) = self.uri_buffer(uri, len, &format!("{place}.uri"))?;
+                    if relative.is_some() {
+                        buffer_files.resize(i, None);
+                        buffer_files.push(relative);
                     }
+                    Some(base)
                 }
-                None if i == 0 && bin.is_some() => {
-                    let have = bin.as_ref().map_or(0, Bin::len);
-                    if have < len {
-                        return Err(IoError::invalid(
-                            &file,
-                            format!("{place}.byteLength"),
-                            format!("{len} but the GLB BIN chunk holds {have} bytes"),
-                        ));
-                    }
-                    match bin.take() {
-                        Some(Bin::Memory(b)) => {
-                            Some(Base::Memory(Arc::new(b[..len as usize].to_vec())))
-                        }
-                        Some(Bin::File { file, offset, .. }) => {
-                            Some(Base::File { file, offset, len })
-                        }
-                        None => None,
-                    }
-                }
+                None if i == 0 => bin
+                    .take()
+                    .map(|bin| glb_buffer(file, bin, len, &place))
+                    .transpose()?,
                 // A buffer without data, e.g. an EXT_meshopt_compression
                 // fallback; a buffer view into it fails when decoded.
                 None => None,
@@ -424,58 +535,40 @@ impl Asset {
                 data: base.map(Layout::whole),
             });
         }
+        Ok((buffers, buffer_files))
+    }
 
+    /// The images of `root`: a file resolved, anything else inline. The
+    /// animation does not need images: one that cannot be read is kept as
+    /// it is written, with one of the warnings.
+    fn images(
+        &mut self,
+        root: &Map<String, Value>,
+    ) -> Result<(Vec<ImageSource>, Vec<String>), IoError> {
+        let file = self.file;
         let mut images = Vec::new();
         let mut warnings = Vec::new();
-        for (i, im) in array(&file, root, "images", "")?.iter().enumerate() {
+        for (i, im) in array(file, root, "images", "")?.iter().enumerate() {
             let place = format!("images[{i}]");
-            let obj = object_at(&file, im, &place)?;
-            let src = match opt_str(&file, obj, "uri", &place)? {
-                Some(uri) if uri.starts_with("data:") => ImageSource::Inline,
-                Some(uri) => {
-                    let refuse = |reason: String| IoError::Uri {
-                        file: file.clone(),
-                        place: format!("{place}.uri"),
-                        uri: uri.chars().take(64).collect(),
-                        reason,
-                    };
-                    // the animation does not need images: one that cannot
-                    // be read is kept as it is written, with a warning
-                    match resolve(uri, base_dir).map_err(refuse) {
-                        Ok(Resolved::File { relative, path }) => {
-                            if let Ok(c) = std::fs::canonicalize(&path) {
-                                input_files.push(c);
-                            }
-                            ImageSource::File { relative, path }
-                        }
-                        Ok(Resolved::Data { .. }) => ImageSource::Inline,
-                        Err(e) => {
-                            warnings.push(format!("{e}; the reference is kept as it is"));
-                            ImageSource::Inline
-                        }
+            let obj = object_at(file, im, &place)?;
+            let src = match opt_str(file, obj, "uri", &place)? {
+                Some(uri) if !uri.starts_with("data:") => match resolve(uri, self.base_dir) {
+                    Ok(Resolved::File { relative, path }) => {
+                        self.read(&path);
+                        ImageSource::File { relative, path }
                     }
-                }
-                None => ImageSource::Inline,
+                    Ok(Resolved::Data { .. }) => ImageSource::Inline,
+                    Err(reason) => {
+                        let e = self.refuse(&format!("{place}.uri"), uri, reason);
+                        warnings.push(format!("{e}; the reference is kept as it is"));
+                        ImageSource::Inline
+                    }
+                },
+                _ => ImageSource::Inline,
             };
             images.push(src);
         }
-
-        let asset = Asset {
-            name: file,
-            source: None,
-            doc,
-            buffers,
-            images,
-            warnings,
-            embedded: !glb && buffer_files.iter().all(Option::is_none),
-            buffer_files,
-            input_files,
-            edited: false,
-            new_inputs: Vec::new(),
-            chunks: Default::default(),
-        };
-        asset.check_structure()?;
-        Ok(asset)
+        Ok((images, warnings))
     }
 }
 

@@ -68,13 +68,15 @@ fn map_values(v: Option<&mut Value>) -> impl Iterator<Item = (String, &mut Value
         .flat_map(|m| m.iter_mut().map(|(k, v)| (k.clone(), v)))
 }
 
-/// Calls `f(kind, value, place)` for every index reference in `doc`.
-pub fn visit_refs(doc: &mut Value, f: &mut dyn FnMut(RefKind, &mut Value, &str)) {
+/// What [`visit_refs`] calls for each reference: its kind, the index
+/// value, and its place.
+type Visit<'a> = dyn FnMut(RefKind, &mut Value, &str) + 'a;
+
+/// The references of mesh primitives: attributes, indices, morph targets,
+/// and a Draco-compressed primitive's buffer view.
+fn mesh_refs(meshes: Option<&mut Value>, f: &mut Visit<'_>) {
     use RefKind::*;
-    let Some(root) = doc.as_object_mut() else {
-        return;
-    };
-    for (m, mesh) in each(root.get_mut("meshes")) {
+    for (m, mesh) in each(meshes) {
         for (p, prim) in each(member(mesh, "primitives")) {
             let place = format!("meshes[{m}].primitives[{p}]");
             for (k, v) in map_values(member(prim, "attributes")) {
@@ -99,30 +101,13 @@ pub fn visit_refs(doc: &mut Value, f: &mut dyn FnMut(RefKind, &mut Value, &str))
             }
         }
     }
-    for (n, node) in each(root.get_mut("nodes")) {
-        let inst = ext(node, "EXT_mesh_gpu_instancing").and_then(|d| member(d, "attributes"));
-        for (k, v) in map_values(inst) {
-            f(
-                Accessor,
-                v,
-                &format!("nodes[{n}].extensions.EXT_mesh_gpu_instancing.attributes.{k}"),
-            );
-        }
-    }
-    for (s, skin) in each(root.get_mut("skins")) {
-        if let Some(v) = member(skin, "inverseBindMatrices") {
-            f(Accessor, v, &format!("skins[{s}].inverseBindMatrices"));
-        }
-    }
-    for (a, anim) in each(root.get_mut("animations")) {
-        for (s, sampler) in each(member(anim, "samplers")) {
-            for key in ["input", "output"] {
-                if let Some(v) = member(sampler, key) {
-                    f(Accessor, v, &format!("animations[{a}].samplers[{s}].{key}"));
-                }
-            }
-        }
-    }
+}
+
+/// The references of the accessors (their buffer views, sparse ones
+/// included), images and buffer views (their buffers, a meshopt view's
+/// compressed one included).
+fn data_refs(root: &mut serde_json::Map<String, Value>, f: &mut Visit<'_>) {
+    use RefKind::*;
     for (a, acc) in each(root.get_mut("accessors")) {
         if let Some(v) = member(acc, "bufferView") {
             f(BufferView, v, &format!("accessors[{a}].bufferView"));
@@ -156,6 +141,42 @@ pub fn visit_refs(doc: &mut Value, f: &mut dyn FnMut(RefKind, &mut Value, &str))
             );
         }
     }
+}
+
+/// Calls `f(kind, value, place)` for every index reference in `doc`:
+/// meshes, instanced nodes, skins, animation samplers, then accessors,
+/// images and buffer views.
+pub fn visit_refs(doc: &mut Value, f: &mut Visit<'_>) {
+    use RefKind::*;
+    let Some(root) = doc.as_object_mut() else {
+        return;
+    };
+    mesh_refs(root.get_mut("meshes"), f);
+    for (n, node) in each(root.get_mut("nodes")) {
+        let inst = ext(node, "EXT_mesh_gpu_instancing").and_then(|d| member(d, "attributes"));
+        for (k, v) in map_values(inst) {
+            f(
+                Accessor,
+                v,
+                &format!("nodes[{n}].extensions.EXT_mesh_gpu_instancing.attributes.{k}"),
+            );
+        }
+    }
+    for (s, skin) in each(root.get_mut("skins")) {
+        if let Some(v) = member(skin, "inverseBindMatrices") {
+            f(Accessor, v, &format!("skins[{s}].inverseBindMatrices"));
+        }
+    }
+    for (a, anim) in each(root.get_mut("animations")) {
+        for (s, sampler) in each(member(anim, "samplers")) {
+            for key in ["input", "output"] {
+                if let Some(v) = member(sampler, key) {
+                    f(Accessor, v, &format!("animations[{a}].samplers[{s}].{key}"));
+                }
+            }
+        }
+    }
+    data_refs(root, f);
 }
 
 /// Names of every extension the document uses: `extensionsUsed` and the

@@ -132,6 +132,43 @@ impl Asset {
     /// Refuses ([`IoError::WouldOverwrite`]) to replace the input or any
     /// resource it read unless `opts.in_place`.
     pub fn save(&self, path: &Path, opts: &SaveOptions) -> Result<Saved, IoError> {
+        let target = self.target(path, opts)?;
+        let mut doc = self.doc.clone();
+        // the .bin files of what is there now at `path`, if it is a .gltf
+        let replaced = old_buffer_files(path, &target.dir);
+        let mut files: Vec<(PathBuf, Content)> = Vec::new();
+        let bin = self.place_buffers(&mut doc, &target, &mut files)?;
+        self.place_images(&mut doc, &target, &mut files)?;
+        let text = match target.container {
+            Container::Gltf => serde_json::to_vec_pretty(&doc),
+            Container::Glb => serde_json::to_vec(&doc),
+        }
+        .map_err(|e| IoError::Json {
+            file: self.name.clone(),
+            reason: e.to_string(),
+        })?;
+        let main = match target.container {
+            Container::Gltf => Content::Bytes(text),
+            Container::Glb => Content::Glb { json: text, bin },
+        };
+        files.push((path.to_path_buf(), main));
+        if !opts.in_place {
+            self.refuse_overwrite(&files)?;
+        }
+        let mut saved = Saved {
+            files: files.iter().map(|f| f.0.clone()).collect(),
+            ..Saved::default()
+        };
+        saved.warnings.extend(stale_temporaries(&target.dir));
+        self.write_all_atomic(files)?;
+        remove_replaced(replaced, (&target.dir, path), &mut saved)?;
+        Ok(saved)
+    }
+
+    /// Where and how saving to `path` writes; an output name that is
+    /// neither `.gltf` nor `.glb`, or a GLB whose buffer 0 has no data, is
+    /// refused.
+    fn target(&self, path: &Path, opts: &SaveOptions) -> Result<Target, IoError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -145,7 +182,6 @@ impl Asset {
                 })
             }
         };
-        let dir = folder_of(path);
         let stem = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -153,31 +189,59 @@ impl Asset {
                 path: path.to_path_buf(),
             })?
             .to_string();
-        let mut doc = self.doc.clone();
-        let mut files: Vec<(PathBuf, Content)> = Vec::new();
-        let mut bin: Option<usize> = None;
         // GLB buffer 0 without data (no uri in a .gltf, or a GLB without
         // BIN chunk): its contents are undefined, and a GLB would have to
-        // carry them in its BIN chunk. Refused rather than made up.
-        let dataless_bin =
-            container == Container::Glb && self.buffers.first().is_some_and(|b| b.data.is_none());
+        // carry them in its BIN chunk. Refused rather than made up
         // (even when nothing uses it: the GLB rules tie buffer 0 without a
-        // uri to the BIN chunk, so leaving the chunk out is invalid too)
-        if dataless_bin {
+        // uri to the BIN chunk, so leaving the chunk out is invalid too).
+        if container == Container::Glb && self.buffers.first().is_some_and(|b| b.data.is_none()) {
             return Err(IoError::invalid(
                 &self.name,
                 "buffers[0]",
                 "has no data of its own (no uri), so it cannot become a GLB BIN chunk; write .gltf",
             ));
         }
-
         let embed = match opts.buffers {
             Buffers::Keep => self.embedded,
             Buffers::Embed => true,
             Buffers::External => false,
         };
-        // the .bin files of what is there now at `path`, if it is a .gltf
-        let replaced = old_buffer_files(path, &dir);
+        Ok(Target {
+            container,
+            dir: folder_of(path),
+            stem,
+            embed,
+            in_place: opts.in_place,
+        })
+    }
+
+    /// The name buffer `i` asks for beside the output: the one it has when
+    /// saving in place, else `<stem>.bin` (buffer 0) or `<stem>_<i>.bin`.
+    fn buffer_name(&self, i: usize, target: &Target) -> String {
+        let own = if target.in_place {
+            self.buffer_files.get(i).cloned().flatten()
+        } else {
+            None
+        };
+        own.unwrap_or_else(|| {
+            if i == 0 {
+                format!("{}.bin", target.stem)
+            } else {
+                format!("{}_{i}.bin", target.stem)
+            }
+        })
+    }
+
+    /// Points every buffer of `doc` with data at where the output keeps
+    /// it: the GLB BIN chunk, a data URI, or a `.bin` file beside the
+    /// output (one of `files`). Returns the buffer of the BIN chunk.
+    fn place_buffers(
+        &self,
+        doc: &mut Value,
+        target: &Target,
+        files: &mut Vec<(PathBuf, Content)>,
+    ) -> Result<Option<usize>, IoError> {
+        let mut bin = None;
         let mut taken: Vec<PathBuf> = Vec::new();
         for (i, b) in self.buffers.iter().enumerate() {
             let pointer = format!("/buffers/{i}");
@@ -189,35 +253,34 @@ impl Asset {
                     obj.insert("byteLength".into(), json!(len));
                 }
             }
-            if container == Container::Glb && i == 0 {
-                set_uri(&mut doc, &pointer, None);
+            if target.container == Container::Glb && i == 0 {
+                set_uri(doc, &pointer, None);
                 bin = Some(i);
-            } else if embed {
+            } else if target.embed {
                 let bytes = self.read_buffer(i)?.unwrap_or_default();
                 let uri = data_uri("application/octet-stream", &bytes);
-                set_uri(&mut doc, &pointer, Some(uri));
+                set_uri(doc, &pointer, Some(uri));
             } else {
-                let preferred = if opts.in_place {
-                    self.buffer_files.get(i).cloned().flatten()
-                } else {
-                    None
-                };
-                let preferred = preferred.unwrap_or_else(|| {
-                    if i == 0 {
-                        format!("{stem}.bin")
-                    } else {
-                        format!("{stem}_{i}.bin")
-                    }
-                });
                 // never over a file that exists: the one being replaced
                 // must stay whole until the new .gltf is in place
-                let name = free_name(&dir, &preferred, &taken);
-                taken.push(dir.join(&name));
-                set_uri(&mut doc, &pointer, Some(encode_relative(&name)));
-                files.push((dir.join(&name), Content::Buffer(i)));
+                let name = free_name(&target.dir, &self.buffer_name(i, target), &taken);
+                taken.push(target.dir.join(&name));
+                set_uri(doc, &pointer, Some(encode_relative(&name)));
+                files.push((target.dir.join(&name), Content::Buffer(i)));
             }
         }
+        Ok(bin)
+    }
 
+    /// Embeds in `doc` the images that live in files (when embedding and
+    /// their format has a media type), or copies them beside the output
+    /// under the same relative path (one of `files`, unless already there).
+    fn place_images(
+        &self,
+        doc: &mut Value,
+        target: &Target,
+        files: &mut Vec<(PathBuf, Content)>,
+    ) -> Result<(), IoError> {
         for (i, img) in self.images.iter().enumerate() {
             let ImageSource::File {
                 relative,
@@ -226,7 +289,7 @@ impl Asset {
             else {
                 continue;
             };
-            if embed {
+            if target.embed {
                 let bytes = std::fs::read(src).map_err(|source| IoError::Read {
                     file: self.name.clone(),
                     path: src.clone(),
@@ -236,65 +299,34 @@ impl Asset {
                 // embedded: a data URI must declare a media type matching
                 // its content.
                 if let Some(mime) = image_mime(&bytes) {
-                    set_uri(
-                        &mut doc,
-                        &format!("/images/{i}"),
-                        Some(data_uri(mime, &bytes)),
-                    );
+                    set_uri(doc, &format!("/images/{i}"), Some(data_uri(mime, &bytes)));
                     continue;
                 }
             }
-            let target = dir.join(relative);
-            let same = match (std::fs::canonicalize(&target), std::fs::canonicalize(src)) {
+            let to = target.dir.join(relative);
+            let same = match (std::fs::canonicalize(&to), std::fs::canonicalize(src)) {
                 (Ok(a), Ok(b)) => a == b,
                 _ => false,
             };
             if !same {
-                files.push((target, Content::Copy(src.clone())));
+                files.push((to, Content::Copy(src.clone())));
             }
         }
+        Ok(())
+    }
 
-        let text = match container {
-            Container::Gltf => serde_json::to_vec_pretty(&doc),
-            Container::Glb => serde_json::to_vec(&doc),
-        }
-        .map_err(|e| IoError::Json {
-            file: self.name.clone(),
-            reason: e.to_string(),
-        })?;
-        let main = match container {
-            Container::Gltf => Content::Bytes(text),
-            Container::Glb => Content::Glb { json: text, bin },
-        };
-        files.push((path.to_path_buf(), main));
-
-        if !opts.in_place {
-            for (target, _) in &files {
-                if self.input_files.contains(&resolved(target)) {
-                    return Err(IoError::WouldOverwrite {
-                        file: self.name.clone(),
-                        path: target.clone(),
-                    });
-                }
+    /// Refuses ([`IoError::WouldOverwrite`]) to write over an input or a
+    /// resource it read.
+    fn refuse_overwrite(&self, files: &[(PathBuf, Content)]) -> Result<(), IoError> {
+        for (target, _) in files {
+            if self.input_files.contains(&resolved(target)) {
+                return Err(IoError::WouldOverwrite {
+                    file: self.name.clone(),
+                    path: target.clone(),
+                });
             }
         }
-        let mut saved = Saved {
-            files: files.iter().map(|f| f.0.clone()).collect(),
-            ..Saved::default()
-        };
-        saved.warnings.extend(stale_temporaries(&dir));
-        self.write_all_atomic(files)?;
-        // the replaced .gltf's buffers, unless written anew or another
-        // .gltf in the folder references them
-        for old in replaced {
-            let kept = saved.files.iter().any(|f| same_file(f, &old))
-                || referenced_elsewhere(&dir, path, &old);
-            fault_point(&old)?;
-            if !kept && std::fs::remove_file(&old).is_ok() {
-                saved.removed.push(old);
-            }
-        }
-        Ok(saved)
+        Ok(())
     }
 
     /// The asset as the bytes of one file, for in-memory pipelines and
@@ -427,6 +459,37 @@ impl Asset {
         }
         Ok(())
     }
+}
+
+/// Where and how one save writes.
+struct Target {
+    container: Container,
+    /// The output's folder.
+    dir: PathBuf,
+    /// The output's name without extension, which its `.bin` files take.
+    stem: String,
+    /// Buffers go into data URIs.
+    embed: bool,
+    in_place: bool,
+}
+
+/// Removes the buffers of the replaced `.gltf` (`dir`, `path`) once the
+/// new one is in place, unless written anew or referenced by another
+/// `.gltf` in the folder; each removed is listed in `saved`.
+fn remove_replaced(
+    replaced: Vec<PathBuf>,
+    (dir, path): (&Path, &Path),
+    saved: &mut Saved,
+) -> Result<(), IoError> {
+    for old in replaced {
+        let kept =
+            saved.files.iter().any(|f| same_file(f, &old)) || referenced_elsewhere(dir, path, &old);
+        fault_point(&old)?;
+        if !kept && std::fs::remove_file(&old).is_ok() {
+            saved.removed.push(old);
+        }
+    }
+    Ok(())
 }
 
 /// The folder of `path` (`.` for a bare name).
