@@ -1,30 +1,15 @@
-//! Arc length of a [`CubicPath`] and its inverse: distance travelled by
-//! time t, s(t), and the time at which a distance is reached, t(s).
+//! Arc length of a [`CubicPath`] and its inverse: the distance travelled
+//! by time t, s(t) (scene units, t in seconds), and the earliest time a
+//! distance is reached, t(s). The one entry is [`ArcLengthMap::new`];
+//! docs/arc-length.md has the methods, their accuracy and cost.
 //!
-//! The one public entry point is [`ArcLengthMap::new`]. It measures every
-//! segment with the chosen [`Method`] to the requested [`Accuracy`]
-//! (relative to each segment's length) and keeps, per segment, a table of
-//! parameter values u_j and cumulative lengths s_j: [`ArcLengthOptions::table_steps`] equal
-//! steps (default 10) refined by the method, or for the default
-//! `adaptive-gauss` on a segment without a cusp the halves that its
-//! halving keeps (two or more). Queries
-//! then take O(log n) table search plus one rule evaluation, and allocate
-//! nothing:
-//!
-//! - s(t): locate the segment and step, then s_j + R(u_j, u), where R is
-//!   the method's own rule on [u_j, u] (the exact antiderivative for
-//!   closed-form segments, linear interpolation for the chord tables);
-//! - t(s): binary search on the cumulative lengths, then the
-//!   [`InverseMethod`] inside the step: safeguarded Newton (in Halley's
-//!   cubically convergent form) on s − s(u) with |P′(u)| as derivative
-//!   (Eberly, "Moving Along a Curve with Specified Speed", 2008), started
-//!   from the cubic Hermite interpolant of u(s) over the step, or linear
-//!   interpolation.
-//!
-//! The integrand is the analytic |P′(u)| = √(A u⁴ + B u³ + C u² + D u + E)
-//! (Parent, "Computer Animation", 3rd ed., §3.2); straight and quadratic
-//! segments use exact closed forms. Time t is in seconds, lengths in scene
-//! units; inside a segment u = (t − t_i)/(t_{i+1} − t_i) ∈ [0, 1].
+//! | stage | module |
+//! |---|---|
+//! | the speed integrand \|P′(u)\| and its closed forms | `speed` |
+//! | one segment's table of (u_j, step length) by a [`Method`] | `segment` |
+//! | t(s) inside one table step by an [`InverseMethod`] | `inverse` |
+//! | the options, [`Accuracy`] and their names | `options` |
+//! | the tables of all segments, s(t) and t(s) over the path | this module |
 //!
 //! ```
 //! use gltf_pace::arclen::{ArcLengthMap, ArcLengthOptions};
@@ -179,25 +164,7 @@ impl ArcLengthMap {
         };
         let gauss = crate::numeric::gauss::cached(opts.gauss_points);
         let rule = Rule::of(opts.method, gauss);
-        let n = path.segments().len();
-        let mut map = ArcLengthMap {
-            knots: path.knots().to_vec(),
-            speeds: Vec::with_capacity(n),
-            rule,
-            inverse: opts.inverse,
-            offsets: Vec::with_capacity(n + 1),
-            // two steps per segment: what adaptive-gauss keeps on a smooth one
-            node_u: Vec::with_capacity(3 * n + 1),
-            node_s: Vec::with_capacity(3 * n + 1),
-            seg_len: Vec::with_capacity(n),
-            seg_end: Vec::with_capacity(n),
-            total: 0.0,
-            bound: 0.0,
-            evals: 0,
-            cusps: Vec::new(),
-            last_t: AtomicUsize::new(0),
-            last_s: AtomicUsize::new(0),
-        };
+        let mut map = ArcLengthMap::empty(path, rule, opts.inverse);
         let (mut us, mut lens) = (Vec::new(), Vec::new());
         let mut scratch = Scratch::default();
         let mut running = Compensated::default();
@@ -213,28 +180,7 @@ impl ArcLengthMap {
             let i = map.speeds.len();
             map.cusps
                 .extend(scratch.interior_cusps().iter().map(|&u| (i, u)));
-            // past the reserve, grow by a sixteenth, not by doubling: the
-            // tables are the map's largest part
-            if map.node_u.capacity() - map.node_u.len() < us.len() {
-                let extra = (map.node_u.capacity() / 16).max(us.len());
-                map.node_u.reserve_exact(extra);
-                map.node_s.reserve_exact(extra);
-            }
-            map.offsets.push(map.node_u.len());
-            map.node_u.push(0.0);
-            map.node_s.push(map.node_s.last().copied().unwrap_or(0.0));
-            let mut within = Compensated::default();
-            for (&u, &len) in us[1..].iter().zip(&lens) {
-                running.add(len);
-                within.add(len);
-                map.node_u.push(u);
-                // the compensated value could in principle dip by an ulp;
-                // the table must never decrease
-                let prev = map.node_s.last().copied().unwrap_or(0.0);
-                map.node_s.push(running.value().max(prev));
-            }
-            map.seg_len.push(within.value());
-            map.seg_end.push(map.node_s.last().copied().unwrap_or(0.0));
+            map.push_table(&us, &lens, &mut running);
             map.bound += stats.bound;
             map.evals += stats.evals;
             map.speeds.push(sp.integrand());
@@ -242,6 +188,58 @@ impl ArcLengthMap {
         map.offsets.push(map.node_u.len());
         map.total = map.seg_end.last().copied().unwrap_or(0.0);
         map
+    }
+
+    /// A map of `path`'s knots with no segment measured yet, its tables
+    /// reserved for two steps per segment (what adaptive-gauss keeps on a
+    /// smooth one).
+    fn empty(path: &CubicPath, rule: Rule, inverse: InverseMethod) -> ArcLengthMap {
+        let n = path.segments().len();
+        ArcLengthMap {
+            knots: path.knots().to_vec(),
+            speeds: Vec::with_capacity(n),
+            rule,
+            inverse,
+            offsets: Vec::with_capacity(n + 1),
+            node_u: Vec::with_capacity(3 * n + 1),
+            node_s: Vec::with_capacity(3 * n + 1),
+            seg_len: Vec::with_capacity(n),
+            seg_end: Vec::with_capacity(n),
+            total: 0.0,
+            bound: 0.0,
+            evals: 0,
+            cusps: Vec::new(),
+            last_t: AtomicUsize::new(0),
+            last_s: AtomicUsize::new(0),
+        }
+    }
+
+    /// Appends the next segment's table: its entries `us` (from 0 to 1)
+    /// and the length of each step `lens`, summed onto `running`.
+    fn push_table(&mut self, us: &[f64], lens: &[f64], running: &mut Compensated) {
+        // past the reserve, grow by a sixteenth, not by doubling: the
+        // tables are the map's largest part
+        if self.node_u.capacity() - self.node_u.len() < us.len() {
+            let extra = (self.node_u.capacity() / 16).max(us.len());
+            self.node_u.reserve_exact(extra);
+            self.node_s.reserve_exact(extra);
+        }
+        self.offsets.push(self.node_u.len());
+        self.node_u.push(0.0);
+        self.node_s.push(self.node_s.last().copied().unwrap_or(0.0));
+        let mut within = Compensated::default();
+        for (&u, &len) in us[1..].iter().zip(lens) {
+            running.add(len);
+            within.add(len);
+            self.node_u.push(u);
+            // the compensated value could in principle dip by an ulp;
+            // the table must never decrease
+            let prev = self.node_s.last().copied().unwrap_or(0.0);
+            self.node_s.push(running.value().max(prev));
+        }
+        self.seg_len.push(within.value());
+        self.seg_end
+            .push(self.node_s.last().copied().unwrap_or(0.0));
     }
 
     /// Whole length of the path, scene units.

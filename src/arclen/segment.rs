@@ -1,40 +1,8 @@
-//! Measuring one segment: the breakpoint table (u_j, length of each step)
-//! that the map stores, built by the chosen quadrature or chord table.
-//!
-//! Every method but `adaptive-gauss` starts from `table_steps` equal
-//! parameter steps; `adaptive-gauss` starts from the whole segment when
-//! the segment has no interior cusp (a Gauss–Legendre rule of the default
-//! 8 points resolves the speed of a smooth cubic over [0, 1] to about the
-//! 1e-9 default or better, so a table floor would only multiply its cost;
-//! the halving below adds the entries it needs). Then:
-//! - uniform methods (`gauss`, `simpson`, `trapezoid`) split every step
-//!   into m equal panels, m = 1, 2, 4, …, until two successive totals
-//!   differ by at most the absolute target T (the composite-rule
-//!   refinement of Burden & Faires, "Numerical Analysis", §4.4); the
-//!   reported bound is that last difference, which exceeds the error of
-//!   the finer total by the factor 2^p − 1 (p = 2, 4, 2n) when the rule
-//!   is in its asymptotic regime;
-//! - adaptive methods (`adaptive-gauss`, `adaptive-simpson`,
-//!   `adaptive-table`) halve a panel [a, b] until
-//!   |R(a,m) + R(m,b) − R(a,b)| ≤ T (b − a) (its share of T by width,
-//!   the segment being 1 wide in u),
-//!   keep the two halves, and add that difference to the bound
-//!   (Lyness, "Notes on the adaptive Simpson quadrature routine", JACM
-//!   1969; for chords, Parent, "Computer Animation", §3.2, adaptive
-//!   forward differencing);
-//! - `table` keeps the `table_steps` chords (Parent, Table 3.1); its bound
-//!   is twice the summed chord-halving differences, since a chord's error
-//!   is about 4/3 of that difference for a smooth arc.
-//!
-//! T = accuracy × (chord polygon length over the steps; over four equal
-//! steps where `adaptive-gauss` starts from the whole segment). Closed-form
-//! segments get the steps with exact step lengths.
-//!
-//! A cusp inside a segment (P′(u*) = 0, where |P′| has a kink that no
-//! error estimate of a smooth rule can be trusted across) is added as an
-//! extra step boundary: u* is found as a common root of the components of
-//! P′ (each a quadratic, solved in closed form), so every panel sees a
-//! smooth integrand.
+//! Measuring one segment: the table of parameter values u_j and step
+//! lengths that the map stores, built by the chosen quadrature or chord
+//! table to T = accuracy × the segment's chord polygon (scene units), with
+//! any interior cusp made a table entry. docs/arc-length.md describes each
+//! method.
 
 use super::options::{ArcLengthOptions, Method};
 use super::speed::{Integrand, Speed};
@@ -168,6 +136,36 @@ impl Scratch {
     }
 }
 
+/// The table of a closed-form segment: entries `base`, exact step
+/// lengths.
+fn closed_table(sp: &Speed, base: &[f64], us: &mut Vec<f64>, lens: &mut Vec<f64>) -> SegmentStats {
+    let mut prev = sp.antiderivative(0.0);
+    us.push(0.0);
+    for &u in &base[1..] {
+        let f = sp.antiderivative(u);
+        us.push(u);
+        lens.push((f - prev).max(0.0));
+        prev = f;
+    }
+    SegmentStats {
+        bound: sp.closed_form_error(0.0, 1.0),
+        evals: 0,
+    }
+}
+
+/// The length of the chord polygon through the segment's points at
+/// `corners`: a lower bound of its length, to scale the tolerance.
+fn polygon(sp: &Speed, corners: &[f64]) -> f64 {
+    let mut polygon = 0.0;
+    let mut prev = sp.point(0.0);
+    for &u in &corners[1..] {
+        let p = sp.point(u);
+        polygon += (p - prev).length();
+        prev = p;
+    }
+    polygon
+}
+
 /// Measures one segment: appends its table entries u_j (from 0 to 1
 /// inclusive) to `us` and the length of each step to `lens`.
 pub fn measure_segment(
@@ -198,18 +196,7 @@ pub fn measure_segment(
     cusps.extend([0.0, 1.0]);
     insert_cusps(sp, cusps, &mut cusp_evals);
     if sp.is_closed() {
-        let mut prev = sp.antiderivative(0.0);
-        us.push(0.0);
-        for &u in &base[1..] {
-            let f = sp.antiderivative(u);
-            us.push(u);
-            lens.push((f - prev).max(0.0));
-            prev = f;
-        }
-        return SegmentStats {
-            bound: sp.closed_form_error(0.0, 1.0),
-            evals: 0,
-        };
+        return closed_table(sp, base, us, lens);
     }
     stats.evals += cusp_evals;
     for &c in &cusps[1..cusps.len() - 1] {
@@ -219,30 +206,22 @@ pub fn measure_segment(
         fixed_table(sp, base, us, lens, &mut stats);
         return stats;
     }
-    // chord polygon: a lower bound of the length, to scale the tolerance
     // (over quarters where adaptive-gauss halves the whole segment)
     let whole = opts.method == Method::AdaptiveGauss && cusps.len() == 2;
     let corners: &[f64] = if whole { &QUARTERS } else { base };
-    let mut polygon = 0.0;
-    let mut prev = sp.point(0.0);
-    for &u in &corners[1..] {
-        let p = sp.point(u);
-        polygon += (p - prev).length();
-        prev = p;
-    }
+    let polygon = polygon(sp, corners);
     stats.evals += corners.len();
     let target = opts.accuracy.get() * polygon;
+    let out = (us, lens, &mut stats);
     match opts.method {
         Method::Gauss | Method::Simpson | Method::Trapezoid => {
-            uniform(sp, rule, base, target, us, lens, &mut stats)
+            uniform((sp, rule), base, target, out)
         }
         // a Gauss rule resolves a smooth cubic's speed over the whole
         // segment: halve from the segment itself
-        Method::AdaptiveGauss if whole => {
-            adaptive(sp, rule, cusps, target, stack, us, lens, &mut stats)
-        }
+        Method::AdaptiveGauss if whole => adaptive((sp, rule), cusps, target, stack, out),
         // adaptive-simpson, adaptive-table (table returned above)
-        _ => adaptive(sp, rule, base, target, stack, us, lens, &mut stats),
+        _ => adaptive((sp, rule), base, target, stack, out),
     }
     stats
 }
@@ -350,15 +329,14 @@ fn uniform_level(
     total
 }
 
-fn uniform(
-    sp: &Speed,
-    rule: Rule,
-    base: &[f64],
-    target: f64,
-    us: &mut Vec<f64>,
-    lens: &mut Vec<f64>,
-    stats: &mut SegmentStats,
-) {
+/// Where a segment's measurement goes: its table entries, the length of
+/// each step, and its bound and cost.
+type Out<'a> = (&'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut SegmentStats);
+
+/// A uniform rule on the steps `base`: every step split into m = 1, 2,
+/// 4, … equal panels until two successive totals differ by at most
+/// `target` (scene units), the bound being that last difference.
+fn uniform((sp, rule): (&Speed, Rule), base: &[f64], target: f64, (us, lens, stats): Out<'_>) {
     let steps = base.len() - 1;
     let mut m = 1;
     let mut prev = uniform_level(sp, rule, base, m, us, lens, &mut stats.evals);
@@ -382,71 +360,86 @@ fn uniform(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Halves `first` and its halves (depth first, left before right) until
+/// each passes the halving test against `target`, appending the halves
+/// kept.
+fn halve(
+    (sp, rule): (&Speed, Rule),
+    first: Panel,
+    target: f64,
+    stack: &mut Vec<Panel>,
+    (us, lens, stats): Out<'_>,
+) {
+    let evals = &mut stats.evals;
+    stack.push(first);
+    while let Some(p) = stack.pop() {
+        let m = 0.5 * (p.a + p.b);
+        let em = rule.end(sp, m, evals);
+        let left = rule.panel(sp, p.a, m, p.ea, em, evals);
+        let right = rule.panel(sp, m, p.b, em, p.eb, evals);
+        let diff = (left + right - p.value).abs();
+        let full = us.len() + stack.len() + 2 >= MAX_PANELS_PER_SEGMENT;
+        if diff <= target * (p.b - p.a) || p.depth >= MAX_DEPTH || full || m <= p.a || m >= p.b {
+            stats.bound += diff;
+            us.push(m);
+            lens.push(left);
+            us.push(p.b);
+            lens.push(right);
+        } else {
+            // right first, so the left half is refined (and emitted) first
+            stack.push(Panel {
+                a: m,
+                b: p.b,
+                ea: em,
+                eb: p.eb,
+                value: right,
+                depth: p.depth + 1,
+            });
+            stack.push(Panel {
+                a: p.a,
+                b: m,
+                ea: p.ea,
+                eb: em,
+                value: left,
+                depth: p.depth + 1,
+            });
+        }
+    }
+}
+
+/// An adaptive rule on the steps `base`: each panel halved until
+/// |R(a,m) + R(m,b) − R(a,b)| ≤ `target` × its width (its share of the
+/// target, the segment being 1 wide in u), the bound summing those.
 fn adaptive(
-    sp: &Speed,
-    rule: Rule,
+    (sp, rule): (&Speed, Rule),
     base: &[f64],
     target: f64,
     stack: &mut Vec<Panel>,
-    us: &mut Vec<f64>,
-    lens: &mut Vec<f64>,
-    stats: &mut SegmentStats,
+    (us, lens, stats): Out<'_>,
 ) {
-    let evals = &mut stats.evals;
     stack.clear();
     us.push(0.0);
-    let mut ea0 = rule.end(sp, 0.0, evals);
+    let mut ea0 = rule.end(sp, 0.0, &mut stats.evals);
     for w in base.windows(2) {
         let (a, b) = (w[0], w[1]);
-        let eb0 = rule.end(sp, b, evals);
-        let value = rule.panel(sp, a, b, ea0, eb0, evals);
-        stack.push(Panel {
+        let eb0 = rule.end(sp, b, &mut stats.evals);
+        let value = rule.panel(sp, a, b, ea0, eb0, &mut stats.evals);
+        let first = Panel {
             a,
             b,
             ea: ea0,
             eb: eb0,
             value,
             depth: 0,
-        });
-        while let Some(p) = stack.pop() {
-            let m = 0.5 * (p.a + p.b);
-            let em = rule.end(sp, m, evals);
-            let left = rule.panel(sp, p.a, m, p.ea, em, evals);
-            let right = rule.panel(sp, m, p.b, em, p.eb, evals);
-            let diff = (left + right - p.value).abs();
-            let full = us.len() + stack.len() + 2 >= MAX_PANELS_PER_SEGMENT;
-            if diff <= target * (p.b - p.a) || p.depth >= MAX_DEPTH || full || m <= p.a || m >= p.b
-            {
-                stats.bound += diff;
-                us.push(m);
-                lens.push(left);
-                us.push(p.b);
-                lens.push(right);
-            } else {
-                // right first, so the left half is refined (and emitted) first
-                stack.push(Panel {
-                    a: m,
-                    b: p.b,
-                    ea: em,
-                    eb: p.eb,
-                    value: right,
-                    depth: p.depth + 1,
-                });
-                stack.push(Panel {
-                    a: p.a,
-                    b: m,
-                    ea: p.ea,
-                    eb: em,
-                    value: left,
-                    depth: p.depth + 1,
-                });
-            }
-        }
+        };
+        halve((sp, rule), first, target, stack, (us, lens, stats));
         ea0 = eb0;
     }
 }
 
+/// The `table` method: one chord per step of `base` (Parent, Table 3.1);
+/// the bound is twice the summed chord-halving differences, a chord's
+/// error being about 4/3 of that difference on a smooth arc.
 fn fixed_table(
     sp: &Speed,
     base: &[f64],
