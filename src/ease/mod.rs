@@ -1,27 +1,19 @@
-//! Distance-time functions ("eases"): how an object travels along its path
-//! over time.
+//! Distance-time functions ("eases"): an [`Ease`] maps normalized time
+//! t ∈ [0, 1] to normalized distance s (E(0) = 0, E(1) = 1), with its
+//! speed dE/dt. [`EaseSpec::parse`] reads a spec, [`EaseSpec::build`]
+//! checks it; this module never sees glTF. docs/eases.md has the grammar,
+//! the sources and the checks.
 //!
-//! An ease E maps normalized time t ∈ [0, 1] to normalized distance
-//! s ∈ [0, 1] (E(0) = 0, E(1) = 1), with its speed dE/dt. This module never
-//! sees glTF: [`EaseSpec::parse`] reads a spec (grammar in
-//! `docs/eases.md`), [`EaseSpec::build`] checks it and returns an
-//! [`Ease`] to evaluate.
-//!
-//! Families and sources:
-//! - `constant`, `smoothstep` (−2t³ + 3t²), the Penner set by CSS-style
-//!   names (Penner, *Programming Macromedia Flash MX*, 2002, ch. 7);
-//! - `sine-ramps:K1,K2` and `parabolic:T1,T2` (Parent, *Computer
-//!   Animation*, §3.2.3);
-//! - `cubic-bezier(...)` and the CSS keywords `ease`, `ease-in`,
-//!   `ease-out`, `ease-in-out` (CSS Easing Functions Level 1, §2.2);
-//! - `keys:...`, `smooth-keys` (Fritsch–Carlson monotone cubic, 1980) and
-//!   `velocity:...` (the same cubic on speed keys, integrated exactly);
-//! - `@FILE.json`, any of those from a file.
-//!
-//! Checks: every ease is continuous by construction. An ease that backs up
-//! (distance decreasing somewhere) is refused unless backtracking is
-//! allowed; see `check` for how that is decided. With backtracking
-//! allowed, E may leave [0, 1] (ease-in-back dips to −0.1).
+//! | stage | module |
+//! |---|---|
+//! | spec text and `@FILE.json` to a form | `spec` |
+//! | `constant`, `smoothstep`, the Penner set | `penner` |
+//! | `sine-ramps`, `parabolic` | `ramps` |
+//! | `cubic-bezier(...)`, the CSS keywords | `bezier` |
+//! | `keys:...`, `smooth-keys` (monotone cubic) | `hermite` |
+//! | `velocity:...` (the cubic on speed, integrated) | `velocity` |
+//! | where an ease backs up | `check` |
+//! | why a spec is refused | `error` |
 //!
 //! ```
 //! use gltf_pace::ease;

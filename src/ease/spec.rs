@@ -62,41 +62,107 @@ fn malformed(spec: &str, reason: impl Into<String>) -> EaseError {
     }
 }
 
-fn parse_inline(text: &str) -> Result<Form, EaseError> {
-    let lower = text.to_ascii_lowercase();
-    match lower.as_str() {
-        "constant" => return Ok(Form::Constant),
-        "smoothstep" => return Ok(Form::Smoothstep),
-        "smooth-keys" => return Ok(Form::SmoothKeys),
+/// The form a whole name stands for: a keyword, a CSS keyword or a
+/// Penner ease (`lower`: the name in lower case).
+fn named(lower: &str) -> Option<Form> {
+    match lower {
+        "constant" => return Some(Form::Constant),
+        "smoothstep" => return Some(Form::Smoothstep),
+        "smooth-keys" => return Some(Form::SmoothKeys),
         _ => {}
     }
     if let Some((_, p)) = CSS_KEYWORDS.iter().find(|k| k.0 == lower) {
-        return Ok(Form::Bezier(*p));
+        return Some(Form::Bezier(*p));
     }
     for (d, dn) in DIRECTIONS {
         for (f, fname) in FAMILIES {
             if lower == format!("{dn}-{fname}") {
-                return Ok(Form::Penner(f, d));
+                return Some(Form::Penner(f, d));
             }
         }
+    }
+    None
+}
+
+/// `cubic-bezier(X1,Y1,X2,Y2)` after its name: four numbers, X1 and X2
+/// in [0, 1].
+fn cubic_bezier(rest: &str) -> Result<Form, String> {
+    let inner = rest
+        .trim()
+        .strip_prefix('(')
+        .and_then(|r| r.strip_suffix(')'))
+        .ok_or_else(|| "expected cubic-bezier(X1,Y1,X2,Y2)".to_string())?;
+    let v = numbers(inner, 4)?;
+    for (i, x) in [(1, v[0]), (2, v[2])] {
+        if !(0.0..=1.0).contains(&x) {
+            return Err(format!("X{i} = {x} is outside [0, 1] (CSS requires it)"));
+        }
+    }
+    Ok(Form::Bezier([v[0], v[1], v[2], v[3]]))
+}
+
+/// `sine-ramps:K1,K2` or `parabolic:T1,T2` (`head`) after the colon:
+/// `0 ≤ first ≤ second ≤ 1`.
+fn two_times(head: &str, args: &str) -> Result<Form, String> {
+    let v = numbers(args, 2)?;
+    let ramps = head == "sine-ramps";
+    let names = if ramps { ("K1", "K2") } else { ("T1", "T2") };
+    if !(0.0 <= v[0] && v[0] <= v[1] && v[1] <= 1.0) {
+        return Err(format!(
+            "need 0 ≤ {} ≤ {} ≤ 1, got {} = {}, {} = {}",
+            names.0, names.1, names.0, v[0], names.1, v[1]
+        ));
+    }
+    Ok(if ramps {
+        Form::SineRamps(v[0], v[1])
+    } else {
+        Form::Parabolic(v[0], v[1])
+    })
+}
+
+/// `keys:T=S[/V],...` after the colon.
+fn distance_keys(args: &str) -> Result<Form, String> {
+    let mut keys = Vec::new();
+    for item in args.split(',') {
+        let (t, rest) = item
+            .split_once('=')
+            .ok_or_else(|| format!("key `{}` is not T=S or T=S/V", item.trim()))?;
+        let (s, v) = match rest.split_once('/') {
+            Some((s, v)) => (s, Some(number(v)?)),
+            None => (rest, None),
+        };
+        keys.push((number(t)?, number(s)?, v));
+    }
+    check_keys(&keys)?;
+    Ok(Form::Keys(keys))
+}
+
+/// `velocity:T=V,...` after the colon.
+fn velocity_keys(args: &str) -> Result<Form, String> {
+    let mut keys = Vec::new();
+    for item in args.split(',') {
+        let (t, v) = item
+            .split_once('=')
+            .ok_or_else(|| format!("key `{}` is not T=V", item.trim()))?;
+        keys.push((number(t)?, number(v)?));
+    }
+    check_velocity(&keys)?;
+    Ok(Form::Velocity(keys))
+}
+
+/// A spec that is not `@FILE.json`.
+fn parse_inline(text: &str) -> Result<Form, EaseError> {
+    let lower = text.to_ascii_lowercase();
+    if let Some(form) = named(&lower) {
+        return Ok(form);
     }
     let bad = |reason: String| malformed(text, reason);
     if let Some(rest) = lower.strip_prefix("cubic-bezier") {
-        let inner = rest
-            .trim()
-            .strip_prefix('(')
-            .and_then(|r| r.strip_suffix(')'))
-            .ok_or_else(|| bad("expected cubic-bezier(X1,Y1,X2,Y2)".into()))?;
-        let v = numbers(inner, 4).map_err(bad)?;
-        for (i, x) in [(1, v[0]), (2, v[2])] {
-            if !(0.0..=1.0).contains(&x) {
-                return Err(bad(format!(
-                    "X{i} = {x} is outside [0, 1] (CSS requires it)"
-                )));
-            }
-        }
-        return Ok(Form::Bezier([v[0], v[1], v[2], v[3]]));
+        return cubic_bezier(rest).map_err(bad);
     }
+    let unknown = || EaseError::Unknown {
+        spec: text.to_string(),
+    };
     let Some((head, args)) = lower.split_once(':') else {
         let forms = [
             ("sine-ramps", "sine-ramps:K1,K2"),
@@ -104,62 +170,16 @@ fn parse_inline(text: &str) -> Result<Form, EaseError> {
             ("keys", "keys:T=S,..."),
             ("velocity", "velocity:T=V,..."),
         ];
-        if let Some((_, form)) = forms.iter().find(|f| f.0 == lower) {
-            return Err(bad(format!("expected {form}")));
-        }
-        return Err(EaseError::Unknown {
-            spec: text.to_string(),
-        });
+        return match forms.iter().find(|f| f.0 == lower) {
+            Some((_, form)) => Err(bad(format!("expected {form}"))),
+            None => Err(unknown()),
+        };
     };
     match head.trim() {
-        "sine-ramps" | "parabolic" => {
-            let v = numbers(args, 2).map_err(bad)?;
-            let names = if head.trim() == "sine-ramps" {
-                ("K1", "K2")
-            } else {
-                ("T1", "T2")
-            };
-            if !(0.0 <= v[0] && v[0] <= v[1] && v[1] <= 1.0) {
-                return Err(bad(format!(
-                    "need 0 ≤ {} ≤ {} ≤ 1, got {} = {}, {} = {}",
-                    names.0, names.1, names.0, v[0], names.1, v[1]
-                )));
-            }
-            Ok(if head.trim() == "sine-ramps" {
-                Form::SineRamps(v[0], v[1])
-            } else {
-                Form::Parabolic(v[0], v[1])
-            })
-        }
-        "keys" => {
-            let mut keys = Vec::new();
-            for item in args.split(',') {
-                let (t, rest) = item
-                    .split_once('=')
-                    .ok_or_else(|| bad(format!("key `{}` is not T=S or T=S/V", item.trim())))?;
-                let (s, v) = match rest.split_once('/') {
-                    Some((s, v)) => (s, Some(number(v).map_err(&bad)?)),
-                    None => (rest, None),
-                };
-                keys.push((number(t).map_err(&bad)?, number(s).map_err(&bad)?, v));
-            }
-            check_keys(&keys).map_err(bad)?;
-            Ok(Form::Keys(keys))
-        }
-        "velocity" => {
-            let mut keys = Vec::new();
-            for item in args.split(',') {
-                let (t, v) = item
-                    .split_once('=')
-                    .ok_or_else(|| bad(format!("key `{}` is not T=V", item.trim())))?;
-                keys.push((number(t).map_err(&bad)?, number(v).map_err(&bad)?));
-            }
-            check_velocity(&keys).map_err(bad)?;
-            Ok(Form::Velocity(keys))
-        }
-        _ => Err(EaseError::Unknown {
-            spec: text.to_string(),
-        }),
+        head @ ("sine-ramps" | "parabolic") => two_times(head, args).map_err(bad),
+        "keys" => distance_keys(args).map_err(bad),
+        "velocity" => velocity_keys(args).map_err(bad),
+        _ => Err(unknown()),
     }
 }
 
@@ -273,6 +293,48 @@ struct FileSpec {
     normalize: bool,
 }
 
+/// The `keys` of an `@FILE.json`: `[t, s]` or `[t, s, v]` each, mapped
+/// onto [0, 1] with `normalize`.
+fn file_keys(points: &[Vec<f64>], normalize: bool) -> Result<Form, String> {
+    let mut keys = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        match p.as_slice() {
+            [t, s] => keys.push((*t, *s, None)),
+            [t, s, v] => keys.push((*t, *s, Some(*v))),
+            _ => return Err(format!("keys[{i}] must be [t, s] or [t, s, v]")),
+        }
+    }
+    if normalize {
+        normalize_keys(&mut keys)?;
+    }
+    check_keys(&keys)?;
+    Ok(Form::Keys(keys))
+}
+
+/// The `velocity` of an `@FILE.json`: `[t, v]` each, times mapped onto
+/// [0, 1] with `normalize`.
+fn file_velocity(points: &[Vec<f64>], normalize: bool) -> Result<Form, String> {
+    let mut keys = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        match p.as_slice() {
+            [t, v] => keys.push((*t, *v)),
+            _ => return Err(format!("velocity[{i}] must be [t, v]")),
+        }
+    }
+    if normalize {
+        let (t0, t1) = match (keys.first(), keys.last()) {
+            (Some(a), Some(b)) if b.0 > a.0 => (a.0, b.0),
+            _ => return Err("normalize needs two keys with different times".into()),
+        };
+        for k in &mut keys {
+            k.0 = ((k.0 - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        }
+    }
+    check_velocity(&keys)?;
+    Ok(Form::Velocity(keys))
+}
+
+/// An `@FILE.json` spec: the file read and checked against [`FileSpec`].
 fn parse_file(path: &Path) -> Result<Form, EaseError> {
     let file_err = |reason: String| EaseError::File {
         path: PathBuf::from(path),
@@ -304,44 +366,11 @@ fn parse_file(path: &Path) -> Result<Form, EaseError> {
         }
         return parse_inline(inner.trim()).map_err(|e| file_err(e.to_string()));
     }
-    if let Some(points) = spec.keys {
-        let mut keys = Vec::with_capacity(points.len());
-        for (i, p) in points.iter().enumerate() {
-            match p.as_slice() {
-                [t, s] => keys.push((*t, *s, None)),
-                [t, s, v] => keys.push((*t, *s, Some(*v))),
-                _ => return Err(file_err(format!("keys[{i}] must be [t, s] or [t, s, v]"))),
-            }
-        }
-        if spec.normalize {
-            normalize_keys(&mut keys).map_err(file_err)?;
-        }
-        check_keys(&keys).map_err(file_err)?;
-        return Ok(Form::Keys(keys));
+    match spec.keys {
+        Some(points) => file_keys(&points, spec.normalize),
+        None => file_velocity(&spec.velocity.unwrap_or_default(), spec.normalize),
     }
-    let points = spec.velocity.unwrap_or_default();
-    let mut keys = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        match p.as_slice() {
-            [t, v] => keys.push((*t, *v)),
-            _ => return Err(file_err(format!("velocity[{i}] must be [t, v]"))),
-        }
-    }
-    if spec.normalize {
-        let (t0, t1) = match (keys.first(), keys.last()) {
-            (Some(a), Some(b)) if b.0 > a.0 => (a.0, b.0),
-            _ => {
-                return Err(file_err(
-                    "normalize needs two keys with different times".into(),
-                ))
-            }
-        };
-        for k in &mut keys {
-            k.0 = ((k.0 - t0) / (t1 - t0)).clamp(0.0, 1.0);
-        }
-    }
-    check_velocity(&keys).map_err(file_err)?;
-    Ok(Form::Velocity(keys))
+    .map_err(file_err)
 }
 
 /// Maps the first key to (0, 0) and the last to (1, 1) affinely (speeds
