@@ -39,6 +39,30 @@ pub fn ease_err_with(
     ease_err_signed(track, ease, held, &[])
 }
 
+/// The largest |g(u)| over u ∈ [0, 1] found on `parts` equal parts: at
+/// the ends and the middle of each, and where the parabola through those
+/// three values has its extremum inside the part.
+fn worst_gap(gap: impl Fn(f64) -> f64, parts: usize) -> f64 {
+    let mut ga = gap(0.0);
+    let mut worst = 0f64.max(ga.abs());
+    for k in 0..parts {
+        let (a, b) = (k as f64 / parts as f64, (k + 1) as f64 / parts as f64);
+        let m = 0.5 * (a + b);
+        let (gm, gb) = (gap(m), gap(b));
+        worst = worst.max(gm.abs()).max(gb.abs());
+        // vertex of the parabola through (a, ga), (m, gm), (b, gb)
+        let curvature = ga - 2.0 * gm + gb;
+        if curvature != 0.0 {
+            let x = m + 0.25 * (b - a) * (ga - gb) / curvature;
+            if x > a && x < b {
+                worst = worst.max(gap(x).abs());
+            }
+        }
+        ga = gb;
+    }
+    worst
+}
+
 /// [`ease_err_with`] for motion that backs up along the path: interval `k`
 /// travels backwards where `signs[k]` is negative, so s(t) is the signed
 /// distance along the path and L its value at the end (every interval
@@ -95,23 +119,7 @@ pub(crate) fn ease_err_signed(
         };
         let w = dt / duration;
         let parts = ((w / EASE_ERR_MAX_STEP).ceil() as usize).clamp(1, CUBIC_SAMPLES_PER_INTERVAL);
-        let mut ga = gap(0.0);
-        worst = worst.max(ga.abs());
-        for k in 0..parts {
-            let (a, b) = (k as f64 / parts as f64, (k + 1) as f64 / parts as f64);
-            let m = 0.5 * (a + b);
-            let (gm, gb) = (gap(m), gap(b));
-            worst = worst.max(gm.abs()).max(gb.abs());
-            // vertex of the parabola through (a, ga), (m, gm), (b, gb)
-            let curvature = ga - 2.0 * gm + gb;
-            if curvature != 0.0 {
-                let x = m + 0.25 * (b - a) * (ga - gb) / curvature;
-                if x > a && x < b {
-                    worst = worst.max(gap(x).abs());
-                }
-            }
-            ga = gb;
-        }
+        worst = worst.max(worst_gap(gap, parts));
         travelled += whole;
     }
     Some(worst)

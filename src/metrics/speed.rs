@@ -112,14 +112,13 @@ pub(crate) fn speed_stats_cut(track: &Track, cuts: &[usize]) -> Option<SpeedStat
     stats(track, &|k| cuts.contains(&k))
 }
 
-/// [`speed_stats`] with `jump` saying which key intervals are jumps.
-fn stats(track: &Track, jump: &dyn Fn(usize) -> bool) -> Option<SpeedStats> {
-    let pieces = piece_iter(track)?;
-    let (t0, t1) = track.time_range()?;
-    let duration = t1 - t0;
-    if duration <= 0.0 || !duration.is_finite() {
-        return None;
-    }
+/// The sums over the played intervals of `track`, `jump` saying which key
+/// intervals are jumps.
+fn sums(
+    track: &Track,
+    pieces: impl Iterator<Item = (Piece, f64)>,
+    jump: &dyn Fn(usize) -> bool,
+) -> SpeedSums {
     let mut sums = SpeedSums::default();
     if track.interpolation == Interpolation::Linear {
         // straight chords, read straight from the keys (this runs twice
@@ -132,67 +131,86 @@ fn stats(track: &Track, jump: &dyn Fn(usize) -> bool) -> Option<SpeedStats> {
             let d = d2.sqrt();
             sums.add((w[1] - w[0], jump(k)), (d, d2, d, d), a == b);
         }
-    } else {
-        for (k, (piece, dt)) in pieces.enumerate() {
-            // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
-            let measured = match piece {
-                Piece::Line(a, b) => {
-                    let d2 = (b - a).length_squared();
-                    let d = d2.sqrt();
-                    (d, d2, d, d)
-                }
-                Piece::Hermite(h) => {
-                    let (slow, fast, sq) = hermite_speed_range(h);
-                    (piece.length_to(1.0), sq, slow, fast)
-                }
-            };
-            sums.add((dt, jump(k)), measured, piece.is_hold());
-        }
+        return sums;
     }
-    let SpeedSums {
-        length,
-        speed_sq_time,
-        min_speed,
-        max_speed,
-        hold_time,
-        moving_min,
-        moving_max,
-        jump_time,
-    } = sums;
-    let duration = duration - jump_time;
-    if duration <= 0.0 {
+    for (k, (piece, dt)) in pieces.enumerate() {
+        // (length, ∫|P′|² du, slowest and fastest |P′| per unit u)
+        let measured = match piece {
+            Piece::Line(a, b) => {
+                let d2 = (b - a).length_squared();
+                let d = d2.sqrt();
+                (d, d2, d, d)
+            }
+            Piece::Hermite(h) => {
+                let (slow, fast, sq) = hermite_speed_range(h);
+                (piece.length_to(1.0), sq, slow, fast)
+            }
+        };
+        sums.add((dt, jump(k)), measured, piece.is_hold());
+    }
+    sums
+}
+
+impl SpeedSums {
+    /// The statistics of a clip of `duration` seconds (jumps included)
+    /// with these sums; `None` when nothing but jumps remains.
+    fn stats(self, duration: f64) -> Option<SpeedStats> {
+        let SpeedSums {
+            length,
+            speed_sq_time,
+            min_speed,
+            max_speed,
+            hold_time,
+            moving_min,
+            moving_max,
+            jump_time,
+        } = self;
+        let duration = duration - jump_time;
+        if duration <= 0.0 {
+            return None;
+        }
+        let moving_time = duration - hold_time;
+        let moving_speed_dev = if length > 0.0 && moving_time > 0.0 {
+            let m = length / moving_time;
+            (moving_max / m - 1.0)
+                .abs()
+                .max((moving_min / m - 1.0).abs())
+        } else {
+            0.0
+        };
+        let mean_speed = length / duration;
+        let (speed_dev, cv) = if mean_speed > 0.0 {
+            let dev = (max_speed / mean_speed - 1.0)
+                .abs()
+                .max((min_speed / mean_speed - 1.0).abs());
+            let var = (speed_sq_time / duration - mean_speed * mean_speed).max(0.0);
+            (dev, var.sqrt() / mean_speed)
+        } else {
+            (0.0, 0.0)
+        };
+        Some(SpeedStats {
+            length,
+            duration,
+            min_speed,
+            max_speed,
+            mean_speed,
+            speed_dev,
+            cv,
+            hold_time,
+            moving_speed_dev,
+        })
+    }
+}
+
+/// [`speed_stats`] with `jump` saying which key intervals are jumps.
+fn stats(track: &Track, jump: &dyn Fn(usize) -> bool) -> Option<SpeedStats> {
+    let pieces = piece_iter(track)?;
+    let (t0, t1) = track.time_range()?;
+    let duration = t1 - t0;
+    if duration <= 0.0 || !duration.is_finite() {
         return None;
     }
-    let moving_time = duration - hold_time;
-    let moving_speed_dev = if length > 0.0 && moving_time > 0.0 {
-        let m = length / moving_time;
-        (moving_max / m - 1.0)
-            .abs()
-            .max((moving_min / m - 1.0).abs())
-    } else {
-        0.0
-    };
-    let mean_speed = length / duration;
-    let (speed_dev, cv) = if mean_speed > 0.0 {
-        let dev = (max_speed / mean_speed - 1.0)
-            .abs()
-            .max((min_speed / mean_speed - 1.0).abs());
-        let var = (speed_sq_time / duration - mean_speed * mean_speed).max(0.0);
-        (dev, var.sqrt() / mean_speed)
-    } else {
-        (0.0, 0.0)
-    };
-    Some(SpeedStats {
-        length,
-        duration,
-        min_speed,
-        max_speed,
-        mean_speed,
-        speed_dev,
-        cv,
-        hold_time,
-        moving_speed_dev,
-    })
+    sums(track, pieces, jump).stats(duration)
 }
 
 /// Slowest and fastest |P′(u)| over u ∈ [0, 1] of the Hermite piece
