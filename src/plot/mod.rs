@@ -76,7 +76,6 @@ impl Section {
     }
 }
 
-/// Escapes text for HTML.
 /// The column width of a file of `channels` channels: screen resolution
 /// up to 40 channels (about 90 kB of page each), coarser beyond, so a
 /// file's plots stay under about 4 MB.
@@ -84,6 +83,7 @@ pub(crate) fn column_for(channels: usize) -> f64 {
     channels.div_ceil(40).max(1) as f64
 }
 
+/// Escapes text for HTML.
 pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -96,13 +96,9 @@ fn shown(v: Option<f64>) -> String {
     v.map_or("–".into(), |v| format!("{v:.2e}"))
 }
 
-/// The summary at the top: files, channels re-timed and left by reason,
-/// and the worst of each measure over the re-timed channels.
-fn summary(sections: &[Section]) -> String {
-    let panels: Vec<&Meta> = sections
-        .iter()
-        .flat_map(|s| s.panels.iter().map(|p| &p.0))
-        .collect();
+/// The summary's first line: files, channels re-timed, left by reason,
+/// moved with an ancestor, plotted and compared.
+fn counts(files: usize, panels: &[&Meta]) -> String {
     let count = |st: &str| panels.iter().filter(|p| p.status == st).count();
     let mut reasons: std::collections::BTreeMap<&str, usize> = Default::default();
     for p in panels.iter().filter(|p| p.status == "left") {
@@ -113,10 +109,9 @@ fn summary(sections: &[Section]) -> String {
     let mut out = String::new();
     let _ = write!(
         out,
-        "<section id=\"summary\"><h2>Summary</h2><p><span data-count=\"files\">{}</span> file(s), \
+        "<p><span data-count=\"files\">{files}</span> file(s), \
          <span data-count=\"retimed\">{}</span> channel(s) re-timed, \
          <span data-count=\"left\">{}</span> left",
-        sections.len(),
         count("retimed"),
         count("left")
     );
@@ -137,7 +132,14 @@ fn summary(sections: &[Section]) -> String {
             let _ = write!(out, ", <span data-count=\"{st}\">{n}</span> {what}");
         }
     }
-    out.push_str(".</p><table class=\"worst\"><tr><th>measure</th>");
+    out.push_str(".</p>");
+    out
+}
+
+/// The table of the worst of each measure over the channels measured
+/// (all but those left).
+fn worst(panels: &[&Meta]) -> String {
+    let mut out = String::from("<table class=\"worst\"><tr><th>measure</th>");
     let keys: Vec<(&str, &str)> = panels
         .iter()
         .flat_map(|p| p.measures.iter().map(|m| (m.0, m.1)))
@@ -165,6 +167,19 @@ fn summary(sections: &[Section]) -> String {
         let _ = write!(out, "<td data-worst=\"{key}\">{}</td>", shown(worst));
     }
     out.push_str("</tr></table>");
+    out
+}
+
+/// The summary at the top: files, channels re-timed and left by reason,
+/// the worst of each measure over the re-timed channels, the warnings.
+fn summary(sections: &[Section]) -> String {
+    let panels: Vec<&Meta> = sections
+        .iter()
+        .flat_map(|s| s.panels.iter().map(|p| &p.0))
+        .collect();
+    let mut out = String::from("<section id=\"summary\"><h2>Summary</h2>");
+    out.push_str(&counts(sections.len(), &panels));
+    out.push_str(&worst(&panels));
     for s in sections {
         for w in &s.warnings {
             let _ = write!(
@@ -179,19 +194,9 @@ fn summary(sections: &[Section]) -> String {
     out
 }
 
-/// One channel's section: its measures and notes, then its plots (or,
-/// for a channel left, a collapsed line with the reason).
-fn render(p: &Panel<'_>) -> String {
-    let mut out = String::new();
-    let _ = write!(
-        out,
-        "<section class=\"channel {}\" data-place=\"{}\" data-node=\"{}\" data-animation=\"{}\">",
-        esc(&p.status),
-        esc(&p.place),
-        esc(&p.node),
-        esc(&p.animation)
-    );
-    let head = format!(
+/// A channel's heading: place, node, animation, status and reason.
+fn heading(p: &Panel<'_>) -> String {
+    format!(
         "{} <span class=\"node\">{}</span> <span class=\"anim\">{}</span> <span class=\"status\" data-status=\"{}\">{}{}</span>",
         esc(&p.place),
         esc(&p.node),
@@ -201,14 +206,12 @@ fn render(p: &Panel<'_>) -> String {
         p.reason
             .as_ref()
             .map_or(String::new(), |r| format!(" ({})", esc(r)))
-    );
-    let plotted = p.before.is_some() || p.after.is_some();
-    if p.status == "left" || !plotted {
-        let _ = write!(out, "<details><summary>{head}</summary>");
-    } else {
-        let _ = write!(out, "<h3>{head}</h3>");
-    }
-    out.push_str("<table class=\"measures\"><tr><th>keys</th>");
+    )
+}
+
+/// A channel's table of keys and measures, then its notes.
+fn measures(p: &Panel<'_>) -> String {
+    let mut out = String::from("<table class=\"measures\"><tr><th>keys</th>");
     for (_, label, _) in &p.measures {
         let _ = write!(out, "<th>{}</th>", esc(label));
     }
@@ -233,6 +236,29 @@ fn render(p: &Panel<'_>) -> String {
         }
         out.push_str("</ul>");
     }
+    out
+}
+
+/// One channel's section: its measures and notes, then its plots (or,
+/// for a channel left, a collapsed line with the reason).
+fn render(p: &Panel<'_>) -> String {
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<section class=\"channel {}\" data-place=\"{}\" data-node=\"{}\" data-animation=\"{}\">",
+        esc(&p.status),
+        esc(&p.place),
+        esc(&p.node),
+        esc(&p.animation)
+    );
+    let plotted = p.before.is_some() || p.after.is_some();
+    let collapsed = p.status == "left" || !plotted;
+    if collapsed {
+        let _ = write!(out, "<details><summary>{}</summary>", heading(p));
+    } else {
+        let _ = write!(out, "<h3>{}</h3>", heading(p));
+    }
+    out.push_str(&measures(p));
     if plotted {
         out.push_str("<div class=\"plots\">");
         let k = p.column.max(1.0);
@@ -242,7 +268,7 @@ fn render(p: &Panel<'_>) -> String {
         out.push_str(&svg::path(p.before, p.after, k));
         out.push_str("</div>");
     }
-    if p.status == "left" || !plotted {
+    if collapsed {
         out.push_str("</details>");
     }
     out.push_str("</section>");

@@ -523,49 +523,68 @@ const MARK_CELL: f64 = 6.0;
 /// Most markers of a kind on one path (keys, holds and turns).
 const MARKS: usize = 250;
 
-/// The path in the plane of its two widest axes, before and after, with
-/// input and output keys, holds, and the output's turns over 20°.
-pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> String {
-    let (points_cap, marks_cap) = (
-        (PATH_POINTS as f64 / k) as usize,
-        (MARKS as f64 / k).max(1.0) as usize,
-    );
-    let f = Frame::new(595.0);
-    let b = before.filter(|t| t.width == 3).map(path_points);
-    let a = after.filter(|t| t.width == 3).map(path_points);
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for (pts, _) in b.iter().chain(&a) {
-        for p in pts {
+/// A path plot: the frame, the plane of the paths' two widest axes at one
+/// scale, and the budgets of points and markers.
+struct PathPlot {
+    f: Frame,
+    r: Range,
+    /// The axes drawn across and up (0 x, 1 y, 2 z).
+    axes: (usize, usize),
+    /// Most points of a polyline and most markers of a kind.
+    points_cap: usize,
+    marks_cap: usize,
+}
+
+impl PathPlot {
+    /// The plot of `paths` (their points), plotted `k` times wider than
+    /// the page's one column.
+    fn new<'a>(paths: impl Iterator<Item = &'a Vec<DVec3>>, k: f64) -> PathPlot {
+        let f = Frame::new(595.0);
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in paths.flatten() {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
+        let ext = (hi - lo).max(DVec3::ZERO);
+        let mut axes = [0usize, 1, 2];
+        axes.sort_by(|&i, &j| ext[j].total_cmp(&ext[i]));
+        let (ax, ay) = (axes[0].min(axes[1]), axes[0].max(axes[1]));
+        // one scale for both axes, so the shape is true
+        let span = ext[ax].max(ext[ay] * f.w / f.h).max(f64::MIN_POSITIVE);
+        let (cx, cy) = (0.5 * (lo[ax] + hi[ax]), 0.5 * (lo[ay] + hi[ay]));
+        let r = Range {
+            x0: cx - 0.55 * span,
+            x1: cx + 0.55 * span,
+            y0: cy - 0.55 * span * f.h / f.w,
+            y1: cy + 0.55 * span * f.h / f.w,
+        }
+        .sane();
+        PathPlot {
+            f,
+            r,
+            axes: (ax, ay),
+            points_cap: (PATH_POINTS as f64 / k) as usize,
+            marks_cap: (MARKS as f64 / k).max(1.0) as usize,
+        }
     }
-    let ext = (hi - lo).max(DVec3::ZERO);
-    let mut axes = [0usize, 1, 2];
-    axes.sort_by(|&i, &j| ext[j].total_cmp(&ext[i]));
-    let (ax, ay) = (axes[0].min(axes[1]), axes[0].max(axes[1]));
-    let names = ["x", "y", "z"];
-    // one scale for both axes, so the shape is true
-    let span = ext[ax].max(ext[ay] * f.w / f.h).max(f64::MIN_POSITIVE);
-    let (cx, cy) = (0.5 * (lo[ax] + hi[ax]), 0.5 * (lo[ay] + hi[ay]));
-    let r = Range {
-        x0: cx - 0.55 * span,
-        x1: cx + 0.55 * span,
-        y0: cy - 0.55 * span * f.h / f.w,
-        y1: cy + 0.55 * span * f.h / f.w,
+
+    /// `p` in pixels.
+    fn px(&self, p: &DVec3) -> (f64, f64) {
+        (
+            self.r.px(&self.f, p[self.axes.0]),
+            self.r.py(&self.f, p[self.axes.1]),
+        )
     }
-    .sane();
-    let mut s = open(&f, &r, (names[ax], names[ay]), ("units", "units"), "path");
-    let to_px = |p: &DVec3| (r.px(&f, p[ax]), r.py(&f, p[ay]));
-    // a point every `gap` pixels along the path, the gap doubled until at
-    // most PATH_POINTS remain (a path that crosses itself many times)
-    let thin_px = |pts: &[DVec3]| -> Vec<(f64, f64)> {
+
+    /// A point every `gap` pixels along the path, the gap doubled until at
+    /// most `points_cap` remain (a path that crosses itself many times).
+    fn thin(&self, pts: &[DVec3]) -> Vec<(f64, f64)> {
         let mut gap = 0.7;
         loop {
             let mut out: Vec<(f64, f64)> = Vec::new();
             for (i, p) in pts.iter().enumerate() {
-                let q = to_px(p);
+                let q = self.px(p);
                 let last = i + 1 == pts.len();
                 if last
                     || out
@@ -575,88 +594,130 @@ pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> Str
                     out.push(q);
                 }
             }
-            if out.len() <= points_cap {
+            if out.len() <= self.points_cap {
                 return out;
             }
             gap *= 2.0;
         }
-    };
-    // at most one marker of a kind in a cell of MARK_CELL pixels, and at
-    // most MARKS of them
-    let markers = |pts: &[DVec3]| -> Vec<(f64, f64)> {
+    }
+
+    /// At most one marker of a kind in a cell of MARK_CELL pixels, and at
+    /// most `marks_cap` of them.
+    fn markers(&self, pts: &[DVec3]) -> Vec<(f64, f64)> {
         let mut cells = std::collections::HashSet::new();
         let mut out = Vec::new();
         for p in pts {
-            let q = to_px(p);
+            let q = self.px(p);
             let cell = ((q.0 / MARK_CELL) as i64, (q.1 / MARK_CELL) as i64);
             if cells.insert(cell) {
                 out.push(q);
-                if out.len() == marks_cap {
+                if out.len() == self.marks_cap {
                     break;
                 }
             }
         }
         out
-    };
-    if let Some((pts, _)) = &b {
-        s.push_str(&polyline("before", "before", &thin_px(pts)));
     }
-    if let Some((pts, _)) = &a {
-        s.push_str(&polyline("after", "after", &thin_px(pts)));
+}
+
+/// The cells of MARK_CELL pixels that holds and turns have taken: one
+/// budget for both, so a hold or turn is drawn once, where it is keyed.
+struct Cells {
+    taken: std::collections::HashSet<(i64, i64)>,
+    cap: usize,
+}
+
+impl Cells {
+    /// True when `q`'s cell is free and the budget is not spent (taking it).
+    fn take(&mut self, q: (f64, f64)) -> bool {
+        self.taken.len() < self.cap
+            && (self.taken).insert(((q.0 / MARK_CELL) as i64, (q.1 / MARK_CELL) as i64))
     }
-    if let Some((_, keys)) = &b {
-        for (x, y) in markers(keys) {
-            let _ = write!(
-                s,
-                "<circle class=\"key-in\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\"/>"
-            );
-        }
-    }
-    // holds and turns share one budget of cells: a hold or turn is drawn
-    // once, where it is keyed
-    let mut marks: std::collections::HashSet<(i64, i64)> = Default::default();
-    let mut near = |q: (f64, f64)| {
-        marks.len() < marks_cap
-            && marks.insert(((q.0 / MARK_CELL) as i64, (q.1 / MARK_CELL) as i64))
-    };
-    if let (Some((_, keys)), Some(track)) = (&a, after) {
-        for (x, y) in markers(keys) {
-            let _ = write!(
-                s,
-                "<circle class=\"key-out\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"1.6\"/>"
-            );
-        }
-        for k in 1..keys.len() {
-            if keys[k] == keys[k - 1] && track.times[k] > track.times[k - 1] {
-                let (x, y) = to_px(&keys[k]);
-                if near((x, y)) {
-                    let _ = write!(
-                        s,
-                        "<rect class=\"hold\" x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\"/>",
-                        x - 4.0,
-                        y - 4.0
-                    );
-                }
-            }
-        }
-    }
-    // turns over 20°: the input's keyed corners, then the output's apexes
-    for (_, keys) in b.iter().chain(&a) {
-        for k in turns(keys) {
-            let (x, y) = to_px(&keys[k]);
-            if near((x, y)) {
+}
+
+/// Draws into `s` a square at each hold of the output `track` (a key
+/// equal to the one before, later in time), in `cells`.
+fn holds(s: &mut String, plot: &PathPlot, (keys, track): (&[DVec3], &Track), cells: &mut Cells) {
+    for k in 1..keys.len() {
+        if keys[k] == keys[k - 1] && track.times[k] > track.times[k - 1] {
+            let (x, y) = plot.px(&keys[k]);
+            if cells.take((x, y)) {
                 let _ = write!(
                     s,
-                    "<path class=\"turn\" d=\"M{:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z\"/>",
-                    x,
-                    y - 5.0,
-                    x + 5.0,
-                    y + 4.0,
-                    x - 5.0,
-                    y + 4.0
+                    "<rect class=\"hold\" x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\"/>",
+                    x - 4.0,
+                    y - 4.0
                 );
             }
         }
+    }
+}
+
+/// Draws into `s` a triangle at each turn over 20° of `keys`, in `cells`.
+fn turn_marks(s: &mut String, plot: &PathPlot, keys: &[DVec3], cells: &mut Cells) {
+    for k in turns(keys) {
+        let (x, y) = plot.px(&keys[k]);
+        if cells.take((x, y)) {
+            let _ = write!(
+                s,
+                "<path class=\"turn\" d=\"M{:.1} {:.1} L{:.1} {:.1} L{:.1} {:.1} Z\"/>",
+                x,
+                y - 5.0,
+                x + 5.0,
+                y + 4.0,
+                x - 5.0,
+                y + 4.0
+            );
+        }
+    }
+}
+
+/// Draws into `s` a circle of `class` and radius `r` at each marker of
+/// `keys`.
+fn key_marks(s: &mut String, plot: &PathPlot, keys: &[DVec3], (class, r): (&str, &str)) {
+    for (x, y) in plot.markers(keys) {
+        let _ = write!(
+            s,
+            "<circle class=\"{class}\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r}\"/>"
+        );
+    }
+}
+
+/// The path in the plane of its two widest axes, before and after, with
+/// input and output keys, holds, and the output's turns over 20°.
+pub(super) fn path(before: Option<&Track>, after: Option<&Track>, k: f64) -> String {
+    let b = before.filter(|t| t.width == 3).map(path_points);
+    let a = after.filter(|t| t.width == 3).map(path_points);
+    let plot = PathPlot::new(b.iter().chain(&a).map(|(pts, _)| pts), k);
+    let names = ["x", "y", "z"];
+    let (ax, ay) = plot.axes;
+    let mut s = open(
+        &plot.f,
+        &plot.r,
+        (names[ax], names[ay]),
+        ("units", "units"),
+        "path",
+    );
+    if let Some((pts, _)) = &b {
+        s.push_str(&polyline("before", "before", &plot.thin(pts)));
+    }
+    if let Some((pts, _)) = &a {
+        s.push_str(&polyline("after", "after", &plot.thin(pts)));
+    }
+    if let Some((_, keys)) = &b {
+        key_marks(&mut s, &plot, keys, ("key-in", "4"));
+    }
+    let mut cells = Cells {
+        taken: Default::default(),
+        cap: plot.marks_cap,
+    };
+    if let (Some((_, keys)), Some(track)) = (&a, after) {
+        key_marks(&mut s, &plot, keys, ("key-out", "1.6"));
+        holds(&mut s, &plot, (keys, track), &mut cells);
+    }
+    // turns over 20°: the input's keyed corners, then the output's apexes
+    for (_, keys) in b.iter().chain(&a) {
+        turn_marks(&mut s, &plot, keys, &mut cells);
     }
     s.push_str("</svg>");
     s
