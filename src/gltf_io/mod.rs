@@ -1,42 +1,19 @@
-//! Lossless glTF 2.0 reading and writing.
+//! Lossless glTF 2.0 reading and writing: an [`Asset`] keeps the document
+//! as an order-preserving JSON tree and each buffer where its bytes are,
+//! so what the tool does not change is written back as it was read.
+//! docs/io.md describes each stage.
 //!
-//! An [`Asset`] keeps the document as an order-preserving JSON tree
-//! (`serde_json::Value` with `preserve_order` and `arbitrary_precision`,
-//! so key order and the text of every number survive) and, for each
-//! buffer, where its bytes are: a byte range of the input file (a GLB's
-//! BIN chunk, an external `.bin`) read only when an accessor is decoded
-//! or the asset is saved, bytes in memory (data URIs, and everything
-//! parsed by [`Asset::from_slice`]), and new chunks written by edits
-//! (spilled to a scratch file beyond [`MEMORY_BUDGET_BYTES`]). So the
-//! memory an asset takes is its JSON plus what is being decoded, not its
-//! file size. Nothing the tool does not change is re-encoded: unknown
-//! extensions at every level, `extras`, unknown members and defaults left
-//! out stay as written.
-//!
-//! - Reading ([`Asset::load`], [`Asset::from_slice`]): `.gltf` with
-//!   external or data-URI buffers, `.glb` with or without a BIN chunk
-//!   (glTF 2.0 §4.4). URIs are resolved by `uri` alone: data URIs and
-//!   relative paths that stay inside the asset's folder.
-//! - Tracks ([`Asset::channels`]): every animation channel decoded to a
-//!   [`Track`](crate::track::Track) in f64, after checks that name the
-//!   place of any fault; or listed without its keys
-//!   ([`Asset::channel_infos`]) and decoded one at a time
-//!   ([`Asset::decode_channel`]).
-//! - Editing ([`Asset::set_sampler_keys`], or [`Asset::stage_sampler_keys`]
-//!   from many threads then [`Asset::commit_sampler_keys`];
-//!   [`Asset::prune_unused`]): new float accessors for a sampler, never
-//!   editing a shared one in place; orphans removed and buffers compacted
-//!   afterwards (a new layout; no byte is copied until saving).
-//! - Writing ([`Asset::save`]): the container follows the output name
-//!   (`.glb`, or `.gltf` with an external `.bin` or with data URIs);
-//!   buffers are streamed from where their bytes are; atomic (temporary
-//!   file in the target folder, then rename), so `in_place` works while
-//!   the input is still being read.
-//!
-//! Structural checks are ours and come first: every index is range
-//! checked, every accessor bound is checked against the bytes that exist
-//! before memory is taken, so no input leads to a panic or a large
-//! allocation on the word of a declared size.
+//! | stage | module | entry |
+//! |---|---|---|
+//! | container, GLB framing, JSON, resources | `read`, `uri`, `json` | [`Asset::load`], [`Asset::from_slice`] |
+//! | where buffer bytes are (file ranges, memory, new chunks) | `store` | [`MEMORY_BUDGET_BYTES`] |
+//! | accessors, sparse, normalized, `EXT_meshopt_compression` | `accessor`, `meshopt` | |
+//! | channels to tracks, after structural checks | `channels` | [`Asset::channels`], [`Asset::decode_channel`] |
+//! | the node hierarchy (parents, skins, cameras, lights) | `rig` | |
+//! | new keys for a sampler | `edit` | [`Asset::set_sampler_keys`] |
+//! | unused data removed, buffers compacted | `prune`, `refs` | [`Asset::prune_unused`] |
+//! | the container the name asks for, atomic files | `write` | [`Asset::save`] |
+//! | what went wrong, and where | `error` | [`IoError`] |
 //!
 //! ```
 //! use gltf_pace::gltf_io::{Asset, SaveOptions};
