@@ -23,7 +23,7 @@
 
 // its own checks are tests of the example, not benchmarks
 #[allow(dead_code, unused_imports)]
-#[path = "../examples/gen_bench_asset/asset.rs"]
+#[path = "../tests/common/bench_asset.rs"]
 mod asset;
 
 use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};

@@ -2,6 +2,8 @@
 //! `node tests/js/validate.mjs` (installed by `npm ci --prefix tests/js`).
 #![allow(dead_code)]
 
+pub mod bench_asset;
+pub mod curve;
 pub mod played;
 
 use std::path::{Path, PathBuf};
@@ -111,6 +113,14 @@ impl ValidatorReport {
         self.messages
             .iter()
             .filter(|m| m.get("severity").and_then(|s| s.as_u64()) == Some(0))
+            .collect()
+    }
+
+    /// The codes of the error messages.
+    pub fn error_codes(&self) -> std::collections::BTreeSet<String> {
+        self.errors()
+            .iter()
+            .map(|m| m["code"].as_str().unwrap_or("").to_string())
             .collect()
     }
 }
@@ -475,4 +485,23 @@ pub fn stdout(o: &std::process::Output) -> String {
 /// A path as the `&str` argument a command takes.
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("a UTF-8 path")
+}
+
+/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
+/// files (not the input's form, which the tests choose explicitly).
+pub fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
+    if embed {
+        gltf_pace::gltf_io::Buffers::Embed
+    } else {
+        gltf_pace::gltf_io::Buffers::External
+    }
+}
+
+/// The ease `spec` built without a key profile, backing up allowed when
+/// `allow_backtrack`.
+pub fn build_ease(
+    spec: &str,
+    allow_backtrack: bool,
+) -> Result<gltf_pace::ease::Ease, gltf_pace::ease::EaseError> {
+    gltf_pace::ease::EaseSpec::parse(spec)?.build(None, allow_backtrack)
 }

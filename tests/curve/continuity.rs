@@ -3,7 +3,7 @@
 //! order up is shown to jump on these keys, so no family claims less or more
 //! than it has.
 
-use crate::curve_common;
+use crate::common::curve as curve_common;
 
 use curve_common::*;
 use glam::DVec3;

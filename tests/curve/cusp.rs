@@ -2,7 +2,7 @@
 //! segment (Yuksel, Schaefer & Keyser 2011), where uniform Catmull–Rom
 //! does: two keys close together between far neighbours.
 
-use crate::curve_common;
+use crate::common::curve as curve_common;
 
 use curve_common::*;
 use glam::{DVec2, DVec3};

@@ -2,7 +2,7 @@
 //! forms, independent reference formulations, and convergence orders over a
 //! sweep of key densities.
 
-use crate::curve_common;
+use crate::common::curve as curve_common;
 
 use curve_common::*;
 use glam::DVec3;

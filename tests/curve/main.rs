@@ -1,7 +1,7 @@
 //! The spline families: interpolation, continuity, cusps and properties.
 
-#[path = "../curve_common/mod.rs"]
-mod curve_common;
+#[path = "../common/mod.rs"]
+mod common;
 
 mod continuity;
 mod cusp;

@@ -2,10 +2,10 @@
 //! derivatives agreeing with finite differences, holds staying still, keys
 //! interpolated, the B-spline inside the keys' bounding box.
 
-use crate::curve_common;
+use crate::common::curve as curve_common;
 
 use glam::DVec3;
-use gltf_pace::curve::{CubicPath, Curve, Keys, SplineKind, Tcb};
+use gltf_pace::curve::{CubicPath, Curve, SplineKind, Tcb};
 use proptest::prelude::*;
 
 /// Random keys: times with increments in [0.01, 5] s, coordinates in
@@ -69,18 +69,6 @@ fn kind_strategy() -> impl Strategy<Value = SplineKind> {
     ]
 }
 
-fn fitted(times: &[f64], points: &[DVec3], kind: &SplineKind) -> CubicPath {
-    CubicPath::fit(
-        &Keys {
-            times,
-            points,
-            tangents: None,
-        },
-        kind,
-    )
-    .expect("valid keys fit")
-}
-
 /// Magnitude bound of segment `i` in scene units: the sum of its
 /// coefficient lengths (bounds the position and, times 3, dP/du).
 fn magnitude(path: &CubicPath, i: usize) -> f64 {
@@ -97,7 +85,7 @@ proptest! {
 
     #[test]
     fn output_is_finite_and_spans_the_keys((times, points) in keys_strategy(), kind in kind_strategy()) {
-        let path = fitted(&times, &points, &kind);
+        let path = curve_common::fit_points(&times, &points, &kind);
         let n = times.len();
         prop_assert_eq!(path.domain(), (times[0], times[n - 1]));
         for seg in path.segments() {
@@ -122,7 +110,7 @@ proptest! {
         kind in kind_strategy(),
         u in 0.05..0.95f64,
     ) {
-        let path = fitted(&times, &points, &kind);
+        let path = curve_common::fit_points(&times, &points, &kind);
         for (i, &start) in times.iter().enumerate().take(times.len() - 1) {
             let h = path.segment_duration(i);
             let t = start + u * h;
@@ -139,7 +127,7 @@ proptest! {
 
     #[test]
     fn holds_stay_still((times, points) in keys_strategy(), kind in kind_strategy()) {
-        let path = fitted(&times, &points, &kind);
+        let path = curve_common::fit_points(&times, &points, &kind);
         for i in 0..times.len().saturating_sub(1) {
             if points[i] == points[i + 1] {
                 let seg = &path.segments()[i];
@@ -154,7 +142,7 @@ proptest! {
 
     #[test]
     fn keys_are_interpolated_or_hulled((times, points) in keys_strategy(), kind in kind_strategy()) {
-        let path = fitted(&times, &points, &kind);
+        let path = curve_common::fit_points(&times, &points, &kind);
         let s = curve_common::scale(&points);
         if kind.is_interpolating() {
             for (&t, &p) in times.iter().zip(&points) {
@@ -181,11 +169,11 @@ proptest! {
     ) {
         let n = times.len();
         let params = params[..n].to_vec();
-        let a = fitted(&times, &points, &SplineKind::TcbPerKey(params.clone()));
+        let a = curve_common::fit_points(&times, &points, &SplineKind::TcbPerKey(params.clone()));
         let mut changed = params;
         let k = which % n;
         changed[k] = new;
-        let b = fitted(&times, &points, &SplineKind::TcbPerKey(changed));
+        let b = curve_common::fit_points(&times, &points, &SplineKind::TcbPerKey(changed));
         for i in 0..n.saturating_sub(1) {
             if i + 1 != k && i != k {
                 prop_assert_eq!(a.segments()[i], b.segments()[i]);

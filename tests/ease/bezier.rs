@@ -26,9 +26,7 @@ fn reference(p: [f64; 4], t: f64) -> f64 {
     bern(p[1], p[3], 0.5 * (lo + hi))
 }
 
-fn build(spec: &str, allow_backtrack: bool) -> Result<ease::Ease, EaseError> {
-    ease::EaseSpec::parse(spec)?.build(None, allow_backtrack)
-}
+use crate::common::build_ease as build;
 
 #[test]
 fn css_keywords_match_bisection_reference() {

@@ -4,9 +4,7 @@
 use gltf_pace::ease::{self, Ease, EaseError};
 use proptest::prelude::*;
 
-fn build(spec: &str, allow_backtrack: bool) -> Result<Ease, EaseError> {
-    ease::EaseSpec::parse(spec)?.build(None, allow_backtrack)
-}
+use crate::common::build_ease as build;
 
 fn keys_spec(keys: &[(f64, f64)]) -> String {
     let items: Vec<String> = keys.iter().map(|(t, s)| format!("{t}={s}")).collect();

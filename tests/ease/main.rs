@@ -1,5 +1,8 @@
 //! Ease curves: closed forms, Bézier, key profiles, refusals and the `eases` command.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod bezier;
 mod cli;
 mod closed_forms;

@@ -196,14 +196,8 @@ fn khronos_validator_corpus_reparam() {
     assert_none(&validation_failures(&outputs));
     // no output has an error code its input did not have
     let codes = |paths: Vec<PathBuf>| -> Vec<std::collections::BTreeSet<String>> {
-        validate_many(&paths)
-            .iter()
-            .map(|r| {
-                r.errors()
-                    .iter()
-                    .map(|m| m["code"].as_str().unwrap_or("").to_string())
-                    .collect()
-            })
+        (validate_many(&paths).iter())
+            .map(common::ValidatorReport::error_codes)
             .collect()
     };
     let before = codes(written.iter().map(|w| w.0.clone()).collect());

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{fixture, validate};
+use common::{fixture, storage, validate};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use proptest::prelude::*;
@@ -324,14 +324,4 @@ fn an_unknown_extension_that_may_hold_an_index_stops_pruning() {
     let report = a.prune_unused();
     assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);
     assert_eq!(accessor_count(&a), n0 + 2, "nothing removed");
-}
-
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
-    }
 }

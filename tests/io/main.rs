@@ -1,8 +1,5 @@
 //! Reading, editing and writing glTF: decoding, URIs, round trips, streaming, compression, corpora, mutations and playback.
 
-#[path = "../../examples/gen_bench_asset/asset.rs"]
-#[allow(dead_code)]
-mod asset;
 #[path = "../common/mod.rs"]
 mod common;
 

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{fixture, play_translations};
+use common::{fixture, play_translations, storage};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 
 /// Samples played by three.js per track.
@@ -77,15 +77,5 @@ fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {
             worst <= F32_PLAYBACK_TOLERANCE_REL,
             "{name}: three.js differs by {worst:e}"
         );
-    }
-}
-
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
     }
 }

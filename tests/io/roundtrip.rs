@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{assert_valid, bin, fixture};
+use common::{assert_valid, bin, fixture, storage};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::metrics::speed_stats;
 use serde_json::Value;
@@ -296,14 +296,4 @@ fn cli_inspect_reports_the_fixture_speeds() {
         text.contains("CUBICSPLINE") && text.contains("Mover"),
         "{text}"
     );
-}
-
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
-    }
 }

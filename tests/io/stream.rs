@@ -17,10 +17,9 @@
 
 use crate::common;
 
-#[allow(dead_code, unused_imports)]
-use crate::asset;
+use crate::common::bench_asset;
 
-use common::{assert_valid, bin, crate_root, fixture};
+use common::{assert_valid, bin, crate_root, fixture, storage};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::track::Track;
 use std::collections::BTreeMap;
@@ -104,7 +103,7 @@ fn cases(scratch: &Path) -> Vec<(String, PathBuf)> {
         .map(|n| (n.replace('.', "_"), fixture(n)))
         .collect();
     let generated = scratch.join("bench_3x40.glb");
-    std::fs::write(&generated, asset::bench_glb(3, 40, 7)).expect("write generated");
+    std::fs::write(&generated, bench_asset::bench_glb(3, 40, 7)).expect("write generated");
     out.push(("bench_3x40".into(), generated));
     out
 }
@@ -257,7 +256,7 @@ fn edits_past_the_memory_budget_spill_and_read_back_exactly() {
     // kept in memory, so the later chunks go through the scratch file.
     let dir = tempfile::tempdir().expect("tempdir");
     let input = dir.path().join("big.glb");
-    std::fs::write(&input, asset::bench_glb(10, 30_000, 3)).expect("write");
+    std::fs::write(&input, bench_asset::bench_glb(10, 30_000, 3)).expect("write");
     let mut a = Asset::load(&input).expect("load");
     let channels = a.channels().expect("channels");
     let mut expected = Vec::new();
@@ -307,23 +306,13 @@ fn a_glb_changed_in_place_after_loading_is_refused_not_misread() {
     assert!(e.contains("changed since it was loaded"), "{e}");
 }
 
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
-    }
-}
-
 #[cfg(unix)]
 #[test]
 fn an_interrupted_write_leaves_no_temporary_file() {
     let dir = tempfile::tempdir().expect("tempdir");
     let input = dir.path().join("big.glb");
     // 100 nodes × 20,000 keys: a 64 MB buffer to write
-    std::fs::write(&input, asset::bench_glb(100, 20_000, 5)).expect("write");
+    std::fs::write(&input, bench_asset::bench_glb(100, 20_000, 5)).expect("write");
     for signal in ["-INT", "-TERM"] {
         let out = dir.path().join(format!("out{signal}"));
         std::fs::create_dir_all(&out).unwrap();

@@ -99,12 +99,7 @@ fn skin_hierarchy(doc: &serde_json::Value) -> BTreeSet<usize> {
 fn error_codes(reports: &[common::ValidatorReport]) -> Vec<BTreeSet<String>> {
     reports
         .iter()
-        .map(|r| {
-            r.errors()
-                .iter()
-                .map(|m| m["code"].as_str().unwrap_or("").to_string())
-                .collect()
-        })
+        .map(common::ValidatorReport::error_codes)
         .collect()
 }
 

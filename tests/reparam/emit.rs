@@ -197,12 +197,12 @@ fn slow_movers_play_below_the_f32_floor_of_nearest_rounding() {
     assert!(cubic <= 1e-3, "{cubic}");
 }
 
-use crate::asset;
+use crate::common::bench_asset;
 
 /// Key times and points of node `node` of the benchmark generator (seed
 /// 1, `keys` keys), as the file holds them.
 fn generated(node: usize, keys: usize) -> (Vec<f64>, Vec<DVec3>) {
-    let k = asset::node_keys(1, node, keys);
+    let k = bench_asset::node_keys(1, node, keys);
     let times = k.times.iter().map(|&t| f64::from(t)).collect();
     let pts = k
         .translations

@@ -1,8 +1,5 @@
 //! Re-timing end to end: emission, the rules of what is changed and left, the command line, the real-asset corpus and Blender.
 
-#[path = "../../examples/gen_bench_asset/asset.rs"]
-#[allow(dead_code)]
-mod asset;
 #[path = "../common/mod.rs"]
 mod common;
 

@@ -1,4 +1,5 @@
-//! Helpers shared by the curve integration tests (tests/curve).
+//! Spline helpers of the curve tests (tests/curve): every family, fits
+//! without tangents, uneven keys, and the jumps at a segment joint.
 #![allow(dead_code)]
 
 use glam::DVec3;
