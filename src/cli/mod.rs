@@ -12,6 +12,8 @@ macro_rules! say {
     };
 }
 
+#[doc(hidden)]
+pub mod bindings;
 mod convert;
 mod eases;
 mod html;

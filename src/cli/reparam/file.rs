@@ -9,12 +9,12 @@ use crate::plot::Section;
 use crate::reparam::{reparam, ChannelReport, Options, Report};
 use anyhow::Context as _;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What became of one input: the `--report` entry and what the summary
 /// says.
 #[derive(Debug, Serialize)]
-pub(super) struct FileReport {
+pub(in crate::cli) struct FileReport {
     pub input: PathBuf,
     pub output: Option<PathBuf>,
     pub status: &'static str,
@@ -46,13 +46,15 @@ fn unmatched<S: serde::Serializer>(m: &Matches, s: S) -> Result<S::Ok, S::Error>
 
 /// How one job runs: a dry run, and how its output is saved.
 #[derive(Clone, Copy)]
-pub(super) struct RunMode {
+pub(in crate::cli) struct RunMode {
     pub dry_run: bool,
     pub in_place: bool,
     pub buffers: Buffers,
     /// The only input: a selector matching nothing refuses it before any
     /// work (a usage error, exit 2).
     pub single: bool,
+    /// Hand the re-timed asset back ([`run_input`]).
+    pub keep: bool,
 }
 
 /// What a file gives on the way, kept in its report whether or not the
@@ -62,6 +64,8 @@ struct Gathered {
     read: Vec<PathBuf>,
     matches: Matches,
     html: Option<Section>,
+    /// The re-timed asset, with `RunMode::keep`.
+    kept: Option<Asset>,
 }
 
 /// The plots page's section of one file: `before` and after, under a
@@ -104,16 +108,23 @@ fn write(asset: &Asset, out: &std::path::Path, mode: RunMode) -> anyhow::Result<
     Ok(Vec::new())
 }
 
-/// Reads, re-times and writes one file; `None` when it is the only
-/// input and a selector matches nothing in it.
+/// An input already in memory: its bytes, and the folder its relative
+/// URIs resolve in.
+type Memory<'a> = Option<(&'a [u8], Option<&'a Path>)>;
+
+/// Reads (from `memory` when given), re-times and writes one file;
+/// `None` when it is the only input and a selector matches nothing in it.
 fn retime_file(
-    job: &jobs::Job,
+    (job, memory): (&jobs::Job, Memory<'_>),
     (opts, args): (&Options, &ReparamArgs),
     mode: RunMode,
     pool: Option<&rayon::ThreadPool>,
     got: &mut Gathered,
 ) -> anyhow::Result<Option<Report>> {
-    let mut asset = input::load(&job.input)?;
+    let mut asset = match memory {
+        Some((bytes, base)) => Asset::from_slice(bytes, base, &job.input.display().to_string())?,
+        None => input::load(&job.input)?,
+    };
     got.read.clone_from(&asset.input_files);
     got.matches = selectors::matches(&asset, opts, args);
     if mode.single && !got.matches.unmatched.is_empty() {
@@ -130,6 +141,7 @@ fn retime_file(
     if let (false, Some(out)) = (mode.dry_run, &job.output) {
         report.warnings.extend(write(&asset, out, mode)?);
     }
+    got.kept = mode.keep.then_some(asset);
     Ok(Some(report))
 }
 
@@ -141,8 +153,22 @@ pub(super) fn run_one(
     mode: RunMode,
     pool: Option<&rayon::ThreadPool>,
 ) -> FileReport {
+    run_input(job, None, opts, args, mode, pool).0
+}
+
+/// [`run_one`], the input parsed from `memory` (its bytes, and the folder
+/// its relative URIs resolve in) when given; with the re-timed asset when
+/// `mode.keep`, and the error behind a failed entry, for the bindings.
+pub(in crate::cli) fn run_input(
+    job: &jobs::Job,
+    memory: Memory<'_>,
+    opts: &Options,
+    args: &ReparamArgs,
+    mode: RunMode,
+    pool: Option<&rayon::ThreadPool>,
+) -> (FileReport, Option<Asset>, Option<anyhow::Error>) {
     let mut got = Gathered::default();
-    let result = retime_file(job, (opts, args), mode, pool, &mut got);
+    let result = retime_file((job, memory), (opts, args), mode, pool, &mut got);
     let base = FileReport {
         input: job.input.clone(),
         output: None,
@@ -155,7 +181,11 @@ pub(super) fn run_one(
         html: got.html,
         read: got.read,
     };
-    match result {
+    let (result, error) = match result {
+        Ok(r) => (Ok(r), None),
+        Err(e) => (Err(crate::cli::chain(&e)), Some(e)),
+    };
+    let entry = match result {
         Ok(Some(report)) => FileReport {
             output: if mode.dry_run {
                 None
@@ -176,10 +206,11 @@ pub(super) fn run_one(
             )),
             ..base
         },
-        Err(e) => FileReport {
+        Err(text) => FileReport {
             status: "error",
-            error: Some(crate::cli::chain(&e)),
+            error: Some(text),
             ..base
         },
-    }
+    };
+    (entry, got.kept, error)
 }

@@ -15,11 +15,16 @@ mod options;
 mod selectors;
 mod summary;
 
+// what the bindings (`cli::bindings`) run as the command line runs it
+pub(super) use args::ReparamArgs;
+pub(super) use file::{run_input, FileReport, RunMode};
+pub(super) use options::options;
+pub(super) use selectors::{unmatched_everywhere, Seen};
+pub(super) use summary::summary;
+
 use crate::emit::Emit;
 use crate::reparam::{Options, Status};
 use anyhow::Context as _;
-use args::ReparamArgs;
-use file::{FileReport, RunMode};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -34,7 +39,7 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
 
 /// The version of the `--report` JSON's shape: raised when a field changes
 /// meaning or goes, not when one is added.
-const REPORT_SCHEMA: u32 = 1;
+pub(super) const REPORT_SCHEMA: u32 = 1;
 
 /// Where the summary goes: where the asset does not (standard error when
 /// the asset goes to standard output).
@@ -119,6 +124,7 @@ fn run_all(jobs: &[Job], opts: &Options, args: &ReparamArgs) -> anyhow::Result<V
         in_place: args.in_place,
         buffers: args.buffers.buffers(),
         single: jobs.len() == 1,
+        keep: false,
     };
     let next = atomic::AtomicUsize::new(0);
     let slots: Vec<Mutex<Option<FileReport>>> = jobs.iter().map(|_| Mutex::new(None)).collect();
@@ -239,7 +245,7 @@ pub fn run(args: ReparamArgs) -> anyhow::Result<ExitCode> {
     // a selector that matched in no file of a batch is a usage error too
     if reports.len() > 1 {
         let ok: Vec<_> = (reports.iter().filter(|r| r.error.is_none()))
-            .map(|r| &r.matches)
+            .map(|r| r.matches.seen())
             .collect();
         for e in selectors::unmatched_everywhere(&ok, &args) {
             refused = true;

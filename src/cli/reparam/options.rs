@@ -122,7 +122,7 @@ fn arc_length(args: &ReparamArgs) -> Result<ArcLengthOptions, String> {
 
 /// The flags checked, in the order they are listed, and turned into the
 /// library's [`Options`], or the usage error that names the first bad one.
-pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
+pub(in crate::cli) fn options(args: &ReparamArgs) -> Result<Options, String> {
     let spline = spline_choice(args)?;
     let ease = ease(args)?;
     if args.max_keys < 2 {

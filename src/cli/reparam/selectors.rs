@@ -9,11 +9,22 @@ use crate::reparam::{Options, Selector};
 /// The names of a file's nodes and of its animations (`None` for one
 /// without a name), and the selectors that match none of them.
 #[derive(Debug, Default)]
-pub(super) struct Matches {
+pub(in crate::cli) struct Matches {
     /// `[nodes, animations]`.
     pub names: [Vec<Option<String>>; 2],
     /// One message per selector that matches nothing here.
     pub unmatched: Vec<String>,
+}
+
+/// What a done file of a batch says of the selectors: those it did not
+/// match, and the names of its nodes and of its animations.
+pub(in crate::cli) type Seen<'a> = (&'a [String], &'a [Vec<Option<String>>; 2]);
+
+impl Matches {
+    /// The file's part in [`unmatched_everywhere`].
+    pub fn seen(&self) -> Seen<'_> {
+        (&self.unmatched, &self.names)
+    }
 }
 
 /// The document's array of nodes (0) or animations (1) and what it is
@@ -114,7 +125,7 @@ pub(super) fn matches(asset: &Asset, opts: &Options, args: &ReparamArgs) -> Matc
 /// The selectors that match nothing in any of the `ok` files of a batch
 /// (what [`matches`] found in each), each with the closest names over
 /// them all.
-pub(super) fn unmatched_everywhere(ok: &[&Matches], args: &ReparamArgs) -> Vec<String> {
+pub(in crate::cli) fn unmatched_everywhere(ok: &[Seen<'_>], args: &ReparamArgs) -> Vec<String> {
     let mut out = Vec::new();
     if ok.is_empty() {
         return out;
@@ -128,20 +139,20 @@ pub(super) fn unmatched_everywhere(ok: &[&Matches], args: &ReparamArgs) -> Vec<S
         let sel = format!("{flag} {text}:");
         if !ok
             .iter()
-            .all(|r| r.unmatched.iter().any(|u| u.starts_with(&sel)))
+            .all(|(unmatched, _)| unmatched.iter().any(|u| u.starts_with(&sel)))
         {
             continue;
         }
         let (key, one) = kind(which);
         let mut all: Vec<Option<String>> = ok
             .iter()
-            .flat_map(|r| r.names[which].iter().flatten().cloned().map(Some))
+            .flat_map(|(_, names)| names[which].iter().flatten().cloned().map(Some))
             .collect();
         all.sort();
         all.dedup();
         let hint = match Selector::parse(text) {
             Selector::Index(_) => {
-                let most = ok.iter().map(|r| r.names[which].len()).max().unwrap_or(0);
+                let most = ok.iter().map(|(_, n)| n[which].len()).max().unwrap_or(0);
                 format!("no file has more than {}", render::plural(most, one))
             }
             Selector::Name(_) if all.is_empty() => format!("no {one} in them has a name"),

@@ -293,7 +293,7 @@ fn misses(r: &FileReport) -> Option<String> {
 
 /// The one-line summary of a file, then its notes and warnings (and
 /// with `verbose` a line per channel).
-pub(super) fn summary(r: &FileReport, verbose: bool) -> String {
+pub(in crate::cli) fn summary(r: &FileReport, verbose: bool) -> String {
     let mut s = headline(r);
     let too_long = r
         .channels
