@@ -31,7 +31,7 @@ mod segment;
 mod speed;
 
 pub use options::{
-    Accuracy, ArcLenError, ArcLengthOptions, InverseMethod, Method, DEFAULT_ACCURACY,
+    Accuracy, ArcLengthError, ArcLengthOptions, InverseMethod, Method, DEFAULT_ACCURACY,
 };
 
 use crate::curve::{CubicPath, CubicSegment};
@@ -129,19 +129,22 @@ impl ArcLengthMap {
     /// Measures `path` with `opts` (see the module docs for the method),
     /// rejecting a point or step count out of range and a segment whose
     /// coefficients are not all finite.
-    pub fn try_new(path: &CubicPath, opts: &ArcLengthOptions) -> Result<ArcLengthMap, ArcLenError> {
+    pub fn try_new(
+        path: &CubicPath,
+        opts: &ArcLengthOptions,
+    ) -> Result<ArcLengthMap, ArcLengthError> {
         if !options::GAUSS_POINTS.contains(&opts.gauss_points) {
-            return Err(ArcLenError::GaussPoints(opts.gauss_points));
+            return Err(ArcLengthError::GaussPoints(opts.gauss_points));
         }
         if !options::TABLE_STEPS.contains(&opts.table_steps) {
-            return Err(ArcLenError::TableSteps(opts.table_steps));
+            return Err(ArcLengthError::TableSteps(opts.table_steps));
         }
         match path
             .segments()
             .iter()
             .position(|s| !s.coeffs.iter().all(|c| c.is_finite()))
         {
-            Some(i) => Err(ArcLenError::NonFiniteSegment(i)),
+            Some(i) => Err(ArcLengthError::NonFiniteSegment(i)),
             None => Ok(ArcLengthMap::new(path, opts)),
         }
     }

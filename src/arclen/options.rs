@@ -10,7 +10,7 @@ use std::str::FromStr;
 
 /// Why an arc-length option could not be built or parsed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ArcLenError {
+pub enum ArcLengthError {
     /// An accuracy was NaN, infinite, or outside [`Accuracy::MIN`]..=[`Accuracy::MAX`].
     #[error("accuracy {0} must be a number in [1e-14, 0.5] (relative to the segment length, dimensionless)")]
     Accuracy(f64),
@@ -107,12 +107,12 @@ impl fmt::Display for Method {
 }
 
 impl FromStr for Method {
-    type Err = ArcLenError;
+    type Err = ArcLengthError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Method::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| ArcLenError::UnknownMethod(s.to_string()))
+            .ok_or_else(|| ArcLengthError::UnknownMethod(s.to_string()))
     }
 }
 
@@ -150,12 +150,12 @@ impl fmt::Display for InverseMethod {
 }
 
 impl FromStr for InverseMethod {
-    type Err = ArcLenError;
+    type Err = ArcLengthError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         InverseMethod::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| ArcLenError::UnknownInverse(s.to_string()))
+            .ok_or_else(|| ArcLengthError::UnknownInverse(s.to_string()))
     }
 }
 
@@ -181,11 +181,11 @@ impl Accuracy {
     pub const MAX: f64 = 0.5;
 
     /// A relative accuracy; errors unless finite and in [`Self::MIN`]..=[`Self::MAX`].
-    pub fn new(relative: f64) -> Result<Self, ArcLenError> {
+    pub fn new(relative: f64) -> Result<Self, ArcLengthError> {
         if relative.is_finite() && (Self::MIN..=Self::MAX).contains(&relative) {
             Ok(Accuracy(relative))
         } else {
-            Err(ArcLenError::Accuracy(relative))
+            Err(ArcLengthError::Accuracy(relative))
         }
     }
 
@@ -202,12 +202,12 @@ impl Default for Accuracy {
 }
 
 impl FromStr for Accuracy {
-    type Err = ArcLenError;
+    type Err = ArcLengthError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let v: f64 = s
             .trim()
             .parse()
-            .map_err(|_| ArcLenError::AccuracySyntax(s.to_string()))?;
+            .map_err(|_| ArcLengthError::AccuracySyntax(s.to_string()))?;
         Accuracy::new(v)
     }
 }
@@ -274,11 +274,11 @@ mod tests {
         }
         assert!(matches!(
             "gauss-kronrod".parse::<Method>(),
-            Err(ArcLenError::UnknownMethod(_))
+            Err(ArcLengthError::UnknownMethod(_))
         ));
         assert!(matches!(
             "secant".parse::<InverseMethod>(),
-            Err(ArcLenError::UnknownInverse(_))
+            Err(ArcLengthError::UnknownInverse(_))
         ));
     }
 
@@ -290,7 +290,7 @@ mod tests {
         assert_eq!("1e-6".parse::<Accuracy>().map(Accuracy::get), Ok(1e-6));
         assert!(matches!(
             "fine".parse::<Accuracy>(),
-            Err(ArcLenError::AccuracySyntax(_))
+            Err(ArcLengthError::AccuracySyntax(_))
         ));
         let d = ArcLengthOptions::default();
         assert_eq!(

@@ -267,7 +267,7 @@ fn non_finite_segments_are_rejected_or_held() {
     let o = ArcLengthOptions::default();
     assert_eq!(
         ArcLengthMap::try_new(&path, &o).err(),
-        Some(gltf_pace::arclen::ArcLenError::NonFiniteSegment(1))
+        Some(gltf_pace::arclen::ArcLengthError::NonFiniteSegment(1))
     );
     let map = ArcLengthMap::new(&path, &o);
     assert_eq!(map.segment_lengths(), &[1.0, 0.0, 1.0]);
@@ -277,7 +277,7 @@ fn non_finite_segments_are_rejected_or_held() {
 
 #[test]
 fn counts_out_of_range_are_rejected_or_clamped() {
-    use gltf_pace::arclen::ArcLenError;
+    use gltf_pace::arclen::ArcLengthError;
     // a quarter circle's cubic: its length depends on the rule and table
     let seg = CubicSegment::new(
         DVec3::X,
@@ -294,10 +294,10 @@ fn counts_out_of_range_are_rejected_or_clamped() {
     };
     let length = |o: &ArcLengthOptions| ArcLengthMap::new(&path, o).total();
     for (points, steps, refused) in [
-        (1, 10, ArcLenError::GaussPoints(1)),
-        (65, 10, ArcLenError::GaussPoints(65)),
-        (8, 0, ArcLenError::TableSteps(0)),
-        (8, 5000, ArcLenError::TableSteps(5000)),
+        (1, 10, ArcLengthError::GaussPoints(1)),
+        (65, 10, ArcLengthError::GaussPoints(65)),
+        (8, 0, ArcLengthError::TableSteps(0)),
+        (8, 5000, ArcLengthError::TableSteps(5000)),
     ] {
         let o = with(points, steps, Method::Table);
         assert_eq!(ArcLengthMap::try_new(&path, &o).err(), Some(refused));
