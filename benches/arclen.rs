@@ -41,11 +41,9 @@ fn bench_path() -> CubicPath {
 }
 
 fn options(method: Method, acc: f64) -> ArcLengthOptions {
-    ArcLengthOptions {
-        method,
-        accuracy: Accuracy::new(acc).expect("valid accuracy"),
-        ..ArcLengthOptions::default()
-    }
+    ArcLengthOptions::default()
+        .with_method(method)
+        .with_accuracy(Accuracy::new(acc).expect("valid accuracy"))
 }
 
 fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {

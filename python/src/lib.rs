@@ -191,10 +191,9 @@ impl Outcome {
                 "embed and external exclude each other",
             ));
         }
-        let opts = SaveOptions {
-            buffers: buffers(embed, external),
-            in_place,
-        };
+        let opts = SaveOptions::default()
+            .with_buffers(buffers(embed, external))
+            .with_in_place(in_place);
         let asset = &self.asset;
         let saved = py_result(
             py,

@@ -223,8 +223,11 @@ pub(crate) const TABLE_STEPS: std::ops::RangeInclusive<usize> = 1..=4096;
 /// Everything [`crate::arclen::ArcLengthMap::new`] needs to know.
 ///
 /// `Default` is the CLI default: adaptive Gauss (8 points) + Newton +
-/// [`DEFAULT_ACCURACY`], 10 table steps, closed forms on.
+/// [`DEFAULT_ACCURACY`], 10 table steps, closed forms on. Built from it
+/// with the `with_` methods (a field may be added, so there is no struct
+/// literal).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct ArcLengthOptions {
     /// Quadrature or table for lengths.
     pub method: Method,
@@ -255,6 +258,52 @@ impl Default for ArcLengthOptions {
             gauss_points: 8,
             table_steps: 10,
             closed_forms: true,
+        }
+    }
+}
+
+impl ArcLengthOptions {
+    /// These options with lengths measured by `method`.
+    pub fn with_method(self, method: Method) -> Self {
+        ArcLengthOptions { method, ..self }
+    }
+
+    /// These options with u(s) inside a segment found by `inverse`.
+    pub fn with_inverse(self, inverse: InverseMethod) -> Self {
+        ArcLengthOptions { inverse, ..self }
+    }
+
+    /// These options with each segment measured to `accuracy` (relative).
+    pub fn with_accuracy(self, accuracy: Accuracy) -> Self {
+        ArcLengthOptions { accuracy, ..self }
+    }
+
+    /// These options with `gauss_points` points per Gauss–Legendre panel
+    /// (2 to 64; checked by
+    /// [`crate::arclen::ArcLengthMap::try_new`]).
+    pub fn with_gauss_points(self, gauss_points: usize) -> Self {
+        ArcLengthOptions {
+            gauss_points,
+            ..self
+        }
+    }
+
+    /// These options with `table_steps` equal steps per segment (1 to
+    /// 4096; checked by
+    /// [`crate::arclen::ArcLengthMap::try_new`]).
+    pub fn with_table_steps(self, table_steps: usize) -> Self {
+        ArcLengthOptions {
+            table_steps,
+            ..self
+        }
+    }
+
+    /// These options with the exact closed forms for straight and
+    /// quadratic segments on or off.
+    pub fn with_closed_forms(self, closed_forms: bool) -> Self {
+        ArcLengthOptions {
+            closed_forms,
+            ..self
         }
     }
 }

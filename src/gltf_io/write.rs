@@ -16,13 +16,28 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// How [`Asset::save`] writes.
+/// How [`Asset::save`] writes: `SaveOptions::default()` and its `with_`
+/// methods (a field may be added, so there is no struct literal).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct SaveOptions {
     /// Where a `.gltf` output keeps its buffers.
     pub buffers: Buffers,
     /// Allow replacing the input file or one of its resources.
     pub in_place: bool,
+}
+
+impl SaveOptions {
+    /// These options with a `.gltf` output's buffers kept as `buffers` says.
+    pub fn with_buffers(self, buffers: Buffers) -> Self {
+        SaveOptions { buffers, ..self }
+    }
+
+    /// These options allowing, or not, the input file or one of its
+    /// resources to be replaced.
+    pub fn with_in_place(self, in_place: bool) -> Self {
+        SaveOptions { in_place, ..self }
+    }
 }
 
 /// Where a `.gltf` output keeps its buffers (a `.glb` keeps buffer 0 in

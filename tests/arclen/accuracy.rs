@@ -23,12 +23,10 @@ fn path(segs: Vec<CubicSegment>) -> CubicPath {
 }
 
 fn opts(method: Method, acc: f64, closed_forms: bool) -> ArcLengthOptions {
-    ArcLengthOptions {
-        method,
-        accuracy: Accuracy::new(acc).unwrap(),
-        closed_forms,
-        ..ArcLengthOptions::default()
-    }
+    ArcLengthOptions::default()
+        .with_method(method)
+        .with_accuracy(Accuracy::new(acc).unwrap())
+        .with_closed_forms(closed_forms)
 }
 
 /// Test segments with their exact or reference lengths.
@@ -99,11 +97,9 @@ fn every_method_stays_inside_its_reported_bound() {
 fn fixed_table_converges_like_h_squared() {
     let (_, seg, want) = cases()[2];
     let err = |steps: usize| {
-        let o = ArcLengthOptions {
-            method: Method::Table,
-            table_steps: steps,
-            ..ArcLengthOptions::default()
-        };
+        let o = ArcLengthOptions::default()
+            .with_method(Method::Table)
+            .with_table_steps(steps);
         (ArcLengthMap::new(&path(vec![seg]), &o).total() - want).abs()
     };
     let ratio = err(40) / err(80);
@@ -180,13 +176,11 @@ fn cusp_segments_measure_to_their_closed_form() {
 fn gauss_point_counts_all_converge() {
     let (_, seg, want) = cases()[3];
     for n in [5, 8, 16, 24] {
-        let o = ArcLengthOptions {
-            gauss_points: n,
-            accuracy: Accuracy::new(1e-12).unwrap(),
-            ..ArcLengthOptions::default()
-        };
+        let o = ArcLengthOptions::default()
+            .with_gauss_points(n)
+            .with_accuracy(Accuracy::new(1e-12).unwrap());
         for method in [Method::Gauss, Method::AdaptiveGauss] {
-            let map = ArcLengthMap::new(&path(vec![seg]), &ArcLengthOptions { method, ..o });
+            let map = ArcLengthMap::new(&path(vec![seg]), &o.with_method(method));
             assert!(
                 (map.total() - want).abs() <= 1e-12 * want,
                 "{n} points, {method}"

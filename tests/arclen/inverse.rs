@@ -81,11 +81,9 @@ fn newton_inverse_round_trips_for_every_method_and_accuracy() {
     let path = random_path(&mut rng, 8);
     for method in Method::ALL {
         for acc in [1e-4, 1e-6, 1e-9] {
-            let o = ArcLengthOptions {
-                method,
-                accuracy: Accuracy::new(acc).unwrap(),
-                ..ArcLengthOptions::default()
-            };
+            let o = ArcLengthOptions::default()
+                .with_method(method)
+                .with_accuracy(Accuracy::new(acc).unwrap());
             check_round_trip(
                 &path,
                 &ArcLengthMap::new(&path, &o),
@@ -102,11 +100,9 @@ fn table_inverse_is_exact_for_tables_and_close_for_quadratures() {
     let mut rng = Rng(13);
     let path = random_path(&mut rng, 8);
     for method in [Method::Table, Method::AdaptiveTable] {
-        let o = ArcLengthOptions {
-            method,
-            inverse: InverseMethod::Table,
-            ..ArcLengthOptions::default()
-        };
+        let o = ArcLengthOptions::default()
+            .with_method(method)
+            .with_inverse(InverseMethod::Table);
         check_round_trip(
             &path,
             &ArcLengthMap::new(&path, &o),
@@ -117,10 +113,7 @@ fn table_inverse_is_exact_for_tables_and_close_for_quadratures() {
     }
     // quadrature + linear interpolation: error below the table's own
     // chord-versus-arc scale, and t(s) still non-decreasing
-    let o = ArcLengthOptions {
-        inverse: InverseMethod::Table,
-        ..ArcLengthOptions::default()
-    };
+    let o = ArcLengthOptions::default().with_inverse(InverseMethod::Table);
     let map = ArcLengthMap::new(&path, &o);
     let mut last = f64::NEG_INFINITY;
     let mut worst: f64 = 0.0;
@@ -165,12 +158,10 @@ fn degenerate_segments_neither_hang_nor_give_nan() {
     for method in Method::ALL {
         for inverse in [InverseMethod::Newton, InverseMethod::Table] {
             for closed_forms in [true, false] {
-                let o = ArcLengthOptions {
-                    method,
-                    inverse,
-                    closed_forms,
-                    ..ArcLengthOptions::default()
-                };
+                let o = ArcLengthOptions::default()
+                    .with_method(method)
+                    .with_inverse(inverse)
+                    .with_closed_forms(closed_forms);
                 let map = ArcLengthMap::new(&path, &o);
                 assert!(map.total().is_finite() && map.total() > 0.0);
                 assert_eq!(map.segment_lengths()[0], 0.0);
@@ -231,10 +222,7 @@ fn a_single_point_path_has_zero_length() {
 fn nearest_entry_lookups_return_table_entries() {
     let mut rng = Rng(14);
     let path = random_path(&mut rng, 4);
-    let o = ArcLengthOptions {
-        method: Method::Table,
-        ..ArcLengthOptions::default()
-    };
+    let o = ArcLengthOptions::default().with_method(Method::Table);
     let map = ArcLengthMap::new(&path, &o);
     let (t0, _) = path.domain();
     let h = path.segment_duration(0);
@@ -286,11 +274,11 @@ fn counts_out_of_range_are_rejected_or_clamped() {
         DVec3::new(0.5, -0.5, 0.0),
     );
     let path = CubicPath::new(vec![0.0, 1.0], vec![seg]).unwrap();
-    let with = |gauss_points, table_steps, method| ArcLengthOptions {
-        gauss_points,
-        table_steps,
-        method,
-        ..ArcLengthOptions::default()
+    let with = |gauss_points, table_steps, method| {
+        ArcLengthOptions::default()
+            .with_gauss_points(gauss_points)
+            .with_table_steps(table_steps)
+            .with_method(method)
     };
     let length = |o: &ArcLengthOptions| ArcLengthMap::new(&path, o).total();
     for (points, steps, refused) in [

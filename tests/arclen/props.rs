@@ -37,15 +37,15 @@ fn options() -> impl Strategy<Value = ArcLengthOptions> {
         prop::sample::select(vec![1e-3, 1e-6, 1e-10]),
         any::<bool>(),
     )
-        .prop_map(|(m, acc, newton)| ArcLengthOptions {
-            method: Method::ALL[m],
-            accuracy: Accuracy::new(acc).unwrap(),
-            inverse: if newton {
-                InverseMethod::Newton
-            } else {
-                InverseMethod::Table
-            },
-            ..ArcLengthOptions::default()
+        .prop_map(|(m, acc, newton)| {
+            ArcLengthOptions::default()
+                .with_method(Method::ALL[m])
+                .with_accuracy(Accuracy::new(acc).unwrap())
+                .with_inverse(if newton {
+                    InverseMethod::Newton
+                } else {
+                    InverseMethod::Table
+                })
         })
 }
 

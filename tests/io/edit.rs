@@ -153,14 +153,8 @@ fn prune_keeps_mesh_data_and_renumbers_it() {
     let dir = tempfile::tempdir().expect("tempdir");
     for (name, embed) in [("p.gltf", true), ("p.glb", false)] {
         let out = dir.path().join(name);
-        a.save(
-            &out,
-            &SaveOptions {
-                buffers: storage(embed),
-                in_place: false,
-            },
-        )
-        .expect("save");
+        a.save(&out, &SaveOptions::default().with_buffers(storage(embed)))
+            .expect("save");
         let r = validate(&out);
         assert_eq!(r.num_errors, 0, "{name}: {:?}", r.errors());
     }
@@ -268,7 +262,7 @@ proptest! {
         let dir = tempfile::tempdir().expect("tempdir");
         let (name, embed) = [("o.glb", false), ("o.gltf", false), ("o.gltf", true)][container];
         let out = dir.path().join(name);
-        a.save(&out, &SaveOptions { buffers: storage(embed), in_place: false }).expect("save");
+        a.save(&out, &SaveOptions::default().with_buffers(storage(embed))).expect("save");
         let b = Asset::load(&out).expect("reload");
         let ch = b.channels().expect("channels");
         prop_assert_eq!(&ch[0].track, &f32_rounded(&track));

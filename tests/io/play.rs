@@ -29,14 +29,8 @@ fn three_js_plays_every_conversion_like_the_original_and_like_our_keys() {
         let stem = name.split('.').next().expect("stem");
         for (suffix, embed) in [("glb", false), ("gltf", false), ("e.gltf", true)] {
             let out = dir.path().join(format!("{stem}.{suffix}"));
-            a.save(
-                &out,
-                &SaveOptions {
-                    buffers: storage(embed),
-                    in_place: false,
-                },
-            )
-            .expect("save");
+            a.save(&out, &SaveOptions::default().with_buffers(storage(embed)))
+                .expect("save");
             files.push(out);
         }
         groups.push((name, start, a));

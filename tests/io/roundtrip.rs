@@ -68,13 +68,7 @@ fn assert_same_asset(a: &Asset, b: &Asset) {
 fn save(asset: &Asset, dir: &Path, stem: &str, (suffix, embed): (&str, bool)) -> PathBuf {
     let out = dir.join(format!("{stem}.{suffix}"));
     asset
-        .save(
-            &out,
-            &SaveOptions {
-                buffers: storage(embed),
-                in_place: false,
-            },
-        )
+        .save(&out, &SaveOptions::default().with_buffers(storage(embed)))
         .unwrap_or_else(|e| panic!("save {}: {e}", out.display()));
     out
 }

@@ -116,10 +116,7 @@ fn save_all(a: &Asset, dir: &Path) {
         std::fs::create_dir_all(&folder).expect("mkdir");
         a.save(
             &folder.join(name),
-            &SaveOptions {
-                buffers: storage(*embed),
-                in_place: false,
-            },
+            &SaveOptions::default().with_buffers(storage(*embed)),
         )
         .unwrap_or_else(|e| panic!("save {name}: {e}"));
     }

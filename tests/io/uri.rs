@@ -134,10 +134,7 @@ fn relative_uri_into_a_subfolder_works_and_survives_conversion() {
     assert!(Asset::load(&out.path().join("c.glb")).is_ok());
     a.save(
         &out.path().join("e.gltf"),
-        &SaveOptions {
-            buffers: gltf_pace::gltf_io::Buffers::Embed,
-            in_place: false,
-        },
+        &SaveOptions::default().with_buffers(gltf_pace::gltf_io::Buffers::Embed),
     )
     .expect("embed");
     let e = Asset::load(&out.path().join("e.gltf")).expect("reload embedded");
