@@ -203,6 +203,27 @@ impl CubicPath {
     }
 }
 
+/// A segment on its own parameter `u` in [0, 1] (so its velocity is per
+/// unit of `u`): curvature sampled per segment, as the cusp search does,
+/// needs no time to find the segment again.
+impl Curve for CubicSegment {
+    fn domain(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+
+    fn position(&self, u: f64) -> DVec3 {
+        self.eval(u.clamp(0.0, 1.0))
+    }
+
+    fn velocity(&self, u: f64) -> DVec3 {
+        self.deriv(u.clamp(0.0, 1.0))
+    }
+
+    fn acceleration(&self, u: f64) -> DVec3 {
+        self.deriv2(u.clamp(0.0, 1.0))
+    }
+}
+
 impl Curve for CubicPath {
     fn domain(&self) -> (f64, f64) {
         (

@@ -39,13 +39,14 @@ fn tips(path: &CubicPath, map: &ArcLengthMap, reach: f64) -> Vec<(f64, f64)> {
                 continue;
             }
             let turn = direction(s - reach).angle_between(direction(s + reach));
-            let kappa = path.curvature(t);
+            let kappa = path.segments()[i].curvature(u);
             if turn <= CUSP_TURN_RAD || kappa <= 0.0 {
                 continue;
             }
             match tips.last_mut() {
                 Some(last) if s - last.1 < 2.0 * reach => {
-                    if kappa > path.curvature(last.0) {
+                    let (li, lu) = path.locate(last.0);
+                    if kappa > path.segments()[li].curvature(lu) {
                         *last = (t, s);
                     }
                 }
