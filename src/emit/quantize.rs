@@ -27,8 +27,7 @@
 //!
 //! Where the chord has two or three large components the lengths within
 //! reach are dense and the chord error falls well below nearest
-//! rounding's (on the benchmark's 200 channels, coordinates near 40, the
-//! median channel's played speed error went from 3.2e-5 to 1.7e-5). Along
+//! rounding's (docs/tuning.md). Along
 //! a coordinate axis only that coordinate counts: the chords' errors must
 //! average out for the points to stay near their places, and they are no
 //! better than nearest rounding's.

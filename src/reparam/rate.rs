@@ -1,17 +1,9 @@
-//! The default key rate, raised where it cannot follow the path: a
-//! channel keyed about as densely as a 30 keys/s output resamples its path
-//! between the input keys and cuts their corners, and between tight turns
-//! a stretch can be too short for its keys to be equalized; both miss the
-//! targets by far more than f32 allows (speed up to 0.7 off, input keys up
-//! to 9 % of the length off on random paths of 3 to 80 keys), and at twice
-//! the rate or more most meet them. Under [`Timing::AutoFps`] such a
-//! channel is keyed again at 2F, 4F and 8F, and the first rate that meets
-//! every target is kept, else the one nearest to them. A channel that
-//! misses only on speed, by the f32 floor of its key times or coordinates
-//! (a slow mover, a long clip), is keyed at 2F/3, F/2 and F/3 instead:
-//! longer intervals lower both floors, and the first of those rates that
-//! meets every target is kept. An explicit `--fps` is never changed, nor
-//! the rate of CUBICSPLINE output.
+//! The search over a LINEAR channel's key rate under
+//! [`Timing::AutoFps`]: raised to 2F, 4F and 8F where more keys can mend
+//! a miss (dense input, tight turns), lowered to 2F/3, F/2 and F/3 where
+//! an f32 floor of the key times or coordinates sets it; the first rate
+//! that meets every target is kept, else the nearest. An explicit `--fps`
+//! and CUBICSPLINE output keep their rate. Figures: docs/tuning.md.
 
 use super::attempt::{attempt, Ask, Sibling};
 use super::outcome::Outcome;
@@ -34,8 +26,7 @@ const LOWERS: [f64; 3] = [2.0 / 3.0, 0.5, 1.0 / 3.0];
 
 /// A lower rate is tried only where its factor times the speed miss (over
 /// its target) is at most this (dimensionless): the floor falls in
-/// proportion, and on the random sweeps every channel a lower rate brought
-/// within the targets had at most 1.85 there.
+/// proportion, and 2 is above every such channel of the random sweep.
 const LOWER_REACH: f64 = 2.0;
 
 /// A lower rate's played path may stray from the keyed one by as much as
