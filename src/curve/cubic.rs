@@ -112,6 +112,18 @@ pub trait Curve {
     fn velocity(&self, t: f64) -> DVec3;
     /// Acceleration d²P/dt² at time `t`, in scene units per second².
     fn acceleration(&self, t: f64) -> DVec3;
+
+    /// Curvature |P′ × P″| / |P′|³ at time `t`, per scene unit (any
+    /// parametrization gives the same); infinite where the path stops.
+    fn curvature(&self, t: f64) -> f64 {
+        let v = self.velocity(t);
+        let speed = v.length();
+        if speed > 0.0 {
+            v.cross(self.acceleration(t)).length() / (speed * speed * speed)
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// A piecewise cubic path with knots at key times (seconds).
@@ -188,6 +200,27 @@ impl CubicPath {
         let i = i.min(n - 1);
         let u = (t - self.knots[i]) / self.segment_duration(i);
         (i, u.clamp(0.0, 1.0))
+    }
+}
+
+/// A segment on its own parameter `u` in [0, 1] (so its velocity is per
+/// unit of `u`): curvature sampled per segment, as the cusp search does,
+/// needs no time to find the segment again.
+impl Curve for CubicSegment {
+    fn domain(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+
+    fn position(&self, u: f64) -> DVec3 {
+        self.eval(u.clamp(0.0, 1.0))
+    }
+
+    fn velocity(&self, u: f64) -> DVec3 {
+        self.deriv(u.clamp(0.0, 1.0))
+    }
+
+    fn acceleration(&self, u: f64) -> DVec3 {
+        self.deriv2(u.clamp(0.0, 1.0))
     }
 }
 

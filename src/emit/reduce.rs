@@ -6,7 +6,7 @@
 //!
 //! - **Keys.** The fixed keys (`anchors`: ends, corners, both ends of each
 //!   hold) and, under an ease, keys where the ease's straight
-//!   interpolation strays from it by more than [`EASE_KEY_TOL`]. Between
+//!   interpolation strays from it by more than the targets' reduce-ease tolerance (half the ease target, as a key placed between two ease keys can add as much again). Between
 //!   two of them (not a hold) each chord reaches as far along the curve as
 //!   the bound allows: the largest distance from the arc to the chord is
 //!   bounded from above by the farthest control point of the arc's Bézier
@@ -29,18 +29,13 @@
 
 use super::anchors::{initial_fixed, is_hold, Fixed, Kind};
 use super::quantize::round_chain;
-use super::targets::EASE_ERR_TARGET;
 use crate::curve::{CubicPath, Curve};
 use crate::geometry::{arc_to_chord, bezier_piece};
 use crate::numeric::f32::{f32_next, f32_round, f32_round3, f32_ulp};
 use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
-
-/// The ease's keys keep its straight interpolation within this of the
-/// eased distance (fraction of the length): half the ease_err target, as
-/// a key placed between two of them can add as much again.
-const EASE_KEY_TOL: f64 = EASE_ERR_TARGET / 2.0;
 
 /// Interior points at which an interval's straight interpolation of the
 /// eased distance is compared with it.
@@ -73,38 +68,15 @@ struct Key {
 /// it is, and the report's path_err shows it), and the path time of each.
 pub(super) fn emit_reduced(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    tol: f64,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (tol, max_keys): (f64, usize),
+    targets: &Targets,
 ) -> (Track, Vec<f64>) {
     let mut fixed = initial_fixed(path, warp);
     if !warp.is_constant_speed() {
-        fixed = with_ease_keys(path, warp, &fixed, max_keys);
+        fixed = with_ease_keys(path, warp, (&fixed, max_keys), targets);
     }
-    // the chords are checked between values rounded to nearest f32; the
-    // values written differ from those by the slide of a key along the
-    // curve under constant speed (up to the distance the speed covers in
-    // SLIDE_STEPS_OF_TIME f32 time steps, [`slide`]) and by the chain rounding that keeps
-    // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
-    // the chord by as much, and its ends from the curve by as much again
-    let ulp = f32_ulp(magnitude(path));
-    let (t0, t1) = warp.domain();
-    let sliding = warp.is_constant_speed();
-    let (step, chain) = if sliding {
-        let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
-        (
-            SLIDE_STEPS_OF_TIME * v * f32_ulp(t0.abs().max(t1.abs())),
-            CHAIN_ULPS * 3f64.sqrt() * ulp,
-        )
-    } else {
-        (0.0, 0.0)
-    };
-    let margin = 2.0 * (0.5 * 3f64.sqrt() * ulp + chain) + step;
-    let limit = if tol > 2.0 * margin {
-        tol - margin
-    } else {
-        0.5 * tol
-    };
+    let (sliding, step, chain, margin, limit) = reserve(path, warp, tol);
     let mut keys: Vec<Key> = Vec::new();
     for (j, f) in fixed.iter().enumerate() {
         let hold = if f.kind == Kind::HoldEnd { f.hold } else { 0.0 };
@@ -140,6 +112,38 @@ pub(super) fn emit_reduced(
     (track, keys.iter().map(|k| k.t).collect())
 }
 
+/// The reserve a bound of `tol` (scene units) keeps for what happens to
+/// the keys after their chords are checked: whether keys slide (constant
+/// speed), how far (`step`), the chain rounding's reach (`chain`), the
+/// whole margin and the limit the chords are checked against.
+fn reserve(path: &CubicPath, warp: &TimeWarp, tol: f64) -> (bool, f64, f64, f64, f64) {
+    // the chords are checked between values rounded to nearest f32; the
+    // values written differ from those by the slide of a key along the
+    // curve under constant speed (up to the distance the speed covers in
+    // SLIDE_STEPS_OF_TIME f32 time steps, [`slide`]) and by the chain rounding that keeps
+    // chord lengths (up to CHAIN_ULPS spacings a coordinate), which moves
+    // the chord by as much, and its ends from the curve by as much again
+    let ulp = f32_ulp(magnitude(path));
+    let (t0, t1) = warp.domain();
+    let sliding = warp.is_constant_speed();
+    let (step, chain) = if sliding {
+        let v = warp.length() / warp.moving_time().max(f64::MIN_POSITIVE);
+        (
+            SLIDE_STEPS_OF_TIME * v * f32_ulp(t0.abs().max(t1.abs())),
+            CHAIN_ULPS * 3f64.sqrt() * ulp,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let margin = 2.0 * (0.5 * 3f64.sqrt() * ulp + chain) + step;
+    let limit = if tol > 2.0 * margin {
+        tol - margin
+    } else {
+        0.5 * tol
+    };
+    (sliding, step, chain, margin, limit)
+}
+
 /// The largest coordinate magnitude the curve reaches (bounded by its
 /// Bézier control points), scene units.
 fn magnitude(path: &CubicPath) -> f64 {
@@ -168,50 +172,10 @@ fn fill(
     let mut span = b.t - a.t;
     while !within(from, end) && keys.len() + 2 < max_keys {
         let t = from.0;
-        // (lo, hi): a reach that holds and one that does not (the whole
-        // stretch does not); the search starts from the last chord's span
-        let (mut lo, mut hi) = (t, b.t);
-        let mut guess = (t + span).min(b.t);
-        if guess < b.t && within(from, at(guess)) {
-            lo = guess;
-            loop {
-                guess = (t + 2.0 * (guess - t)).min(b.t);
-                if guess >= hi {
-                    break;
-                }
-                if !within(from, at(guess)) {
-                    hi = guess;
-                    break;
-                }
-                lo = guess;
-            }
-        } else {
-            hi = guess;
-            while guess - t > f64::EPSILON * (b.t - a.t) {
-                guess = t + 0.5 * (guess - t);
-                if within(from, at(guess)) {
-                    lo = guess;
-                    break;
-                }
-                hi = guess;
-            }
-        }
-        while hi - lo > REACH_REL * (hi - t) {
-            let mid = 0.5 * (lo + hi);
-            if within(from, at(mid)) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        if lo <= t {
-            // no reach at all is within the bound (a bound below what f64
-            // resolves): the smallest step that moves on
-            lo = t + (b.t - a.t) * f64::EPSILON.sqrt();
-            if lo >= b.t {
-                return;
-            }
-        }
+        let fits = |u: f64| within(from, at(u));
+        let Some(lo) = farthest(fits, t, (a.t, b.t), span) else {
+            return;
+        };
         span = lo - t;
         from = at(lo);
         keys.push(Key {
@@ -223,6 +187,63 @@ fn fill(
         });
     }
     balance_last(path, (a, b), keys, (&within, OFFSET_SHARE * limit));
+}
+
+/// The farthest time after `t`, up to `end`, to which a chord from `t`
+/// `fits` (to [`REACH_REL`] of the reach): doubled or halved from the last
+/// chord's `span`, then bisected. `None` when even the smallest step that
+/// moves on would reach past `end`.
+fn farthest(
+    fits: impl Fn(f64) -> bool,
+    t: f64,
+    (start, end): (f64, f64),
+    span: f64,
+) -> Option<f64> {
+    // (lo, hi): a reach that holds and one that does not (the whole
+    // stretch does not); the search starts from the last chord's span
+    let (mut lo, mut hi) = (t, end);
+    let mut guess = (t + span).min(end);
+    if guess < end && fits(guess) {
+        lo = guess;
+        loop {
+            guess = (t + 2.0 * (guess - t)).min(end);
+            if guess >= hi {
+                break;
+            }
+            if !fits(guess) {
+                hi = guess;
+                break;
+            }
+            lo = guess;
+        }
+    } else {
+        hi = guess;
+        while guess - t > f64::EPSILON * (end - start) {
+            guess = t + 0.5 * (guess - t);
+            if fits(guess) {
+                lo = guess;
+                break;
+            }
+            hi = guess;
+        }
+    }
+    while hi - lo > REACH_REL * (hi - t) {
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if lo <= t {
+        // no reach at all is within the bound (a bound below what f64
+        // resolves): the smallest step that moves on
+        lo = t + (end - start) * f64::EPSILON.sqrt();
+        if lo >= end {
+            return None;
+        }
+    }
+    Some(lo)
 }
 
 /// A key between fixed keys stands this share of the bound off the curve,
@@ -295,15 +316,15 @@ fn balance_last(
 
 /// The fixed keys `fixed` with a [`Kind::Ease`] key wherever the eased
 /// distance strays from its straight interpolation between two keys by
-/// more than [`EASE_KEY_TOL`] of the length (adaptive bisection in output
+/// more than the targets' reduce-ease tolerance of the length (adaptive bisection in output
 /// time), at most `max_keys` in all.
 fn with_ease_keys(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    fixed: &[Fixed],
-    max_keys: usize,
+    warp: &TimeWarp,
+    (fixed, max_keys): (&[Fixed], usize),
+    targets: &Targets,
 ) -> Vec<Fixed> {
-    let tol = EASE_KEY_TOL * warp.length();
+    let tol = targets.reduce_ease() * warp.length();
     let stray = |a: f64, b: f64| {
         let (sa, sb) = (warp.distance(a), warp.distance(b));
         (1..=EASE_POINTS)
@@ -383,7 +404,7 @@ const SLIDE_MIN_COS: f64 = 0.1;
 /// or to nearest.
 fn slide(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     keys: &mut [Key],
     times: &[f64],
     (reach, chain): (f64, f64),
@@ -393,6 +414,37 @@ fn slide(
     let mut a = 0;
     while a + 1 < n {
         let b = (a + 1..n).find(|&j| keys[j].fixed).unwrap_or(n - 1);
+        let stretch = Stretch {
+            path,
+            warp,
+            placed: &placed,
+            times,
+            span: (a, b),
+            reach,
+        };
+        stretch.slide(keys);
+        round_stretch(&mut keys[a..=b], chain);
+        a = b;
+    }
+}
+
+/// One stretch of [`slide`]: the keys `span` between two fixed keys, as
+/// they were `placed`.
+struct Stretch<'a> {
+    path: &'a CubicPath,
+    warp: &'a TimeWarp,
+    placed: &'a [Key],
+    times: &'a [f64],
+    span: (usize, usize),
+    /// How far a key may slide, scene units.
+    reach: f64,
+}
+
+impl Stretch<'_> {
+    /// Slides the stretch's keys of `keys` (see [`slide`]).
+    fn slide(&self, keys: &mut [Key]) {
+        let (a, b) = self.span;
+        let (placed, times, warp) = (self.placed, self.times, self.warp);
         let (da, db) = (warp.distance(times[a]), warp.distance(times[b]));
         // the stretch as placed: its keys' times came from its lengths, so
         // each target differs from where the key was placed only by the
@@ -403,83 +455,109 @@ fn slide(
             .windows(2)
             .map(|w| (w[1].p - w[0].p).length())
             .sum();
-        if stretch > 0.0 && db > da && b > a + 1 {
-            let share = |k: usize| (warp.distance(times[k]) - da) / (db - da);
-            // the last chord's miss with targets scaled by `scale`, the
-            // keys slid from where they were placed, and the worst speed of
-            // the stretch's intervals against the stretch's own (relative)
-            let shoot = |scale: f64, keys: &mut [Key]| -> (f64, f64) {
-                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
-                let total = scale * stretch;
-                let mut along = 0.0;
-                for k in a + 1..b {
-                    let q = keys[k - 1].p;
-                    slide_one(path, keys, k, (total * share(k) - along, reach), &placed[k]);
-                    along += (keys[k].p - q).length();
-                }
-                let last = (keys[b].p - keys[b - 1].p).length();
-                (
-                    last - (total - along),
-                    unevenness(&keys[a..=b], &times[a..=b]),
-                )
-            };
-            // (the scale whose stretch plays most evenly is kept)
-            let (mut s0, (mut r0, w0)) = (1.0, shoot(1.0, keys));
-            let mut best = (w0, s0);
-            let mut s1 = 1.0 + r0 / stretch;
-            for _ in 0..SLIDE_SHOTS {
-                let (r1, w1) = shoot(s1, keys);
-                if w1 < best.0 {
-                    best = (w1, s1);
-                }
-                if r1 == r0 || r1.abs() <= f64::EPSILON * stretch {
-                    break;
-                }
-                let next = s1 - r1 * (s1 - s0) / (r1 - r0);
-                (s0, r0, s1) = (s1, r1, next);
+        if !(stretch > 0.0 && db > da && b > a + 1) {
+            return;
+        }
+        let best = self.best_scale(keys, stretch, (da, db));
+        self.shoot(best, keys, stretch, (da, db));
+        balance_end(self.path, keys, (a, b), times, (self.reach, &placed[b - 1]));
+        self.keep_better(keys);
+    }
+
+    /// The last chord's miss with targets scaled by `scale`, the keys slid
+    /// from where they were placed, and the worst speed of the stretch's
+    /// intervals against the stretch's own (relative); `stretch` is its
+    /// placed length, `(da, db)` the eased distances at its ends.
+    fn shoot(
+        &self,
+        scale: f64,
+        keys: &mut [Key],
+        stretch: f64,
+        (da, db): (f64, f64),
+    ) -> (f64, f64) {
+        let (a, b) = self.span;
+        let (placed, times, warp) = (self.placed, self.times, self.warp);
+        let share = |k: usize| (warp.distance(times[k]) - da) / (db - da);
+        keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
+        let total = scale * stretch;
+        let mut along = 0.0;
+        for k in a + 1..b {
+            let q = keys[k - 1].p;
+            let target = (total * share(k) - along, self.reach);
+            slide_one(self.path, keys, k, target, &placed[k]);
+            along += (keys[k].p - q).length();
+        }
+        let last = (keys[b].p - keys[b - 1].p).length();
+        (
+            last - (total - along),
+            unevenness(&keys[a..=b], &times[a..=b]),
+        )
+    }
+
+    /// The scale of the targets whose stretch plays most evenly, by secant
+    /// steps on the last chord's miss.
+    fn best_scale(&self, keys: &mut [Key], stretch: f64, ends: (f64, f64)) -> f64 {
+        let (mut s0, (mut r0, w0)) = (1.0, self.shoot(1.0, keys, stretch, ends));
+        let mut best = (w0, s0);
+        let mut s1 = 1.0 + r0 / stretch;
+        for _ in 0..SLIDE_SHOTS {
+            let (r1, w1) = self.shoot(s1, keys, stretch, ends);
+            if w1 < best.0 {
+                best = (w1, s1);
             }
-            shoot(best.1, keys);
-            balance_end(path, keys, (a, b), times, (reach, &placed[b - 1]));
-            // (near a tight turn a chord's length need not grow with the
-            // slide, and Newton can cross to the turn's other side: a key
-            // goes back to where it was placed where its two intervals play
-            // more evenly there; then the stretch as a whole, likewise)
-            let total: f64 = keys[a..=b]
-                .windows(2)
-                .map(|w| (w[1].p - w[0].p).length())
-                .sum();
-            let mean = total / (times[b] - times[a]);
-            let local = |keys: &[Key], k: usize| {
-                let miss = |j: usize| {
-                    let chord = (keys[j].p - keys[j - 1].p).length();
-                    (chord / (times[j] - times[j - 1]) / mean - 1.0).abs()
-                };
-                miss(k).max(miss(k + 1))
-            };
-            for k in a + 1..b {
-                let slid = keys[k];
-                let now = local(keys, k);
-                keys[k] = placed[k];
-                if local(keys, k) >= now {
-                    keys[k] = slid;
-                }
+            if r1 == r0 || r1.abs() <= f64::EPSILON * stretch {
+                break;
             }
-            if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b])
-            {
-                keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
+            let next = s1 - r1 * (s1 - s0) / (r1 - r0);
+            (s0, r0, s1) = (s1, r1, next);
+        }
+        best.1
+    }
+
+    /// Near a tight turn a chord's length need not grow with the slide,
+    /// and Newton can cross to the turn's other side: a key goes back to
+    /// where it was placed where its two intervals play more evenly
+    /// there; then the stretch as a whole, likewise.
+    fn keep_better(&self, keys: &mut [Key]) {
+        let (a, b) = self.span;
+        let (placed, times) = (self.placed, self.times);
+        let total: f64 = keys[a..=b]
+            .windows(2)
+            .map(|w| (w[1].p - w[0].p).length())
+            .sum();
+        let mean = total / (times[b] - times[a]);
+        let local = |keys: &[Key], k: usize| {
+            let miss = |j: usize| {
+                let chord = (keys[j].p - keys[j - 1].p).length();
+                (chord / (times[j] - times[j - 1]) / mean - 1.0).abs()
+            };
+            miss(k).max(miss(k + 1))
+        };
+        for k in a + 1..b {
+            let slid = keys[k];
+            let now = local(keys, k);
+            keys[k] = placed[k];
+            if local(keys, k) >= now {
+                keys[k] = slid;
             }
         }
-        // the exact places to f32, keeping the chords' lengths
-        let exact: Vec<DVec3> = keys[a..=b].iter().map(|k| k.p).collect();
-        let rounded = round_chain(&exact);
-        let near = rounded
-            .iter()
-            .zip(&exact)
-            .all(|(r, e)| (*r - *e).length() <= chain);
-        for (key, (r, e)) in keys[a..=b].iter_mut().zip(rounded.iter().zip(&exact)) {
-            key.p = if near { *r } else { f32_round3(*e) };
+        if unevenness(&placed[a..=b], &times[a..=b]) <= unevenness(&keys[a..=b], &times[a..=b]) {
+            keys[a + 1..b].copy_from_slice(&placed[a + 1..b]);
         }
-        a = b;
+    }
+}
+
+/// The exact places of a stretch's `keys` to f32, keeping the chords'
+/// lengths where that moves no value more than `chain`, else to nearest.
+fn round_stretch(keys: &mut [Key], chain: f64) {
+    let exact: Vec<DVec3> = keys.iter().map(|k| k.p).collect();
+    let rounded = round_chain(&exact);
+    let near = rounded
+        .iter()
+        .zip(&exact)
+        .all(|(r, e)| (*r - *e).length() <= chain);
+    for (key, (r, e)) in keys.iter_mut().zip(rounded.iter().zip(&exact)) {
+        key.p = if near { *r } else { f32_round3(*e) };
     }
 }
 
@@ -608,7 +686,7 @@ fn slide_one(
 
 /// The output time of every key (see the module docs), f32, strictly
 /// increasing, the last at the warp's end.
-fn key_times(warp: &TimeWarp<'_>, keys: &[Key]) -> Vec<f64> {
+fn key_times(warp: &TimeWarp, keys: &[Key]) -> Vec<f64> {
     let (t0, t1) = warp.domain();
     let chords: Vec<f64> = keys
         .windows(2)
