@@ -58,8 +58,13 @@ def hermite_keys(curves, statics, start, end, fps, tolerance_rel=1e-6):
     knots = np.array(knots)
     probe = play(np.linspace(start, end, 8 * len(knots) + 1))
     extent = float(np.linalg.norm(probe.max(axis=0) - probe.min(axis=0)))
+    eps = float(np.finfo(np.float32).eps)
     scale = float(np.abs(probe).max())
-    tolerance = max(tolerance_rel * extent, 16 * float(np.finfo(np.float32).eps) * scale)
+    tolerance = max(tolerance_rel * extent, 16 * eps * scale)
+    # a slope across a piece below what f32 values can tell is none: the
+    # flat handles of a start, an end or a hold stay flat (f32 noise there
+    # would turn the path back by a hair)
+    flat = 64 * eps * np.abs(probe).max(axis=0)
     pieces = []  # (a, b, p(a), dp/dframe at a, p(b), dp/dframe at b), in order
     worst = 0.0
     todo = [(float(a), float(b)) for a, b in zip(knots[:-1], knots[1:])][::-1]
@@ -74,8 +79,10 @@ def hermite_keys(curves, statics, start, end, fps, tolerance_rel=1e-6):
             todo += [(middle, b), (a, middle)]
             continue
         worst = max(worst, miss)
-        d0 = coef[1] / h
-        d1 = (coef[1] + 2 * coef[2] + 3 * coef[3]) / h
+        rise0 = coef[1]
+        rise1 = coef[1] + 2 * coef[2] + 3 * coef[3]
+        d0 = np.where(np.abs(rise0) <= flat, 0.0, rise0) / h
+        d1 = np.where(np.abs(rise1) <= flat, 0.0, rise1) / h
         pieces.append((a, b, at_nodes[0], d0, at_nodes[3], d1))
     n = len(pieces) + 1
     width = len(curves)
