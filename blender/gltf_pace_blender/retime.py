@@ -41,16 +41,24 @@ def _group(fcurves, path, width, static):
     return curves, [float(v) for v in static]
 
 
-def _speed_dev(frames, points, fps):
-    """max |v / v_mean - 1| over the intervals that move, as LINEAR keys
-    play: the report's moving_speed_dev, measured on the keys as stored."""
-    d = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    dt = np.diff(frames) / fps
-    moving = d > 0
-    if not moving.any():
-        return 0.0
-    v = d[moving] / dt[moving]
-    return float(np.max(np.abs(v / (d[moving].sum() / dt[moving].sum()) - 1)))
+def _played(curves, statics, start, fps, options):
+    """gltf_pace's own measures of the LINEAR keys the curves hold, read
+    back as Blender stores them: its report on them as input, with the
+    path their polyline."""
+    points = None
+    frames = None
+    for i, curve in enumerate(curves):
+        if curve is None:
+            continue
+        co = np.empty(2 * len(curve.keyframe_points), dtype=np.float32)
+        curve.keyframe_points.foreach_get("co", co)
+        if points is None:
+            frames = co[0::2].astype(np.float64)
+            points = np.tile(np.asarray(statics, dtype=np.float64), (len(frames), 1))
+        points[:, i] = co[1::2]
+    measure = {k: v for k, v in options.items() if k in ("ease", "allow_backtrack")}
+    _, _, report = gltf_pace.retime_track((frames - start) / fps, points, "LINEAR", spline="linear", **measure)
+    return len(frames), report
 
 
 def _frames(times, start, scene_fps, key_fps):
@@ -60,6 +68,32 @@ def _frames(times, start, scene_fps, key_fps):
     grid = np.round(steps)
     on_grid = np.abs(steps - grid) < 1e-4
     return start + np.where(on_grid, grid / key_fps, times) * scene_fps
+
+
+def _as_stored(frames, values):
+    """Keys as Blender stores them (f32 frames and values), with the keys
+    inside a run of equal values left out (LINEAR plays the run without
+    them) and every frame after the one before: a key whose frame rounds
+    onto the last one's takes the next f32 frame, or is left out when it
+    holds the same value."""
+    frames = np.asarray(frames, dtype=np.float32)
+    values = np.asarray(values, dtype=np.float32)
+    n = len(frames)
+    same_as_before = np.zeros(n, dtype=bool)
+    same_as_before[1:] = np.all(values[1:] == values[:-1], axis=1)
+    inside_run = np.zeros(n, dtype=bool)
+    inside_run[1:-1] = same_as_before[1:-1] & same_as_before[2:]
+    keep_f, keep_v = [frames[0]], [values[0]]
+    for f, v, inside in zip(frames[1:], values[1:], inside_run[1:]):
+        if inside:
+            continue
+        if f <= keep_f[-1]:
+            if np.all(v == keep_v[-1]):
+                continue
+            f = np.nextafter(keep_f[-1], np.float32(np.inf))
+        keep_f.append(f)
+        keep_v.append(v)
+    return np.array(keep_f, dtype=np.float64), np.array(keep_v, dtype=np.float64)
 
 
 class Plan:
@@ -100,6 +134,7 @@ class Plan:
         except gltf_pace.GltfPaceError as e:
             raise Refused(f"{obj.name}: {e}") from None
         self.times, self.points, self.report, moved = out
+        self.options = options
         self.location, self.statics = location
         self.siblings = [(path, curves, m) for (path, (curves, _)), m in zip(groups, moved)]
 
@@ -117,24 +152,24 @@ class Plan:
             return curve if index is None else index[(curve.data_path, curve.array_index)]
 
         frames = _frames(self.times, self.start, self.scene_fps, self.key_fps)
-        stored = np.tile(np.asarray(self.statics), (len(frames), 1))
+        values = np.tile(np.asarray(self.statics), (len(frames), 1))
         for axis, curve in enumerate(self.location):
             if curve is not None:
-                curve = same(curve)
-                write_linear(curve, frames, self.points[:, axis])
-                co = np.empty(2 * len(curve.keyframe_points), dtype=np.float32)
-                curve.keyframe_points.foreach_get("co", co)
-                frames_stored, stored[:, axis] = co[0::2], co[1::2]
+                values[:, axis] = self.points[:, axis]
+        frames, values = _as_stored(frames, values)
+        for axis, curve in enumerate(self.location):
+            if curve is not None:
+                write_linear(same(curve), frames, values[:, axis])
         for _, curves, (t, v) in self.siblings:
-            f = _frames(t, self.start, self.scene_fps, self.key_fps)
+            f, v = _as_stored(_frames(t, self.start, self.scene_fps, self.key_fps), v)
             for i, curve in enumerate(curves):
                 if curve is not None:
                     write_linear(same(curve), f, v[:, i])
-        keys = f"{obj.name}: {self.keys_in} keys \u2192 {len(frames)}"
+        written = [same(c) if c is not None else None for c in self.location]
+        count, played = _played(written, self.statics, self.start, self.scene_fps, self.options)
+        keys = f"{obj.name}: {self.keys_in} keys \u2192 {count}"
         if report["ease"] == "constant":
-            played = _speed_dev(frames_stored.astype(np.float64), stored, self.scene_fps)
-            return f"{keys}, speed even to {_short(played)} (was {_short(report['moving_speed_dev_before'])})"
-        return (
-            f"{keys}, follows {report['ease']} to {_short(report['ease_err'])} of its length "
-            f"(was {_short(report['ease_err_before'])})"
-        )
+            was, now = report["moving_speed_dev_before"], played["moving_speed_dev_before"]
+            return f"{keys}, speed even to {_short(now)} (was {_short(was)})"
+        was, now = report["ease_err_before"], played["ease_err_before"]
+        return f"{keys}, follows {report['ease']} to {_short(now)} of its length (was {_short(was)})"
