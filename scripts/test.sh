@@ -3,7 +3,8 @@
 # Khronos glTF-Validator and three.js from the committed lock file;
 # Debian's native gltfpack, Blender as a second player and Chromium for
 # the plots page, when root),
-# then the Rust test suite and the Python package's (scripts/test_python.sh).
+# then the Rust test suite, the Python package's (scripts/test_python.sh)
+# and the Blender add-on's (scripts/test_blender.sh).
 # Tests whose oracle is missing skip with a message, except under CI=true,
 # where they fail.
 set -euo pipefail
@@ -26,3 +27,4 @@ fi
 cargo test --locked --all-targets
 cargo test --locked --doc
 bash scripts/test_python.sh
+bash scripts/test_blender.sh
