@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Option flags as `(name, value)` pairs, `None` for a switch.
 type Pairs = Vec<(String, Option<String>)>;
@@ -60,10 +60,16 @@ fn detached<T: Send>(
     })
 }
 
+/// The name of the package's `_errors` module, beside this one wherever
+/// the package was imported from (`gltf_pace`, or bundled inside another
+/// package, as the Blender add-on bundles it); set when the module loads.
+static ERRORS: OnceLock<String> = OnceLock::new();
+
 /// The package's exception for `fault`.
 fn raise(py: Python<'_>, fault: Fault) -> PyErr {
     let made = (|| -> PyResult<PyErr> {
-        let errors = py.import("gltf_pace._errors")?;
+        let name = ERRORS.get().map_or("gltf_pace._errors", String::as_str);
+        let errors = py.import(name)?;
         let value = match fault {
             Fault::Failed(f) if f.usage => errors.getattr("UsageError")?.call1((f.message,))?,
             Fault::Failed(f) => errors
@@ -487,6 +493,9 @@ fn run_job(
 /// The compiled module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let name = m.name()?.to_string();
+    let package = name.rsplit_once('.').map_or("gltf_pace", |(p, _)| p);
+    let _ = ERRORS.set(format!("{package}._errors"));
     m.add_class::<Outcome>()?;
     m.add_function(wrap_pyfunction!(option_flags, m)?)?;
     m.add_function(wrap_pyfunction!(check_options, m)?)?;

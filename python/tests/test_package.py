@@ -30,3 +30,28 @@ def test_installed_as_an_abi3_module_with_stubs() -> None:
         assert (folder / name).is_file(), name
     assert gltf_pace.Result.__module__ == "gltf_pace"
     assert gltf_pace.__version__ == "0.1.0"
+
+
+def test_bundled_under_another_name_raises_its_own_errors(tmp_path: Path) -> None:
+    # as the Blender add-on bundles it: gltf_pace_blender.gltf_pace
+    import shutil
+    import subprocess
+    import sys
+
+    shutil.copytree(Path(gltf_pace.__file__).parent, tmp_path / "bundle" / "gltf_pace")
+    (tmp_path / "bundle" / "__init__.py").write_text("")
+    code = (
+        "import sys\n"
+        "import bundle.gltf_pace as g\n"
+        "try:\n"
+        "    g.retime_track([0.0, 1.0], [[0, 0, 0], [1, 0, 0]], ease='smoothstp')\n"
+        "except g.UsageError as e:\n"
+        "    print(type(e).__module__, e)\n"
+        "print('gltf_pace' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert out.stdout.splitlines() == [
+        "bundle.gltf_pace._errors --ease smoothstp: unknown ease; did you mean smoothstep?"
+        " (gltf-pace eases lists them)",
+        "False",
+    ], out.stdout + out.stderr
