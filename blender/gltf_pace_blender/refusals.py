@@ -29,6 +29,22 @@ def _modifier(m):
     return getattr(m, "name", "") or _title(m.type)
 
 
+def _moves(obj):
+    """What animates `obj` itself (keys, drivers, constraints), or None."""
+    anim = obj.animation_data
+    if anim is not None:
+        curves = getattr(anim.action, "fcurves", None)  # none in Blender 5: any action moves it
+        if anim.action is not None and (curves is None or len(curves)):
+            return "keys"
+        if len(anim.drivers):
+            return "drivers"
+        if anim.use_nla and any(not t.mute and len(t.strips) for t in anim.nla_tracks):
+            return "NLA tracks"
+    if any(not c.mute and c.influence > 0 for c in obj.constraints):
+        return "constraints"
+    return None
+
+
 def why_not(obj, fcurves):
     """A sentence naming what keeps `obj` (with its action's `fcurves`)
     from being re-timed, or None."""
@@ -48,6 +64,15 @@ def why_not(obj, fcurves):
     if moving:
         named = [c.name if c.name == _title(c.type) else f"{c.name} ({_title(c.type)})" for c in moving]
         return f"{name}: constraints move it ({', '.join(named)}); the keys are not the path it plays"
+    parent = obj.parent
+    while parent is not None:
+        how = _moves(parent)
+        if how:
+            return (
+                f"{name}: its parent {parent.name} moves ({how}), so its keys are not the path it plays; "
+                "re-time the parent, or clear the parent keeping the transform"
+            )
+        parent = parent.parent
     if anim.use_tweak_mode:
         return f"{name}: its action is being tweaked in the NLA editor; leave tweak mode first"
     nla = [t.name for t in anim.nla_tracks if not t.mute and len(t.strips)]
