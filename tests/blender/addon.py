@@ -130,8 +130,10 @@ def select_only(*objs):
 
 
 def retime(**props):
-    """The operator as a menu runs it: with an undo step."""
-    return bpy.ops.anim.gltf_pace_retime("EXEC_DEFAULT", True, **props)
+    """The operator as a menu runs it: with an undo step. The options not
+    given are the defaults (Blender would take the last run's)."""
+    given = {"ease": "constant", "spline": "auto", "siblings": True, "keep_original": False, **props}
+    return bpy.ops.anim.gltf_pace_retime("EXEC_DEFAULT", True, **given)
 
 
 def retime_reporting(**props):
@@ -236,7 +238,7 @@ def exact_frames(old, fractions, skip=None):
     return steps, turns
 
 
-def judge(case, scene, obj, ghost, ease, start, end, rotation=True, hold=None):
+def judge(case, scene, obj, ghost, ease, start, end, rotation=True, hold=None, path_tol=1e-3):
     """Plays the re-timed object at every frame against the old path.
     `hold`: the point where the path stands still, whose frames and the
     steps into and out of it are left out of the speed."""
@@ -254,7 +256,7 @@ def judge(case, scene, obj, ghost, ease, start, end, rotation=True, hold=None):
     found = [old.nearest(p) for p in points]
     off = max(d for _, d, _ in found) / old.length
     figure(case, "path_off", off)
-    check(off <= 1e-3, f"{case}: a frame is {off:.2e} of the length off the old path")
+    check(off <= path_tol, f"{case}: a frame is {off:.2e} of the length off the old path")
     if hold is not None:
         still = np.linalg.norm(points - np.asarray(hold), axis=1) <= 1e-6
         held_before = sum(1 for f in frames if np.linalg.norm(pose(scene, ghost, f)[0] - hold) <= 1e-6)
@@ -350,7 +352,7 @@ def corner(scene, name="Corner"):
     )
 
 
-def run(case, scene, obj, ease, start, end, rotation=True, hold=None, **props):
+def run(case, scene, obj, ease, start, end, rotation=True, hold=None, path_tol=1e-3, **props):
     """Runs the operator on `obj` alone and judges it; a path that already
     plays as asked (two keys with Blender's handles are smoothstep) is
     left as it was, and says so."""
@@ -367,7 +369,7 @@ def run(case, scene, obj, ease, start, end, rotation=True, hold=None, **props):
     else:
         loc = [c for c in obj.animation_data.action.fcurves if c.data_path == "location"]
         check(all(k.interpolation == "LINEAR" for c in loc for k in c.keyframe_points), f"{case}: keys not LINEAR")
-    judge(case, scene, obj, ghost, ease, start, end, rotation=rotation, hold=hold)
+    judge(case, scene, obj, ghost, ease, start, end, rotation=rotation, hold=hold, path_tol=path_tol)
     return line
 
 
@@ -538,11 +540,70 @@ def test_refusals():
     child = dolly(scene, "Child")
     child.constraints.new("CHILD_OF").name = "Hold"
     refused(child, "Hold (Child Of)")
+    carrier = dolly(scene, "Carrier")
+    rider = dolly(scene, "Rider")
+    rider.parent = carrier
+    refused(rider, "parent Carrier moves")
+    # all refused at once: one message names each
+    select_only(still, plain, driven)
+    try:
+        retime()
+    except RuntimeError as e:
+        for name in ("Still", "Plain", "Driven"):
+            check(name in str(e), f"{name} not named in {e}")
+    else:
+        raise AssertionError("three objects to refuse were not refused")
     # a constraint that only turns it is no reason
     tracked = dolly(scene, "Tracked")
     tracked.constraints.new("TRACK_TO").target = rail
     select_only(tracked)
     check(retime() == {"FINISHED"}, "a Track To constraint was refused")
+
+
+def test_menus_and_options():
+    """The menu entries, the ease field's list, a misspelt ease, the
+    options siblings and fps, and two objects playing one action."""
+    for menu in ("VIEW3D_MT_object_animation", "GRAPH_MT_key"):
+        drawn = getattr(bpy.types, menu)._dyn_ui_initialize()
+        check(any(getattr(f, "__module__", "") == "gltf_pace_blender" for f in drawn), f"{menu}: no entry")
+    from gltf_pace_blender import gltf_pace, operator
+
+    listed = [n for n, _ in operator._ease_search(None, None, "")]
+    check(listed == [n for n, _ in gltf_pace.eases()], "the ease field does not list every ease")
+    sine = [n for n, _ in operator._ease_search(None, None, "SINE")]
+    check(sine and all("sine" in n for n in sine), f"searching 'SINE' lists {sine}")
+    scene = fresh_scene()
+    d = dolly(scene)
+    select_only(d)
+    before = keys_of(d)
+    try:
+        retime(ease="smoothstp")
+    except RuntimeError as e:
+        check("did you mean smoothstep" in str(e), f"a misspelt ease reads {e}")
+    else:
+        raise AssertionError("a misspelt ease was taken")
+    check(keys_of(d) == before, "a misspelt ease changed the keys")
+    turns = {k: v for k, v in before.items() if k[0] != "location"}
+    check(retime(siblings=False) == {"FINISHED"}, "siblings=False: the operator did not finish")
+    check({k: v for k, v in keys_of(d).items() if k[0] != "location"} == turns, "siblings=False moved rotation keys")
+    scene = fresh_scene()
+    obj = dolly(scene)
+    # a key every other frame: a frame between two lies on a chord twice
+    # as long, which cuts a turn by four times as much
+    line = run("fps12", scene, obj, "constant", 1, 60, path_tol=4e-3, fps=12.0)
+    count = int(re.search(r"\u2192 (\d+)", line).group(1))
+    check(30 <= count <= 34, f"fps=12 over 59 frames at 24 fps wrote {count} keys")
+    scene = fresh_scene()
+    a = keyed_empty(scene, "Lead", [(1, (0, 0, 0)), (9, (3, 1, 0)), (40, (6, 4, 1))])
+    b = bpy.data.objects.new("Twin", None)
+    scene.collection.objects.link(b)
+    b.animation_data_create()
+    b.animation_data.action = a.animation_data.action
+    select_only(a, b)
+    result, lines = retime_reporting()
+    check(result == {"FINISHED"}, "one action, two objects: the operator did not finish")
+    check(any(x.startswith("Twin: shares its keys with Lead") for x in lines), f"one action, two objects: {lines}")
+    print(f"shared action: {lines}", flush=True)
 
 
 def test_undo_and_keep_original():
@@ -591,6 +652,7 @@ def main():
         test_a_helix,
         lambda: test_random_paths(SEED, COUNT),
         test_refusals,
+        test_menus_and_options,
         test_undo_and_keep_original,
     ]
     for test in tests:
