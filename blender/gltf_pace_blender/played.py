@@ -5,7 +5,10 @@ Between two keys a Bezier F-curve is a cubic in time when its handles sit
 a third of the way along in time, as Blender's automatic handles do: four
 evaluations give that cubic exactly, and five more confirm it. A segment
 that is not one (handles moved, elastic or bounce easing) is split in
-halves until each piece's cubic plays within `tolerance` of Blender."""
+halves until each piece's cubic plays within `tolerance` of Blender. An
+instant inside a piece where the path stops (every component's slope
+zero, as where clamped handles reach each other's keys) becomes a key at
+rest."""
 
 import numpy as np
 
@@ -33,6 +36,31 @@ def _player(curves, statics):
         return out
 
     return play
+
+
+def _stop(coef, flat):
+    """The u in (0, 1) at which every component's slope across the piece
+    (coefficients `coef`, shape (4, width)) is within twice `flat` of
+    zero: the path stops there for an instant, as where Blender's clamped
+    handles reach each other's keys. None when there is none, when the
+    piece holds still throughout, or when it starts or ends at rest."""
+    slopes = np.stack([coef[1], 2 * coef[2], 3 * coef[3]])  # slope(u) = s0 + s1 u + s2 u^2
+    moving = np.abs(slopes).max(axis=0) > flat
+    at_ends = [slopes[0], slopes.sum(axis=0)]
+    # a piece that ends at rest has its stop at the key (its slope only
+    # creeps up from zero near there)
+    if not moving.any() or any(np.all(np.abs(s) <= 2 * flat) for s in at_ends):
+        return None
+    candidates = []
+    for i in np.flatnonzero(moving):
+        s0, s1, s2 = slopes[:, i]
+        candidates += [r.real for r in np.roots([s2, s1, s0])]
+        if s2 != 0:
+            candidates.append(-s1 / (2 * s2))  # a double root blurred to a pair
+    for u in sorted(candidates):
+        if 1e-3 < u < 1 - 1e-3 and np.all(np.abs(slopes[0] + slopes[1] * u + slopes[2] * u * u) <= 2 * flat):
+            return float(u)
+    return None
 
 
 def hermite_keys(curves, statics, start, end, fps, tolerance_rel=1e-6):
@@ -83,7 +111,15 @@ def hermite_keys(curves, statics, start, end, fps, tolerance_rel=1e-6):
         rise1 = coef[1] + 2 * coef[2] + 3 * coef[3]
         d0 = np.where(np.abs(rise0) <= flat, 0.0, rise0) / h
         d1 = np.where(np.abs(rise1) <= flat, 0.0, rise1) / h
-        pieces.append((a, b, at_nodes[0], d0, at_nodes[3], d1))
+        stop = _stop(coef, flat)
+        if stop is None:
+            pieces.append((a, b, at_nodes[0], d0, at_nodes[3], d1))
+            continue
+        # a key there, at rest: gltf_pace times a stop at a key
+        at = a + h * stop
+        p_stop, still = play(np.array([at]))[0], np.zeros(len(curves))
+        pieces.append((a, at, at_nodes[0], d0, p_stop, still))
+        pieces.append((at, b, p_stop, still, at_nodes[3], d1))
     n = len(pieces) + 1
     width = len(curves)
     times = np.empty(n)

@@ -421,6 +421,28 @@ def test_a_hold():
     run("hold", scene, keyed_empty(scene, "Pause", keys), "constant", 1, 80, rotation=False, hold=(5, 3, 1))
 
 
+def test_a_stop():
+    """A slow leg (frames 58 to 79) between fast ones: Blender clamps each
+    of its handles to the other key's value, so the path stops for an
+    instant in its middle, every axis at once; gltf_pace left that path
+    as it was until the add-on put a key at rest there. It ends in a
+    hold."""
+    scene = fresh_scene(fps=30, start=10, end=95)
+    keys = [  # as a random draw made them: the failure needed the exact values
+        (10, (0.0, 0.0, 0.0)),
+        (30, (2.545598193707391, 0.7204573974561105, -0.25871134030901644)),
+        (46, (5.417201836081441, 1.3658614005815133, -0.702260895511549)),
+        (51, (7.1365282302322885, 1.6532102445096122, -0.8189313547505188)),
+        (58, (8.44935666810067, 2.215451420175076, -0.5837455101227454)),
+        (79, (9.057497974204075, 2.485299653846576, -0.47077730293575987)),
+        (88, (11.09462923500175, 3.6607530009928446, 0.4439213253421052)),
+        (95, (11.09462923500175, 3.6607530009928446, 0.4439213253421052)),
+    ]
+    obj = keyed_empty(scene, "Stop", keys)
+    line = run("stop", scene, obj, "constant", 10, 95, rotation=False, hold=keys[-1][1])
+    check("left as it was" not in line, f"stop: {line}")
+
+
 def test_a_helix():
     """A path that turns in three dimensions all along: 9 keys on a helix
     at uneven frames, keyed with a 2-turn roll."""
@@ -649,6 +671,7 @@ def main():
         test_quaternions_and_an_ease_at_30_fps,
         test_moved_handles,
         test_a_hold,
+        test_a_stop,
         test_a_helix,
         lambda: test_random_paths(SEED, COUNT),
         test_refusals,
