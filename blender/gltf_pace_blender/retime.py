@@ -25,8 +25,10 @@ class Refused(Exception):
 
 
 def _short(x):
-    """2 significant digits, exponent without padding: 1.1e-6, 0.86."""
-    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), f"{x:.2g}")
+    """2 significant digits, below 1e-3 as a power of ten without padding:
+    1.1e-6, 1e-5, 0.0042, 0.86."""
+    text = f"{x:.2g}" if x == 0 or abs(x) >= 1e-3 else f"{x:.1e}".replace(".0e", "e")
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + m.group(1).replace("+", "") + m.group(2), text)
 
 
 def _group(fcurves, path, width, static):
