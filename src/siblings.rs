@@ -1,15 +1,16 @@
 //! Re-timing a node's other channels (rotation, scale, weights) with the
-//! translation's [`Clock`] (its [`TimeWarp`], or the path times of its
-//! LINEAR keys), so that the node has the orientation, scale and weights
-//! it had when it passes each point of its path.
+//! translation's [`TimeMap`] (its [`TimeWarp`](crate::retime::TimeWarp),
+//! or a table of the path times of its LINEAR keys), so that the node has the
+//! orientation, scale and weights it had when it passes each point of its
+//! path.
 //!
 //! Output time τ shows what the input showed at original time `w(τ)`
-//! ([`Clock::original_time`]). The clock is the identity outside the
+//! ([`TimeMap::original_time`]). The map is the identity outside the
 //! translation's time range.
 //!
 //! - STEP channels keep their values; each key moves to the output time at
 //!   which its original time is reached (`w⁻¹(t_i)`,
-//!   [`Clock::output_time`]), so every change happens at the same point
+//!   [`TimeMap::output_time`]), so every change happens at the same point
 //!   of the path.
 //! - LINEAR and CUBICSPLINE channels become LINEAR, sampled as a glTF
 //!   player plays the input (linear, spherical linear for rotations with the
@@ -18,68 +19,9 @@
 //!   translation's new key times in between. Every original key value is
 //!   kept exactly at its new time; rotations stay unit length.
 
-use crate::retime::TimeWarp;
-use crate::track::{Interpolation, Track};
-
-/// The map between output time and original (path) time that the
-/// siblings follow: the translation's own.
-#[derive(Debug, Clone, Copy)]
-pub enum Clock<'a> {
-    /// The time warp itself: right where the translation's keys follow it
-    /// exactly (CUBICSPLINE output).
-    Warp(&'a TimeWarp<'a>),
-    /// The translation's keys: output times and the path time at which
-    /// each key sits on the curve, both non-decreasing, joined linearly.
-    /// LINEAR keys are chord-equalized, so they sit up to a few frames of
-    /// path time away from the warp on long channels; following them keeps
-    /// the node's orientation at each key the one it had at that point.
-    Keys {
-        /// Output times of the keys, seconds.
-        output: &'a [f64],
-        /// Path time of each key, seconds.
-        path: &'a [f64],
-    },
-}
-
-impl Clock<'_> {
-    /// Original time shown at output time `tau`.
-    pub fn original_time(&self, tau: f64) -> f64 {
-        match self {
-            Clock::Warp(w) => w.original_time(tau),
-            Clock::Keys { output, path } => interpolate(output, path, tau),
-        }
-    }
-
-    /// Output time at which original time `t` is reached (identity outside
-    /// the translation's range).
-    pub fn output_time(&self, t: f64) -> f64 {
-        match self {
-            Clock::Warp(w) => w.output_time(t),
-            Clock::Keys { output, path } => interpolate(path, output, t),
-        }
-    }
-}
-
-/// `y` at `x` on the polyline through `(xs[i], ys[i])` (`xs`
-/// non-decreasing; the first of equal `xs` wins); the identity outside
-/// `[xs[0], xs[n-1]]`.
-fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len().min(ys.len());
-    if n == 0 || x < xs[0] || x > xs[n - 1] {
-        return x;
-    }
-    let i = xs[..n].partition_point(|&v| v < x);
-    if i == 0 {
-        return ys[0];
-    }
-    let (x0, x1) = (xs[i - 1], xs[i.min(n - 1)]);
-    let (y0, y1) = (ys[i - 1], ys[i.min(n - 1)]);
-    if x1 > x0 {
-        y0 + (y1 - y0) * ((x - x0) / (x1 - x0))
-    } else {
-        y1
-    }
-}
+use crate::numeric::f32::{f32_next, f32_round};
+use crate::retime::TimeMap;
+use crate::track::{Interpolation, TargetPath, Track};
 
 /// Plays `track` as a glTF player does, finding the key interval by
 /// walking from the previous one, so a sweep over m times that never
@@ -179,44 +121,125 @@ fn slerp(a: &[f64], b: &[f64], u: f64, out: &mut Vec<f64>) {
     normalize(&mut out[start..]);
 }
 
+/// A STEP `track` whose keys moved to the output times `moved`: each key
+/// at its new time (f32), the later of two that land on one time kept.
+fn warp_step(track: &Track, moved: &[f64]) -> Track {
+    let mut times: Vec<f64> = Vec::with_capacity(track.len());
+    let mut values: Vec<f64> = Vec::with_capacity(track.values.len());
+    for (i, &t) in moved.iter().enumerate() {
+        let t = f32_round(t);
+        if times.last() == Some(&t) {
+            // two keys now at one f32 time: the later one shows from there on
+            values.truncate(values.len() - track.width);
+            times.pop();
+        }
+        times.push(t);
+        values.extend_from_slice(track.key_value(i));
+    }
+    Track {
+        times,
+        width: track.width,
+        interpolation: Interpolation::Step,
+        values,
+    }
+}
+
+/// The keys of a LINEAR output being written: moved original keys and
+/// grid times played, in order (a jump stays a jump at the next f32
+/// time).
+struct Writer<'t, 'm, M> {
+    track: &'t Track,
+    map: &'m M,
+    player: Player<'t>,
+    times: Vec<f64>,
+    values: Vec<f64>,
+    scratch: Vec<f64>,
+    /// The original key pushed last, if the last entry is one.
+    last_key: Option<usize>,
+}
+
+impl<M: TimeMap> Writer<'_, '_, M> {
+    /// Writes the moved keys `moved` and the grid times inside
+    /// `(first, last)` that no moved key is within `tol` of, in order
+    /// (keys first on ties).
+    fn merge(&mut self, moved: &[f64], grid: &[f64], (first, last, tol): (f64, f64, f64)) {
+        let mut next_key = 0;
+        for &g in grid {
+            if !(g > first && g < last) {
+                continue;
+            }
+            while next_key < moved.len() && moved[next_key] <= g {
+                self.push(moved[next_key], Some(next_key));
+                next_key += 1;
+            }
+            // the moved keys on either side of g
+            let after = moved.get(next_key).is_some_and(|&m| m - g < tol);
+            let before = next_key > 0 && g - moved[next_key - 1] < tol;
+            if !after && !before {
+                self.push(g, None);
+            }
+        }
+        while next_key < moved.len() {
+            self.push(moved[next_key], Some(next_key));
+            next_key += 1;
+        }
+    }
+
+    /// Appends output time `tau`: original key `key`, or the track played
+    /// at the original time there.
+    fn push(&mut self, tau: f64, key: Option<usize>) {
+        let track = self.track;
+        let mut t = f32_round(tau);
+        if let Some(&l) = self.times.last().filter(|&&l| t <= l) {
+            let jump = matches!((self.last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
+            if jump {
+                t = f64::from(f32_next(l as f32, true));
+            } else if key.is_none() {
+                return;
+            } else {
+                self.values.truncate(self.values.len() - track.width);
+                self.times.pop();
+            }
+        }
+        self.last_key = key;
+        self.times.push(t);
+        match key {
+            Some(i) => self.values.extend_from_slice(track.key_value(i)),
+            None => {
+                self.scratch.clear();
+                self.player
+                    .play(self.map.original_time(tau), &mut self.scratch);
+                self.values.extend_from_slice(&self.scratch);
+            }
+        }
+    }
+}
+
 /// Re-times `track` (a channel of the same node, or of a node that hangs
-/// on it; `rotation`: unit quaternions, played by slerp) by `clock`;
-/// `grid` are the translation's new key times. See the module docs. A
-/// jump (two keys at one time) stays a jump: the later key is written at
-/// the next f32 time.
+/// on it, whose `target` says how it plays: rotations by slerp; `None`
+/// for a pointer's property, played linearly) by `map`; `grid` are the
+/// translation's new key times. See the module docs. A jump (two keys at
+/// one time) stays a jump: the later key is written at the next f32 time.
 ///
 /// One pass each: the original keys are moved in order (the warp is
 /// monotone), merged with the grid times in order (a grid time within a
 /// quarter grid step of a moved key is left out), and the track is played
 /// at the warped grid times, which never decrease, by walking through its
 /// key intervals.
-pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f64]) -> Track {
+pub fn warp_sibling(
+    track: &Track,
+    target: Option<TargetPath>,
+    map: &impl TimeMap,
+    grid: &[f64],
+) -> Track {
     // the warp is monotone; a running maximum keeps any rounding of it
     // from moving a key before the one it followed
-    let mut moved: Vec<f64> = track.times.iter().map(|&t| clock.output_time(t)).collect();
+    let mut moved: Vec<f64> = track.times.iter().map(|&t| map.output_time(t)).collect();
     for i in 1..moved.len() {
         moved[i] = moved[i].max(moved[i - 1]);
     }
-    let f32r = crate::emit::f32_round;
     if track.interpolation == Interpolation::Step {
-        let mut times: Vec<f64> = Vec::with_capacity(track.len());
-        let mut values: Vec<f64> = Vec::with_capacity(track.values.len());
-        for (i, &t) in moved.iter().enumerate() {
-            let t = f32r(t);
-            if times.last() == Some(&t) {
-                // two keys now at one f32 time: the later one shows from there on
-                values.truncate(values.len() - track.width);
-                times.pop();
-            }
-            times.push(t);
-            values.extend_from_slice(track.key_value(i));
-        }
-        return Track {
-            times,
-            width: track.width,
-            interpolation: Interpolation::Step,
-            values,
-        };
+        return warp_step(track, &moved);
     }
     let (first, last) = (moved[0], moved[moved.len() - 1]);
     let step = if grid.len() > 1 {
@@ -226,64 +249,22 @@ pub fn warp_sibling(track: &Track, rotation: bool, clock: &Clock<'_>, grid: &[f6
     };
     let tol = 0.25 * step;
     let capacity = moved.len() + grid.len();
-    let mut times: Vec<f64> = Vec::with_capacity(capacity);
-    let mut values: Vec<f64> = Vec::with_capacity(capacity * track.width);
-    let mut player = Player::new(track, rotation);
-    let mut scratch: Vec<f64> = Vec::with_capacity(track.width);
-    // (output time, original key index if it is an original key), in order:
-    // a merge of the moved keys and the kept grid times, keys first on ties
-    let mut next_key = 0;
-    // the original key pushed last, if the last entry is one
-    let mut last_key: Option<usize> = None;
-    let mut push = |tau: f64, key: Option<usize>, times: &mut Vec<f64>, values: &mut Vec<f64>| {
-        let mut t = f32r(tau);
-        if let Some(&l) = times.last().filter(|&&l| t <= l) {
-            let jump =
-                matches!((last_key, key), (Some(p), Some(k)) if track.times[p] == track.times[k]);
-            if jump {
-                t = f64::from(crate::emit::f32_next(l as f32, true));
-            } else if key.is_none() {
-                return;
-            } else {
-                values.truncate(values.len() - track.width);
-                times.pop();
-            }
-        }
-        last_key = key;
-        times.push(t);
-        match key {
-            Some(i) => values.extend_from_slice(track.key_value(i)),
-            None => {
-                scratch.clear();
-                player.play(clock.original_time(tau), &mut scratch);
-                values.extend_from_slice(&scratch);
-            }
-        }
+    let rotation = target == Some(TargetPath::Rotation);
+    let mut w = Writer {
+        track,
+        map,
+        player: Player::new(track, rotation),
+        times: Vec::with_capacity(capacity),
+        values: Vec::with_capacity(capacity * track.width),
+        scratch: Vec::with_capacity(track.width),
+        last_key: None,
     };
-    for &g in grid {
-        if !(g > first && g < last) {
-            continue;
-        }
-        while next_key < moved.len() && moved[next_key] <= g {
-            push(moved[next_key], Some(next_key), &mut times, &mut values);
-            next_key += 1;
-        }
-        // the moved keys on either side of g
-        let after = moved.get(next_key).is_some_and(|&m| m - g < tol);
-        let before = next_key > 0 && g - moved[next_key - 1] < tol;
-        if !after && !before {
-            push(g, None, &mut times, &mut values);
-        }
-    }
-    while next_key < moved.len() {
-        push(moved[next_key], Some(next_key), &mut times, &mut values);
-        next_key += 1;
-    }
+    w.merge(&moved, grid, (first, last, tol));
     Track {
-        times,
+        times: w.times,
         width: track.width,
         interpolation: Interpolation::Linear,
-        values,
+        values: w.values,
     }
 }
 

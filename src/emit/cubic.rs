@@ -8,11 +8,13 @@
 
 use super::quantize::{round_between, round_chain};
 use super::schedule::cubic_times;
-use super::targets::CUBIC_SPEED_TOL;
 use super::Timing;
 use crate::curve::{CubicPath, CubicSegment, Curve};
+use crate::geometry::{one_sided_direction, Side};
 use crate::numeric::f32::{f32_round, f32_round3};
-use crate::retime::{one_sided_direction, Side, TimeWarp};
+use crate::numeric::golden::golden_max;
+use crate::retime::TimeWarp;
+use crate::targets::Targets;
 use crate::track::{Interpolation, Track};
 use glam::DVec3;
 
@@ -54,9 +56,9 @@ const INFINITE_SPEED_SPAN: f64 = 1e-3;
 /// `schedule`), then refined for speed (see [`refine`]).
 pub(super) fn emit_cubic(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    timing: Timing,
-    max_keys: usize,
+    warp: &TimeWarp,
+    (timing, max_keys): (Timing, usize),
+    targets: &Targets,
 ) -> Track {
     // (key time as f32, exact output time, original time) of the hold
     // ends and corners: at those keys the original time comes from the
@@ -75,7 +77,7 @@ pub(super) fn emit_cubic(
     // where the path or the speed needs them
     let bound = super::tolerance(path, timing);
     let exact_taus: Vec<f64> = warp.breakpoints(true).iter().map(|b| b.0).collect();
-    let times = cubic_times(warp, timing, &exact_taus, max_keys);
+    let times = cubic_times(warp, (timing, max_keys), &exact_taus, targets);
     let originals: Vec<f64> = times
         .iter()
         .map(|&tau| {
@@ -86,12 +88,13 @@ pub(super) fn emit_cubic(
                 .map_or_else(|| warp.original_time(tau), |b| b.2)
         })
         .collect();
-    refine(path, warp, (&times, &originals), (max_keys, bound))
+    let tol = targets.cubic_speed_tol();
+    refine(path, warp, (&times, &originals), (max_keys, bound, tol))
 }
 
 /// A CUBICSPLINE key at output time `tau`, original time `t`:
 /// `[in-tangent, value, out-tangent]`, tangents per second, one-sided.
-fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3; 3] {
+fn cubic_key(path: &CubicPath, warp: &TimeWarp, tau: f64, t: f64) -> [DVec3; 3] {
     let (t0, t1) = warp.domain();
     // the outer tangent of an end key is never played: it mirrors the
     // inner one (the ease's own speed there may be infinite, e.g.
@@ -109,7 +112,7 @@ fn cubic_key(path: &CubicPath, warp: &TimeWarp<'_>, tau: f64, t: f64) -> [DVec3;
 /// over the interval from key `a` to key `b`, as a fraction of `mean`
 /// (sampled at [`CUBIC_CHECK_SAMPLES`] interior points).
 fn cubic_interval_error(
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     a: (f64, &[DVec3; 3]),
     b: (f64, &[DVec3; 3]),
     mean: f64,
@@ -132,7 +135,7 @@ type Neighbour = Option<(f64, DVec3)>;
 
 /// CUBICSPLINE emission with refinement: after placing the keys, any
 /// interval whose played speed strays from the target by more than
-/// [`CUBIC_SPEED_TOL`] of the mean speed gets a key at its middle, for up
+/// the speed tolerance (`tol`: a third of the CUBICSPLINE target) of the mean speed gets a key at its middle, for up
 /// to [`CUBIC_REFINE_PASSES`] rounds and down to intervals of
 /// [`CUBIC_COARSE_INTERVAL_S`] first, then [`CUBIC_MIN_INTERVAL_S`],
 /// where its two halves are better than it with the keys as written (f32
@@ -144,9 +147,9 @@ type Neighbour = Option<(f64, DVec3)>;
 /// its run worse). The keys returned are the f32 values written.
 fn refine(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (times, originals): (&[f64], &[f64]),
-    (max_keys, bound): (usize, Option<f64>),
+    (max_keys, bound, tol): (usize, Option<f64>, f64),
 ) -> Track {
     let (t0, t1) = warp.domain();
     let refiner = Refiner {
@@ -155,6 +158,7 @@ fn refine(
         mean: (warp.length() / (t1 - t0)).max(f64::MIN_POSITIVE),
         max_keys,
         bound,
+        tol,
     };
     let mut keys: Vec<CubicKey> = times
         .iter()
@@ -207,21 +211,23 @@ struct Pass {
 }
 
 /// What every refinement pass works with.
-struct Refiner<'a, 'w> {
+struct Refiner<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     /// The mean speed, scene units per second.
     mean: f64,
     max_keys: usize,
     /// The stated bound on the played path's distance from the curve,
     /// scene units, if any.
     bound: Option<f64>,
+    /// An interval whose played speed strays by more than this is split
+    /// (a share of the mean speed).
+    tol: f64,
 }
 
-impl Refiner<'_, '_> {
+impl Refiner<'_> {
     /// Measures every interval of `keys` as written and, unless `last`,
-    /// splits those that stray by more than [`CUBIC_SPEED_TOL`] and are at
-    /// least twice `floor` (seconds) long, where [`Self::split`] finds the
+    /// splits those that stray by more than `tol` and are at least twice `floor` (seconds) long, where [`Self::split`] finds the
     /// halves better.
     fn pass(&self, keys: &[CubicKey], floor: f64, last: bool) -> Pass {
         // the errors are those of the keys as written: f32 values, rounded
@@ -250,10 +256,10 @@ impl Refiner<'_, '_> {
                     hermite_bound(self.path, self.warp, (a, &shown[i]), (b, &shown[i + 1]), d);
                 off / d
             });
-            worst = worst.max(err.max(far * CUBIC_SPEED_TOL));
+            worst = worst.max(err.max(far * self.tol));
             // (keys already taken and still to come may not pass max_keys)
             let full = refined.len() + (keys.len() - i) >= self.max_keys;
-            if (err <= CUBIC_SPEED_TOL && far <= 1.0) || b - a < 2.0 * floor || last || full {
+            if (err <= self.tol && far <= 1.0) || b - a < 2.0 * floor || last || full {
                 continue;
             }
             let split = if far > 1.0 {
@@ -364,43 +370,10 @@ impl Refiner<'_, '_> {
         let (pa, pb) = (warp.original_time(a), warp.original_time(b));
         let t = sharpest(path, pa, pb)?;
         let tau = f32_round(warp.output_time(t));
+        if tau >= b || tau <= a {
+            return self.apex_at_key(keys, i, shown, tau >= b);
+        }
         let (t0, t1) = warp.domain();
-        let chord = |from: f64, to: f64| {
-            let d = path.position(to) - path.position(from);
-            (d != DVec3::ZERO).then(|| d.normalize())
-        };
-        let reach = |k: u32| 0.5f64.powi(k as i32);
-        let err_with = |ka: &[DVec3; 3], kb: &[DVec3; 3]| {
-            cubic_interval_error(warp, (a, ka), (b, kb), self.mean)
-        };
-        let best = |c: Vec<(Change, f64)>| c.into_iter().min_by(|x, y| x.1.total_cmp(&y.1));
-        if tau >= b {
-            // the turn is at key b: its in-tangent along a chord
-            let v = one_sided_speed(warp, b, t0);
-            return best(
-                (0..APEX_REACHES)
-                    .filter_map(|k| chord(pb - reach(k) * (pb - pa), pb))
-                    .map(|dir| {
-                        let mut kb = shown[i + 1];
-                        kb[0] = dir * v;
-                        (Change::In(dir * v), err_with(&shown[i], &kb))
-                    })
-                    .collect(),
-            );
-        }
-        if tau <= a {
-            let v = one_sided_speed(warp, a, t1);
-            return best(
-                (0..APEX_REACHES)
-                    .filter_map(|k| chord(pa, pa + reach(k) * (pb - pa)))
-                    .map(|dir| {
-                        let mut ka = shown[i];
-                        ka[2] = dir * v;
-                        (Change::Out(dir * v), err_with(&ka, &shown[i + 1]))
-                    })
-                    .collect(),
-            );
-        }
         let t = warp.original_time(tau).clamp(pa, pb);
         let p = path.position(t);
         let (v_in, v_out) = (
@@ -410,14 +383,68 @@ impl Refiner<'_, '_> {
         best(
             (0..APEX_REACHES)
                 .filter_map(|k| {
-                    let before = chord(t - reach(k) * (t - pa), t)?;
-                    let after = chord(t, t + reach(k) * (pb - t))?;
+                    let before = chord(path, t - reach(k) * (t - pa), t)?;
+                    let after = chord(path, t, t + reach(k) * (pb - t))?;
                     let km = (tau, [before * v_in, p, after * v_out]);
                     Some((Change::Key(km), self.halves(keys, i, (exact, shown), km)))
                 })
                 .collect(),
         )
     }
+
+    /// [`Self::apex`] where the turn is at a key of interval `i` (`at_end`:
+    /// key `i + 1`, else key `i`): that key's tangent into the interval
+    /// along the chord that plays best.
+    fn apex_at_key(
+        &self,
+        keys: &[CubicKey],
+        i: usize,
+        shown: &[[DVec3; 3]],
+        at_end: bool,
+    ) -> Option<(Change, f64)> {
+        let warp = self.warp;
+        let (a, b) = (keys[i].0, keys[i + 1].0);
+        let (pa, pb) = (warp.original_time(a), warp.original_time(b));
+        let (t0, t1) = warp.domain();
+        let err_with = |ka: &[DVec3; 3], kb: &[DVec3; 3]| {
+            cubic_interval_error(warp, (a, ka), (b, kb), self.mean)
+        };
+        let tried = (0..APEX_REACHES).filter_map(|k| {
+            if at_end {
+                // the turn is at key b: its in-tangent along a chord
+                let v = one_sided_speed(warp, b, t0);
+                let dir = chord(self.path, pb - reach(k) * (pb - pa), pb)?;
+                let mut kb = shown[i + 1];
+                kb[0] = dir * v;
+                Some((Change::In(dir * v), err_with(&shown[i], &kb)))
+            } else {
+                let v = one_sided_speed(warp, a, t1);
+                let dir = chord(self.path, pa, pa + reach(k) * (pb - pa))?;
+                let mut ka = shown[i];
+                ka[2] = dir * v;
+                Some((Change::Out(dir * v), err_with(&ka, &shown[i + 1])))
+            }
+        });
+        best(tried.collect())
+    }
+}
+
+/// The unit direction from the path's point at `from` to that at `to`,
+/// `None` where they coincide.
+fn chord(path: &CubicPath, from: f64, to: f64) -> Option<DVec3> {
+    let d = path.position(to) - path.position(from);
+    (d != DVec3::ZERO).then(|| d.normalize())
+}
+
+/// The share of the way to an interval's end the `k`-th apex chord
+/// reaches: 2⁻ᵏ.
+fn reach(k: u32) -> f64 {
+    0.5f64.powi(k as i32)
+}
+
+/// The change that plays best (least error) of `c`.
+fn best(c: Vec<(Change, f64)>) -> Option<(Change, f64)> {
+    c.into_iter().min_by(|x, y| x.1.total_cmp(&y.1))
 }
 
 /// What a refinement makes of one interval: a key inside it, or a new
@@ -444,15 +471,7 @@ const APEX_SAMPLES: usize = 64;
 /// [`APEX_SAMPLES`] interior samples, narrowed by golden section between
 /// its neighbours.
 fn sharpest(path: &CubicPath, ta: f64, tb: f64) -> Option<f64> {
-    let kappa = |t: f64| {
-        let v = path.velocity(t);
-        let speed = v.length();
-        if speed > 0.0 {
-            v.cross(path.acceleration(t)).length() / (speed * speed * speed)
-        } else {
-            f64::INFINITY
-        }
-    };
+    let kappa = |t: f64| path.curvature(t);
     let step = (tb - ta) / (APEX_SAMPLES + 1) as f64;
     if step.is_nan() || step <= 0.0 {
         return None;
@@ -460,18 +479,12 @@ fn sharpest(path: &CubicPath, ta: f64, tb: f64) -> Option<f64> {
     let (best, _) = (1..=APEX_SAMPLES)
         .map(|j| (j, kappa(ta + step * j as f64)))
         .max_by(|x, y| x.1.total_cmp(&y.1))?;
-    let (mut lo, mut hi) = (ta + step * (best - 1) as f64, ta + step * (best + 1) as f64);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..40 {
-        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        if kappa(x1) >= kappa(x2) {
-            hi = x2;
-        } else {
-            lo = x1;
-        }
-    }
-    Some(0.5 * (lo + hi))
+    let (lo, hi) = (ta + step * (best - 1) as f64, ta + step * (best + 1) as f64);
+    Some(golden_max(kappa, lo, hi, SHARPEST_STEPS))
 }
+
+/// Golden-section steps that narrow [`sharpest`] (40: 4e-9 of two samples).
+const SHARPEST_STEPS: usize = 40;
 
 /// Most halvings of one Hermite and curve pair by [`hermite_bound`].
 const HERMITE_BOUND_DEPTH: u32 = 12;
@@ -487,7 +500,7 @@ const HERMITE_BOUND_DEPTH: u32 = 12;
 /// halved until it is not. Any pairing bounds the distance to the curve.
 fn hermite_bound(
     path: &CubicPath,
-    warp: &TimeWarp<'_>,
+    warp: &TimeWarp,
     (ta, ka): (f64, &[DVec3; 3]),
     (tb, kb): (f64, &[DVec3; 3]),
     limit: f64,
@@ -528,12 +541,7 @@ fn hermite_bound(
 /// (scene units): the largest [`hermite_bound`] of its intervals as
 /// written, decided against `limit` (the stated bound). It is an upper
 /// bound: the played path is nowhere farther from the curve.
-pub(super) fn played_bound(
-    path: &CubicPath,
-    warp: &TimeWarp<'_>,
-    track: &Track,
-    limit: f64,
-) -> f64 {
+pub(super) fn played_bound(path: &CubicPath, warp: &TimeWarp, track: &Track, limit: f64) -> f64 {
     let key = |k: usize| -> [DVec3; 3] {
         let v = &track.values[9 * k..9 * k + 9];
         [0, 3, 6].map(|j| DVec3::new(v[j], v[j + 1], v[j + 2]))
@@ -553,13 +561,13 @@ pub(super) fn played_bound(
 }
 
 /// The curve, its warp and the limit of one [`hermite_bound`].
-struct Pair<'a, 'w> {
+struct Pair<'a> {
     path: &'a CubicPath,
-    warp: &'a TimeWarp<'w>,
+    warp: &'a TimeWarp,
     limit: f64,
 }
 
-impl Pair<'_, '_> {
+impl Pair<'_> {
     /// The bound for the Hermite piece `h` (Bézier control points) over
     /// output times `(a, b)` against the curve over path times `(t0, t1)`
     /// (inside one segment), halved in output time while above the limit.
@@ -699,7 +707,7 @@ fn round_runs(points: &[DVec3]) -> Vec<DVec3> {
 /// finite (a vertical tangent, e.g. ease-in-circ at t = 1) the mean speed
 /// over the first [`INFINITE_SPEED_SPAN`] of the interval on that side is
 /// used.
-fn one_sided_speed(warp: &TimeWarp<'_>, tau: f64, toward: f64) -> f64 {
+fn one_sided_speed(warp: &TimeWarp, tau: f64, toward: f64) -> f64 {
     let h = toward - tau;
     if h == 0.0 {
         return warp.speed(tau);

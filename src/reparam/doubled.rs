@@ -2,9 +2,9 @@
 //! values a hair apart means one key, not a cut. Such pairs are merged
 //! before the channel is re-timed, so it is fitted as one path.
 
-use super::channel::JITTER_STEPS;
 use crate::numeric::f32::f32_ulp;
 use crate::track::{Interpolation, Track};
+use glam::DVec3;
 
 /// A repeated key time whose two values are closer than this fraction of
 /// the shorter adjacent chord is a doubled key (dimensionless): a hundredth
@@ -12,21 +12,17 @@ use crate::track::{Interpolation, Track};
 /// than any measure sees.
 const DOUBLED_REL: f64 = 1e-4;
 
-/// `track` with every doubled key (see the module docs) merged into one,
-/// keeping the later value (the one a player shows from that time on) and,
-/// for CUBICSPLINE, the earlier key's in-tangent; and a note saying so.
-/// `None` when no key time repeats with values that close (a real jump
-/// stays, and is re-timed piece by piece).
-pub(super) fn merge_doubled(track: &Track) -> Option<(Track, String)> {
-    let points = track.points()?;
+/// Which keys `k` of `track` are doubled: their time equals that of key
+/// `k + 1` and their values are one (see the module docs), with
+/// `jitter_steps` the targets' jitter floor.
+fn doubled_keys(track: &Track, points: &[DVec3], jitter_steps: f64) -> Vec<bool> {
     let n = points.len();
     let magnitude = points
         .iter()
         .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
-    let floor = JITTER_STEPS * f32_ulp(magnitude);
+    let floor = jitter_steps * f32_ulp(magnitude);
     let chord = |a: usize, b: usize| (points[b] - points[a]).length();
-    // keys k whose time equals that of key k + 1 and whose values are one
-    let doubled: Vec<bool> = (0..n)
+    (0..n)
         .map(|k| {
             if k + 1 >= n || track.times[k] != track.times[k + 1] {
                 return false;
@@ -40,7 +36,19 @@ pub(super) fn merge_doubled(track: &Track) -> Option<(Track, String)> {
                 .fold(f64::INFINITY, f64::min);
             gap <= floor || (adjacent.is_finite() && gap < DOUBLED_REL * adjacent)
         })
-        .collect();
+        .collect()
+}
+
+/// `track` with every doubled key (see the module docs) merged into one,
+/// keeping the later value (the one a player shows from that time on) and,
+/// for CUBICSPLINE, the earlier key's in-tangent; and a note saying so.
+/// `None` when no key time repeats with values that close (a real jump
+/// stays, and is re-timed piece by piece). `jitter_steps` is the
+/// targets' jitter floor.
+pub(super) fn merge_doubled(track: &Track, jitter_steps: f64) -> Option<(Track, String)> {
+    let points = track.points()?;
+    let n = points.len();
+    let doubled = doubled_keys(track, &points, jitter_steps);
     let count = doubled.iter().filter(|&&d| d).count();
     if count == 0 {
         return None;
@@ -59,7 +67,7 @@ pub(super) fn merge_doubled(track: &Track) -> Option<(Track, String)> {
         // a run of doubled keys ends at the key it merges into
         let first = k;
         while doubled[k] {
-            widest = widest.max(chord(k, k + 1));
+            widest = widest.max((points[k + 1] - points[k]).length());
             k += 1;
         }
         out.times.push(track.times[k]);
@@ -82,7 +90,6 @@ pub(super) fn merge_doubled(track: &Track) -> Option<(Track, String)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
 
     fn linear(times: &[f64], pts: &[[f64; 3]]) -> Track {
         Track {
@@ -104,7 +111,7 @@ mod tests {
                 [2.0, 0.0, 0.0],
             ],
         );
-        let (m, note) = merge_doubled(&t).unwrap();
+        let (m, note) = merge_doubled(&t, 1024.0).unwrap();
         assert_eq!(m.times, vec![0.0, 1.0, 2.0]);
         assert_eq!(m.points().unwrap()[1], DVec3::new(1.0 + 2e-5, 0.0, 0.0));
         assert!(note.starts_with("1 doubled"), "{note}");
@@ -112,7 +119,7 @@ mod tests {
             &[0.0, 1.0, 1.0, 2.0],
             &[[0.0; 3], [1.0, 0.0, 0.0], [5.0, 0.0, 0.0], [6.0, 0.0, 0.0]],
         );
-        assert!(merge_doubled(&cut).is_none());
+        assert!(merge_doubled(&cut, 1024.0).is_none());
     }
 
     #[test]
@@ -131,7 +138,7 @@ mod tests {
             interpolation: Interpolation::CubicSpline,
             values,
         };
-        let (m, _) = merge_doubled(&t).unwrap();
+        let (m, _) = merge_doubled(&t, 1024.0).unwrap();
         assert_eq!(&m.values[9..18], &key(2.0, 1.0, 5.0));
     }
 }

@@ -96,6 +96,11 @@ pub struct ReparamArgs {
     /// (a clip spanning years at --fps) is left, as a fault.
     #[arg(long = "max-keys", default_value_t = crate::reparam::DEFAULT_MAX_KEYS)]
     pub max_keys: usize,
+    /// A quality target, NAME=VALUE (repeatable): linear-speed (1e-4),
+    /// cubic-speed (3e-4), keys-off (1e-4), ease-err (1e-3), accept-within
+    /// (1e-3), accept-gain (100), jitter-steps (1024), path-dev-warn (2e-2).
+    #[arg(long = "target", value_name = "NAME=VALUE")]
+    pub target: Vec<String>,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,

@@ -22,8 +22,8 @@ pub(super) use options::options;
 pub(super) use selectors::{unmatched_everywhere, Seen};
 pub(super) use summary::summary;
 
-use crate::emit::Emit;
 use crate::reparam::{Options, Status};
+use crate::track::Interpolation;
 use anyhow::Context as _;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -84,7 +84,7 @@ fn early_notes(plan: &jobs::Plan, opts: &Options, args: &ReparamArgs, say: Say) 
     for n in &plan.notes {
         say.line(&format!("note: {n}"));
     }
-    let constant_linear = opts.emit == Emit::Linear
+    let constant_linear = opts.emit == Interpolation::Linear
         && crate::ease::EaseSpec::parse("constant").ok().as_ref() == Some(&opts.ease);
     if constant_linear && (args.arc_length != "adaptive-gauss" || args.inverse != "newton") {
         say.line("note: --arc-length and --inverse do not change constant-speed LINEAR output: its keys follow chords, not the measured arc length");

@@ -6,30 +6,72 @@ use crate::arclen::{ArcLengthOptions, InverseMethod, Method};
 use crate::cli::{spline, usage};
 use crate::ease::EaseSpec;
 use crate::emit::Timing;
-use crate::reparam::{Options, Selector, SplineChoice};
+use crate::reparam::{Options, Selector, Siblings, SplineChoice};
+use crate::retime::Holds;
+use crate::track::Interpolation;
+use crate::Targets;
 
-/// The values `--emit`, `--siblings` and `--holds` accept.
-const EMITS: [&str; 2] = ["linear", "cubic"];
-const SIBLINGS: [&str; 2] = ["warp", "keep"];
-const HOLDS: [&str; 2] = ["keep", "drop"];
-const LOOPS: [&str; 2] = ["auto", "no"];
+/// `--emit linear|cubic`.
+#[derive(Clone, Copy, PartialEq)]
+enum EmitMode {
+    Linear,
+    Cubic,
+}
+crate::names::named!(EmitMode, "emit mode", { Linear => "linear", Cubic => "cubic" });
 
 /// `--loop auto|no`.
-#[derive(PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 enum LoopMode {
     Auto,
     No,
 }
+crate::names::named!(LoopMode, "loop mode", { Auto => "auto", No => "no" });
 
-impl std::str::FromStr for LoopMode {
-    type Err = ();
-    fn from_str(s: &str) -> Result<Self, ()> {
-        match s {
-            "auto" => Ok(LoopMode::Auto),
-            "no" => Ok(LoopMode::No),
-            _ => Err(()),
-        }
+/// The names `--target` takes.
+const TARGETS: [&str; 8] = [
+    "linear-speed",
+    "cubic-speed",
+    "keys-off",
+    "ease-err",
+    "accept-within",
+    "accept-gain",
+    "jitter-steps",
+    "path-dev-warn",
+];
+
+/// The targets of `--target NAME=VALUE` flags over the defaults, or the
+/// usage error that names the flag.
+fn targets(flags: &[String]) -> Result<Targets, String> {
+    let mut t = Targets::default();
+    for flag in flags {
+        let Some((name, value)) = flag.split_once('=') else {
+            return Err(format!(
+                "--target {flag}: expected NAME=VALUE (e.g. linear-speed=1e-5)"
+            ));
+        };
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite() && *v > 0.0)
+            .ok_or_else(|| format!("--target {flag}: the value must be a positive number"))?;
+        let slot = match name.trim() {
+            "linear-speed" => &mut t.linear_speed,
+            "cubic-speed" => &mut t.cubic_speed,
+            "keys-off" => &mut t.keys_off,
+            "ease-err" => &mut t.ease_err,
+            "accept-within" => &mut t.accept_within,
+            "accept-gain" if v >= 1.0 => &mut t.accept_gain,
+            "accept-gain" => {
+                return Err(format!("--target {flag}: accept-gain must be at least 1"))
+            }
+            "jitter-steps" => &mut t.jitter_steps,
+            "path-dev-warn" => &mut t.path_dev_warn,
+            other => return Err(usage::unknown("--target", other, &TARGETS)),
+        };
+        *slot = v;
     }
+    Ok(t)
 }
 
 /// `--spline` with `--tension`, `--continuity` and `--bias`, which only
@@ -138,15 +180,19 @@ pub(in crate::cli) fn options(args: &ReparamArgs) -> Result<Options, String> {
         ease,
         allow_backtrack: args.allow_backtrack,
         timing,
-        emit: usage::pick("--emit", &args.emit, &EMITS)?,
+        emit: match usage::pick("--emit", &args.emit, EmitMode::NAMES)? {
+            EmitMode::Linear => Interpolation::Linear,
+            EmitMode::Cubic => Interpolation::CubicSpline,
+        },
         arc_length,
-        siblings: usage::pick("--siblings", &args.siblings, &SIBLINGS)?,
-        loops: usage::pick::<LoopMode>("--loop", &args.loops, &LOOPS)? == LoopMode::Auto,
-        holds: usage::pick("--holds", &args.holds, &HOLDS)?,
+        siblings: usage::pick("--siblings", &args.siblings, Siblings::NAMES)?,
+        loops: usage::pick::<LoopMode>("--loop", &args.loops, LoopMode::NAMES)? == LoopMode::Auto,
+        holds: usage::pick("--holds", &args.holds, Holds::NAMES)?,
         nodes: args.node.iter().map(|s| Selector::parse(s)).collect(),
         animations: args.animation.iter().map(|s| Selector::parse(s)).collect(),
         joints: args.joints,
         strict: args.strict,
         max_keys: args.max_keys,
+        targets: targets(&args.target)?,
     })
 }
