@@ -215,11 +215,8 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
     } else {
         1.0
     };
-    let mut guess: Vec<f64> = if start.len() == m + 1 && start.iter().all(|t| t.is_finite()) {
-        start.to_vec()
-    } else {
-        Vec::new()
-    };
+    let usable = start.len() == m + 1 && start.iter().all(|t| t.is_finite());
+    let mut guess: Vec<f64> = if usable { start.to_vec() } else { Vec::new() };
     for _ in 0..MAX_SHOTS {
         let (h, slope) = march(&mut cur, st, rho, &guess, &mut times, &mut points);
         if h.is_finite() && best.as_ref().is_none_or(|b| h.abs() < b.0.abs()) {
@@ -242,17 +239,17 @@ pub(super) fn place(path: &CubicPath, st: &Stretch<'_>, rho0: f64, start: &[f64]
         }
         rho = next;
     }
-    best.map_or_else(
-        || {
-            // never closed: fall back to keys at equal path-time steps
-            let times: Vec<f64> = (0..m + 1)
-                .map(|k| st.t_a + (st.t_b - st.t_a) * k as f64 / m as f64)
-                .collect();
-            let points = times.iter().map(|&t| cur.position(t)).collect();
-            Placed { times, points }
-        },
-        |(_, placed)| placed,
-    )
+    best.map_or_else(|| evenly(&mut cur, st), |(_, placed)| placed)
+}
+
+/// The keys of `st` at equal path-time steps: where no march closed it.
+fn evenly(cur: &mut Cursor<'_>, st: &Stretch<'_>) -> Placed {
+    let m = st.dsig.len();
+    let times: Vec<f64> = (0..m + 1)
+        .map(|k| st.t_a + (st.t_b - st.t_a) * k as f64 / m as f64)
+        .collect();
+    let points = times.iter().map(|&t| cur.position(t)).collect();
+    Placed { times, points }
 }
 
 /// The keys of `st` marched from its start with the ratio `rho` (no

@@ -163,25 +163,13 @@ pub(super) fn time_fixed(
 /// The best march over `ch` (see the module docs), starting from the fixed
 /// keys `fixed` (left as the last march timed them).
 fn search(ch: &Channel<'_>, fixed: &mut Vec<Fixed>) -> Shot {
-    let n = ch.grid.len();
     let length = ch.warp.length();
     let size = fixed
         .iter()
         .fold(0.0f64, |a, f| a.max(f.p.abs().max_element()));
     let tol = (MISS_REL_TOL * length).max(MISS_FLOOR_EPS * size);
-    let mut mem = Memory {
-        seq: Vec::with_capacity(n + fixed.len()),
-        memo: vec![f64::NAN; n],
-        sticky: Vec::new(),
-    };
-    let miss = shoot(ch, fixed, RHO_START, true, &mut mem).miss;
-    let mut best = Shot {
-        rho: RHO_START,
-        miss,
-        fixed: fixed.clone(),
-        order: mem.seq.clone(),
-        memo: mem.memo.clone(),
-    };
+    let (mut best, mut mem) = first_shot(ch, fixed);
+    let miss = best.miss;
     let mut sec = Secant::from(RHO_START, miss, length);
     let mut frozen: Option<Vec<Item>> = None;
     for shot in 0..MAX_SHOTS {
@@ -223,6 +211,26 @@ fn search(ch: &Channel<'_>, fixed: &mut Vec<Fixed>) -> Shot {
         sec.step(out.miss, length);
     }
     best
+}
+
+/// The march at [`RHO_START`] that opens [`search`], with the memory the
+/// later marches reuse.
+fn first_shot(ch: &Channel<'_>, fixed: &mut Vec<Fixed>) -> (Shot, Memory) {
+    let n = ch.grid.len();
+    let mut mem = Memory {
+        seq: Vec::with_capacity(n + fixed.len()),
+        memo: vec![f64::NAN; n],
+        sticky: Vec::new(),
+    };
+    let miss = shoot(ch, fixed, RHO_START, true, &mut mem).miss;
+    let best = Shot {
+        rho: RHO_START,
+        miss,
+        fixed: fixed.clone(),
+        order: mem.seq.clone(),
+        memo: mem.memo.clone(),
+    };
+    (best, mem)
 }
 
 /// Times the fixed keys again from their distance labels scaled so that
