@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{assert_valid, bin, fixture};
+use common::{assert_valid, bin, fixture, storage};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::metrics::speed_stats;
 use serde_json::Value;
@@ -68,13 +68,7 @@ fn assert_same_asset(a: &Asset, b: &Asset) {
 fn save(asset: &Asset, dir: &Path, stem: &str, (suffix, embed): (&str, bool)) -> PathBuf {
     let out = dir.join(format!("{stem}.{suffix}"));
     asset
-        .save(
-            &out,
-            &SaveOptions {
-                buffers: storage(embed),
-                in_place: false,
-            },
-        )
+        .save(&out, &SaveOptions::default().with_buffers(storage(embed)))
         .unwrap_or_else(|e| panic!("save {}: {e}", out.display()));
     out
 }
@@ -296,14 +290,4 @@ fn cli_inspect_reports_the_fixture_speeds() {
         text.contains("CUBICSPLINE") && text.contains("Mover"),
         "{text}"
     );
-}
-
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
-    }
 }
