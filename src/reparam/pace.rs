@@ -23,15 +23,6 @@ pub(super) enum Unpaced {
     Warp(WarpError),
 }
 
-/// The duration (seconds, holds aside) a path of `length` scene units
-/// takes under `opts`' pace, `None` when it keeps its own.
-pub(super) fn duration_of(length: f64, opts: &Options) -> Option<f64> {
-    match (opts.speed, opts.duration) {
-        (Some(v), _) => Some(length / v),
-        (None, d) => d,
-    }
-}
-
 /// True when `opts` sets a pace.
 pub(super) fn is_paced(opts: &Options) -> bool {
     opts.speed.is_some() || opts.duration.is_some()
