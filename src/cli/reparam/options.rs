@@ -194,5 +194,17 @@ pub(in crate::cli) fn options(args: &ReparamArgs) -> Result<Options, String> {
         strict: args.strict,
         max_keys: args.max_keys,
         targets: targets(&args.target)?,
+        speed: positive("--speed", args.speed)?,
+        duration: positive("--duration", args.duration)?,
     })
+}
+
+/// The value of `flag`, checked to be a positive, finite number.
+fn positive(flag: &str, value: Option<f64>) -> Result<Option<f64>, String> {
+    match value {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(format!("{flag} {v}: must be a positive number"))
+        }
+        v => Ok(v),
+    }
 }
