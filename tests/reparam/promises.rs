@@ -33,20 +33,8 @@ fn write(dir: &Path, name: &str, times: &[f64], points: &[[f64; 3]]) -> PathBuf 
 /// Re-times `input` into `dir/out.glb` with `args`; returns the output's
 /// keys as the `gltf` crate reads them and the channel's report entry.
 pub(crate) fn retime(dir: &Path, input: &Path, args: &[&str]) -> (Keys, Value, String) {
-    let out = dir.join("out.glb");
-    let report = dir.join("report.json");
-    let mut all = vec![
-        input.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--report",
-        report.to_str().unwrap(),
-    ];
-    all.extend_from_slice(args);
-    let o = reparam_cli(&all);
-    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let entry = read_json(&report)["files"][0]["channels"][0].clone();
+    let (out, report, stdout) = crate::rules::run(dir, input, args);
+    let entry = report["files"][0]["channels"][0].clone();
     (played::translation(&out, 0, 0), entry, stdout)
 }
 
