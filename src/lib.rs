@@ -51,6 +51,7 @@ pub mod gltf_io;
 pub mod metrics;
 mod names;
 mod numeric;
+mod orient;
 #[cfg(feature = "cli")]
 mod plot;
 pub mod reparam;

@@ -87,6 +87,37 @@ pub struct ReparamArgs {
         allow_negative_numbers = true
     )]
     pub duration: Option<f64>,
+    /// Write the node's rotation so that it looks along its direction of
+    /// travel: its rotation channel is replaced, or one is made.
+    #[arg(long)]
+    pub orient: bool,
+    /// With --orient, the node's axis that looks along the travel: +X |
+    /// -X | +Y | -Y | +Z | -Z [default: -Z, where cameras and lights look].
+    #[arg(
+        long,
+        value_name = "AXIS",
+        requires = "orient",
+        allow_hyphen_values = true
+    )]
+    pub forward: Option<String>,
+    /// With --orient, the node's axis kept toward the same axis of its
+    /// parent's space, so it does not roll [default: +Y].
+    #[arg(
+        long,
+        value_name = "AXIS",
+        requires = "orient",
+        allow_hyphen_values = true
+    )]
+    pub up: Option<String>,
+    /// With --orient, roll into turns: K degrees per unit of signed
+    /// curvature (1 / turn radius in scene units) [default: 0].
+    #[arg(
+        long,
+        value_name = "K",
+        requires = "orient",
+        allow_negative_numbers = true
+    )]
+    pub bank: Option<f64>,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
     pub emit: String,
@@ -315,7 +346,62 @@ pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
         targets: targets(&args.target)?,
         speed: positive("--speed", args.speed)?,
         duration: positive("--duration", args.duration)?,
+        ..orientation(args)?
     })
+}
+
+/// The `--orient` flags checked, as the options they set (the rest
+/// default).
+fn orientation(args: &ReparamArgs) -> Result<Options, String> {
+    let defaults = Options::default();
+    if !args.orient {
+        return Ok(defaults);
+    }
+    if args.siblings == "keep" {
+        return Err("--orient writes the node's rotation channel, which --siblings keep would leave: give one or the other".into());
+    }
+    let forward = match &args.forward {
+        Some(a) => axis("--forward", a)?,
+        None => defaults.forward,
+    };
+    let up = match &args.up {
+        Some(a) => axis("--up", a)?,
+        None => defaults.up,
+    };
+    if forward.iter().zip(&up).any(|(f, u)| f * u != 0.0) {
+        return Err(format!(
+            "--forward {} and --up {}: the axes must differ (not one axis either way)",
+            args.forward.as_deref().unwrap_or("-Z"),
+            args.up.as_deref().unwrap_or("+Y")
+        ));
+    }
+    let bank = args.bank.unwrap_or(0.0);
+    if !bank.is_finite() {
+        return Err(format!("--bank {bank}: must be a finite number"));
+    }
+    Ok(Options {
+        orient: true,
+        forward,
+        up,
+        bank,
+        ..defaults
+    })
+}
+
+/// `--forward` / `--up`: ±X, ±Y or ±Z (a bare letter is +).
+fn axis(flag: &str, text: &str) -> Result<[f64; 3], String> {
+    let t = text.trim().to_ascii_lowercase();
+    let (sign, letter) = match t.strip_prefix('-') {
+        Some(l) => (-1.0, l),
+        None => (1.0, t.strip_prefix('+').unwrap_or(&t)),
+    };
+    let unit = match letter {
+        "x" => [1.0, 0.0, 0.0],
+        "y" => [0.0, 1.0, 0.0],
+        "z" => [0.0, 0.0, 1.0],
+        _ => return Err(format!("{flag} {text}: expected one of +X -X +Y -Y +Z -Z")),
+    };
+    Ok(unit.map(|c| sign * c))
 }
 
 /// The value of `flag`, checked to be a positive, finite number.

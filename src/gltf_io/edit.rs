@@ -8,7 +8,7 @@
 
 use super::store::Layout;
 use super::{Asset, BufferData, IoError, NewInput};
-use crate::track::{Interpolation, Track};
+use crate::track::{Interpolation, TargetPath, Track};
 use serde_json::{json, Map, Value};
 use std::sync::Arc;
 
@@ -61,6 +61,9 @@ pub struct StagedKeys {
     values: usize,
     elements: usize,
     ty: &'static str,
+    /// For a new channel: the node and path it animates (its sampler is
+    /// made on commit).
+    target: Option<(usize, TargetPath)>,
     /// The store the chunks are in (commits into another asset are refused).
     store: Arc<super::store::Chunks>,
 }
@@ -217,6 +220,50 @@ impl Asset {
                 ))
             }
         };
+        self.stage_typed((animation, sampler), ty, track)
+    }
+
+    /// [`Asset::stage_sampler_keys`] for a new channel of `node`'s `path`
+    /// in `animations[animation]`, with a sampler of its own: committing
+    /// the keys appends the sampler and the channel.
+    pub(crate) fn stage_new_channel(
+        &self,
+        animation: usize,
+        (node, path): (usize, TargetPath),
+        track: &Track,
+    ) -> Result<StagedKeys, IoError> {
+        let place = format!("animations[{animation}]");
+        let exists = |key: &str, i: usize| self.root_array(key).get(i).is_some();
+        if !exists("animations", animation) || !exists("nodes", node) {
+            return Err(IoError::invalid(
+                &self.name,
+                place,
+                "no such animation or node",
+            ));
+        }
+        let ty = match (path, track.width) {
+            (TargetPath::Rotation, 4) => "VEC4",
+            (TargetPath::Translation | TargetPath::Scale, 3) => "VEC3",
+            (p, w) => {
+                let what = format!("a new {} channel of width {w}", p.as_gltf());
+                return Err(IoError::invalid(&self.name, place, what));
+            }
+        };
+        let mut staged = self.stage_typed((animation, usize::MAX), ty, track)?;
+        staged.target = Some((node, path));
+        Ok(staged)
+    }
+
+    /// The checks and encoding of [`Asset::stage_sampler_keys`] for keys
+    /// whose output accessor is of type `ty`.
+    fn stage_typed(
+        &self,
+        (animation, sampler): (usize, usize),
+        ty: &'static str,
+        track: &Track,
+    ) -> Result<StagedKeys, IoError> {
+        let file = self.name.clone();
+        let sp = format!("animations[{animation}].samplers[{sampler}]");
         let per_key = if track.interpolation == Interpolation::CubicSpline {
             3
         } else {
@@ -294,6 +341,7 @@ impl Asset {
             values: values_chunk,
             elements: track.values.len() / if ty == "SCALAR" { 1 } else { track.width },
             ty,
+            target: None,
             store: self.chunks.clone(),
         })
     }
@@ -303,7 +351,10 @@ impl Asset {
     /// input accessor is shared with an earlier one of identical f32
     /// times. Errors (changing nothing) when the keys were staged by
     /// another asset (not a clone of this one) or the sampler is gone.
-    pub fn commit_sampler_keys(&mut self, staged: StagedKeys) -> Result<(), IoError> {
+    pub fn commit_sampler_keys(&mut self, mut staged: StagedKeys) -> Result<(), IoError> {
+        if let Some(target) = staged.target.take() {
+            staged.sampler = self.new_channel(staged.animation, target)?;
+        }
         let file = self.name.clone();
         let sp = format!(
             "animations[{}].samplers[{}]",
@@ -378,5 +429,42 @@ impl Asset {
         );
         self.edited = true;
         Ok(())
+    }
+}
+
+impl Asset {
+    /// Appends an empty sampler to `animations[animation]` and a channel
+    /// driving `node`'s `path` with it; returns the sampler's index.
+    fn new_channel(
+        &mut self,
+        animation: usize,
+        (node, path): (usize, TargetPath),
+    ) -> Result<usize, IoError> {
+        let place = format!("animations[{animation}]");
+        let Some(anim) = self
+            .doc
+            .pointer_mut(&format!("/animations/{animation}"))
+            .and_then(Value::as_object_mut)
+        else {
+            return Err(IoError::invalid(&self.name, place, "no such animation"));
+        };
+        let lists = ["samplers", "channels"];
+        if lists
+            .iter()
+            .any(|k| anim.get(*k).is_some_and(|v| !v.is_array()))
+        {
+            let what = "samplers or channels is not an array";
+            return Err(IoError::invalid(&self.name, place, what));
+        }
+        let mut push = |key: &str, v: Value| -> usize {
+            let list = anim.entry(key).or_insert_with(|| json!([]));
+            let list = list.as_array_mut().expect("checked above");
+            list.push(v);
+            list.len() - 1
+        };
+        let sampler = push("samplers", json!({}));
+        let target = json!({"node": node, "path": path.as_gltf()});
+        push("channels", json!({"sampler": sampler, "target": target}));
+        Ok(sampler)
     }
 }

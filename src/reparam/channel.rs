@@ -4,6 +4,7 @@
 //! report of a channel before anything is done to it.
 
 use super::attempt::{Ask, Sibling};
+use super::look;
 use super::measure::stats_of;
 use super::outcome::{f32_bytes, report, Clock, Outcome};
 use super::report::{ChannelReport, Reason, Status};
@@ -19,6 +20,8 @@ pub(super) enum Done {
     Retimed(Box<ChannelReport>, Vec<StagedKeys>, Option<Clock>),
     /// Left as it is ([`ChannelReport::reason`]).
     Left(Box<ChannelReport>),
+    /// Left as it is, but for the rotation `--orient` writes (staged).
+    Oriented(Box<ChannelReport>, StagedKeys),
 }
 
 /// A translation channel to re-time, with what moves with it.
@@ -140,8 +143,18 @@ pub(super) fn retime_leader(
     let mut rep = base_report(&ch, Some(asset));
     // siblings are decoded (and so checked) whatever happens below
     let mut siblings: Vec<Channel> = Vec::new();
+    // under --orient the rotation channel is written anew, not warped
+    let frame = match look::frame(opts) {
+        Some(Err(note)) => {
+            rep.notes.push(note);
+            None
+        }
+        f => f.and_then(Result::ok),
+    };
+    let rotation = frame.and(look::rotation_channel(info, &leader.siblings));
     if opts.siblings == Siblings::Warp {
-        for s in &leader.siblings {
+        let replaced = |s: &ChannelInfo| rotation.is_some_and(|r| std::ptr::eq(r, s));
+        for s in leader.siblings.iter().filter(|s| !replaced(s)) {
             match asset.decode_channel(s) {
                 Ok(c) => siblings.push(c),
                 Err(e) => {
@@ -167,9 +180,25 @@ pub(super) fn retime_leader(
     let outcome = super::rate::search(&ch.track, &tracks, opts, (&origin, ask), before)?;
     let mut rep = report(rep, &outcome, opts.targets.path_dev_warn);
     let Outcome::Retimed(r) = outcome else {
+        // a path that already plays as asked still gets its rotation
+        let moving = rep.reason == Some(Reason::NoImprovement);
+        if let (Some(f), true) = (frame, moving) {
+            if let Some(track) = look::rotation_track(&ch.track, &f) {
+                let (staged, note) = look::stage(asset, (info, rotation), all, &track)?;
+                rep.notes.push(note);
+                if let Some(s) = staged {
+                    return Ok(Done::Oriented(Box::new(rep), s));
+                }
+            }
+        }
         return Ok(Done::Left(Box::new(rep)));
     };
     let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &r.out)?];
+    if let Some(track) = frame.and_then(|f| look::rotation_track(&r.out, &f)) {
+        let (s, note) = look::stage(asset, (info, rotation), all, &track)?;
+        staged.extend(s);
+        rep.notes.push(note);
+    }
     let (sibling_tracks, clock) = (r.siblings, r.clock);
     for (sib, track) in siblings.iter().zip(&sibling_tracks) {
         let sib_place = sib.info.place();

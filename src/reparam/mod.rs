@@ -14,6 +14,7 @@
 //! | rate | `rate.rs` | the search over the key rate of a LINEAR channel |
 //! | attempt | `attempt.rs` | one channel's tries, from select to accept |
 //! | channel | `channel.rs` | the glTF side of one channel: decode, hand on, stage |
+//! | look | `look.rs` | `--orient`: the rotation that looks along the travel, staged |
 //! | outcome | `outcome.rs` | the typed result the passes hand on, and its report |
 //! | report | `report.rs` | the serde report, built once at the end |
 //! | doubled | `doubled.rs` | key times written twice, merged |
@@ -36,6 +37,7 @@ mod accept;
 mod attempt;
 mod channel;
 mod doubled;
+mod look;
 mod measure;
 mod outcome;
 mod pace;
@@ -154,6 +156,20 @@ pub struct Options {
     /// The whole channel's duration, seconds, holds included
     /// (`--duration`); not used when `speed` is set.
     pub duration: Option<f64>,
+    /// Write the re-timed node's rotation so that it looks along its
+    /// direction of travel (`--orient`), over its rotation channel in the
+    /// animation or into a new one; its other siblings are warped as
+    /// `siblings` says.
+    pub orient: bool,
+    /// The node's axis that looks along the travel (`--forward`): −Z,
+    /// where glTF cameras and lights look.
+    pub forward: [f64; 3],
+    /// The node's axis kept toward the same axis of its parent's space
+    /// (`--up`), so it does not roll: +Y.
+    pub up: [f64; 3],
+    /// Roll into turns, degrees per unit of signed curvature (per scene
+    /// unit; `--bank`); 0: none.
+    pub bank: f64,
 }
 
 /// [`Options::max_keys`] by default: 3,000,000 keys, 28 hours at 30 keys
@@ -182,6 +198,10 @@ impl Default for Options {
             targets: Targets::default(),
             speed: None,
             duration: None,
+            orient: false,
+            forward: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            bank: 0.0,
         }
     }
 }

@@ -207,6 +207,10 @@ pub(super) fn gather(
                 g.channels.push(*rep);
                 g.edits.extend(staged);
             }
+            Outcome::Done(Done::Oriented(rep, staged)) => {
+                g.channels.push(*rep);
+                g.edits.push(staged);
+            }
             Outcome::Done(Done::Left(rep)) => {
                 if rep.reason == Some(Reason::Fault) {
                     let notes = rep.notes.join("; ");

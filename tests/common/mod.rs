@@ -203,7 +203,7 @@ pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_gltf-pace"))
 }
 
-/// One translation track as three.js plays it.
+/// One translation (or rotation) track as three.js plays it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlayedTrack {
     /// three's track name (`<node>.position`).
@@ -212,7 +212,7 @@ pub struct PlayedTrack {
     pub interpolation: String,
     /// Sample times in seconds, evenly spaced over the track.
     pub times: Vec<f64>,
-    /// Played positions, x, y, z per sample.
+    /// Played positions, x, y, z per sample (rotations: x, y, z, w).
     pub values: Vec<f64>,
 }
 
@@ -221,11 +221,27 @@ pub struct PlayedTrack {
 /// process for all files. `None` (the test skips that check) without
 /// three.js installed (see [`oracle`]).
 pub fn play_translations(samples: usize, paths: &[PathBuf]) -> Option<Vec<Vec<PlayedTrack>>> {
+    play_property("position", samples, paths)
+}
+
+/// [`play_translations`] for the rotation tracks (`<node>.quaternion`):
+/// x, y, z, w per sample.
+pub fn play_rotations(samples: usize, paths: &[PathBuf]) -> Option<Vec<Vec<PlayedTrack>>> {
+    play_property("quaternion", samples, paths)
+}
+
+/// The tracks of three.js property `property` played by `play.mjs`.
+fn play_property(
+    property: &str,
+    samples: usize,
+    paths: &[PathBuf],
+) -> Option<Vec<Vec<PlayedTrack>>> {
     let js = crate_root().join("tests/js");
     if !oracle("three") {
         return None;
     }
     let result = Command::new("node")
+        .env("PLAY", property)
         .arg(js.join("play.mjs"))
         .arg(samples.to_string())
         .args(paths)

@@ -191,3 +191,86 @@ pub fn seam_turn(k: &Keys) -> (f64, f64) {
         .fold(0.0, f64::max);
     (seam, inner)
 }
+
+/// The rotation channel of `animations[a]` targeting node `node`, read
+/// by the `gltf` crate (LINEAR only): f32 times and unit quaternions
+/// (x, y, z, w).
+pub fn rotation(path: &Path, a: usize, node: usize) -> (Vec<f64>, Vec<[f64; 4]>) {
+    let (doc, buffers, _) = gltf::import(path).expect("the gltf crate loads the output");
+    let anim = doc.animations().nth(a).expect("animation");
+    for ch in anim.channels() {
+        let target = ch.target();
+        if target.property() != gltf::animation::Property::Rotation || target.node().index() != node
+        {
+            continue;
+        }
+        assert_eq!(
+            ch.sampler().interpolation(),
+            gltf::animation::Interpolation::Linear
+        );
+        let reader = ch.reader(|b| Some(&buffers[b.index()]));
+        let times = reader
+            .read_inputs()
+            .expect("times")
+            .map(f64::from)
+            .collect();
+        let quats = match reader.read_outputs().expect("values") {
+            gltf::animation::util::ReadOutputs::Rotations(r) => {
+                r.into_f32().map(|q| q.map(f64::from)).collect()
+            }
+            _ => panic!("not a rotation"),
+        };
+        return (times, quats);
+    }
+    panic!("no rotation channel of node {node}");
+}
+
+/// The rotation a glTF player shows at `t` of LINEAR keys: shortest-arc
+/// slerp (glTF 2.0 Appendix C), normalized.
+pub fn slerp_at(times: &[f64], quats: &[[f64; 4]], t: f64) -> [f64; 4] {
+    let n = times.len();
+    if t <= times[0] {
+        return quats[0];
+    }
+    if t >= times[n - 1] {
+        return quats[n - 1];
+    }
+    let k = times.partition_point(|&x| x <= t) - 1;
+    let u = (t - times[k]) / (times[k + 1] - times[k]);
+    let (a, b) = (quats[k], quats[k + 1]);
+    let mut dot: f64 = (0..4).map(|c| a[c] * b[c]).sum();
+    let s = if dot < 0.0 { -1.0 } else { 1.0 };
+    dot *= s;
+    let (wa, wb) = if dot > 1.0 - 1e-12 {
+        (1.0 - u, u)
+    } else {
+        let th = dot.min(1.0).acos();
+        (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin())
+    };
+    let q: Vec<f64> = (0..4).map(|c| wa * a[c] + wb * s * b[c]).collect();
+    let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    [q[0] / len, q[1] / len, q[2] / len, q[3] / len]
+}
+
+/// `v` turned by the unit quaternion `q` (x, y, z, w).
+pub fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let (x, y, z, w) = (q[0], q[1], q[2], q[3]);
+    // v + 2w (u × v) + 2 u × (u × v), u = (x, y, z)
+    let c1 = [
+        y * v[2] - z * v[1],
+        z * v[0] - x * v[2],
+        x * v[1] - y * v[0],
+    ];
+    let c2 = [
+        y * c1[2] - z * c1[1],
+        z * c1[0] - x * c1[2],
+        x * c1[1] - y * c1[0],
+    ];
+    [0, 1, 2].map(|i| v[i] + 2.0 * (w * c1[i] + c2[i]))
+}
+
+/// The angle between two directions, degrees.
+pub fn angle_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b));
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}

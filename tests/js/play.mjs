@@ -2,9 +2,10 @@
 // then an AnimationMixer driving the loaded scene, CUBICSPLINE included) and prints one JSON
 // line per file: {file, tracks: [{name, interpolation, times, values}]},
 // where `times` are N evenly spaced sample times over the track's range and
-// `values` the played positions (x, y, z per sample).
+// `values` the played positions (x, y, z per sample). With PLAY=quaternion
+// in the environment, the rotation tracks instead (x, y, z, w per sample).
 //
-// Usage: node play.mjs N FILE...
+// Usage: [PLAY=quaternion] node play.mjs N FILE...
 import { readFile } from "node:fs/promises";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
@@ -53,7 +54,7 @@ async function play(file, n) {
     action.clampWhenFinished = true;
     action.play();
     for (const track of clip.tracks) {
-      if (!track.name.endsWith(".position")) continue;
+      if (!track.name.endsWith("." + property)) continue;
       const { nodeName } = PropertyBinding.parseTrackName(track.name);
       const node = PropertyBinding.findNode(gltf.scene, nodeName);
       const t0 = track.times[0];
@@ -64,7 +65,9 @@ async function play(file, n) {
         const t = n === 1 ? t0 : t0 + ((t1 - t0) * i) / (n - 1);
         mixer.setTime(t);
         times.push(t);
-        values.push(node.position.x, node.position.y, node.position.z);
+        const v = node[property];
+        values.push(v.x, v.y, v.z);
+        if (property === "quaternion") values.push(v.w);
       }
       tracks.push({ name: track.name, interpolation: interpolationName(track), times, values });
     }
@@ -73,6 +76,7 @@ async function play(file, n) {
   return { file, tracks };
 }
 
+const property = process.env.PLAY === "quaternion" ? "quaternion" : "position";
 const [n, ...files] = process.argv.slice(2);
 for (const file of files) {
   process.stdout.write(JSON.stringify(await play(file, Number(n))) + "\n");

@@ -12,6 +12,7 @@ mod corpus;
 mod emit;
 mod first_hour;
 mod html;
+mod orient;
 mod pace;
 mod promises;
 mod rules;
