@@ -57,5 +57,6 @@ mod plot;
 pub mod reparam;
 pub mod retime;
 pub mod siblings;
+mod space;
 mod targets;
 pub mod track;

@@ -118,6 +118,11 @@ pub struct ReparamArgs {
         allow_negative_numbers = true
     )]
     pub bank: Option<f64>,
+    /// Where speed is constant for a node whose ancestors are animated in
+    /// the same animation: local (its parent's space) | world (their
+    /// played motion composed).
+    #[arg(long, default_value = "local")]
+    pub space: String,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
     pub emit: String,
@@ -346,9 +351,19 @@ pub(super) fn options(args: &ReparamArgs) -> Result<Options, String> {
         targets: targets(&args.target)?,
         speed: positive("--speed", args.speed)?,
         duration: positive("--duration", args.duration)?,
+        world_space: usage::pick::<SpaceMode>("--space", &args.space, SpaceMode::NAMES)?
+            == SpaceMode::World,
         ..orientation(args)?
     })
 }
+
+/// `--space local|world`.
+#[derive(Clone, Copy, PartialEq)]
+enum SpaceMode {
+    Local,
+    World,
+}
+crate::names::named!(SpaceMode, "space", { Local => "local", World => "world" });
 
 /// The `--orient` flags checked, as the options they set (the rest
 /// default).

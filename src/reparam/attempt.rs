@@ -275,6 +275,7 @@ fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, m: &Measured) -> Re
         siblings: Vec::new(),
         clock: None,
         duration: None,
+        world_out: None,
         out,
     }
 }

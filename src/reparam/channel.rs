@@ -34,6 +34,12 @@ pub(super) struct Leader<'a> {
     pub keep_clock: bool,
     /// An ancestor of the node is animated in the same animation.
     pub ancestors_animated: bool,
+    /// Under `--space world`: the node's ancestors, nearest first (else
+    /// empty); whether one of them is animated in another animation; and
+    /// whether one's translation is re-timed too.
+    pub ancestors: Vec<usize>,
+    pub elsewhere: bool,
+    pub ancestor_retimed: bool,
 }
 
 /// The report of a channel before anything is done to it; `asset` holds
@@ -177,7 +183,19 @@ pub(super) fn retime_leader(
     };
     let origin = Origin::Channel(file, &ch);
     let before = rep.moving_speed_dev_before;
-    let outcome = super::rate::search(&ch.track, &tracks, opts, (&origin, ask), before)?;
+    let (outcome, world) = super::world::search(
+        asset,
+        (leader, all),
+        (&ch.track, &tracks),
+        opts,
+        (&origin, ask),
+        before,
+    )?;
+    if let Some((all, moving)) = world.before {
+        (rep.speed_dev_before, rep.moving_speed_dev_before) = (Some(all), Some(moving));
+    }
+    rep.notes.extend(world.notes);
+    let world_keys = world.world;
     let mut rep = report(rep, &outcome, opts.targets.path_dev_warn);
     let Outcome::Retimed(r) = outcome else {
         // a path that already plays as asked still gets its rotation
@@ -194,7 +212,11 @@ pub(super) fn retime_leader(
         return Ok(Done::Left(Box::new(rep)));
     };
     let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &r.out)?];
-    if let Some(track) = frame.and_then(|f| look::rotation_track(&r.out, &f)) {
+    let oriented = frame.and_then(|f| match &world_keys {
+        Some((keys, chain)) => look::rotation_track(keys, &f).map(|t| look::in_parent(&t, chain)),
+        None => look::rotation_track(&r.out, &f),
+    });
+    if let Some(track) = oriented {
         let (s, note) = look::stage(asset, (info, rotation), all, &track)?;
         staged.extend(s);
         rep.notes.push(note);

@@ -119,3 +119,20 @@ pub(super) fn stage(
         (None, None) => Ok((None, "--orient: no node to turn".to_string())),
     }
 }
+
+/// World-space rotation keys `world` as rotations in the parent's space
+/// under `chain` (its world rotation at each key taken out).
+pub(super) fn in_parent(world: &Track, chain: &crate::space::Chain) -> Track {
+    let mut out = world.clone();
+    let mut previous: Option<glam::DQuat> = None;
+    for (k, q) in out.values.chunks_mut(4).enumerate() {
+        let (_, parent, _) = chain.at(world.times[k]).to_scale_rotation_translation();
+        let mut local = (parent.inverse() * glam::DQuat::from_slice(q)).normalize();
+        if previous.is_some_and(|p| p.dot(local) < 0.0) {
+            local = -local;
+        }
+        previous = Some(local);
+        q.copy_from_slice(&local.to_array());
+    }
+    out
+}

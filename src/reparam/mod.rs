@@ -17,6 +17,7 @@
 //! | look | `look.rs` | `--orient`: the rotation that looks along the travel, staged |
 //! | outcome | `outcome.rs` | the typed result the passes hand on, and its report |
 //! | report | `report.rs` | the serde report, built once at the end |
+//! | world | `world.rs` | `--space world`: the world path re-timed, written in the parent's space |
 //! | doubled | `doubled.rs` | key times written twice, merged |
 //!
 //! ```
@@ -46,6 +47,7 @@ mod report;
 mod retime;
 mod scene;
 mod select;
+mod world;
 
 pub use report::{ChannelReport, Hint, Miss, MissCause, Reason, Report, Status};
 
@@ -170,6 +172,10 @@ pub struct Options {
     /// Roll into turns, degrees per unit of signed curvature (per scene
     /// unit; `--bank`); 0: none.
     pub bank: f64,
+    /// Re-time a node whose ancestors are animated in the same animation
+    /// on its world path, their played transforms composed (`--space
+    /// world`); `false`: in its parent's space (`--space local`).
+    pub world_space: bool,
 }
 
 /// [`Options::max_keys`] by default: 3,000,000 keys, 28 hours at 30 keys
@@ -202,6 +208,7 @@ impl Default for Options {
             forward: [0.0, 0.0, -1.0],
             up: [0.0, 1.0, 0.0],
             bank: 0.0,
+            world_space: false,
         }
     }
 }

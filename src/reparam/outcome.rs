@@ -79,6 +79,9 @@ pub(super) struct Retiming {
     pub clock: Option<Clock>,
     /// Under a pace: the output's duration, seconds.
     pub duration: Option<f64>,
+    /// Under `--space world`: the new keys in world space (`out` holds
+    /// them in the parent's).
+    pub world_out: Option<Track>,
 }
 
 /// A track left as it is: why, and what was tried.

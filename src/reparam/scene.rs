@@ -59,6 +59,25 @@ impl Scene<'_> {
             .any(|p| self.animated.contains(&(animation, p)))
     }
 
+    /// For `--space world`, node `n` of animation `a`: its ancestors
+    /// (nearest first), whether one of them is animated in another
+    /// animation, and whether one has a translation channel here that
+    /// `opts` selects (it is re-timed too).
+    fn world_of(&self, opts: &Options, (a, n): (usize, usize)) -> (Vec<usize>, bool, bool) {
+        let ancestors: Vec<usize> = self.rig.ancestors(n).collect();
+        let elsewhere = self
+            .animated
+            .iter()
+            .any(|&(b, m)| b != a && ancestors.contains(&m));
+        let retimed = self.infos.iter().zip(&self.moves).any(|(c, m)| {
+            c.animation == a
+                && c.target == Some(TargetPath::Translation)
+                && m.is_some_and(|m| ancestors.contains(&m))
+                && selected(c, opts)
+        });
+        (ancestors, elsewhere, retimed)
+    }
+
     /// True when channel `j` moves with a translation channel of its node:
     /// rotation, scale, weights, or a pointer to a property of its camera
     /// or light.
@@ -394,11 +413,16 @@ pub(super) fn plan<'a>(
                 &infos[j]
             })
             .collect();
+        let world = opts.world_space.then(|| scene.world_of(opts, (a, n)));
+        let (ancestors, elsewhere, ancestor_retimed) = world.unwrap_or_default();
         tasks.push(Task::Leader(Leader {
             info: c,
             siblings,
             keep_clock: warp && scene.above.contains(&(a, n)),
             ancestors_animated: scene.ancestors_animated(a, n),
+            ancestors,
+            elsewhere,
+            ancestor_retimed,
         }));
     }
     for (j, c) in infos.iter().enumerate() {

@@ -17,5 +17,6 @@ mod pace;
 mod promises;
 mod rules;
 mod safety;
+mod space;
 mod targets;
 mod tolerance;
