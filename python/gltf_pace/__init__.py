@@ -68,7 +68,10 @@ def reparam(src: Source, **options: Any) -> Result:
             siblings="warp" ("warp" or "keep"), holds="keep" ("keep" or
             "drop"), node and animation (a name or index, or a list of
             them; default all), joints=False, strict=False,
-            max_keys=3000000 (keys per channel).
+            max_keys=3000000 (keys per channel), speed (scene units per
+            second) or duration (seconds), orient=False with forward="-Z",
+            up="+Y" and bank=0 (degrees per unit of curvature),
+            space="local" ("local" or "world").
 
     Returns:
         Result: ``to_bytes()`` the GLB, ``save(path)`` writes as the command

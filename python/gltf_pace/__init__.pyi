@@ -51,6 +51,13 @@ class _Options(TypedDict, total=False):
     joints: bool
     strict: bool
     max_keys: int
+    speed: float
+    duration: float
+    orient: bool
+    forward: str
+    up: str
+    bank: float
+    space: str
 
 @final
 class Result:

@@ -117,6 +117,37 @@ fn a_rider_on_a_turntable_moves_at_constant_world_speed() {
 }
 
 #[test]
+fn with_orient_the_rider_looks_along_its_world_travel() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = turntable(dir.path());
+    let (out, report, _) = run(dir.path(), &input, &["--space", "world", "--orient"]);
+    assert!(entry(&report, 0, 1)["notes"]
+        .to_string()
+        .contains("a new rotation channel"));
+    let (pt, pq) = played::rotation(&out, 0, 1);
+    let (lt, lq) = played::rotation(&out, 0, 0);
+    let rider = track(&out, 0, 1);
+    let world_at = |t: f64| {
+        let r = rotate(slerp_at(&pt, &pq, t), common::evaluate(&rider, t));
+        [0, 1, 2].map(|c| BASE[c] + r[c])
+    };
+    let mut worst = 0.0f64;
+    for w in rider.times.windows(2) {
+        let (a, b) = (world_at(w[0]), world_at(w[1]));
+        let chord = [0, 1, 2].map(|c| b[c] - a[c]);
+        let mid = 0.5 * (w[0] + w[1]);
+        let view = rotate(
+            slerp_at(&pt, &pq, mid),
+            rotate(slerp_at(&lt, &lq, mid), [0.0, 0.0, -1.0]),
+        );
+        worst = worst.max(played::angle_deg(view, chord));
+    }
+    eprintln!("--space world --orient: the view within {worst:.3}° of the world travel");
+    assert!(worst <= 1.0, "{worst}");
+    assert_valid(&[out]);
+}
+
+#[test]
 fn world_space_falls_back_with_a_note_where_it_cannot_compose() {
     let dir = tempfile::tempdir().unwrap();
     // the turntable's rotation in another animation
