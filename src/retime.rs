@@ -28,6 +28,13 @@
 //! time advances one second per second, so other channels of the node
 //! (a camera that pans while it stands) play as they did. With
 //! [`Holds::Drop`] path length alone decides and holds take no time.
+//!
+//! # Pace
+//!
+//! [`TimeWarp::paced`] gives the output a start and a moving time of its
+//! own (`--speed`, `--duration`): output time runs from `start` to
+//! `start + T_m + Σ hold durations`, the holds keeping theirs, and the
+//! ease applies over the new `T_m`; the path keeps its own times.
 
 use crate::arclen::ArcLengthMap;
 use crate::curve::{CubicPath, Curve};
