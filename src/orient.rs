@@ -13,7 +13,8 @@
 //! interval's middle more than [`MIDDLE_BUDGET_DEG`] off its chord (a
 //! corner, or a turn tighter than the key rate follows), the key is split
 //! in two at consecutive f32 times, each side looking along its own
-//! direction. Intervals that do not move (holds, jumps) keep the heading
+//! direction. Inside a curved (CUBICSPLINE) interval keys are added at
+//! halves where the curve's direction at a middle is off by as much. Intervals that do not move (holds, jumps) keep the heading
 //! before them; a path that starts standing takes its first heading.
 //! Travel within [`VERTICAL_DEG`] of the up axis keeps the previous
 //! rotation's up axis (blended toward the parent's up axis by a
@@ -28,6 +29,7 @@
 //! between its chords over their mean length; at most
 //! [`BANK_LIMIT_DEG`].
 
+use crate::curve::CubicSegment;
 use crate::numeric::f32::f32_next;
 use glam::{DMat3, DQuat, DVec3};
 
@@ -40,6 +42,9 @@ pub(crate) const MIDDLE_BUDGET_DEG: f64 = 0.25;
 /// the up axis is taken from the previous rotation's, blended toward the
 /// parent's up axis as the travel leans away from it (no roll beyond).
 pub(crate) const VERTICAL_DEG: f64 = 10.0;
+
+/// Deepest halving of a curved interval for [`MIDDLE_BUDGET_DEG`].
+const INSIDE_DEPTH: usize = 6;
 
 /// The largest bank angle (degrees).
 pub(crate) const BANK_LIMIT_DEG: f64 = 80.0;
@@ -78,13 +83,15 @@ impl Frame {
 /// The played keys of a path: times (f32-exact, increasing) and, at each,
 /// the direction of travel arriving and leaving (zero where the path does
 /// not move: before the first key, after the last, across holds and
-/// jumps), and the signed curvature there (per scene unit).
+/// jumps), and the signed curvature there (per scene unit); for a curved
+/// interval (CUBICSPLINE), its Hermite segment over `u` in [0, 1].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Travel {
     pub times: Vec<f64>,
     pub arriving: Vec<DVec3>,
     pub leaving: Vec<DVec3>,
     pub curvature: Vec<f64>,
+    pub curves: Vec<Option<CubicSegment>>,
 }
 
 impl Travel {
@@ -109,8 +116,25 @@ impl Travel {
             t.arriving.push(a.normalize_or_zero());
             t.leaving.push(b.normalize_or_zero());
             t.curvature.push(signed_curvature(a, b, up));
+            t.curves.push(None);
         }
         t
+    }
+
+    /// The direction of travel at `u` (0 to 1) of interval `k`, and the
+    /// signed curvature there: a chord's own, or its curve's.
+    fn inside(&self, k: usize, u: f64, up: DVec3) -> (DVec3, f64) {
+        let Some(seg) = &self.curves[k] else {
+            return (self.leaving[k], 0.0);
+        };
+        let (v, a) = (seg.deriv(u), seg.deriv2(u));
+        let speed = v.length();
+        if speed == 0.0 {
+            return (self.leaving[k], 0.0);
+        }
+        let turn = v.cross(a);
+        let sign = if turn.dot(up) < 0.0 { -1.0 } else { 1.0 };
+        (v / speed, sign * turn.length() / (speed * speed * speed))
     }
 }
 
@@ -137,35 +161,85 @@ pub(crate) fn signed_curvature(a: DVec3, b: DVec3, up: DVec3) -> f64 {
 /// quaternions (x, y, z, w), to be played LINEAR (slerp).
 pub(crate) fn orient(travel: &Travel, frame: &Frame) -> (Vec<f64>, Vec<DQuat>) {
     let dirs = headings(travel);
-    let split = splits(&dirs);
-    let mut times = Vec::with_capacity(dirs.len() + 8);
-    let mut out: Vec<DQuat> = Vec::with_capacity(dirs.len() + 8);
-    let mut previous: Option<(DVec3, DQuat)> = None;
+    let split = splits(travel, &dirs);
+    // (time, direction, curvature) of every key, in order
+    let mut keys: Vec<(f64, DVec3, f64)> = Vec::with_capacity(dirs.len() + 8);
     let n = dirs.len();
     for k in 0..n {
         let (a, b) = dirs[k];
-        let bank = frame.bank * travel.curvature[k];
+        let c = travel.curvature[k];
+        let t = travel.times[k];
         let next = travel.times.get(k + 1).copied().unwrap_or(f64::INFINITY);
-        let late = f64::from(f32_next(travel.times[k] as f32, true));
-        let sides: Vec<(f64, DVec3)> = if split[k] && late < next {
-            vec![(travel.times[k], a), (late, b)]
-        } else if split[k] {
-            vec![(travel.times[k], a)]
-        } else {
-            vec![(travel.times[k], bisector(a, b))]
-        };
-        for (t, d) in sides {
-            let q = look(d, frame, bank, previous);
-            let q = match out.last() {
-                Some(p) if p.dot(q) < 0.0 => -q,
-                _ => q,
+        let late = f64::from(f32_next(t as f32, true));
+        match (split[k], late < next) {
+            (true, true) => keys.extend([(t, a, c), (late, b, c)]),
+            (true, false) => keys.push((t, a, c)),
+            (false, _) => keys.push((t, bisector(a, b), c)),
+        }
+        if k + 1 < n && travel.curves[k].is_some() {
+            let right = if split[k + 1] {
+                dirs[k + 1].0
+            } else {
+                bisector(dirs[k + 1].0, dirs[k + 1].1)
             };
-            previous = Some((d, q));
-            times.push(t);
-            out.push(q);
+            let left = keys[keys.len() - 1].1;
+            let from = keys[keys.len() - 1].0;
+            within(
+                travel,
+                (k, frame.up),
+                ((0.0, left), (1.0, right)),
+                (from, next),
+                &mut keys,
+            );
         }
     }
+    let mut times = Vec::with_capacity(keys.len());
+    let mut out: Vec<DQuat> = Vec::with_capacity(keys.len());
+    let mut previous: Option<(DVec3, DQuat)> = None;
+    for (t, d, c) in keys {
+        let q = look(d, frame, frame.bank * c, previous);
+        let q = match out.last() {
+            Some(p) if p.dot(q) < 0.0 => -q,
+            _ => q,
+        };
+        previous = Some((d, q));
+        times.push(t);
+        out.push(q);
+    }
     (times, out)
+}
+
+/// Keys inside curved interval `k` (strictly between output times `from`
+/// and `to`; its ends show `left` at `u0` and `right` at `u1`): each part
+/// is halved while the bisector of its ends is more than
+/// [`MIDDLE_BUDGET_DEG`] off the curve's direction at its middle, at most
+/// [`INSIDE_DEPTH`] times; appended to `keys` in order.
+fn within(
+    travel: &Travel,
+    (k, up): (usize, DVec3),
+    ((u0, left), (u1, right)): ((f64, DVec3), (f64, DVec3)),
+    (from, to): (f64, f64),
+    keys: &mut Vec<(f64, DVec3, f64)>,
+) {
+    let budget = MIDDLE_BUDGET_DEG.to_radians();
+    let (t0, t1) = (travel.times[k], travel.times[k + 1]);
+    let mut inside: Vec<(f64, DVec3, f64)> = Vec::new();
+    let mut todo = vec![(u0, left, u1, right, 0usize)];
+    while let Some((a, da, b, db, depth)) = todo.pop() {
+        let m = 0.5 * (a + b);
+        let (d, c) = travel.inside(k, m, up);
+        let t = f64::from((t0 + m * (t1 - t0)) as f32);
+        let room = t > from && t < to;
+        if bisector(da, db).angle_between(d) <= budget || depth >= INSIDE_DEPTH || !room {
+            continue;
+        }
+        inside.push((t, d, c));
+        todo.push((a, da, m, d, depth + 1));
+        todo.push((m, d, b, db, depth + 1));
+    }
+    inside.sort_by(|x, y| x.0.total_cmp(&y.0));
+    inside.dedup_by(|x, y| x.0 == y.0);
+    keys.extend(inside);
 }
 
 /// The direction between `a` and `b` (unit; `a` when they are opposite).
@@ -202,7 +276,7 @@ fn headings(travel: &Travel) -> Vec<(DVec3, DVec3)> {
 /// direction, and the middle falls within the budget); splitting a key
 /// changes what it shows its other interval, so the test is repeated
 /// until none changes.
-fn splits(dirs: &[(DVec3, DVec3)]) -> Vec<bool> {
+fn splits(travel: &Travel, dirs: &[(DVec3, DVec3)]) -> Vec<bool> {
     let n = dirs.len();
     let budget = MIDDLE_BUDGET_DEG.to_radians();
     let mut split = vec![false; n];
@@ -217,8 +291,20 @@ fn splits(dirs: &[(DVec3, DVec3)]) -> Vec<bool> {
     };
     loop {
         let mut changed = false;
-        for (k, &(_, own)) in dirs.iter().enumerate().take(n.saturating_sub(1)) {
-            // interval k runs from key k (leaving) to key k + 1 (arriving)
+        for (k, &(_, leaving)) in dirs.iter().enumerate().take(n.saturating_sub(1)) {
+            // interval k runs from key k (leaving) to key k + 1 (arriving);
+            // a curved one splits only keys that turn a corner (their
+            // insides are keyed by `within`)
+            if travel.curves[k].is_some() {
+                for j in [k, k + 1] {
+                    if !split[j] && dirs[j].0.angle_between(dirs[j].1) > budget {
+                        split[j] = true;
+                        changed = true;
+                    }
+                }
+                continue;
+            }
+            let own = leaving;
             let (h0, h1) = (shown(&split, k, true), shown(&split, k + 1, false));
             if bisector(h0, h1).angle_between(own) <= budget {
                 continue;

@@ -5,6 +5,7 @@
 
 use super::channel::shares_sampler;
 use super::{Options, ReparamError};
+use crate::curve::CubicSegment;
 use crate::gltf_io::{Asset, ChannelInfo, StagedKeys};
 use crate::orient::{orient, signed_curvature, Frame, Travel};
 use crate::track::{Interpolation, TargetPath, Track};
@@ -47,6 +48,12 @@ fn travel(played: &Track, up: DVec3) -> Option<Travel> {
                 if k > 0 && k + 1 < n {
                     let (a, b) = (points[k] - points[k - 1], points[k + 1] - points[k]);
                     t.curvature[k] = signed_curvature(a, b, up);
+                }
+                if k + 1 < n && t.leaving[k] != DVec3::ZERO {
+                    let dt = played.times[k + 1] - played.times[k];
+                    let (p0, p1) = (points[k], points[k + 1]);
+                    let seg = CubicSegment::hermite(p0, outs[k] * dt, p1, ins[k + 1] * dt);
+                    t.curves[k] = Some(seg);
                 }
             }
             Some(t)

@@ -213,7 +213,10 @@ pub(super) fn search(
         (origin, ask),
         world_before,
     )?;
-    let target = opts.targets.linear_speed;
+    let target = match opts.emit {
+        Interpolation::CubicSpline => opts.targets.cubic_speed,
+        _ => opts.targets.linear_speed,
+    };
     let mut best = match &mut outcome {
         Outcome::Retimed(r) => in_parent_space(r, &chain, target),
         Outcome::Left(_) => f64::INFINITY,

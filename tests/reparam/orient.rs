@@ -119,6 +119,31 @@ fn an_s_curve_camera_looks_along_its_travel_without_roll() {
 }
 
 #[test]
+fn cubicspline_output_is_looked_along_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = s_camera(dir.path(), true);
+    let (out, _, _) = run(dir.path(), &input, &["--orient", "--emit", "cubic"]);
+    let tr = crate::rules::track(&out, 0, 0);
+    let (times, quats) = played::rotation(&out, 0, 0);
+    let (t0, t1) = tr.time_range().unwrap();
+    let mut worst = 0.0f64;
+    for i in 1..4000 {
+        let t = t0 + (t1 - t0) * i as f64 / 4000.0;
+        let h = 1e-5;
+        let (a, b) = (common::evaluate(&tr, t - h), common::evaluate(&tr, t + h));
+        let travel = [0, 1, 2].map(|c| b[c] - a[c]);
+        let view = rotate(slerp_at(&times, &quats, t), NEG_Z);
+        worst = worst.max(angle_deg(view, travel));
+    }
+    eprintln!(
+        "--orient --emit cubic: view within {worst:.3}° of the Hermite's travel at 4000 times"
+    );
+    assert!(worst <= 1.0, "{worst}");
+    assert_eq!(sign_flips(&quats), 0);
+    assert_valid(&[out]);
+}
+
+#[test]
 fn a_node_without_rotation_gets_a_channel_and_banks_into_turns() {
     let dir = tempfile::tempdir().unwrap();
     let input = s_camera(dir.path(), false);
