@@ -16,6 +16,7 @@ use super::{Options, ReparamError, SplineChoice};
 use crate::curve::{CubicPath, Curve, Keys, SplineKind};
 use crate::emit::Timing;
 use crate::gltf_io::{Asset, ChannelInfo};
+use crate::numeric::f32::f32_round;
 use crate::space::{affine, played_speeds, to_local, world_track, Chain, Link};
 use crate::track::{Interpolation, TargetPath, Track};
 use glam::{DQuat, DVec3};
@@ -131,7 +132,9 @@ fn local_path(track: &Track, opts: &Options) -> Option<CubicPath> {
 /// parent's space, and its speed figures those of the world path as
 /// played (`chain`); the moving speed_dev.
 fn in_parent_space(r: &mut super::outcome::Retiming, chain: &Chain, target: f64) -> f64 {
-    let local = to_local(&r.out, chain);
+    let mut local = to_local(&r.out, chain);
+    // measured as written: f32
+    local.values.iter_mut().for_each(|v| *v = f32_round(*v));
     r.world_out = Some(std::mem::replace(&mut r.out, local));
     let (dev, all) = played_speeds(&r.out, chain, SAMPLES_PER_INTERVAL);
     r.moving = Some(dev);
@@ -229,12 +232,7 @@ pub(super) fn search(
     };
     if let (Some(fps), true) = (fps, best.is_finite() && best > target) {
         let first = best;
-        let last = WORLD_RAISES[WORLD_RAISES.len() - 1];
         for factor in WORLD_RAISES {
-            // (the variation falls in proportion: skip rates that cannot meet it)
-            if first / factor > target && factor < last {
-                continue;
-            }
             let mut next = super::rate::search(
                 &world,
                 siblings,
@@ -246,10 +244,13 @@ pub(super) fn search(
                 break;
             };
             let dev = in_parent_space(r, &chain, target);
-            if dev < best {
-                r.notes.push(format!("--space world: keyed at {} keys/s, not {fps}: the parent turns between keys, and at {fps} keys/s the world speed strays {first:.2e} (--emit cubic follows the turn between keys)", fps * factor));
-                (best, outcome) = (dev, next);
+            // shorter chords raise the f32 floor of the keys: a rate that
+            // plays no closer ends the search
+            if dev >= best {
+                break;
             }
+            r.notes.push(format!("--space world: keyed at {} keys/s, not {fps}: the parent turns between keys, and at {fps} keys/s the world speed strays {first:.2e} (--emit cubic follows the turn between keys)", fps * factor));
+            (best, outcome) = (dev, next);
             if best <= target {
                 break;
             }
