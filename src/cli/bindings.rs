@@ -179,7 +179,7 @@ impl Entry {
 
     /// The lines `reparam` prints for a file done (`-v`: one per channel).
     pub fn summary(&self, verbose: bool) -> String {
-        super::summary::summary(&self.report, verbose)
+        super::reparam::summary(&self.report, verbose)
     }
 
     /// Why the input was not done, `None` when it was.
@@ -190,7 +190,7 @@ impl Entry {
     /// The names of the file's nodes and animations, for
     /// [`Config::matched_nowhere`].
     pub fn names(&self) -> &Names {
-        &self.report.names
+        &self.report.matches.names
     }
 
     /// Names `output` as where the result went (it was saved elsewhere

@@ -4,9 +4,10 @@
 //! report of a channel before anything is done to it.
 
 use super::attempt::{Ask, Sibling};
+use super::leader::{shares_sampler, Leader};
 use super::look;
 use super::measure::stats_of;
-use super::outcome::{f32_bytes, report, Clock, Outcome};
+use super::outcome::{f32_bytes, report, Clock, Outcome, Retiming};
 use super::report::{ChannelReport, Reason, Status};
 use super::retime::Origin;
 use super::{Options, ReparamError, Siblings};
@@ -22,24 +23,6 @@ pub(super) enum Done {
     Left(Box<ChannelReport>),
     /// Left as it is, but for the rotation `--orient` writes (staged).
     Oriented(Box<ChannelReport>, StagedKeys),
-}
-
-/// A translation channel to re-time, with what moves with it.
-pub(super) struct Leader<'a> {
-    /// The translation channel.
-    pub info: &'a ChannelInfo,
-    /// Its node's other channels in the same animation.
-    pub siblings: Vec<&'a ChannelInfo>,
-    /// Keep the clock: animated descendants may follow it.
-    pub keep_clock: bool,
-    /// An ancestor of the node is animated in the same animation.
-    pub ancestors_animated: bool,
-    /// Under `--space world`: the node's ancestors, nearest first (else
-    /// empty); whether one of them is animated in another animation; and
-    /// whether one's translation is re-timed too.
-    pub ancestors: Vec<usize>,
-    pub elsewhere: bool,
-    pub ancestor_retimed: bool,
 }
 
 /// The report of a channel before anything is done to it; `asset` holds
@@ -125,13 +108,6 @@ pub(super) fn fault_report(info: &ChannelInfo, error: &str) -> ChannelReport {
     rep
 }
 
-/// True when another channel of the same animation uses `c`'s sampler:
-/// editing it would re-time that channel too.
-pub(super) fn shares_sampler(c: &ChannelInfo, all: &[ChannelInfo]) -> bool {
-    all.iter()
-        .any(|o| o.animation == c.animation && o.sampler == c.sampler && o.channel != c.channel)
-}
-
 /// Re-times the translation channel of `leader` and its siblings and
 /// stages their new keys in `asset`, or leaves them (see the module docs).
 pub(super) fn retime_leader(
@@ -147,8 +123,6 @@ pub(super) fn retime_leader(
         Err(e) => return Ok(Done::Left(Box::new(fault_report(info, &e.detail())))),
     };
     let mut rep = base_report(&ch, Some(asset));
-    // siblings are decoded (and so checked) whatever happens below
-    let mut siblings: Vec<Channel> = Vec::new();
     // under --orient the rotation channel is written anew, not warped
     let frame = match look::frame(opts) {
         Some(Err(note)) => {
@@ -158,23 +132,14 @@ pub(super) fn retime_leader(
         f => f.and_then(Result::ok),
     };
     let rotation = frame.and(look::rotation_channel(info, &leader.siblings));
-    if opts.siblings == Siblings::Warp {
-        let replaced = |s: &ChannelInfo| rotation.is_some_and(|r| std::ptr::eq(r, s));
-        for s in leader.siblings.iter().filter(|s| !replaced(s)) {
-            match asset.decode_channel(s) {
-                Ok(c) => siblings.push(c),
-                Err(e) => {
-                    let note = format!(
-                        "{} moves with it and is broken: {}; left as it is",
-                        s.place(),
-                        e.detail()
-                    );
-                    rep.leave(Reason::Fault, note);
-                    return Ok(Done::Left(Box::new(rep)));
-                }
-            }
+    // siblings are decoded (and so checked) whatever happens below
+    let siblings = match siblings_of(asset, leader, rotation, opts) {
+        Ok(s) => s,
+        Err(note) => {
+            rep.leave(Reason::Fault, note);
+            return Ok(Done::Left(Box::new(rep)));
         }
-    }
+    };
     let tracks: Vec<Sibling<'_>> = siblings.iter().map(|s| (&s.track, s.info.target)).collect();
     let ask = Ask {
         shared: shares_sampler(&ch.info, all),
@@ -211,18 +176,66 @@ pub(super) fn retime_leader(
         }
         return Ok(Done::Left(Box::new(rep)));
     };
-    let mut staged = vec![asset.stage_sampler_keys(ch.info.animation, ch.info.sampler, &r.out)?];
-    let oriented = frame.and_then(|f| match &world_keys {
-        Some((keys, chain)) => look::rotation_track(keys, &f).map(|t| look::in_parent(&t, chain)),
-        None => look::rotation_track(&r.out, &f),
-    });
-    if let Some(track) = oriented {
-        let (s, note) = look::stage(asset, (info, rotation), all, &track)?;
-        staged.extend(s);
-        rep.notes.push(note);
+    let look = frame.map(|f| (f, rotation));
+    let keys = (&*r, world_keys.as_ref());
+    let staged = stage_retimed(asset, (info, &siblings, all), keys, look, &mut rep)?;
+    Ok(Done::Retimed(Box::new(rep), staged, r.clock))
+}
+
+/// The channels that move with `leader` under `opts`, decoded (not the
+/// rotation `--orient` replaces), or the note that names a broken one.
+fn siblings_of(
+    asset: &Asset,
+    leader: &Leader<'_>,
+    rotation: Option<&ChannelInfo>,
+    opts: &Options,
+) -> Result<Vec<Channel>, String> {
+    if opts.siblings != Siblings::Warp {
+        return Ok(Vec::new());
     }
-    let (sibling_tracks, clock) = (r.siblings, r.clock);
-    for (sib, track) in siblings.iter().zip(&sibling_tracks) {
+    let replaced = |s: &ChannelInfo| rotation.is_some_and(|r| std::ptr::eq(r, s));
+    let decode = |s: &&ChannelInfo| {
+        asset.decode_channel(s).map_err(|e| {
+            format!(
+                "{} moves with it and is broken: {}; left as it is",
+                s.place(),
+                e.detail()
+            )
+        })
+    };
+    leader
+        .siblings
+        .iter()
+        .filter(|s| !replaced(s))
+        .map(decode)
+        .collect()
+}
+
+/// Stages the re-timed keys `r` of channel `info`, the rotation `look`
+/// asks for (from the world keys and chain under `--space world`) and
+/// the siblings' keys, noting in `rep` what was written or left.
+fn stage_retimed(
+    asset: &Asset,
+    (info, siblings, all): (&ChannelInfo, &[Channel], &[ChannelInfo]),
+    (r, world_keys): (&Retiming, Option<&(Track, crate::space::Chain)>),
+    look: Option<(crate::orient::Frame, Option<&ChannelInfo>)>,
+    rep: &mut ChannelReport,
+) -> Result<Vec<StagedKeys>, ReparamError> {
+    let mut staged = vec![asset.stage_sampler_keys(info.animation, info.sampler, &r.out)?];
+    if let Some((f, rotation)) = look {
+        let oriented = match world_keys {
+            Some((keys, chain)) => {
+                look::rotation_track(keys, &f).map(|t| look::in_parent(&t, chain))
+            }
+            None => look::rotation_track(&r.out, &f),
+        };
+        if let Some(track) = oriented {
+            let (s, note) = look::stage(asset, (info, rotation), all, &track)?;
+            staged.extend(s);
+            rep.notes.push(note);
+        }
+    }
+    for (sib, track) in siblings.iter().zip(&r.siblings) {
         let sib_place = sib.info.place();
         if shares_sampler(&sib.info, all) {
             rep.notes.push(format!(
@@ -233,7 +246,7 @@ pub(super) fn retime_leader(
         staged.push(asset.stage_sampler_keys(sib.info.animation, sib.info.sampler, track)?);
         rep.siblings.push(sib_place);
     }
-    Ok(Done::Retimed(Box::new(rep), staged, clock))
+    Ok(staged)
 }
 
 /// A re-timed track and its siblings.

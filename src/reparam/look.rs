@@ -3,7 +3,7 @@
 //! will play ([`crate::orient`] does the maths), written over the node's
 //! rotation channel in the same animation or into a new one.
 
-use super::channel::shares_sampler;
+use super::leader::shares_sampler;
 use super::{Options, ReparamError};
 use crate::curve::CubicSegment;
 use crate::gltf_io::{Asset, ChannelInfo, StagedKeys};

@@ -6,6 +6,7 @@
 //! | pass | file | what it does |
 //! |---|---|---|
 //! | scene | `scene.rs` | plans the channels of an asset, runs them in parallel, commits the keys |
+//! | leader | `leader.rs` | one translation channel the plan re-times, with what moves with it |
 //! | select | `select.rs` | a reason to leave a channel, or its pieces to re-time |
 //! | retime | `retime.rs` | fits, measures, warps and emits one piece |
 //! | pace | `pace.rs` | each piece's output time range under `--speed` or `--duration` |
@@ -38,6 +39,7 @@ mod accept;
 mod attempt;
 mod channel;
 mod doubled;
+mod leader;
 mod look;
 mod measure;
 mod outcome;

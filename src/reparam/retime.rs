@@ -184,7 +184,7 @@ fn warp_of(
     let cornered = (cubic && ease.is_constant())
         .then(|| {
             let (t0, t1) = path.domain();
-            let duration = super::pace::duration_of(map.total(), opts).unwrap_or(t1 - t0);
+            let duration = duration_of(map.total(), opts).unwrap_or(t1 - t0);
             crate::emit::frame_travel(map.total(), duration, opts.timing)
         })
         .flatten()
@@ -354,4 +354,13 @@ fn held_intervals(out: &Track, path_times: &[f64], holds: &[Hold]) -> Vec<(f64, 
         })
         .map(|k| (out.times[k], out.times[k + 1]))
         .collect()
+}
+
+/// The duration (seconds, holds aside) a path of `length` scene units
+/// takes under `opts`' pace, `None` when it keeps its own.
+pub(super) fn duration_of(length: f64, opts: &Options) -> Option<f64> {
+    match (opts.speed, opts.duration) {
+        (Some(v), _) => Some(length / v),
+        (None, d) => d,
+    }
 }

@@ -3,7 +3,8 @@
 //! parallel pass ([`plan`]), the faults found, the descendants that follow
 //! a re-timed ancestor, and the edits committed once every channel is done.
 
-use super::channel::{base_report, fault_report, retime_leader, shares_sampler, Done, Leader};
+use super::channel::{base_report, fault_report, retime_leader, Done};
+use super::leader::{shares_sampler, Leader};
 use super::outcome::Clock;
 use super::report::{ChannelReport, Hint, Reason, Report, Status};
 use super::{Options, ReparamError, Siblings};

@@ -8,7 +8,7 @@
 //! node is re-timed in its parent's space, with a note that says why.
 
 use super::attempt::{Ask, Sibling};
-use super::channel::Leader;
+use super::leader::Leader;
 use super::outcome::Outcome;
 use super::report::Miss;
 use super::retime::Origin;
@@ -163,13 +163,6 @@ pub(super) fn search(
         before: None,
         world: None,
     };
-    if !opts.world_space {
-        let outcome = super::rate::search(track, siblings, opts, (origin, ask), before)?;
-        return Ok((outcome, notes));
-    }
-    if leader.elsewhere {
-        notes.notes.push("--space world: an ancestor is animated in another animation, which need not play with this one; its motion is not composed".into());
-    }
     let local =
         |notes: WorldNotes, why: Option<&str>| -> Result<(Outcome, WorldNotes), ReparamError> {
             let mut notes = notes;
@@ -181,6 +174,12 @@ pub(super) fn search(
             let outcome = super::rate::search(track, siblings, opts, (origin, ask), before)?;
             Ok((outcome, notes))
         };
+    if !opts.world_space {
+        return local(notes, None);
+    }
+    if leader.elsewhere {
+        notes.notes.push("--space world: an ancestor is animated in another animation, which need not play with this one; its motion is not composed".into());
+    }
     if !leader.ancestors_animated {
         return local(notes, None);
     }
@@ -199,6 +198,27 @@ pub(super) fn search(
     drop(path);
     let stats = super::measure::stats_of(&world);
     notes.before = stats.map(|s| (s.speed_dev, s.moving_speed_dev));
+    let mut outcome = on_world(&world, &chain, siblings, opts, (origin, ask))?;
+    if let Outcome::Retimed(r) = &mut outcome {
+        notes.world = r.world_out.take().map(|w| (w, chain.clone()));
+    }
+    let animated = chain.links.iter().filter(|l| l.is_keyed()).count();
+    notes.notes.push(format!(
+        "--space world: re-timed on its world path, its {animated} animated ancestor(s) composed; its speeds are the world's as played, the parent moving between keys"
+    ));
+    Ok((outcome, notes))
+}
+
+/// Re-times the world track `world` of a node under `chain` at the
+/// user's rate, then (LINEAR at the default rate) at up to
+/// [`WORLD_RAISES`] times it until the world speed as played holds.
+fn on_world(
+    world: &Track,
+    chain: &Chain,
+    siblings: &[Sibling<'_>],
+    opts: &Options,
+    (origin, ask): (&Origin<'_>, Ask),
+) -> Result<Outcome, ReparamError> {
     let ask = Ask {
         ancestors_animated: false,
         ..ask
@@ -208,9 +228,9 @@ pub(super) fn search(
         timing,
         ..opts.clone()
     };
-    let world_before = stats.map(|s| s.moving_speed_dev);
+    let world_before = super::measure::stats_of(world).map(|s| s.moving_speed_dev);
     let mut outcome = super::rate::search(
-        &world,
+        world,
         siblings,
         &at(opts.timing),
         (origin, ask),
@@ -221,7 +241,7 @@ pub(super) fn search(
         _ => opts.targets.linear_speed,
     };
     let mut best = match &mut outcome {
-        Outcome::Retimed(r) => in_parent_space(r, &chain, target),
+        Outcome::Retimed(r) => in_parent_space(r, chain, target),
         Outcome::Left(_) => f64::INFINITY,
     };
     // the parent turns between keys: more keys, where a rate is the user's
@@ -234,7 +254,7 @@ pub(super) fn search(
         let first = best;
         for factor in WORLD_RAISES {
             let mut next = super::rate::search(
-                &world,
+                world,
                 siblings,
                 &at(Timing::Fps(fps * factor)),
                 (origin, ask),
@@ -243,7 +263,7 @@ pub(super) fn search(
             let Outcome::Retimed(r) = &mut next else {
                 break;
             };
-            let dev = in_parent_space(r, &chain, target);
+            let dev = in_parent_space(r, chain, target);
             // shorter chords raise the f32 floor of the keys: a rate that
             // plays no closer ends the search
             if dev >= best {
@@ -256,12 +276,5 @@ pub(super) fn search(
             }
         }
     }
-    if let Outcome::Retimed(r) = &mut outcome {
-        notes.world = r.world_out.take().map(|w| (w, chain.clone()));
-    }
-    let animated = chain.links.iter().filter(|l| l.is_keyed()).count();
-    notes.notes.push(format!(
-        "--space world: re-timed on its world path, its {animated} animated ancestor(s) composed; its speeds are the world's as played, the parent moving between keys"
-    ));
-    Ok((outcome, notes))
+    Ok(outcome)
 }

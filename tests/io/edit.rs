@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{fixture, validate};
+use common::{fixture, storage, validate};
 use gltf_pace::gltf_io::{Asset, SaveOptions};
 use gltf_pace::track::{Interpolation, TargetPath, Track};
 use proptest::prelude::*;
@@ -153,14 +153,8 @@ fn prune_keeps_mesh_data_and_renumbers_it() {
     let dir = tempfile::tempdir().expect("tempdir");
     for (name, embed) in [("p.gltf", true), ("p.glb", false)] {
         let out = dir.path().join(name);
-        a.save(
-            &out,
-            &SaveOptions {
-                buffers: storage(embed),
-                in_place: false,
-            },
-        )
-        .expect("save");
+        a.save(&out, &SaveOptions::default().with_buffers(storage(embed)))
+            .expect("save");
         let r = validate(&out);
         assert_eq!(r.num_errors, 0, "{name}: {:?}", r.errors());
     }
@@ -268,7 +262,7 @@ proptest! {
         let dir = tempfile::tempdir().expect("tempdir");
         let (name, embed) = [("o.glb", false), ("o.gltf", false), ("o.gltf", true)][container];
         let out = dir.path().join(name);
-        a.save(&out, &SaveOptions { buffers: storage(embed), in_place: false }).expect("save");
+        a.save(&out, &SaveOptions::default().with_buffers(storage(embed))).expect("save");
         let b = Asset::load(&out).expect("reload");
         let ch = b.channels().expect("channels");
         prop_assert_eq!(&ch[0].track, &f32_rounded(&track));
@@ -324,14 +318,4 @@ fn an_unknown_extension_that_may_hold_an_index_stops_pruning() {
     let report = a.prune_unused();
     assert_eq!(report.skipped_for, vec!["VENDOR_fixture_note".to_string()]);
     assert_eq!(accessor_count(&a), n0 + 2, "nothing removed");
-}
-
-/// The buffer storage the tests' `embed` flag means: data URIs, or `.bin`
-/// files (not the input's form, which the tests choose explicitly).
-fn storage(embed: bool) -> gltf_pace::gltf_io::Buffers {
-    if embed {
-        gltf_pace::gltf_io::Buffers::Embed
-    } else {
-        gltf_pace::gltf_io::Buffers::External
-    }
 }
