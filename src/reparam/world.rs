@@ -29,7 +29,7 @@ const SAMPLES_PER_INTERVAL: usize = 16;
 /// Factors a LINEAR channel's key rate is raised by, in turn, where the
 /// parent's motion between keys keeps the played world speed off the
 /// target: the variation within an interval falls with its duration.
-const WORLD_RAISES: [f64; 4] = [2.0, 4.0, 8.0, 16.0];
+const WORLD_RAISES: [f64; 5] = [2.0, 4.0, 8.0, 16.0, 32.0];
 
 /// What the world pass did to a channel's report.
 pub(super) struct WorldNotes {
@@ -210,7 +210,7 @@ pub(super) fn search(
 }
 
 /// Re-times the world track `world` of a node under `chain` at the
-/// user's rate, then (LINEAR at the default rate) at up to
+/// user's rate, then (at the default rate) at up to
 /// [`WORLD_RAISES`] times it until the world speed as played holds.
 fn on_world(
     world: &Track,
@@ -247,29 +247,35 @@ fn on_world(
     // the parent turns between keys: more keys, where a rate is the user's
     // to raise (not an explicit --fps), until the world speed holds
     let fps = match opts.timing {
-        Timing::AutoFps(f) if opts.emit == Interpolation::Linear => Some(f),
+        Timing::AutoFps(f) => Some(f),
         _ => None,
     };
     if let (Some(fps), true) = (fps, best.is_finite() && best > target) {
-        let first = best;
+        let (first, first_keys) = (best, keys_of(&outcome));
         for factor in WORLD_RAISES {
+            let rate = fps * factor;
             let mut next = super::rate::search(
                 world,
                 siblings,
-                &at(Timing::Fps(fps * factor)),
+                &at(Timing::Fps(rate)),
                 (origin, ask),
                 world_before,
             )?;
             let Outcome::Retimed(r) = &mut next else {
                 break;
             };
+            // the rate search may have raised the rate already: only a
+            // rate above it is a try
+            if r.out.len() <= keys_of(&outcome) {
+                continue;
+            }
             let dev = in_parent_space(r, chain, target);
             // shorter chords raise the f32 floor of the keys: a rate that
             // plays no closer ends the search
             if dev >= best {
                 break;
             }
-            r.notes.push(format!("--space world: keyed at {} keys/s, not {fps}: the parent turns between keys, and at {fps} keys/s the world speed strays {first:.2e} (--emit cubic follows the turn between keys)", fps * factor));
+            r.notes.push(format!("--space world: keyed at {rate} keys/s: the parent turns between keys, and with {first_keys} keys the world speed strays {first:.2e} (--emit cubic follows the turn between keys)"));
             (best, outcome) = (dev, next);
             if best <= target {
                 break;
@@ -277,4 +283,12 @@ fn on_world(
         }
     }
     Ok(outcome)
+}
+
+/// The number of keys `outcome` writes (0 when it leaves the channel).
+fn keys_of(outcome: &Outcome) -> usize {
+    match outcome {
+        Outcome::Retimed(r) => r.out.len(),
+        Outcome::Left(_) => 0,
+    }
 }

@@ -229,11 +229,17 @@ pub fn rotation(path: &Path, a: usize, node: usize) -> (Vec<f64>, Vec<[f64; 4]>)
 /// slerp (glTF 2.0 Appendix C), normalized.
 pub fn slerp_at(times: &[f64], quats: &[[f64; 4]], t: f64) -> [f64; 4] {
     let n = times.len();
+    // f32 keys are unit to about 1e-8: every result is normalized, the
+    // keys at the ends too, so a step there measures no change of scale
+    let unit = |q: [f64; 4]| {
+        let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        q.map(|x| x / len)
+    };
     if t <= times[0] {
-        return quats[0];
+        return unit(quats[0]);
     }
     if t >= times[n - 1] {
-        return quats[n - 1];
+        return unit(quats[n - 1]);
     }
     let k = times.partition_point(|&x| x <= t) - 1;
     let u = (t - times[k]) / (times[k + 1] - times[k]);
@@ -247,9 +253,7 @@ pub fn slerp_at(times: &[f64], quats: &[[f64; 4]], t: f64) -> [f64; 4] {
         let th = dot.min(1.0).acos();
         (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin())
     };
-    let q: Vec<f64> = (0..4).map(|c| wa * a[c] + wb * s * b[c]).collect();
-    let len = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    [q[0] / len, q[1] / len, q[2] / len, q[3] / len]
+    unit([0, 1, 2, 3].map(|c| wa * a[c] + wb * s * b[c]))
 }
 
 /// `v` turned by the unit quaternion `q` (x, y, z, w).

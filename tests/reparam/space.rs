@@ -191,3 +191,90 @@ fn world_space_falls_back_with_a_note_where_it_cannot_compose() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// A rig of the seeded sweep: a turntable at [`BASE`] turning about +Y at
+/// `omega` rad/s over 0..`span` s keyed every `step` s, and a rider
+/// keyed at `walk` (times, xyz values).
+fn rig(dir: &Path, omega: f64, (span, step): (f64, f64), walk: (&[f64], &[f64])) -> PathBuf {
+    let mut g = Gltf::new();
+    let rider = g.node("Rider", &[], false);
+    let table = g.node("Turntable", &[rider], true);
+    g.doc["nodes"][table]["translation"] = json!(BASE);
+    let n = (span / step).round() as usize;
+    let times: Vec<f64> = (0..=n).map(|k| span * k as f64 / n as f64).collect();
+    let turn: Vec<f64> = times
+        .iter()
+        .flat_map(|&t| [0.0, (0.5 * omega * t).sin(), 0.0, (0.5 * omega * t).cos()])
+        .collect();
+    g.node_channel(0, table, "rotation", (&times, &turn), "LINEAR");
+    g.node_channel(0, rider, "translation", walk, "LINEAR");
+    g.write(dir, "rig.gltf")
+}
+
+/// Twelve seeded rigs (a turntable at 0.2 to 1.5 rad/s, keyed every 0.25
+/// to 0.75 s; a rider of 4 to 8 uneven LINEAR keys within 0.5 to 4 units)
+/// play at constant world speed within 1e-3 (LINEAR) and 2e-4 (cubic),
+/// and the report gives what the tests' own player measures.
+#[test]
+fn world_speed_holds_on_seeded_turntables() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut seed: u64 = 0x5eed_2026;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut worst = (0.0f64, 0.0f64);
+    for case in 0..12 {
+        let omega = 0.2 + 1.3 * next();
+        let span = 4.0 + 8.0 * next();
+        let step = 0.25 + 0.5 * next();
+        let keys = 4 + (next() * 5.0) as usize;
+        let mut walk_t = vec![0.0];
+        for _ in 1..keys {
+            walk_t.push(walk_t.last().unwrap() + 0.3 + next());
+        }
+        let scale = span / walk_t[keys - 1];
+        walk_t.iter_mut().for_each(|t| *t *= scale);
+        // the rider stops when the table does, not an f32 step later
+        walk_t[keys - 1] = span;
+        let reach = 0.5 + 3.5 * next();
+        let walk: Vec<f64> = (0..keys * 3)
+            .map(|i| {
+                if i % 3 == 1 {
+                    0.3 * next()
+                } else {
+                    reach * (2.0 * next() - 1.0)
+                }
+            })
+            .collect();
+        let input = rig(dir.path(), omega, (span, step), (&walk_t, &walk));
+        for emit in ["linear", "cubic"] {
+            let (out, report, _) = run(dir.path(), &input, &["--space", "world", "--emit", emit]);
+            let e = entry(&report, 0, 1);
+            let world = world_speed_dev(&out, 32);
+            let reported = e["moving_speed_dev_after"].as_f64().unwrap_or(f64::NAN);
+            eprintln!(
+                "case {case} {emit}: omega {omega:.2} step {step:.2} span {span:.1} keys {keys} reach {reach:.1}: {} world {world:.2e} reported {reported:.2e}, {} keys",
+                e["status"], e["keys_out"]
+            );
+            assert_eq!(e["status"], "retimed", "{e}");
+            let limit = if emit == "cubic" { 2e-4 } else { 1e-3 };
+            assert!(world <= limit, "case {case} {emit}: {world}");
+            assert!(
+                (world - reported).abs() <= 0.25 * world.max(reported),
+                "case {case} {emit}: {world} {reported}"
+            );
+            if emit == "cubic" {
+                worst.1 = worst.1.max(world);
+            } else {
+                worst.0 = worst.0.max(world);
+            }
+        }
+    }
+    eprintln!(
+        "seeded turntables: worst world speed_dev {:.2e} linear, {:.2e} cubic",
+        worst.0, worst.1
+    );
+}
