@@ -287,3 +287,59 @@ fn orient_flags_are_checked() {
         assert!(!out.exists(), "{bad:?} wrote a file");
     }
 }
+
+/// Ten seeded cameras on uneven S-curves (6 to 19 keys, turns of 2 to 12
+/// units in a 10 to 40 unit run, climbing up to 40°, key gaps of 0.2 to
+/// 1.5 s) look along their played travel within 1° at every interval's
+/// middle, with a roll of at most 0.5°, no sign flip, at constant speed.
+#[test]
+fn seeded_s_curves_look_along_their_travel() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut seed: u64 = 0x0_12e_2026;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut worst_off, mut worst_roll) = (0.0f64, 0.0f64);
+    for case in 0..10 {
+        let n = 6 + (next() * 14.0) as usize;
+        let run_len = 10.0 + 30.0 * next();
+        let (swing, climb) = (2.0 + 10.0 * next(), 0.8 * next() * run_len);
+        let waves = 1.0 + next();
+        let mut times = vec![0.0];
+        for k in 1..n {
+            times.push(times[k - 1] + 0.2 + 1.3 * next());
+        }
+        let points: Vec<f64> = (0..n)
+            .flat_map(|k| {
+                let s = k as f64 / (n - 1) as f64;
+                let a = std::f64::consts::TAU * waves * s;
+                [
+                    run_len * s,
+                    climb * s + 0.2 * swing * a.cos(),
+                    swing * a.sin(),
+                ]
+            })
+            .collect();
+        let mut g = Gltf::new();
+        let cam = g.node("Cam", &[], true);
+        g.node_channel(0, cam, "translation", (&times, &points), "LINEAR");
+        let input = g.write(dir.path(), "seeded.gltf");
+        let (out, report, _) = run(dir.path(), &input, &["--orient"]);
+        let e = entry(&report, 0, 0);
+        assert_eq!(e["status"], "retimed", "case {case}: {e}");
+        let keys = played::translation(&out, 0, 0);
+        let (times, quats) = played::rotation(&out, 0, 0);
+        let (off, roll) = view_errors(&keys, (&times, &quats), NEG_Z);
+        let (_, moving) = played::speed_devs(&keys);
+        eprintln!("case {case}: {n} keys, swing {swing:.1} climb {climb:.1} over {run_len:.1}: view {off:.3}°, roll {roll:.3}°, speed_dev {moving:.2e}");
+        assert!(off <= 1.0, "case {case}: {off}");
+        assert!(roll <= 0.5, "case {case}: {roll}");
+        assert_eq!(sign_flips(&quats), 0, "case {case}");
+        assert!(moving <= 1e-4, "case {case}: {moving}");
+        (worst_off, worst_roll) = (worst_off.max(off), worst_roll.max(roll));
+    }
+    eprintln!("seeded S-curves: view within {worst_off:.3}°, roll {worst_roll:.3}°");
+}
