@@ -51,10 +51,12 @@ pub mod gltf_io;
 pub mod metrics;
 mod names;
 mod numeric;
+mod orient;
 #[cfg(feature = "cli")]
 mod plot;
 pub mod reparam;
 pub mod retime;
 pub mod siblings;
+mod space;
 mod targets;
 pub mod track;

@@ -3,7 +3,8 @@
 //! parallel pass ([`plan`]), the faults found, the descendants that follow
 //! a re-timed ancestor, and the edits committed once every channel is done.
 
-use super::channel::{base_report, fault_report, retime_leader, shares_sampler, Done, Leader};
+use super::channel::{base_report, fault_report, retime_leader, Done};
+use super::leader::{shares_sampler, Leader};
 use super::outcome::Clock;
 use super::report::{ChannelReport, Hint, Reason, Report, Status};
 use super::{Options, ReparamError, Siblings};
@@ -57,6 +58,25 @@ impl Scene<'_> {
         self.rig
             .ancestors(node)
             .any(|p| self.animated.contains(&(animation, p)))
+    }
+
+    /// For `--space world`, node `n` of animation `a`: its ancestors
+    /// (nearest first), whether one of them is animated in another
+    /// animation, and whether one has a translation channel here that
+    /// `opts` selects (it is re-timed too).
+    fn world_of(&self, opts: &Options, (a, n): (usize, usize)) -> (Vec<usize>, bool, bool) {
+        let ancestors: Vec<usize> = self.rig.ancestors(n).collect();
+        let elsewhere = self
+            .animated
+            .iter()
+            .any(|&(b, m)| b != a && ancestors.contains(&m));
+        let retimed = self.infos.iter().zip(&self.moves).any(|(c, m)| {
+            c.animation == a
+                && c.target == Some(TargetPath::Translation)
+                && m.is_some_and(|m| ancestors.contains(&m))
+                && selected(c, opts)
+        });
+        (ancestors, elsewhere, retimed)
     }
 
     /// True when channel `j` moves with a translation channel of its node:
@@ -206,6 +226,10 @@ pub(super) fn gather(
                 }
                 g.channels.push(*rep);
                 g.edits.extend(staged);
+            }
+            Outcome::Done(Done::Oriented(rep, staged)) => {
+                g.channels.push(*rep);
+                g.edits.push(staged);
             }
             Outcome::Done(Done::Left(rep)) => {
                 if rep.reason == Some(Reason::Fault) {
@@ -390,11 +414,16 @@ pub(super) fn plan<'a>(
                 &infos[j]
             })
             .collect();
+        let world = opts.world_space.then(|| scene.world_of(opts, (a, n)));
+        let (ancestors, elsewhere, ancestor_retimed) = world.unwrap_or_default();
         tasks.push(Task::Leader(Leader {
             info: c,
             siblings,
             keep_clock: warp && scene.above.contains(&(a, n)),
             ancestors_animated: scene.ancestors_animated(a, n),
+            ancestors,
+            elsewhere,
+            ancestor_retimed,
         }));
     }
     for (j, c) in infos.iter().enumerate() {

@@ -72,6 +72,42 @@ pub struct ReparamArgs {
         allow_negative_numbers = true
     )]
     pub duration: Option<f64>,
+    /// Write the node's rotation so that it looks along its direction of
+    /// travel: its rotation channel is replaced, or one is made.
+    #[arg(long)]
+    pub orient: bool,
+    /// With --orient, the node's axis that looks along the travel: +X |
+    /// -X | +Y | -Y | +Z | -Z [default: -Z, where cameras and lights look].
+    #[arg(
+        long,
+        value_name = "AXIS",
+        requires = "orient",
+        allow_hyphen_values = true
+    )]
+    pub forward: Option<String>,
+    /// With --orient, the node's axis kept toward the same axis of its
+    /// parent's space, so it does not roll [default: +Y].
+    #[arg(
+        long,
+        value_name = "AXIS",
+        requires = "orient",
+        allow_hyphen_values = true
+    )]
+    pub up: Option<String>,
+    /// With --orient, roll into turns: K degrees per unit of signed
+    /// curvature (1 / turn radius in scene units) [default: 0].
+    #[arg(
+        long,
+        value_name = "K",
+        requires = "orient",
+        allow_negative_numbers = true
+    )]
+    pub bank: Option<f64>,
+    /// Where speed is constant for a node whose ancestors are animated in
+    /// the same animation: local (its parent's space) | world (their
+    /// played motion composed).
+    #[arg(long, default_value = "local")]
+    pub space: String,
     /// Output interpolation: linear | cubic.
     #[arg(long, default_value = "linear")]
     pub emit: String,

@@ -11,6 +11,7 @@
 
 pub(super) mod args;
 mod file;
+mod motion;
 mod options;
 mod selectors;
 mod summary;

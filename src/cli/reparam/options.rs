@@ -196,6 +196,7 @@ pub(in crate::cli) fn options(args: &ReparamArgs) -> Result<Options, String> {
         targets: targets(&args.target)?,
         speed: positive("--speed", args.speed)?,
         duration: positive("--duration", args.duration)?,
+        ..super::motion::motion(args)?
     })
 }
 
