@@ -295,7 +295,7 @@ fn orient_flags_are_checked() {
 #[test]
 fn seeded_s_curves_look_along_their_travel() {
     let dir = tempfile::tempdir().unwrap();
-    let mut seed: u64 = 0x0_12e_2026;
+    let mut seed: u64 = 0x012e_2026;
     let mut next = move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
