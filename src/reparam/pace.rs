@@ -133,7 +133,8 @@ fn chords(out: &Track) -> f64 {
 /// One piece re-timed ([`retime`]) from output time `start`. Under a
 /// speed with LINEAR output its moving time is then set from its played
 /// length (chords run a little inside the curve: up to h²κ²/24 of it)
-/// and it is re-timed once more, so that it plays at the speed asked.
+/// and it is re-timed again, up to [`PACE_TRIES`] times (new key times
+/// move the chords), keeping the piece that plays closest to the speed.
 pub(super) fn retime_paced(input: &Track, warped: Warped, start: f64, opts: &Options) -> Piece {
     let linear = opts.emit != Interpolation::CubicSpline;
     let (Some(v), Some((warp, cusps))) = (opts.speed.filter(|_| linear), warped.as_ref()) else {
@@ -147,10 +148,33 @@ pub(super) fn retime_paced(input: &Track, warped: Warped, start: f64, opts: &Opt
     if warp.backs_up() {
         return retime(input, Some((warp, cusps)), start, opts);
     }
-    let first = retime(input, Some((warp.clone(), cusps)), start, opts);
-    let moving = chords(&first.out) / v;
-    match again(&warp, moving) {
-        Some(w) if moving != warp.moving_time() => retime(input, Some((w, cusps)), start, opts),
-        _ => first,
+    // close enough: a hundredth of the speed target
+    let close = opts.targets.linear_speed / 100.0;
+    let mut moving = warp.moving_time();
+    let mut best: Option<(f64, Piece)> = None;
+    for _ in 0..PACE_TRIES {
+        let Some(w) = again(&warp, moving) else {
+            break;
+        };
+        let piece = retime(input, Some((w, cusps)), start, opts);
+        // the moving time at which these chords play at v
+        let played = chords(&piece.out) / v;
+        let off = (played / moving - 1.0).abs();
+        if best.as_ref().is_none_or(|(b, _)| off < *b) {
+            best = Some((off, piece));
+        }
+        if off <= close || played == moving {
+            break;
+        }
+        moving = played;
+    }
+    match best {
+        Some((_, piece)) => piece,
+        None => retime(input, Some((warp, cusps)), start, opts),
     }
 }
+
+/// Emissions of a paced LINEAR piece at most: the first, and re-timings
+/// from its played length until it plays at the speed (a moved key grid
+/// moves the chords by about 1e-4 of the length; each try shrinks that).
+const PACE_TRIES: usize = 4;

@@ -260,3 +260,73 @@ fn speed_and_duration_conflict_and_want_positive_numbers() {
         assert!(!out.exists(), "{bad:?} wrote a file");
     }
 }
+
+/// Ten seeded paths (5 to 16 LINEAR keys, gaps of 0.1 to 2 s, a hold in
+/// every other one) at a seeded `--speed` (0.5 to 20 units/s) and
+/// `--duration` (2 to 60 s): every moving interval plays within 1e-4 of
+/// V, the path takes length / V, and T within 2e-3 s at constant speed.
+#[test]
+fn seeded_paths_keep_the_speed_and_duration_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut seed: u64 = 0x9ace_2026;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut worst_v, mut worst_t) = (0.0f64, 0.0f64);
+    for case in 0..10 {
+        let n = 5 + (next() * 12.0) as usize;
+        let mut times = vec![next() * 2.0];
+        let mut points = vec![[0.0; 3]];
+        let (mut heading, step) = (0.0f64, 0.5 + 5.0 * next());
+        for k in 1..n {
+            times.push(times[k - 1] + 0.1 + 1.9 * next());
+            heading += 1.5 * (2.0 * next() - 1.0);
+            let p = points[k - 1];
+            let d = step * (0.3 + next());
+            points.push([
+                p[0] + d * heading.cos(),
+                p[1] + 0.3 * d * (next() - 0.5),
+                p[2] + d * heading.sin(),
+            ]);
+        }
+        if case % 2 == 1 {
+            let at = n / 2;
+            points.insert(at, points[at - 1]);
+            times.insert(at, times[at - 1] + 0.4);
+            times.iter_mut().skip(at + 1).for_each(|t| *t += 0.4);
+        }
+        let input = dolly(dir.path(), "seeded.gltf", (&times, &points));
+        let v = 0.5 + 19.5 * next();
+        let (out, _, _) = run(dir.path(), &input, &["--speed", &format!("{v}")]);
+        let keys = played::translation(&out, 0, 0);
+        let off = speeds(&keys)
+            .iter()
+            .map(|s| (s.2 / v - 1.0).abs())
+            .fold(0.0, f64::max);
+        let length = played::length(&keys);
+        let took = keys.times.last().unwrap() - keys.times[0] - held(&keys);
+        let t = 2.0 + 58.0 * next();
+        let (out, _, _) = run(dir.path(), &input, &["--duration", &format!("{t}")]);
+        let keys = played::translation(&out, 0, 0);
+        let span = keys.times.last().unwrap() - keys.times[0];
+        let (_, moving) = played::speed_devs(&keys);
+        eprintln!("case {case}: {n} keys, --speed {v:.6}: within {off:.2e} of V, {took:.4} s for length/V {:.4}; --duration {t:.6}: {span:.6} s, speed_dev {moving:.2e}", length / v);
+        assert!(off <= 1e-4, "case {case}: {off}");
+        assert!(
+            (took - length / v).abs() <= 1e-4 * took,
+            "case {case}: {took}"
+        );
+        assert_eq!(
+            keys.times[0],
+            f64::from(times[0] as f32),
+            "case {case}: the start time"
+        );
+        assert!((span - t).abs() <= 2e-3, "case {case}: {span}");
+        assert!(moving <= 1e-4, "case {case}: {moving}");
+        (worst_v, worst_t) = (worst_v.max(off), worst_t.max((span - t).abs()));
+    }
+    eprintln!("seeded paths: speed within {worst_v:.2e} of V, duration within {worst_t:.2e} s");
+}
