@@ -170,6 +170,47 @@ fn real_assets_go_through_and_joints_stay_as_they_were() {
     }
 }
 
+/// The motion flags (`--orient`, `--speed`, `--duration`, `--space
+/// world`) on every real asset: each file goes through, and the validator
+/// finds no error its input did not have.
+#[test]
+fn the_motion_flags_add_no_validator_error() {
+    let Some(files) = corpus() else { return };
+    let sets: [&[&str]; 4] = [
+        &["--orient", "--bank", "5"],
+        &["--speed", "2", "--orient", "--emit", "cubic"],
+        &[
+            "--duration",
+            "5",
+            "--orient",
+            "--forward",
+            "+X",
+            "--up",
+            "+Z",
+        ],
+        &["--space", "world", "--orient"],
+    ];
+    let inputs = error_codes(&validate_many(&files));
+    let mut retimed = 0;
+    for args in sets {
+        let dir = tempfile::tempdir().unwrap();
+        let runs = run_all(&files, dir.path(), args);
+        let outputs = validate_many(&runs.iter().map(|r| r.1.clone()).collect::<Vec<_>>());
+        for ((run, was), now) in runs.iter().zip(&inputs).zip(error_codes(&outputs)) {
+            let new: Vec<_> = now.difference(was).collect();
+            assert!(
+                new.is_empty(),
+                "{} {args:?}: new validator errors {new:?}",
+                run.0.display()
+            );
+            let channels = run.2["channels"].as_array().unwrap();
+            retimed += channels.iter().filter(|c| c["status"] == "retimed").count();
+        }
+    }
+    eprintln!("real assets under the motion flags: {retimed} channels re-timed in 4 runs, no new validator error");
+    assert!(retimed > 20, "{retimed}");
+}
+
 #[test]
 fn with_joints_no_channel_is_played_worse() {
     let Some(files) = corpus() else { return };
