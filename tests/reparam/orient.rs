@@ -49,6 +49,17 @@ fn view_errors(
     (times, quats): (&[f64], &[[f64; 4]]),
     forward: [f64; 3],
 ) -> (f64, f64) {
+    view_errors_up(keys, (times, quats), (forward, UP))
+}
+
+/// [`view_errors`] for a node whose `up` axis is kept toward the same
+/// axis of its parent's space (the roll: that axis against the parent's,
+/// seen along the view).
+fn view_errors_up(
+    keys: &played::Keys,
+    (times, quats): (&[f64], &[[f64; 4]]),
+    (forward, up_axis): ([f64; 3], [f64; 3]),
+) -> (f64, f64) {
     let (mut off, mut roll) = (0.0f64, 0.0f64);
     for i in 0..keys.times.len() - 1 {
         let (a, b) = (keys.points[i], keys.points[i + 1]);
@@ -61,9 +72,9 @@ fn view_errors(
         let view = rotate(q, forward);
         off = off.max(angle_deg(view, chord));
         // roll: the camera's up against the world's up seen along the view
-        let up = rotate(q, UP);
-        let d = UP[0] * view[0] + UP[1] * view[1] + UP[2] * view[2];
-        let level = [-d * view[0], 1.0 - d * view[1], -d * view[2]];
+        let up = rotate(q, up_axis);
+        let d: f64 = (0..3).map(|c| up_axis[c] * view[c]).sum();
+        let level = [0, 1, 2].map(|c| up_axis[c] - d * view[c]);
         roll = roll.max(angle_deg(up, level));
     }
     (off, roll)
@@ -291,7 +302,8 @@ fn orient_flags_are_checked() {
 /// Ten seeded cameras on uneven S-curves (6 to 19 keys, turns of 2 to 12
 /// units in a 10 to 40 unit run, climbing up to 40°, key gaps of 0.2 to
 /// 1.5 s) look along their played travel within 1° at every interval's
-/// middle, with a roll of at most 0.5°, no sign flip, at constant speed.
+/// middle, with a roll of at most 0.5°, no sign flip, at constant speed;
+/// and so does each turned into a Z-up scene under `--forward +X --up +Z`.
 #[test]
 fn seeded_s_curves_look_along_their_travel() {
     let dir = tempfile::tempdir().unwrap();
@@ -308,9 +320,9 @@ fn seeded_s_curves_look_along_their_travel() {
         let run_len = 10.0 + 30.0 * next();
         let (swing, climb) = (2.0 + 10.0 * next(), 0.8 * next() * run_len);
         let waves = 1.0 + next();
-        let mut times = vec![0.0];
+        let mut key_times = vec![0.0];
         for k in 1..n {
-            times.push(times[k - 1] + 0.2 + 1.3 * next());
+            key_times.push(key_times[k - 1] + 0.2 + 1.3 * next());
         }
         let points: Vec<f64> = (0..n)
             .flat_map(|k| {
@@ -325,7 +337,7 @@ fn seeded_s_curves_look_along_their_travel() {
             .collect();
         let mut g = Gltf::new();
         let cam = g.node("Cam", &[], true);
-        g.node_channel(0, cam, "translation", (&times, &points), "LINEAR");
+        g.node_channel(0, cam, "translation", (&key_times, &points), "LINEAR");
         let input = g.write(dir.path(), "seeded.gltf");
         let (out, report, _) = run(dir.path(), &input, &["--orient"]);
         let e = entry(&report, 0, 0);
@@ -339,6 +351,22 @@ fn seeded_s_curves_look_along_their_travel() {
         assert!(roll <= 0.5, "case {case}: {roll}");
         assert_eq!(sign_flips(&quats), 0, "case {case}");
         assert!(moving <= 1e-4, "case {case}: {moving}");
+        (worst_off, worst_roll) = (worst_off.max(off), worst_roll.max(roll));
+        // the same curve in a Z-up scene, the node looking down +X
+        let z_up: Vec<f64> = points.chunks(3).flat_map(|p| [p[0], -p[2], p[1]]).collect();
+        let mut g = Gltf::new();
+        let cam = g.node("Cam", &[], true);
+        g.node_channel(0, cam, "translation", (&key_times, &z_up), "LINEAR");
+        let input = g.write(dir.path(), "z_up.gltf");
+        let args = ["--orient", "--forward", "+X", "--up", "+Z"];
+        let (out, _, _) = run(dir.path(), &input, &args);
+        let keys = played::translation(&out, 0, 0);
+        let (times, quats) = played::rotation(&out, 0, 0);
+        let axes = ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+        let (off, roll) = view_errors_up(&keys, (&times, &quats), axes);
+        eprintln!("case {case}, Z up, +X forward: view {off:.3}°, roll {roll:.3}°");
+        assert!(off <= 1.0 && roll <= 0.5, "case {case} Z up: {off} {roll}");
+        assert_eq!(sign_flips(&quats), 0, "case {case} Z up");
         (worst_off, worst_roll) = (worst_off.max(off), worst_roll.max(roll));
     }
     eprintln!("seeded S-curves: view within {worst_off:.3}°, roll {worst_roll:.3}°");
