@@ -71,7 +71,8 @@ def reparam(src: Source, **options: Any) -> Result:
             max_keys=3000000 (keys per channel), speed (scene units per
             second) or duration (seconds), orient=False with forward="-Z",
             up="+Y" and bank=0 (degrees per unit of curvature),
-            space="local" ("local" or "world").
+            space="local" ("local" or "world"), target (quality targets,
+            "NAME=VALUE" or a list of them, e.g. "linear-speed=1e-5").
 
     Returns:
         Result: ``to_bytes()`` the GLB, ``save(path)`` writes as the command

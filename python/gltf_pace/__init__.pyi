@@ -58,6 +58,7 @@ class _Options(TypedDict, total=False):
     up: str
     bank: float
     space: str
+    target: Union[str, Sequence[str]]
 
 @final
 class Result:

@@ -55,6 +55,9 @@ OPTION_SETS: List[Dict[str, object]] = [
     {"tolerance": "0.1%"},
     {"spline": "linear", "holds": "drop", "siblings": "keep"},
     {"samples": 50, "joints": True, "max_keys": 5000},
+    {"speed": 3, "orient": True, "forward": "-Z", "up": "+Y", "bank": 4},
+    {"duration": 20, "space": "world", "emit": "cubic"},
+    {"target": ["linear-speed=1e-5", "ease-err=1e-2"]},
 ]
 
 
@@ -162,6 +165,11 @@ BAD_OPTIONS: List[Dict[str, object]] = [
     {"node": "Camra"},
     {"animation": 7},
     {"arc_length": "exact"},
+    {"speed": 3, "duration": 20},
+    {"speed": -1},
+    {"orient": True, "siblings": "keep"},
+    {"orient": True, "forward": "+Q"},
+    {"space": "galaxy"},
 ]
 
 
