@@ -53,7 +53,8 @@ def inspect(path):
             name = c["node_name"] if c["node_name"] is not None else f"#{c['node']}"
             dev = (c.get("speed") or {}).get("moving_speed_dev")
             keys, worst = out.get(name, (0, 0.0))
-            out[name] = (keys + c["keys"], max(worst, dev or 0.0))
+            # a channel that does not decode has no key count
+            out[name] = (keys + (c["keys"] or 0), max(worst, dev or 0.0))
     return out
 
 
