@@ -335,10 +335,13 @@ pub(crate) fn to_local(world: &Track, chain: &Chain) -> Track {
 /// `chain`, sampled `per_interval` times in each key interval: the
 /// speed_dev while moving (each sampled step that moves, against their
 /// mean) and over the whole clip (every step against the length over the
-/// whole duration).
+/// whole duration). The speed at each interval's ends, extrapolated from
+/// its two steps there, counts too: it varies smoothly inside the interval,
+/// so the figure is not below what denser sampling finds.
 pub(crate) fn played_speeds(local: &Track, chain: &Chain, per_interval: usize) -> (f64, f64) {
     let per = per_interval.max(1);
     let mut steps: Vec<(f64, f64)> = Vec::new();
+    let mut intervals: Vec<(usize, usize)> = Vec::new();
     for k in 0..local.len().saturating_sub(1) {
         let (a, b) = (local.times[k], local.times[k + 1]);
         if b <= a {
@@ -349,27 +352,40 @@ pub(crate) fn played_speeds(local: &Track, chain: &Chain, per_interval: usize) -
             chain.at(t).transform_point3(DVec3::new(v[0], v[1], v[2]))
         };
         let mut prev = at(a);
+        let first = steps.len();
         for j in 1..=per {
             let t = a + (b - a) * j as f64 / per as f64;
             let next = at(t);
             steps.push(((next - prev).length(), (b - a) / per as f64));
             prev = next;
         }
+        intervals.push((first, steps.len() - 1));
     }
     let scale = steps.iter().map(|s| s.0).fold(0.0, f64::max);
+    let moves = |s: &(f64, f64)| s.0 > 1e-12 * scale;
+    let speed = |i: usize| steps[i].0 / steps[i].1;
+    // the interval's end speeds, where both steps next to an end move
+    let edges: Vec<f64> = intervals
+        .iter()
+        .filter(|&&(i, j)| j > i && steps[i..=j].iter().all(moves))
+        .flat_map(|&(i, j)| {
+            let start = speed(i) - 0.5 * (speed(i + 1) - speed(i));
+            let end = speed(j) + 0.5 * (speed(j) - speed(j - 1));
+            [start, end]
+        })
+        .collect();
     let length: f64 = steps.iter().map(|s| s.0).sum();
     let dev_over = |moving: bool| {
-        let kept: Vec<&(f64, f64)> = steps
-            .iter()
-            .filter(|s| !moving || s.0 > 1e-12 * scale)
-            .collect();
+        let kept: Vec<&(f64, f64)> = steps.iter().filter(|s| !moving || moves(s)).collect();
         let time: f64 = kept.iter().map(|s| s.1).sum();
         if time <= 0.0 || length <= 0.0 {
             return 0.0;
         }
         let mean = length / time;
-        kept.iter()
-            .map(|s| (s.0 / s.1 / mean - 1.0).abs())
+        let off = |v: f64| (v / mean - 1.0).abs();
+        let sampled = kept.iter().map(|s| off(s.0 / s.1));
+        sampled
+            .chain(edges.iter().map(|&v| off(v)))
             .fold(0.0, f64::max)
     };
     (dev_over(true), dev_over(false))

@@ -136,7 +136,12 @@ fn in_parent_space(r: &mut super::outcome::Retiming, chain: &Chain, target: f64)
     // measured as written: f32
     local.values.iter_mut().for_each(|v| *v = f32_round(*v));
     r.world_out = Some(std::mem::replace(&mut r.out, local));
-    let (dev, all) = played_speeds(&r.out, chain, SAMPLES_PER_INTERVAL);
+    // a Hermite interval's speed can peak inside it: sampled finer
+    let per = match r.out.interpolation {
+        Interpolation::CubicSpline => 4 * SAMPLES_PER_INTERVAL,
+        _ => SAMPLES_PER_INTERVAL,
+    };
+    let (dev, all) = played_speeds(&r.out, chain, per);
     r.moving = Some(dev);
     r.speed_dev = Some(all);
     r.missed.retain(|m| !matches!(m, Miss::Speed { .. }));

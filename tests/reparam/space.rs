@@ -262,8 +262,10 @@ fn world_speed_holds_on_seeded_turntables() {
             assert_eq!(e["status"], "retimed", "{e}");
             let limit = if emit == "cubic" { 2e-4 } else { 1e-3 };
             assert!(world <= limit, "case {case} {emit}: {world}");
+            // the report never claims a steadier speed than is played (to
+            // 1e-6, where two players' f32 arithmetic differ)
             assert!(
-                (world - reported).abs() <= 0.25 * world.max(reported),
+                reported >= world - 1e-6 && reported <= 1.25 * world,
                 "case {case} {emit}: {world} {reported}"
             );
             if emit == "cubic" {
