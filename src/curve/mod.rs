@@ -114,8 +114,9 @@ pub enum SplineKind {
     ///
     /// - Interpolation: through every key.
     /// - Tangents: [`SplineKind::Centripetal`]'s, except that three keys on
-    ///   one line (to a few f32 steps) make both their segments that line,
-    ///   a run's end key gives the curve beside it the run's direction, and
+    ///   one line (to a few f32 steps, turning under 0.5 mrad) make both
+    ///   their segments that line, a run's end key gives the curve beside
+    ///   it the run's direction, and
     ///   at a corner (two straight segments meeting at an angle, or a run
     ///   turning by over 20° into a curve that turns less than half as much)
     ///   each side ends as a stretch does (on its chord).

@@ -5,7 +5,7 @@
 //! keys curve, with two rules taken from how paths are keyed:
 //!
 //! - **straight runs**: three consecutive keys on one line (to a few f32
-//!   steps) make both their segments that line, and a run's end key gives
+//!   steps, turning by at most [`LINE_TURN_RAD`]) make both their segments that line, and a run's end key gives
 //!   the curve beside it the run's direction (G1, so a leg meets a keyed arc
 //!   smoothly);
 //! - **corners**: a key where two straight segments meet at an angle, or
@@ -38,10 +38,20 @@ const LINE_STEPS: f64 = 4.0;
 /// path measure.
 const LINE_REL: f64 = 1e-9;
 
-/// True when `b` lies on the segment from `a` to `c`, to f32 resolution.
+/// A key whose chords turn by more than this (radians) is not on a line,
+/// however close to it: dense keys of a gentle curve (chords of a few
+/// hundredths of a unit) come within f32 steps of the line through their
+/// neighbours, and reading them as straight runs would join the runs at
+/// corners as sharp as the curve's turn per key. Half the 1 mrad at which
+/// the re-timing keys a corner exactly, so the runs it keeps are straight
+/// at that scale.
+const LINE_TURN_RAD: f64 = 0.5e-3;
+
+/// True when `b` lies on the segment from `a` to `c`, to f32 resolution
+/// and within [`LINE_TURN_RAD`].
 fn on_line(a: DVec3, b: DVec3, c: DVec3) -> bool {
     let (u, v) = (b - a, c - b);
-    if u.dot(v) <= 0.0 {
+    if u.dot(v) <= 0.0 || turn(u, v) > LINE_TURN_RAD {
         return false;
     }
     let w = c - a;

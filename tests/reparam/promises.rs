@@ -426,3 +426,49 @@ fn eases_that_back_up_keep_holds_bounds_and_keys() {
         assert_eq!(e["missed"], serde_json::json!([]), "{name} {args:?}: {e}");
     }
 }
+
+/// 900 keys about 1/30 s apart (0.35 to 1.65 frames) from 170 s on, on an
+/// arc of radius 33 turning 0.75 to 2.3 mrad a key, 36 units from the
+/// origin, as a capture writes: each key comes within f32 steps of the line through its
+/// neighbours, and none is a corner. The curve is smooth, so the keys
+/// fall on the 30 fps grid and play at constant speed.
+#[test]
+fn densely_keyed_gentle_curves_have_no_corners() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 900;
+    // late in a take, where f32 times are 1.5e-5 s apart
+    let mut times = vec![170.0];
+    let mut arc = vec![0.0];
+    for k in 1..n {
+        let f = 1.0 + 0.65 * ((k * 7919 % 101) as f64 / 50.0 - 1.0);
+        times.push(times[k - 1] + f / 30.0);
+        // the keys unevenly along the arc too: the speed wanders
+        arc.push(arc[k - 1] + 0.05 * (1.0 + 0.5 * (k as f64 / 37.0).sin()));
+    }
+    let r = 33.0;
+    let pts: Vec<[f64; 3]> = arc
+        .iter()
+        .map(|s| {
+            [
+                -10.0 + r * (s / r).cos() - r,
+                -8.5 + 0.01 * s,
+                36.0 + r * (s / r).sin(),
+            ]
+        })
+        .collect();
+    let input = write(dir.path(), "capture.gltf", &times, &pts);
+    let (out, e, _) = retime(dir.path(), &input, &[]);
+    let grid = ((times[n - 1] - times[0]) * 30.0).ceil() as usize + 1;
+    let (_, moving) = played::speed_devs(&out);
+    eprintln!(
+        "dense gentle curve: {} keys for a grid of {grid}, speed_dev while moving {moving:.2e}",
+        out.times.len()
+    );
+    assert!(moving <= 1e-4, "{moving}");
+    assert!(
+        out.times.len() <= grid + 1,
+        "{} keys: corners were keyed",
+        out.times.len()
+    );
+    assert_honest(&out, &e, &Keys { times, points: pts });
+}
