@@ -348,8 +348,15 @@ fn an_interrupted_write_leaves_no_temporary_file() {
             seen,
             "{signal}: the write ended before a temporary file was seen"
         );
-        assert_eq!(status.code(), Some(130), "{signal}");
         assert!(temps(&out).is_empty(), "{signal}: {:?}", temps(&out));
-        assert!(!out.join("big.gltf").exists(), "{signal}: nothing replaced");
+        // a signal that lands after the last rename finds the write done:
+        // then the output is whole, else there is none
+        match status.code() {
+            Some(130) => assert!(!out.join("big.gltf").exists(), "{signal}: nothing replaced"),
+            Some(0) => {
+                gltf_pace::gltf_io::Asset::load(&out.join("big.gltf")).expect("a whole output");
+            }
+            code => panic!("{signal}: exit {code:?}"),
+        }
     }
 }
