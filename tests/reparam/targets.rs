@@ -147,3 +147,73 @@ fn a_library_caller_asking_for_1e5_gets_it_or_a_miss_naming_it() {
         );
     }
 }
+
+/// Six seeded paths (8 to 20 uneven LINEAR keys, turns up to 80° a key)
+/// under the three steep eases at `--target ease-err=1e-4`, and at constant
+/// speed under `--target linear-speed=1e-5`: each target is met, measured
+/// from the written file, or named as missed with the figure played.
+#[test]
+fn targets_hold_on_seeded_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut seed: u64 = 0x7a26_2026;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut worst_ease, mut worst_speed, mut named) = (0.0f64, 0.0f64, 0);
+    for case in 0..6 {
+        let n = 8 + (next() * 13.0) as usize;
+        let mut times = vec![0.0];
+        let (mut p, mut heading) = ([0.0f64; 3], 0.0f64);
+        let mut flat = p.to_vec();
+        for k in 1..n {
+            times.push(times[k - 1] + 0.2 + 1.2 * next());
+            heading += 1.4 * (2.0 * next() - 1.0);
+            let d = 0.5 + 3.0 * next();
+            p = [
+                p[0] + d * heading.cos(),
+                p[1] + 0.5 * d * (next() - 0.5),
+                p[2] + d * heading.sin(),
+            ];
+            flat.extend(p);
+        }
+        let mut g = common::Gltf::new();
+        let node = g.node("Path", &[], true);
+        g.node_channel(0, node, "translation", (&times, &flat), "LINEAR");
+        let input = g.write(dir.path(), &format!("seeded{case}.gltf"));
+        for name in ["ease-in-out-circ", "ease-in-expo", "ease-in-out-quint"] {
+            let args = ["--ease", name, "--target", "ease-err=1e-4"];
+            let (out, e, _) = retime(dir.path(), &input, &args);
+            let off = played_off(&out, name);
+            let missed = e["missed"].to_string();
+            eprintln!(
+                "case {case} {name}: {} keys, {off:.2e} off the ease (missed: {missed})",
+                out.times.len()
+            );
+            assert!(
+                off <= 1e-4 || missed.contains("1e-4"),
+                "case {case} {name}: {off} {missed}"
+            );
+            named += usize::from(off > 1e-4);
+            worst_ease = worst_ease.max(if off <= 1e-4 { off } else { 0.0 });
+        }
+        let (out, e, _) = retime(dir.path(), &input, &["--target", "linear-speed=1e-5"]);
+        let (_, moving) = played::speed_devs(&out);
+        let missed = e["missed"].to_string();
+        eprintln!(
+            "case {case} constant: {} keys, speed_dev {moving:.2e} (missed: {missed})",
+            out.times.len()
+        );
+        assert!(
+            moving <= 1e-5 || missed.contains("1e-5"),
+            "case {case}: {moving} {missed}"
+        );
+        // a named miss gives the figure played
+        assert!((figure(&e, "moving_speed_dev_after") - moving).abs() <= 1e-9 + 1e-6 * moving);
+        named += usize::from(moving > 1e-5);
+        worst_speed = worst_speed.max(if moving <= 1e-5 { moving } else { 0.0 });
+    }
+    eprintln!("seeded targets: ease within {worst_ease:.2e} where met, speed within {worst_speed:.2e} where met, {named} misses named");
+}
