@@ -26,8 +26,16 @@ pub(super) fn accept(before: &Before, r: &Retiming, targets: &Targets) -> Option
             was,
             now,
         ),
-        _ if before.constant => ("off constant speed while moving", before.moving, r.moving),
-        _ => ("off the ease", r.ease_err_before, r.ease_err),
+        _ if before.constant => (
+            "off constant speed while moving",
+            before.moving,
+            r.measured.moving,
+        ),
+        _ => (
+            "off the ease",
+            r.measured.ease_err_before,
+            r.measured.ease_err,
+        ),
     };
     let now = now?;
     let (within, gain) = (targets.accept_within, targets.accept_gain);

@@ -252,7 +252,7 @@ fn cut_cause(
 }
 
 /// The retiming of `sel` from its pieces and their keys joined in `out`.
-fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, m: &Measured) -> Retiming {
+fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, measured: Measured) -> Retiming {
     let bounds: Vec<(f64, f64)> = parts.iter().filter_map(|p| p.bound).collect();
     Retiming {
         spline: sel.kind.name(),
@@ -260,13 +260,7 @@ fn retiming(sel: &Selected<'_>, parts: &[Piece], out: Track, m: &Measured) -> Re
         // the measured ease: that of the first piece that moves (all are
         // built from one spec; smooth-keys from each piece's own keys)
         ease: first_ease(parts).map(Ease::name),
-        speed_dev: m.speed_dev,
-        moving: m.moving,
-        hold_time: m.hold_time,
-        keys_off: m.keys_off,
-        path_dev: m.path_dev,
-        ease_err: m.ease_err,
-        ease_err_before: m.ease_err_before,
+        measured,
         tolerance: bounds.iter().map(|b| b.0).reduce(f64::min),
         path_err: bounds.iter().map(|b| b.1).reduce(f64::max),
         notes: Vec::new(),
@@ -294,9 +288,9 @@ fn shortfall(
 ) -> (Vec<Miss>, Option<MissCause>) {
     let figures = Figures {
         cubic: r.out.interpolation == Interpolation::CubicSpline,
-        moving: r.moving,
-        keys_off: r.keys_off,
-        ease_err: r.ease_err,
+        moving: r.measured.moving,
+        keys_off: r.measured.keys_off,
+        ease_err: r.measured.ease_err,
         path_err: r.path_err,
         tolerance: r.tolerance,
         length: Some(r.length),
@@ -340,7 +334,7 @@ fn left_for(r: &Retiming, note: String, cause: Option<MissCause>) -> Outcome {
         spline: r.spline,
         length: r.length,
         ease: r.ease.clone(),
-        ease_err_before: r.ease_err_before,
+        ease_err_before: r.measured.ease_err_before,
     };
     let leave = Leave {
         reason: Reason::NoImprovement,
@@ -379,20 +373,25 @@ pub(super) fn attempt(
     let constant = first_ease(&parts).is_none_or(Ease::is_constant);
     let (out, starts) = join(&mut parts);
     let measured = measure(&sel, &parts, (&out, &starts), opts);
-    let mut r = retiming(&sel, &parts, out, &measured);
+    let mut r = retiming(&sel, &parts, out, measured);
     if is_paced(opts) {
         r.duration = r.out.time_range().map(|(a, b)| b - a);
     }
     let (missed, cause) = shortfall(&r, (&sel, track), constant, opts);
-    let judged = before_of(&sel, &measured, constant, before);
+    let judged = before_of(&sel, &r.measured, constant, before);
     if let Some(note) = accept(&judged, &r, &opts.targets) {
         return Ok(left_for(&r, note, cause));
     }
-    r.notes = notes(&sel, &parts, ask, (r.path_dev, opts.targets.path_dev_warn));
+    r.notes = notes(
+        &sel,
+        &parts,
+        ask,
+        (r.measured.path_dev, opts.targets.path_dev_warn),
+    );
     r.notes.extend(super::pace::note(&sel.track, &r.out, opts));
     (r.missed, r.cause) = (missed, cause);
     if sel.ranges.len() > 1 {
-        if let Some(c) = cut_cause(&r, (&r.out, &starts), measured.piece_moving) {
+        if let Some(c) = cut_cause(&r, (&r.out, &starts), r.measured.piece_moving) {
             r.cause = Some(c);
         }
     }

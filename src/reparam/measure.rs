@@ -17,11 +17,15 @@ pub(super) fn stats_of(track: &Track) -> Option<SpeedStats> {
 /// The measures of one channel's output.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Measured {
+    /// Played speed_dev over the whole clip, and while moving.
     pub speed_dev: Option<f64>,
     pub moving: Option<f64>,
+    /// Seconds the output stands still in holds.
     pub hold_time: f64,
+    /// keys_off and path_dev, fractions of the length.
     pub keys_off: Option<f64>,
     pub path_dev: Option<f64>,
+    /// ease_err of the output and of the input.
     pub ease_err: Option<f64>,
     pub ease_err_before: Option<f64>,
     /// The worst piece's moving speed_dev on its own mean (a channel with

@@ -1,6 +1,7 @@
 //! What re-timing one translation track gave, as types the passes hand on
 //! ([`Outcome`]), and the report built from it once, at the end.
 
+use super::measure::Measured;
 use super::report::{ChannelReport, Miss, MissCause, Reason, Status};
 use super::select::Leave;
 use crate::numeric::f32::f32_next;
@@ -54,17 +55,8 @@ pub(super) struct Retiming {
     pub length: f64,
     /// The ease (canonical spec), `None` for a track that stands still.
     pub ease: Option<String>,
-    /// Played speed_dev over the whole clip, and while moving.
-    pub speed_dev: Option<f64>,
-    pub moving: Option<f64>,
-    /// Seconds the output stands still in holds.
-    pub hold_time: f64,
-    /// keys_off and path_dev, fractions of the length.
-    pub keys_off: Option<f64>,
-    pub path_dev: Option<f64>,
-    /// ease_err of the output and of the input.
-    pub ease_err: Option<f64>,
-    pub ease_err_before: Option<f64>,
+    /// The new keys' played measures.
+    pub measured: Measured,
     /// Under a stated bound: the bound and path_err, scene units.
     pub tolerance: Option<f64>,
     pub path_err: Option<f64>,
@@ -166,13 +158,13 @@ pub(super) fn report(mut rep: ChannelReport, outcome: &Outcome, warn: f64) -> Ch
             rep.emit = Some(r.out.interpolation.as_gltf());
             rep.keys_out = r.out.len();
             rep.duration_after = r.duration;
-            rep.speed_dev_after = r.speed_dev;
-            rep.moving_speed_dev_after = r.moving;
-            rep.hold_time = Some(r.hold_time);
-            rep.keys_off = r.keys_off;
-            rep.path_dev = r.path_dev;
-            rep.ease_err = r.ease_err;
-            rep.ease_err_before = r.ease_err_before;
+            rep.speed_dev_after = r.measured.speed_dev;
+            rep.moving_speed_dev_after = r.measured.moving;
+            rep.hold_time = Some(r.measured.hold_time);
+            rep.keys_off = r.measured.keys_off;
+            rep.path_dev = r.measured.path_dev;
+            rep.ease_err = r.measured.ease_err;
+            rep.ease_err_before = r.measured.ease_err_before;
             rep.notes.extend(r.notes.iter().cloned());
             rep.missed = r.missed.clone();
             rep.miss_cause = r.cause;

@@ -142,14 +142,18 @@ fn lowered(
     let Outcome::Retimed(at_first) = &first else {
         return Ok(first);
     };
-    let stray = at_first.path_dev.unwrap_or(0.0).max(PATH_DEV_SLACK);
+    let stray = at_first
+        .measured
+        .path_dev
+        .unwrap_or(0.0)
+        .max(PATH_DEV_SLACK);
     // (the floor falls with the rate: a rate it cannot bring near the
     // target is not tried, nor, on a long clip far above it, any)
     let over = at_first.missed.iter().fold(0.0f64, |a, m| match *m {
         Miss::Speed { dev, target } => a.max(dev / target),
         _ => a,
     });
-    let mut best = at_first.moving.unwrap_or(f64::INFINITY);
+    let mut best = at_first.measured.moving.unwrap_or(f64::INFINITY);
     for factor in LOWERS {
         if over * factor > LOWER_REACH {
             continue;
@@ -159,7 +163,7 @@ fn lowered(
             // a rate that is left plays no closer: stop
             break;
         };
-        if next.missed.is_empty() && next.path_dev.is_some_and(|d| d <= stray) {
+        if next.missed.is_empty() && next.measured.path_dev.is_some_and(|d| d <= stray) {
             next.notes.push(format!(
                 "keyed at {rate} keys/s, not {fps}: of {} keys/s, the first that meets every target (longer key intervals lower the f32 floor); at {fps} keys/s{}",
                 rates(&LOWERS, fps),
@@ -169,7 +173,7 @@ fn lowered(
         }
         // a rate that plays no closer to constant speed than a higher one
         // shows rounding noise, not the floor, setting the miss: stop
-        match next.moving {
+        match next.measured.moving {
             Some(dev) if dev < best => best = dev,
             _ => break,
         }

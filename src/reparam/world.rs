@@ -142,8 +142,8 @@ fn in_parent_space(r: &mut super::outcome::Retiming, chain: &Chain, target: f64)
         _ => SAMPLES_PER_INTERVAL,
     };
     let (dev, all) = played_speeds(&r.out, chain, per);
-    r.moving = Some(dev);
-    r.speed_dev = Some(all);
+    r.measured.moving = Some(dev);
+    r.measured.speed_dev = Some(all);
     r.missed.retain(|m| !matches!(m, Miss::Speed { .. }));
     if dev > target {
         r.missed.insert(0, Miss::Speed { dev, target });
