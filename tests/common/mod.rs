@@ -58,6 +58,18 @@ pub fn corpus(name: &str) -> Option<Vec<PathBuf>> {
     Some(files)
 }
 
+/// A seeded stream of uniform values in [0, 1), for the seeded sweeps of
+/// the tests: a 64-bit LCG (Knuth's MMIX constants), its top 53 bits.
+pub fn seeded(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// The position a glTF player shows at time `t` (Appendix C: STEP holds,
 /// LINEAR interpolates, CUBICSPLINE is Hermite with tangents × dt).
 pub fn evaluate(track: &gltf_pace::Track, t: f64) -> [f64; 3] {

@@ -4,6 +4,8 @@
 //! a test can hold the report to what a player shows.
 #![allow(dead_code)]
 
+use gltf::animation::util::ReadOutputs;
+use gltf::animation::Property;
 use std::path::Path;
 
 /// One LINEAR translation channel as written: f32 times and points.
@@ -16,13 +18,27 @@ pub struct Keys {
 /// The first translation channel of `animations[a]` targeting node
 /// `node`, read by the `gltf` crate (LINEAR only).
 pub fn translation(path: &Path, a: usize, node: usize) -> Keys {
+    let (times, points) = linear_keys(path, (a, node), Property::Translation, |o| match o {
+        ReadOutputs::Translations(it) => Some(it.map(|p| p.map(f64::from)).collect()),
+        _ => None,
+    });
+    Keys { times, points }
+}
+
+/// The first LINEAR channel of `animations[a]` driving `property` of node
+/// `node`, read by the `gltf` crate: its f32 times, and its values as
+/// `values` takes them (`None`: not that property's outputs).
+fn linear_keys<T>(
+    path: &Path,
+    (a, node): (usize, usize),
+    property: Property,
+    values: impl Fn(ReadOutputs<'_>) -> Option<Vec<T>>,
+) -> (Vec<f64>, Vec<T>) {
     let (doc, buffers, _) = gltf::import(path).expect("the gltf crate loads the output");
     let anim = doc.animations().nth(a).expect("animation");
     for ch in anim.channels() {
         let target = ch.target();
-        if target.property() != gltf::animation::Property::Translation
-            || target.node().index() != node
-        {
+        if target.property() != property || target.node().index() != node {
             continue;
         }
         assert_eq!(
@@ -35,15 +51,13 @@ pub fn translation(path: &Path, a: usize, node: usize) -> Keys {
             .expect("times")
             .map(f64::from)
             .collect();
-        let points = match reader.read_outputs().expect("values") {
-            gltf::animation::util::ReadOutputs::Translations(it) => {
-                it.map(|p| p.map(f64::from)).collect()
-            }
-            _ => panic!("not a translation"),
-        };
-        return Keys { times, points };
+        let out = values(reader.read_outputs().expect("values"));
+        return (
+            times,
+            out.unwrap_or_else(|| panic!("not a {property:?} channel")),
+        );
     }
-    panic!("no translation channel of node {node}");
+    panic!("no {property:?} channel of node {node}");
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -196,33 +210,10 @@ pub fn seam_turn(k: &Keys) -> (f64, f64) {
 /// by the `gltf` crate (LINEAR only): f32 times and unit quaternions
 /// (x, y, z, w).
 pub fn rotation(path: &Path, a: usize, node: usize) -> (Vec<f64>, Vec<[f64; 4]>) {
-    let (doc, buffers, _) = gltf::import(path).expect("the gltf crate loads the output");
-    let anim = doc.animations().nth(a).expect("animation");
-    for ch in anim.channels() {
-        let target = ch.target();
-        if target.property() != gltf::animation::Property::Rotation || target.node().index() != node
-        {
-            continue;
-        }
-        assert_eq!(
-            ch.sampler().interpolation(),
-            gltf::animation::Interpolation::Linear
-        );
-        let reader = ch.reader(|b| Some(&buffers[b.index()]));
-        let times = reader
-            .read_inputs()
-            .expect("times")
-            .map(f64::from)
-            .collect();
-        let quats = match reader.read_outputs().expect("values") {
-            gltf::animation::util::ReadOutputs::Rotations(r) => {
-                r.into_f32().map(|q| q.map(f64::from)).collect()
-            }
-            _ => panic!("not a rotation"),
-        };
-        return (times, quats);
-    }
-    panic!("no rotation channel of node {node}");
+    linear_keys(path, (a, node), Property::Rotation, |o| match o {
+        ReadOutputs::Rotations(r) => Some(r.into_f32().map(|q| q.map(f64::from)).collect()),
+        _ => None,
+    })
 }
 
 /// The rotation a glTF player shows at `t` of LINEAR keys: shortest-arc

@@ -307,13 +307,7 @@ fn orient_flags_are_checked() {
 #[test]
 fn seeded_s_curves_look_along_their_travel() {
     let dir = tempfile::tempdir().unwrap();
-    let mut seed: u64 = 0x012e_2026;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = crate::common::seeded(0x012e_2026);
     let (mut worst_off, mut worst_roll) = (0.0f64, 0.0f64);
     for case in 0..10 {
         let n = 6 + (next() * 14.0) as usize;

@@ -268,13 +268,7 @@ fn speed_and_duration_conflict_and_want_positive_numbers() {
 #[test]
 fn seeded_paths_keep_the_speed_and_duration_asked() {
     let dir = tempfile::tempdir().unwrap();
-    let mut seed: u64 = 0x9ace_2026;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = crate::common::seeded(0x9ace_2026);
     let (mut worst_v, mut worst_t) = (0.0f64, 0.0f64);
     for case in 0..10 {
         let n = 5 + (next() * 12.0) as usize;

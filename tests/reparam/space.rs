@@ -218,13 +218,7 @@ fn rig(dir: &Path, omega: f64, (span, step): (f64, f64), walk: (&[f64], &[f64]))
 #[test]
 fn world_speed_holds_on_seeded_turntables() {
     let dir = tempfile::tempdir().unwrap();
-    let mut seed: u64 = 0x5eed_2026;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = crate::common::seeded(0x5eed_2026);
     let mut worst = (0.0f64, 0.0f64);
     for case in 0..12 {
         let omega = 0.2 + 1.3 * next();

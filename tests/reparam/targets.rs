@@ -155,13 +155,7 @@ fn a_library_caller_asking_for_1e5_gets_it_or_a_miss_naming_it() {
 #[test]
 fn targets_hold_on_seeded_paths() {
     let dir = tempfile::tempdir().unwrap();
-    let mut seed: u64 = 0x7a26_2026;
-    let mut next = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = crate::common::seeded(0x7a26_2026);
     let (mut worst_ease, mut worst_speed, mut named) = (0.0f64, 0.0f64, 0);
     for case in 0..6 {
         let n = 8 + (next() * 13.0) as usize;
